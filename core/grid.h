@@ -1,0 +1,116 @@
+#pragma once
+/// \file grid.h
+/// The regular grid of SPEC §1: scalar samples at vertices, cells between them, the trilinear
+/// interpolant inside a cell and the bilinear one on a face.
+///
+/// Spaces: *world* coordinates are `origin + (i·sx, j·sy, k·sz)`; *local* coordinates of a cell
+/// are (u, v, w) in [0, 1]³ measured from its lowest vertex. Renderers that use float32 geometry
+/// work relative to `origin` (SPEC §4 Precision), never in world coordinates.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace dvrx {
+
+/// Where a grid came from: shown in EXR headers and reports so a run can be reproduced.
+struct GridProvenance {
+    std::string source; ///< file path or "generator:<name>"
+    std::string sha256; ///< SHA-256 of the raw payload as read (before conversion to float)
+    std::string dtype;  ///< stored type on input (uint8, uint16, int16, float32, float64)
+};
+
+/// Corner values of one cell in the order c[ix + 2·iy + 4·iz], ix,iy,iz ∈ {0,1}.
+template <class T> using CellCorners = std::array<T, 8>;
+
+/// The trilinear interpolant of eight corner values at local (u, v, w) ∈ [0,1]³.
+template <class T> inline T trilinear(const CellCorners<T>& c, T u, T v, T w) {
+    const T c00 = c[0] + (c[1] - c[0]) * u;
+    const T c10 = c[2] + (c[3] - c[2]) * u;
+    const T c01 = c[4] + (c[5] - c[4]) * u;
+    const T c11 = c[6] + (c[7] - c[6]) * u;
+    const T c0 = c00 + (c10 - c00) * v;
+    const T c1 = c01 + (c11 - c01) * v;
+    return c0 + (c1 - c0) * w;
+}
+
+/// The bilinear interpolant of four face corner values c[iu + 2·iv] at (u, v) ∈ [0,1]².
+template <class T> inline T bilinear(const std::array<T, 4>& c, T u, T v) {
+    const T c0 = c[0] + (c[1] - c[0]) * u;
+    const T c1 = c[2] + (c[3] - c[2]) * u;
+    return c0 + (c1 - c0) * v;
+}
+
+/// A regular grid of float32 vertex samples. Immutable once built; cheap to share by reference.
+class Grid {
+public:
+    Grid() = default;
+    /// `values` holds nx·ny·nz samples, x fastest. Dims ≥ 2 and spacing > 0 are checked by the
+    /// readers (InputError); here they are invariants.
+    Grid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin, std::vector<float> values,
+         GridProvenance provenance = {});
+
+    glm::ivec3 dims() const { return m_dims; }
+    glm::ivec3 cellDims() const { return m_dims - 1; }
+    glm::dvec3 spacing() const { return m_spacing; }
+    glm::dvec3 origin() const { return m_origin; }
+    const GridProvenance& provenance() const { return m_provenance; }
+    void setProvenance(GridProvenance p) { m_provenance = std::move(p); }
+    /// Replace spacing / origin (scene overrides of SPEC §9).
+    void setSpacing(glm::dvec3 s) { m_spacing = s; }
+    void setOrigin(glm::dvec3 o) { m_origin = o; }
+
+    int64_t vertexCount() const { return int64_t(m_dims.x) * m_dims.y * m_dims.z; }
+    int64_t cellCount() const {
+        return int64_t(m_dims.x - 1) * (m_dims.y - 1) * (m_dims.z - 1);
+    }
+    const std::vector<float>& values() const { return m_values; }
+
+    size_t vertexIndex(int i, int j, int k) const {
+        return size_t(i) + size_t(m_dims.x) * (size_t(j) + size_t(m_dims.y) * size_t(k));
+    }
+    float value(int i, int j, int k) const { return m_values[vertexIndex(i, j, k)]; }
+
+    /// SPEC §1: cell id = i + (nx−1)·(j + (ny−1)·k).
+    int64_t cellId(int i, int j, int k) const {
+        return int64_t(i) + int64_t(m_dims.x - 1) * (int64_t(j) + int64_t(m_dims.y - 1) * k);
+    }
+    int64_t cellId(glm::ivec3 c) const { return cellId(c.x, c.y, c.z); }
+    glm::ivec3 cellCoords(int64_t id) const;
+
+    /// Corner values of cell (i,j,k), c[ix + 2·iy + 4·iz].
+    template <class T = double> CellCorners<T> corners(glm::ivec3 cell) const {
+        CellCorners<T> c;
+        for (int n = 0; n < 8; ++n)
+            c[n] = T(value(cell.x + (n & 1), cell.y + ((n >> 1) & 1), cell.z + ((n >> 2) & 1)));
+        return c;
+    }
+
+    /// World-space bounds of the vertex bounding box.
+    glm::dvec3 boundsLower() const { return m_origin; }
+    glm::dvec3 boundsUpper() const { return m_origin + glm::dvec3(m_dims - 1) * m_spacing; }
+
+    /// The cell containing a point given relative to the origin (world − origin), with the
+    /// half-open tie convention of docs/conventions.md: a point exactly on the plane between
+    /// cells i−1 and i belongs to cell i; points on the upper boundary belong to the last cell.
+    glm::ivec3 cellContaining(glm::dvec3 relative) const;
+
+    /// Trilinear value at a point relative to the origin (clamped to the box).
+    double sampleRelative(glm::dvec3 relative) const;
+    double sampleWorld(glm::dvec3 world) const { return sampleRelative(world - m_origin); }
+
+    /// Smallest and largest sample (over all vertices).
+    std::pair<float, float> valueRange() const;
+
+private:
+    glm::ivec3 m_dims{0};
+    glm::dvec3 m_spacing{1.0};
+    glm::dvec3 m_origin{0.0};
+    std::vector<float> m_values;
+    GridProvenance m_provenance;
+};
+
+} // namespace dvrx

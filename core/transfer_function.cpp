@@ -1,0 +1,150 @@
+#include "core/transfer_function.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+
+namespace dvrx {
+namespace {
+
+std::string fmt(double v) {
+    std::ostringstream os;
+    os.precision(17);
+    os << v;
+    return os.str();
+}
+
+void validate(const std::vector<TfPoint>& p, const char* key) {
+    if (p.empty())
+        throw InputError("", key, "[]", "a transfer function needs at least one control point");
+    for (size_t i = 0; i < p.size(); ++i) {
+        const std::string field = std::string(key) + "[" + std::to_string(i) + "]";
+        const double vals[] = {p[i].v, p[i].r, p[i].g, p[i].b, p[i].sigma};
+        for (double x : vals)
+            if (!std::isfinite(x))
+                throw InputError("", field, fmt(x), "control point values must be finite");
+        if (p[i].r < 0 || p[i].g < 0 || p[i].b < 0)
+            throw InputError("", field, fmt(std::min({p[i].r, p[i].g, p[i].b})),
+                             "colour must be >= 0");
+        if (p[i].sigma < 0)
+            throw InputError("", field, fmt(p[i].sigma), "extinction/opacity must be >= 0");
+        if (i > 0 && p[i].v < p[i - 1].v)
+            throw InputError("", field, fmt(p[i].v),
+                             "control points must be sorted by value (previous is " +
+                                 fmt(p[i - 1].v) + ")");
+        if (i > 1 && p[i].v == p[i - 1].v && p[i - 1].v == p[i - 2].v)
+            throw InputError("", field, fmt(p[i].v),
+                             "at most two control points may share a value (a step)");
+    }
+}
+
+} // namespace
+
+TransferFunction TransferFunction::fromSigma(std::vector<TfPoint> points) {
+    validate(points, "points");
+    return TransferFunction(std::move(points));
+}
+
+TransferFunction TransferFunction::fromAlpha(std::vector<TfPoint> alphaPoints, double unitDistance) {
+    if (!(unitDistance > 0) || !std::isfinite(unitDistance))
+        throw InputError("", "unit_distance", fmt(unitDistance), "must be a finite number > 0");
+    validate(alphaPoints, "alpha_points");
+    for (size_t i = 0; i < alphaPoints.size(); ++i) {
+        double a = alphaPoints[i].sigma;
+        if (a > 1)
+            throw InputError("", "alpha_points[" + std::to_string(i) + "]", fmt(a),
+                             "opacity must lie in [0, 1]");
+        a = std::min(a, 1.0 - 1e-12);
+        alphaPoints[i].sigma = -std::log1p(-a) / unitDistance;
+    }
+    return TransferFunction(std::move(alphaPoints));
+}
+
+std::vector<std::string> TransferFunction::presetNames() {
+    return {"grey-ramp", "hot", "cool-warm", "bone"};
+}
+
+TransferFunction TransferFunction::preset(const std::string& name, double lo, double hi,
+                                          double sigmaMax) {
+    const double d = hi - lo;
+    auto at = [&](double f) { return lo + f * d; };
+    std::vector<TfPoint> p;
+    if (name == "grey-ramp") {
+        p = {{at(0.0), 0, 0, 0, 0}, {at(1.0), 1, 1, 1, sigmaMax}};
+    } else if (name == "hot") {
+        p = {{at(0.0), 0, 0, 0, 0},
+             {at(0.3), 0.8, 0.1, 0.0, 0.1 * sigmaMax},
+             {at(0.6), 1.0, 0.6, 0.0, 0.5 * sigmaMax},
+             {at(1.0), 1.0, 1.0, 0.9, sigmaMax}};
+    } else if (name == "cool-warm") {
+        p = {{at(0.0), 0.23, 0.30, 0.75, 0},
+             {at(0.5), 0.87, 0.87, 0.87, 0.3 * sigmaMax},
+             {at(1.0), 0.71, 0.02, 0.15, sigmaMax}};
+    } else if (name == "bone") {
+        p = {{at(0.0), 0, 0, 0, 0},
+             {at(0.35), 0.55, 0.35, 0.25, 0},
+             {at(0.5), 0.9, 0.75, 0.6, 0.4 * sigmaMax},
+             {at(1.0), 1.0, 1.0, 0.95, sigmaMax}};
+    } else {
+        throw InputError("", "preset", name,
+                         "unknown transfer function preset (grey-ramp, hot, cool-warm, bone)");
+    }
+    return fromSigma(std::move(p));
+}
+
+int TransferFunction::pieceIndex(double v) const {
+    const auto it = std::upper_bound(m_points.begin(), m_points.end(), v,
+                                     [](double x, const TfPoint& p) { return x < p.v; });
+    return int(it - m_points.begin()) - 1;
+}
+
+TfSample TransferFunction::operator()(double v) const {
+    if (m_points.empty())
+        return {};
+    const int i = pieceIndex(v);
+    if (i < 0) {
+        const TfPoint& p = m_points.front();
+        return {p.r, p.g, p.b, p.sigma};
+    }
+    if (i >= int(m_points.size()) - 1) {
+        const TfPoint& p = m_points.back();
+        return {p.r, p.g, p.b, p.sigma};
+    }
+    const TfPoint& a = m_points[size_t(i)];
+    const TfPoint& b = m_points[size_t(i) + 1];
+    const double f = (v - a.v) / (b.v - a.v); // b.v > v >= a.v, so b.v > a.v
+    return {a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b),
+            a.sigma + f * (b.sigma - a.sigma)};
+}
+
+std::vector<double> TransferFunction::controlValues() const {
+    std::vector<double> v;
+    for (const auto& p : m_points)
+        if (v.empty() || v.back() != p.v)
+            v.push_back(p.v);
+    return v;
+}
+
+double TransferFunction::maxSigma(double lo, double hi) const {
+    if (m_points.empty())
+        return 0.0;
+    // A piecewise-linear function attains its maximum on [lo, hi] at an end or a control point;
+    // at a step both sides count (the one below is approached, so it is a supremum).
+    double m = std::max((*this)(lo).sigma, (*this)(hi).sigma);
+    for (size_t i = 0; i < m_points.size(); ++i)
+        if (m_points[i].v >= lo && m_points[i].v <= hi)
+            m = std::max(m, m_points[i].sigma);
+    return m;
+}
+
+nlohmann::json TransferFunction::toJson() const {
+    nlohmann::json pts = nlohmann::json::array();
+    for (const auto& p : m_points)
+        pts.push_back({p.v, p.r, p.g, p.b, p.sigma});
+    return {{"points", pts}};
+}
+
+} // namespace dvrx

@@ -1,0 +1,61 @@
+#pragma once
+/// \file transfer_function.h
+/// The piecewise-linear transfer function of SPEC §2: control points (v, r, g, b, σ) sorted by
+/// v; r, g, b ≥ 0 emitted colour (not premultiplied), σ ≥ 0 extinction per world unit.
+/// Two points may share a v (a step): the later point holds from that value on. Below the first
+/// and above the last point the TF is constant.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace dvrx {
+
+struct TfPoint {
+    double v = 0, r = 0, g = 0, b = 0, sigma = 0;
+};
+
+/// Colour and extinction at one value.
+struct TfSample {
+    double r = 0, g = 0, b = 0, sigma = 0;
+};
+
+class TransferFunction {
+public:
+    TransferFunction() = default;
+    /// σ form. Throws InputError (field "points[i]") on unsorted, negative or non-finite points
+    /// or an empty list.
+    static TransferFunction fromSigma(std::vector<TfPoint> points);
+    /// α form: each control point's α over `unitDistance` d becomes σ = −ln(1−α)/d, and σ is then
+    /// interpolated linearly (SPEC §2). α must lie in [0, 1); α = 1 is clamped to 1 − 1e-12
+    /// (documented in docs/transfer_functions.md) because it has no finite σ.
+    static TransferFunction fromAlpha(std::vector<TfPoint> alphaPoints, double unitDistance);
+    /// A named preset spread over [lo, hi]: "grey-ramp", "hot", "cool-warm", "bone". Throws
+    /// InputError for an unknown name.
+    static TransferFunction preset(const std::string& name, double lo, double hi,
+                                   double sigmaMax);
+    static std::vector<std::string> presetNames();
+
+    /// Evaluate at v (the later point of a step holds at the step value itself).
+    TfSample operator()(double v) const;
+    /// Index i of the linear piece that holds v: v in [points[i].v, points[i+1].v), or −1 below
+    /// the first point, or size()−1 at and above the last.
+    int pieceIndex(double v) const;
+
+    const std::vector<TfPoint>& points() const { return m_points; }
+    /// Distinct control values, ascending: where the TF's derivative may jump.
+    std::vector<double> controlValues() const;
+    /// Largest σ over values in [lo, hi] (exact for a piecewise-linear TF).
+    double maxSigma(double lo, double hi) const;
+    /// True when σ = 0 for every value in [lo, hi]: a cell whose values stay there is empty.
+    bool transparentOver(double lo, double hi) const { return maxSigma(lo, hi) <= 0.0; }
+
+    nlohmann::json toJson() const;
+
+private:
+    explicit TransferFunction(std::vector<TfPoint> p) : m_points(std::move(p)) {}
+    std::vector<TfPoint> m_points;
+};
+
+} // namespace dvrx

@@ -1,0 +1,19 @@
+# One Catch2 binary per part: tests/<part>_<feature>_test.cpp → dvrx_<part>_tests.
+# Tests that read ../shared/data get its path from DVRX_SHARED_DATA (skipped when absent).
+set(DVRX_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real volumes")
+foreach(part core raycast projection crossval apps)
+    file(GLOB part_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}_*_test.cpp)
+    if(NOT part_tests)
+        continue()
+    endif()
+    add_executable(dvrx_${part}_tests ${part_tests} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
+    target_link_libraries(dvrx_${part}_tests PRIVATE dvrx::core dvrx::raycast dvrx::projection
+                          dvrx::crossval Catch2::Catch2WithMain dvrx_options)
+    target_compile_definitions(dvrx_${part}_tests PRIVATE
+        DVRX_SHARED_DATA="${DVRX_SHARED_DATA}"
+        DVRX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        DVRX_BINARY="$<TARGET_FILE:dvrx>")
+    add_dependencies(dvrx_${part}_tests dvrx)
+    catch_discover_tests(dvrx_${part}_tests TEST_PREFIX "${part}:"
+        PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}")
+endforeach()

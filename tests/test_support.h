@@ -1,0 +1,29 @@
+#pragma once
+// Helpers shared by the tests: paths to the repo, the shared data and the built binary, a
+// scratch folder, and running the dvrx binary.
+
+#include <filesystem>
+#include <string>
+
+namespace dvrx::test {
+
+std::filesystem::path sourceDir();
+/// ../shared/data, or "" when it is not there (tests that need it then SKIP via SUCCEED+return).
+std::filesystem::path sharedData();
+bool haveSharedData();
+std::filesystem::path dvrxBinary();
+/// A fresh empty folder under the system temp dir, unique per call.
+std::filesystem::path scratchDir(const std::string& tag);
+
+struct CommandResult {
+    int exitCode = -1;
+    std::string out; ///< stdout
+    std::string err; ///< stderr
+};
+/// Run `dvrx <args>` through /bin/sh (args are passed as given: quote them yourself).
+CommandResult runDvrx(const std::string& args);
+
+void writeText(const std::filesystem::path& p, const std::string& text);
+std::string readText(const std::filesystem::path& p);
+
+} // namespace dvrx::test
