@@ -1,6 +1,51 @@
-#include <cstdio>
+// dvrx: tells why two direct volume renderings differ. This file only dispatches to the
+// subcommands and turns bad input into one message and exit status 2 (SPEC §10).
 
-int main() {
-    std::puts("dvrx " DVRX_VERSION);
-    return 0;
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.h"
+#include "core/error.h"
+#include "core/reproduction.h"
+
+int main(int argc, char** argv) {
+    using namespace dvrx::app;
+    CLI::App app{"dvrx — data-level comparison of direct volume rendering algorithms", "dvrx"};
+    app.set_version_flag("--version", std::string("dvrx ") + dvrx::dvrxVersion());
+    app.require_subcommand(1);
+    GlobalOptions g{argc, argv};
+    std::map<CLI::App*, Command> commands;
+    auto add = [&](Command (*fn)(CLI::App&, const GlobalOptions&)) {
+        const size_t before = app.get_subcommands({}).size();
+        Command c = fn(app, g);
+        auto subs = app.get_subcommands({});
+        if (subs.size() > before)
+            commands[subs.back()] = std::move(c);
+    };
+    add(addRenderCommand);
+    add(addListCommand);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::Success& e) {
+        return app.exit(e); // --help, --version
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "dvrx: error: " << e.what() << " (see 'dvrx --help')\n";
+        return 2;
+    }
+    try {
+        for (auto& [sub, cmd] : commands)
+            if (sub->parsed())
+                return cmd();
+    } catch (const dvrx::InputError& e) {
+        std::cerr << "dvrx: error: " << e.message() << "\n";
+        return 2;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "dvrx: error: out of memory (lower --max-voxels/--max-pixels or the size)\n";
+        return 2;
+    }
+    return 2;
 }

@@ -25,6 +25,8 @@ struct RenderOptions {
     double threshold = 0.06;               ///< stopping condition A ≥ T (SPEC §6)
     double step = 0.0;                     ///< regular sampling step (world units); 0: default
     bool earlyExit = true;                 ///< stop rays once A ≥ 1 − ε and no metric needs more
+    bool emptySpaceSkipping = true;        ///< skip bricks that are transparent under the TF
+    std::string traversal;                 ///< ray traversal: "" (default) or "embree-faces"
     Progress* progress = nullptr;          ///< ticks once per finished pixel row of a tile
 };
 

@@ -4,7 +4,9 @@
 /// and string attributes that record how it was made. Written as one OpenEXR file (SPEC §7):
 /// float32 channels, ZIP compression, one string attribute per entry of `attributes`.
 
+#include <deque>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <utility>
@@ -21,7 +23,8 @@ public:
     int height() const { return m_height; }
     size_t pixelCount() const { return size_t(m_width) * size_t(m_height); }
 
-    /// Add a channel filled with `fill` (or return the existing one of that name).
+    /// Add a channel filled with `fill` (or return the existing one of that name). The reference
+    /// stays valid while the image lives, also when more channels are added.
     std::vector<float>& addChannel(const std::string& name, float fill = 0.0f);
     /// The channel of that name, or nullptr.
     const std::vector<float>* find(const std::string& name) const;
@@ -42,7 +45,7 @@ public:
 
 private:
     int m_width = 0, m_height = 0;
-    std::vector<std::pair<std::string, std::vector<float>>> m_channels;
+    std::deque<std::pair<std::string, std::vector<float>>> m_channels; ///< deque: stable references
     std::map<std::string, std::string> m_attributes;
 };
 
@@ -54,5 +57,13 @@ void writeExr(const LayeredImage& image, const std::filesystem::path& path);
 /// Read every channel (as float) and every string attribute of an EXR file. Throws InputError
 /// naming the file when it is missing or not a valid EXR.
 LayeredImage readExr(const std::filesystem::path& path);
+
+/// Write an output file atomically: `write` is called with a temporary path in the same folder
+/// as `path` (`<path>.tmp-<pid>`), which is then renamed onto `path`. If `write` throws, the
+/// temporary file is removed and the exception propagates, so no partial output remains.
+/// Throws InputError (field "-o", value `path`) when the folder does not exist or the rename
+/// fails. Used by writeExr and the PNG writers; usable for any other output file.
+void writeFileAtomically(const std::filesystem::path& path,
+                         const std::function<void(const std::filesystem::path& tmp)>& write);
 
 } // namespace dvrx

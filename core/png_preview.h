@@ -31,4 +31,22 @@ struct MetricPngOptions {
 void writeMetricPng(const LayeredImage& image, const std::string& channel,
                     const std::filesystem::path& path, const MetricPngOptions& options);
 
+/// Where writeMetricPng puts things, in pixels of the PNG (origin top left), and the value
+/// range it maps. The image sits at the top left; with `colorBar` a dark panel to its right
+/// holds the title, the bar and its labels, and the PNG is at least tall enough for a 128 px
+/// bar (rows below a shorter image are panel colour).
+struct MetricPngLayout {
+    int width = 0, height = 0; ///< the whole PNG
+    int scale = 1;             ///< text scale: 2 for images of 256 px or more, else 1
+    /// The colour bar covers [barX0, barX1) × [barY0, barY1): its top row shows `hi`
+    /// (colour map at 1), its bottom row `lo` (colour map at 0). All 0 without a bar.
+    int barX0 = 0, barY0 = 0, barX1 = 0, barY1 = 0;
+    double lo = 0.0, hi = 1.0; ///< the values mapped to the colour map's ends
+};
+
+/// The layout and resolved range writeMetricPng uses for this channel and these options.
+/// Throws InputError when the channel is missing.
+MetricPngLayout metricPngLayout(const LayeredImage& image, const std::string& channel,
+                                const MetricPngOptions& options);
+
 } // namespace dvrx

@@ -1,12 +1,80 @@
 #include "raycast/ray_exact.h"
 
-#include <stdexcept>
+#include <atomic>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "raycast/exact_trace.h"
 
 namespace dvrx::raycast {
 
-// Placeholder until the implementation lands (same session); never reached by tests.
-RenderResult renderRayExact(const Scene&, const Camera&, const RenderOptions&) {
-    throw std::logic_error("ray-exact: not implemented yet");
+RenderResult renderRayExact(const Scene& scene, const Camera& camera, const RenderOptions& opt) {
+    const auto start = std::chrono::steady_clock::now();
+    const int width = camera.imageWidth(), height = camera.imageHeight();
+
+    // Output channels: R, G, B, A, then one per requested metric, in renderChannelNames order.
+    RenderResult result;
+    result.image = LayeredImage(width, height);
+    const std::vector<Metric> metrics = opt.metrics.list();
+    std::vector<std::string> names = {"R", "G", "B", "A"};
+    for (Metric m : metrics)
+        names.emplace_back(metricName(m));
+    for (const auto& n : names)
+        result.image.addChannel(n);
+    // Pointers only after every channel exists: adding one may move the others' headers.
+    std::vector<float*> channels;
+    for (const auto& n : names)
+        channels.push_back(result.image.find(n)->data());
+    float* const* rgba = channels.data();
+    float* const* metricChannels = channels.data() + 4;
+
+    const ExactSegmentIntegrator integrator(scene.tf);
+    ExactRayOptions rayOpt;
+    rayOpt.threshold = opt.threshold;
+    rayOpt.measureMetrics = !metrics.empty();
+    rayOpt.earlyExit = opt.earlyExit;
+
+    std::atomic<int64_t> segments{0}, raysHit{0}, raysEarly{0}, quadEvals{0};
+    parallelFor2D(width, height, 16, opt.threads, [&](const Tile& tile) {
+        // Per-tile scratch: reserved once, reused by every ray of the tile.
+        ExactScratch scratch;
+        scratch.splits.reserve(64);
+        scratch.pieces.reserve(64);
+        int64_t tSegments = 0, tHit = 0, tEarly = 0, tQuad = 0;
+        for (int y = tile.y0; y < tile.y1; ++y)
+            for (int x = tile.x0; x < tile.x1; ++x) {
+                const ExactRayResult r =
+                    traceExactRay(scene.grid, integrator, camera.pixelRay(x, y), rayOpt, scratch);
+                const size_t idx = size_t(y) * size_t(width) + size_t(x);
+                rgba[0][idx] = float(r.rgba.color.r);
+                rgba[1][idx] = float(r.rgba.color.g);
+                rgba[2][idx] = float(r.rgba.color.b);
+                rgba[3][idx] = float(r.rgba.alpha);
+                for (size_t m = 0; m < metrics.size(); ++m)
+                    metricChannels[m][idx] = float(r.metrics[metrics[m]]);
+                tSegments += r.segments;
+                tHit += r.hit ? 1 : 0;
+                tEarly += r.terminatedEarly ? 1 : 0;
+                tQuad += r.quadratureEvals;
+            }
+        segments += tSegments;
+        raysHit += tHit;
+        raysEarly += tEarly;
+        quadEvals += tQuad;
+        if (opt.progress)
+            opt.progress->add(int64_t(tile.x1 - tile.x0) * (tile.y1 - tile.y0));
+    });
+
+    result.stats["segments"] = double(segments.load());
+    result.stats["rays_hit"] = double(raysHit.load());
+    result.stats["rays_terminated_early"] = double(raysEarly.load());
+    result.stats["quadrature_evals"] = double(quadEvals.load());
+    result.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
 }
 
 } // namespace dvrx::raycast

@@ -1,0 +1,159 @@
+#include "apps/cli_common.h"
+
+#include <cmath>
+#include <regex>
+#include <unistd.h>
+
+#include "core/error.h"
+#include "projection/algorithms.h"
+#include "raycast/algorithms.h"
+
+namespace dvrx::app {
+
+void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
+    cmd.add_option("scene", o.scenePath, "Scene file (JSON, see scenes/README.md)")->required();
+    cmd.add_option("--size", o.size, "Image size WxH (overrides the scene)");
+    cmd.add_option("--view", o.view, "Orbit view AZ,EL[,ROLL] in degrees (overrides the scene)");
+    cmd.add_option("--threshold", o.threshold, "Stopping condition A >= T for the metrics, T in (0,1]");
+    cmd.add_option("--step", o.step, "Regular sampling step in world units (ray-regular*, proj-texture)");
+    cmd.add_option("--projection", o.projection, "orthographic or perspective (overrides the scene)");
+    cmd.add_option("--nan-as", o.nanAs, "Map NaN/Inf samples in the data to this value");
+    cmd.add_option("--max-voxels", o.maxVoxels, "Largest volume a run may allocate (samples)");
+    cmd.add_option("--max-pixels", o.maxPixels, "Largest image a run may allocate (pixels)");
+    cmd.add_option("--threads", o.threads, "Worker threads (0: all cores)");
+    cmd.add_option("--metrics", o.metrics,
+                   "Metric layers: all, none, or a list like ncells,vdist,pdepth");
+    cmd.add_flag("--json", o.json, "Machine-readable summary on stdout");
+    cmd.add_flag("--quiet", o.quiet, "No progress or summary text");
+    cmd.add_flag("--no-early-exit", o.noEarlyExit, "Integrate every ray to the volume exit");
+    cmd.add_flag("--no-empty-skip", o.noSkip, "Do not skip bricks that are transparent under the TF");
+    cmd.add_flag("--stats", o.stats, "Print the renderer's counters (cells visited, skipped, ...)");
+    cmd.add_option("--traversal", o.traversal,
+                   "Ray traversal: cell-walk (default) or embree-faces (validation, small volumes)");
+}
+
+SceneOverrides makeOverrides(const CommonOptions& o) {
+    SceneOverrides ov;
+    if (!o.size.empty()) {
+        static const std::regex re(R"(^\s*(\d{1,9})\s*[xX]\s*(\d{1,9})\s*$)");
+        std::smatch m;
+        if (!std::regex_match(o.size, m, re))
+            throw InputError("", "--size", o.size, "expected WxH, e.g. 512x512");
+        const int w = std::stoi(m[1]), h = std::stoi(m[2]);
+        if (w < 1 || h < 1)
+            throw InputError("", "--size", o.size, "image size must be at least 1x1");
+        ov.width = w;
+        ov.height = h;
+    }
+    if (!o.view.empty()) {
+        std::vector<double> v;
+        std::stringstream ss(o.view);
+        std::string part;
+        while (std::getline(ss, part, ',')) {
+            try {
+                size_t used = 0;
+                const double d = std::stod(part, &used);
+                if (used != part.size() || !std::isfinite(d))
+                    throw std::invalid_argument(part);
+                v.push_back(d);
+            } catch (const std::exception&) {
+                throw InputError("", "--view", o.view, "expected AZ,EL[,ROLL] in degrees");
+            }
+        }
+        if (v.size() < 2 || v.size() > 3)
+            throw InputError("", "--view", o.view, "expected AZ,EL[,ROLL] in degrees");
+        OrbitView ovw;
+        ovw.azimuth = v[0];
+        ovw.elevation = v[1];
+        ovw.roll = v.size() > 2 ? v[2] : 0.0;
+        ov.view = ovw;
+    }
+    if (o.threshold)
+        validateThreshold(*o.threshold, "", "--threshold");
+    ov.threshold = o.threshold;
+    if (!o.projection.empty()) {
+        if (o.projection == "orthographic")
+            ov.projection = Projection::Orthographic;
+        else if (o.projection == "perspective")
+            ov.projection = Projection::Perspective;
+        else
+            throw InputError("", "--projection", o.projection,
+                             "expected orthographic or perspective");
+    }
+    if (o.nanAs && !std::isfinite(*o.nanAs))
+        throw InputError("", "--nan-as", std::to_string(*o.nanAs), "must be a finite number");
+    ov.nanAs = o.nanAs;
+    if (o.maxVoxels < 8)
+        throw InputError("", "--max-voxels", std::to_string(o.maxVoxels), "must be >= 8");
+    if (o.maxPixels < 1)
+        throw InputError("", "--max-pixels", std::to_string(o.maxPixels), "must be >= 1");
+    ov.limits.maxVoxels = o.maxVoxels;
+    ov.limits.maxPixels = o.maxPixels;
+    if (o.threads < 0)
+        throw InputError("", "--threads", std::to_string(o.threads), "must be >= 0");
+    if (o.step && !(*o.step > 0 && std::isfinite(*o.step)))
+        throw InputError("", "--step", std::to_string(*o.step), "must be a finite number > 0");
+    if (!o.traversal.empty() && o.traversal != "cell-walk" && o.traversal != "embree-faces")
+        throw InputError("", "--traversal", o.traversal, "expected cell-walk or embree-faces");
+    MetricSet::parse(o.metrics); // validate early
+    return ov;
+}
+
+RenderOptions makeRenderOptions(const CommonOptions& o, const Scene& scene) {
+    RenderOptions r;
+    r.threads = o.threads;
+    r.metrics = MetricSet::parse(o.metrics);
+    r.threshold = scene.threshold;
+    r.step = o.step ? *o.step : scene.step.value_or(0.0);
+    r.earlyExit = !o.noEarlyExit;
+    r.emptySpaceSkipping = !o.noSkip;
+    r.traversal = o.traversal == "cell-walk" ? "" : o.traversal;
+    return r;
+}
+
+const AlgorithmRegistry& registry() {
+    static const AlgorithmRegistry reg = [] {
+        AlgorithmRegistry r;
+        raycast::registerAlgorithms(r);
+        projection::registerAlgorithms(r);
+        return r;
+    }();
+    return reg;
+}
+
+const AlgorithmInfo& requireAlgorithm(const std::string& name, const std::string& option) {
+    const AlgorithmInfo* a = registry().find(name);
+    if (!a) {
+        std::string names;
+        for (const auto& x : registry().all())
+            names += (names.empty() ? "" : ", ") + x.name;
+        throw InputError("", option, name, "unknown algorithm (one of: " + names + ")");
+    }
+    if (!a->built())
+        throw InputError("", option, name,
+                         "this algorithm is not built yet in this version (see `dvrx list`)");
+    return *a;
+}
+
+void checkOutputPath(const std::filesystem::path& p, const std::string& option,
+                     const std::string& extension) {
+    if (p.empty())
+        throw InputError("", option, "", "an output file is required");
+    if (p.extension() != extension)
+        throw InputError("", option, p.string(), "expected a file name ending in " + extension);
+    const auto dir = p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec))
+        throw InputError("", option, p.string(),
+                         "the folder " + dir.string() + " does not exist");
+    if (std::filesystem::is_directory(p, ec))
+        throw InputError("", option, p.string(), "is a directory");
+    if (::access(dir.c_str(), W_OK) != 0)
+        throw InputError("", option, p.string(), "the folder " + dir.string() + " is not writable");
+}
+
+bool progressWanted(const CommonOptions& o) {
+    return !o.json && !o.quiet && ::isatty(STDERR_FILENO) == 1;
+}
+
+} // namespace dvrx::app

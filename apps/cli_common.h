@@ -1,0 +1,60 @@
+#pragma once
+// Shared pieces of the dvrx command: option parsing helpers, the algorithm registry, output
+// path checks. apps/ only parses arguments and calls the libraries (STYLE point 1).
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "core/algorithm.h"
+#include "core/scene.h"
+
+namespace dvrx::app {
+
+/// Options every command that renders shares (SPEC §8).
+struct CommonOptions {
+    std::string scenePath;
+    std::string size;        ///< "WxH"
+    std::string view;        ///< "AZ,EL[,ROLL]"
+    std::optional<double> threshold;
+    std::optional<double> step;
+    std::string projection;  ///< "orthographic" | "perspective" | ""
+    std::optional<double> nanAs;
+    int64_t maxVoxels = int64_t(1) << 30;
+    int64_t maxPixels = int64_t(1) << 26;
+    int threads = 0;
+    std::string metrics = "all";
+    bool json = false;
+    bool quiet = false;
+    bool noEarlyExit = false;
+    bool noSkip = false;       ///< --no-empty-skip
+    bool stats = false;        ///< --stats: print the renderer's counters
+    std::string traversal;     ///< --traversal
+};
+
+/// Register the shared options on a subcommand.
+void addCommonOptions(CLI::App& cmd, CommonOptions& o);
+
+/// Turn the shared options into scene overrides; throws InputError naming the option.
+SceneOverrides makeOverrides(const CommonOptions& o);
+
+/// Render options from the shared options and the loaded scene.
+RenderOptions makeRenderOptions(const CommonOptions& o, const Scene& scene);
+
+/// Every algorithm of SPEC §4, with the built ones attached.
+const AlgorithmRegistry& registry();
+
+/// The algorithm of that name, built; throws InputError(field = option) otherwise.
+const AlgorithmInfo& requireAlgorithm(const std::string& name, const std::string& option);
+
+/// Check before any work that an output file can be written: the folder exists and is
+/// writable, the name has the expected extension. Throws InputError(field = option).
+void checkOutputPath(const std::filesystem::path& p, const std::string& option,
+                     const std::string& extension);
+
+/// Progress bars only on a TTY and not in --json / --quiet.
+bool progressWanted(const CommonOptions& o);
+
+} // namespace dvrx::app

@@ -1,0 +1,147 @@
+// `dvrx render SCENE --algo NAME -o OUT.exr`: one algorithm, one layered EXR (R,G,B,A and the
+// requested metric channels, reproduction attributes), a PNG preview beside it and, with
+// --metric-pngs, one colour-mapped PNG per metric.
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/cli_common.h"
+#include "apps/commands.h"
+#include "core/colormap.h"
+#include "core/error.h"
+#include "core/png_preview.h"
+#include "core/progress.h"
+#include "core/reproduction.h"
+
+namespace dvrx::app {
+namespace {
+
+struct RenderArgs {
+    CommonOptions common;
+    std::string algo = "ray-exact";
+    std::string output;
+    bool noPng = false;
+    bool metricPngs = false;
+    std::string colormap = "rainbow";
+    std::vector<double> background = {0.0, 0.0, 0.0};
+};
+
+/// Removes what it was given unless released: no partial output on failure (SPEC §10).
+class OutputGuard {
+public:
+    void add(const std::filesystem::path& p) { m_paths.push_back(p); }
+    void release() { m_paths.clear(); }
+    ~OutputGuard() {
+        for (const auto& p : m_paths) {
+            std::error_code ec;
+            std::filesystem::remove(p, ec);
+        }
+    }
+
+private:
+    std::vector<std::filesystem::path> m_paths;
+};
+
+int runRender(const RenderArgs& args, const GlobalOptions& g) {
+    const auto& c = args.common;
+    // Validate everything before any work.
+    const SceneOverrides overrides = makeOverrides(c);
+    const AlgorithmInfo& algo = requireAlgorithm(args.algo, "--algo");
+    const std::filesystem::path out = args.output;
+    checkOutputPath(out, "-o", ".exr");
+    const ColorMapKind cmap = parseColorMap(args.colormap);
+    if (args.background.size() != 3)
+        throw InputError("", "--background", std::to_string(args.background.size()) + " values",
+                         "expected R,G,B");
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const Scene scene = loadScene(c.scenePath, overrides);
+    const double loadSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Camera camera = scene.makeCamera();
+    RenderOptions ro = makeRenderOptions(c, scene);
+
+    Progress progress(algo.name, int64_t(scene.width) * scene.height, progressWanted(c));
+    ro.progress = &progress;
+    RenderResult result = algo.render(scene, camera, ro);
+    progress.done();
+
+    LayeredImage& img = result.image;
+    addSceneAttributes(img, scene, camera);
+    addRunAttributes(img, "", algo.name, ro, result);
+    addCommandAttribute(img, g.argc, g.argv);
+    img.attributes()["dvrx:timeLoadSeconds"] = nlohmann::json(loadSeconds).dump();
+
+    OutputGuard guard;
+    std::vector<std::string> written;
+    writeExr(img, out);
+    guard.add(out);
+    written.push_back(out.string());
+    const auto stem = out.parent_path() / out.stem();
+    if (!args.noPng) {
+        const auto png = stem.string() + ".png";
+        writeImagePng(img, png, {args.background[0], args.background[1], args.background[2]});
+        guard.add(png);
+        written.push_back(png);
+    }
+    if (args.metricPngs)
+        for (Metric m : ro.metrics.list()) {
+            const std::string name(metricName(m));
+            const auto png = stem.string() + "." + name + ".png";
+            MetricPngOptions mo;
+            mo.map = (m == Metric::Reached) ? ColorMapKind::Grey : cmap;
+            mo.title = name;
+            writeMetricPng(img, name, png, mo);
+            guard.add(png);
+            written.push_back(png);
+        }
+    guard.release();
+
+    if (c.json) {
+        nlohmann::json j = {{"algorithm", algo.name},
+                            {"scene", scene.path.string()},
+                            {"width", img.width()},
+                            {"height", img.height()},
+                            {"seconds", result.seconds},
+                            {"load_seconds", loadSeconds},
+                            {"threads", img.attributes()["dvrx:threads"]},
+                            {"stats", result.stats},
+                            {"channels", img.channelNames()},
+                            {"outputs", written}};
+        std::cout << j.dump(2) << "\n";
+    } else if (!c.quiet) {
+        std::printf("%s on %s: %dx%d in %.3f s (%s threads)\n", algo.name.c_str(),
+                    scene.name.c_str(), img.width(), img.height(), result.seconds,
+                    img.attributes()["dvrx:threads"].c_str());
+        if (c.stats)
+            for (const auto& [k, v] : result.stats)
+                std::printf("  %-28s %.6g\n", k.c_str(), v);
+        std::printf("Wrote:\n");
+        for (const auto& w : written)
+            std::printf("  %s\n", w.c_str());
+    }
+    return 0;
+}
+
+} // namespace
+
+Command addRenderCommand(CLI::App& app, const GlobalOptions& g) {
+    auto* cmd = app.add_subcommand("render", "Render a scene with one algorithm into a layered EXR");
+    auto args = std::make_shared<RenderArgs>();
+    addCommonOptions(*cmd, args->common);
+    cmd->add_option("--algo", args->algo, "Algorithm (see `dvrx list`)");
+    cmd->add_option("-o,--output", args->output, "Output EXR file")->required();
+    cmd->add_flag("--no-png", args->noPng, "Do not write the PNG preview beside the EXR");
+    cmd->add_flag("--metric-pngs", args->metricPngs,
+                  "Also write one colour-mapped PNG per metric (OUT.<metric>.png)");
+    cmd->add_option("--colormap", args->colormap, "rainbow, grey, viridis or diverging");
+    cmd->add_option("--background", args->background, "Preview background R,G,B in [0,1]")
+        ->delimiter(',')
+        ->expected(3);
+    return [args, &g]() { return runRender(*args, g); };
+}
+
+} // namespace dvrx::app

@@ -1,0 +1,125 @@
+// Cell-projector benchmark (not a test): proj-face-data against ray-face-data on the same scene,
+// 1 and 2 threads, image only (--metrics none), medians of N runs. Volumes: a 64³ (and 128³)
+// smooth field built here, engine 256×256×128 and bonsai 256³ from ../shared/data when present.
+//
+//   build/bench/dvrx_projection_bench [--runs N] [--size S] [--data DIR] [--quick]
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/scene.h"
+#include "core/volume_io.h"
+#include "projection/projector.h"
+#include "raycast/ray_caster.h"
+
+using namespace dvrx;
+
+namespace {
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+double timeIt(int runs, const std::function<void()>& fn) {
+    std::vector<double> t;
+    for (int i = 0; i < runs; ++i) {
+        const auto a = std::chrono::steady_clock::now();
+        fn();
+        t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+    }
+    return median(t);
+}
+
+Grid smoothField(int n) {
+    std::vector<float> v(size_t(n) * n * n);
+    const glm::dvec3 c[3] = {{0.35, 0.4, 0.5}, {0.65, 0.55, 0.45}, {0.5, 0.7, 0.6}};
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const glm::dvec3 p = glm::dvec3(i, j, k) / double(n - 1);
+                double s = 0;
+                for (const auto& ci : c)
+                    s += std::exp(-glm::dot(p - ci, p - ci) / 0.02);
+                v[size_t(i) + size_t(n) * (size_t(j) + size_t(n) * k)] = float(std::min(1.0, s));
+            }
+    return Grid({n, n, n}, {1, 1, 1}, {0, 0, 0}, std::move(v));
+}
+
+TransferFunction rampTf(double lo, double hi, double from, double sigmaMax) {
+    const double a = lo + from * (hi - lo);
+    return TransferFunction::fromSigma({{lo, 0.1, 0.1, 0.3, 0.0},
+                                        {a, 0.2, 0.3, 0.9, 0.0},
+                                        {0.5 * (a + hi), 0.9, 0.6, 0.2, 0.5 * sigmaMax},
+                                        {hi, 1.0, 1.0, 0.9, sigmaMax}});
+}
+
+void benchScene(const char* name, Scene& scene, int size, int runs) {
+    const Camera cam = Camera::fromOrbit(Projection::Orthographic, OrbitView{30, 20, 0, 1},
+                                         scene.grid.boundsLower(), scene.grid.boundsUpper(),
+                                         size, size);
+    double t[2][2] = {};
+    for (int threads : {1, 2}) {
+        RenderOptions o;
+        o.threads = threads;
+        o.metrics = MetricSet::none();
+        projection::ProjectionOptions p;
+        p.model = projection::SegmentModel::FaceData;
+        t[0][threads - 1] = timeIt(runs, [&] { projection::renderProjection(scene, cam, o, p); });
+        t[1][threads - 1] = timeIt(runs, [&] {
+            raycast::renderRayCaster(scene, cam, o, raycast::SegmentModel::FaceData);
+        });
+    }
+    std::printf("%-10s %dx%d  proj-face-data 1T %.3f s 2T %.3f s (x%.2f) | ray-face-data 1T "
+                "%.3f s 2T %.3f s | proj/ray (2T) %.2f\n",
+                name, size, size, t[0][0], t[0][1], t[0][0] / t[0][1], t[1][0], t[1][1],
+                t[0][1] / t[1][1]);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    int runs = 3, size = 512;
+    bool quick = false;
+    std::filesystem::path data = std::filesystem::path(DVRX_SOURCE_DIR) / ".." / "shared" / "data";
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--runs") && i + 1 < argc)
+            runs = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--size") && i + 1 < argc)
+            size = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--data") && i + 1 < argc)
+            data = argv[++i];
+        else if (!std::strcmp(argv[i], "--quick"))
+            quick = true;
+    }
+    for (int n : quick ? std::vector<int>{64} : std::vector<int>{64, 128}) {
+        Scene s;
+        s.grid = smoothField(n);
+        s.tf = rampTf(0.0, 1.0, 0.3, 0.2);
+        benchScene(("smooth" + std::to_string(n)).c_str(), s, size, runs);
+    }
+    if (quick)
+        return 0;
+    for (const char* file : {"engine_256x256x128_uint8.raw.gz", "bonsai_256x256x256_uint8.raw.gz"}) {
+        const auto path = data / file;
+        if (!std::filesystem::exists(path)) {
+            std::printf("%s: not found, skipped\n", file);
+            continue;
+        }
+        VolumeFileRequest req;
+        req.file = path;
+        Scene s;
+        s.grid = loadVolumeFile(req);
+        s.tf = rampTf(0.0, 255.0, 0.3, 0.05);
+        benchScene(std::string(file).substr(0, std::string(file).find('_')).c_str(), s, size, runs);
+    }
+    return 0;
+}

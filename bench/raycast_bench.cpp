@@ -1,0 +1,253 @@
+// Ray-caster benchmark (not a test): 512², oblique orthographic view, 2 threads, image only
+// (--metrics none, as VTK renders), medians of N runs side by side. Volumes: a 64³ smooth
+// field built here, and engine / bonsai from ../shared/data when they load. Also: the brick
+// size sweep, the TF rebuild time of the brick BVH at 256³, 1 → 2 thread scaling and the
+// sparse-TF (≈10 % of bricks non-empty) against the dense-TF time.
+//
+//   build/bench/dvrx_raycast_bench [--runs N] [--size S] [--data DIR] [--quick]
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/error.h"
+#include "core/scene.h"
+#include "core/volume_io.h"
+#include "raycast/brick_map.h"
+#include "raycast/ray_caster.h"
+#include "raycast/ray_exact.h"
+
+using namespace dvrx;
+using namespace dvrx::raycast;
+
+namespace {
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+/// Median wall time of `runs` calls.
+double timeIt(int runs, const std::function<void()>& fn) {
+    std::vector<double> t;
+    for (int i = 0; i < runs; ++i) {
+        const auto a = std::chrono::steady_clock::now();
+        fn();
+        t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+    }
+    return median(t);
+}
+
+Grid smoothField(int n) {
+    // Three Gaussian blobs in [0, 1]: smooth, with empty space around them.
+    std::vector<float> v(size_t(n) * n * n);
+    const glm::dvec3 c[3] = {{0.35, 0.4, 0.5}, {0.65, 0.55, 0.45}, {0.5, 0.7, 0.6}};
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const glm::dvec3 p = glm::dvec3(i, j, k) / double(n - 1);
+                double s = 0;
+                for (const auto& ci : c)
+                    s += std::exp(-glm::dot(p - ci, p - ci) / 0.02);
+                v[size_t(i) + size_t(n) * (size_t(j) + size_t(n) * k)] = float(std::min(1.0, s));
+            }
+    return Grid({n, n, n}, {1, 1, 1}, {0, 0, 0}, std::move(v));
+}
+
+/// A TF over [lo, hi]: transparent below `from`, then a colour ramp with σ up to sigmaMax.
+TransferFunction rampTf(double lo, double hi, double from, double sigmaMax) {
+    const double a = lo + from * (hi - lo);
+    return TransferFunction::fromSigma({{lo, 0.1, 0.1, 0.3, 0.0},
+                                        {a, 0.2, 0.3, 0.9, 0.0},
+                                        {0.5 * (a + hi), 0.9, 0.6, 0.2, 0.5 * sigmaMax},
+                                        {hi, 1.0, 1.0, 0.9, sigmaMax}});
+}
+
+/// A TF visible everywhere (every brick non-empty).
+TransferFunction denseTf(double lo, double hi, double sigmaMax) {
+    return TransferFunction::fromSigma({{lo, 0.1, 0.1, 0.3, 0.02 * sigmaMax},
+                                        {0.5 * (lo + hi), 0.9, 0.6, 0.2, 0.3 * sigmaMax},
+                                        {hi, 1.0, 1.0, 0.9, sigmaMax}});
+}
+
+struct Volume {
+    std::string name;
+    Scene scene;
+};
+
+bool loadShared(const std::filesystem::path& dir, const std::string& stem, Volume& out) {
+    const std::filesystem::path file = dir / (stem + ".raw.gz");
+    if (!std::filesystem::exists(file))
+        return false;
+    try {
+        VolumeFileRequest req;
+        req.file = file;
+        out.scene.grid = loadVolumeFile(req);
+        out.name = stem;
+        return true;
+    } catch (const InputError& e) {
+        std::printf("(%s not loadable: %s)\n", stem.c_str(), e.message().c_str());
+        return false;
+    } catch (const std::exception& e) {
+        std::printf("(%s not loadable: %s)\n", stem.c_str(), e.what());
+        return false;
+    }
+}
+
+/// The TF threshold at which about `fraction` of the bricks stay non-empty (bisection).
+double sparseFrom(const Grid& grid, double lo, double hi, double fraction) {
+    BrickMap map(grid);
+    double a = 0.0, b = 1.0;
+    for (int it = 0; it < 30; ++it) {
+        const double m = 0.5 * (a + b);
+        map.rebuild(rampTf(lo, hi, m, 1.0));
+        const double f = double(map.nonEmptyCount()) / double(map.brickCount());
+        (f > fraction ? a : b) = m;
+    }
+    return b;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    int runs = 5, size = 512;
+    bool quick = false;
+    std::filesystem::path data = std::filesystem::path(DVRX_SOURCE_DIR) / ".." / "shared" / "data";
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--runs") && i + 1 < argc)
+            runs = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--size") && i + 1 < argc)
+            size = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--data") && i + 1 < argc)
+            data = argv[++i];
+        else if (!std::strcmp(argv[i], "--quick"))
+            quick = true;
+    }
+    const int threads = 2;
+    std::printf("dvrx ray-caster benchmark: %dx%d, oblique view (az 30, el 20), %d threads, "
+                "median of %d runs, --metrics none\n\n",
+                size, size, threads, runs);
+
+    std::vector<Volume> volumes;
+    volumes.push_back({"smooth 64^3", {}});
+    volumes.back().scene.grid = smoothField(64);
+    if (!quick) {
+        Volume v;
+        if (loadShared(data, "engine_256x256x128_uint8", v))
+            volumes.push_back(std::move(v));
+        Volume w;
+        if (loadShared(data, "bonsai_256x256x256_uint8", w))
+            volumes.push_back(std::move(w));
+    }
+
+    for (Volume& vol : volumes) {
+        Scene& scene = vol.scene;
+        const auto [lo, hi] = scene.grid.valueRange();
+        const double extent = glm::length(scene.grid.boundsUpper() - scene.grid.boundsLower());
+        // σ so that a dense ray through the whole box reaches an optical depth of about 4.
+        const double sigma = 4.0 / extent * 4.0;
+        scene.tf = rampTf(lo, hi, 0.25, sigma);
+        const Camera camera = Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1},
+                                                scene.grid.boundsLower(),
+                                                scene.grid.boundsUpper(), size, size);
+        RenderOptions opt;
+        opt.threads = threads;
+        opt.metrics = MetricSet::none();
+        std::printf("## %s (%d x %d x %d)\n\n", vol.name.c_str(), scene.grid.dims().x,
+                    scene.grid.dims().y, scene.grid.dims().z);
+
+        // Brick map: value ranges (per grid) and the TF rebuild (flags + BVH), medians.
+        {
+            std::vector<double> rangeMs, rebuildMs;
+            int64_t nonEmpty = 0, total = 0;
+            for (int r = 0; r < std::max(3, runs); ++r) {
+                BrickMap map(scene.grid, kBrickCells, threads);
+                rangeMs.push_back(map.rangeMs());
+                rebuildMs.push_back(map.rebuild(scene.tf, threads));
+                nonEmpty = map.nonEmptyCount();
+                total = map.brickCount();
+            }
+            std::printf("brick map (%d^3 cells): value ranges %.2f ms (once per grid), TF rebuild "
+                        "(flags + BVH) %.2f ms, %lld of %lld bricks non-empty\n\n",
+                        kBrickCells, median(rangeMs), median(rebuildMs), (long long)nonEmpty,
+                        (long long)total);
+        }
+
+        // The algorithms side by side.
+        std::printf("| algorithm | step | median s | vs ray-face-data |\n|---|---|---|---|\n");
+        auto render = [&](SegmentModel m, const RenderOptions& o) {
+            return timeIt(runs, [&] { renderRayCaster(scene, camera, o, m); });
+        };
+        const double tFace = render(SegmentModel::FaceData, opt);
+        std::printf("| ray-face-data | - | %.4f | 1.00 |\n", tFace);
+        const double tColor = render(SegmentModel::FaceColor, opt);
+        std::printf("| ray-face-color | - | %.4f | %.2f |\n", tColor, tColor / tFace);
+        for (double step : {1.0, 0.5}) {
+            RenderOptions o = opt;
+            o.step = step;
+            const double t = render(SegmentModel::Regular, o);
+            std::printf("| ray-regular | %.2f | %.4f | %.2f |\n", step, t, t / tFace);
+            const double tc = render(SegmentModel::RegularColor, o);
+            std::printf("| ray-regular-color | %.2f | %.4f | %.2f |\n", step, tc, tc / tFace);
+        }
+        if (scene.grid.cellCount() <= 64 * 64 * 64) {
+            const double t = timeIt(1, [&] { renderRayExact(scene, camera, opt); });
+            std::printf("| ray-exact (1 run) | - | %.4f | %.2f |\n", t, t / tFace);
+        }
+        std::printf("\n");
+
+        // Skipping off, 1 thread, early exit off.
+        {
+            RenderOptions o = opt;
+            o.emptySpaceSkipping = false;
+            const double tNoSkip = render(SegmentModel::FaceData, o);
+            o = opt;
+            o.threads = 1;
+            const double t1 = render(SegmentModel::FaceData, o);
+            std::printf("ray-face-data: no skipping %.4f s (skipping saves %.0f%%); 1 thread "
+                        "%.4f s -> 2 threads %.4f s = %.2fx\n",
+                        tNoSkip, 100.0 * (1.0 - tFace / tNoSkip), t1, tFace, t1 / tFace);
+        }
+
+        // Sparse TF (≈10 % of bricks non-empty) against a TF that leaves every brick non-empty.
+        {
+            const double from = sparseFrom(scene.grid, lo, hi, 0.10);
+            Scene sparse = scene;
+            sparse.tf = rampTf(lo, hi, from, sigma);
+            Scene dense = scene;
+            dense.tf = denseTf(lo, hi, sigma * 0.25);
+            BrickMap probe(sparse.grid);
+            probe.rebuild(sparse.tf);
+            const double fraction = double(probe.nonEmptyCount()) / double(probe.brickCount());
+            const double ts = timeIt(runs, [&] {
+                renderRayCaster(sparse, camera, opt, SegmentModel::FaceData);
+            });
+            const double td = timeIt(runs, [&] {
+                renderRayCaster(dense, camera, opt, SegmentModel::FaceData);
+            });
+            std::printf("sparse TF (%.1f%% of bricks non-empty) %.4f s vs dense TF %.4f s: "
+                        "%.0f%% of the dense time\n",
+                        100.0 * fraction, ts, td, 100.0 * ts / td);
+        }
+
+        // Brick size sweep (ray-face-data, the scene's TF).
+        std::printf("brick size sweep (ray-face-data):");
+        for (int b : {4, 8, 16, 32}) {
+            const double t = timeIt(runs, [&] {
+                const RayCaster caster(scene, camera, opt, SegmentModel::FaceData, b);
+                caster.render();
+            });
+            std::printf(" %d^3 %.4f s;", b, t);
+        }
+        std::printf("\n\n");
+    }
+    return 0;
+}

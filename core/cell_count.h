@@ -1,0 +1,55 @@
+#pragma once
+/// \file cell_count.h
+/// The one function that counts the cells a ray crosses between two depths without visiting
+/// them: used for skipped empty space by the ray caster (so `ncells` and `vdist` stay exact)
+/// and by the cell projector for the same purpose.
+///
+/// The cells of a ray are the ones a float64 cell walk produces (docs/conventions.md): the ray
+/// o + t·d (o relative to the grid origin) is cut at its crossings of the interior grid planes
+/// t = (i·s_a − o_a)/d_a, i = 1 … n_a − 2; crossings closer than `eps` to the previous cell
+/// boundary are merged into it (a ray through an edge or a vertex crosses two or three planes
+/// at once), and so are crossings within `eps` of the end. Cells are half-open: a point on a
+/// shared plane belongs to the higher cell.
+
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+#include "core/grid.h"
+
+namespace dvrx {
+
+/// Relative tie tolerance shared by every cell walk in dvrx: two plane crossings closer than
+/// kCellTieRelative·max(tExit, box diagonal) are one crossing.
+inline constexpr double kCellTieRelative = 1e-12;
+
+/// The tie tolerance of one ray whose box chord ends at tExit.
+double cellTieTolerance(const Grid& grid, double tExit);
+
+/// The t (exact float64 expression every walk uses) at which the ray crosses plane `index` of
+/// `axis`: (index·s_axis − o_axis) / d_axis. d_axis must be non-zero.
+inline double planeCrossingT(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir, int axis,
+                             int index) {
+    return (double(index) * grid.spacing()[axis] - originRel[axis]) / dir[axis];
+}
+
+/// Result of countCellsBetween.
+struct CellCrossing {
+    int64_t cells = 0;  ///< cells (segments of positive length) between tA and tB
+    double tLastIn = 0; ///< where the last of them begins (tA when there is one cell)
+};
+
+/// Cells the ray crosses between the cell boundaries tA < tB (each one the box entry, a plane
+/// crossing or the box exit): 1 + the number of distinct merged interior crossings in
+/// (tA + eps, tB − eps). O(1) for rays whose crossing rates on two axes are not (close to) a
+/// ratio of small integers; otherwise — the rays that can run through edges and vertices — the
+/// count merges the crossings one by one with the walk's rule, so ties are counted exactly as
+/// the walk counts them. docs/raycast.md ("Counting skipped cells") gives the argument.
+CellCrossing countCellsBetween(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir, double tA,
+                               double tB, double eps);
+
+/// The same by merging the crossings one by one (the reference for tests; O(cells)).
+CellCrossing countCellsByWalking(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir,
+                                 double tA, double tB, double eps);
+
+} // namespace dvrx

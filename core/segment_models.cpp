@@ -1,0 +1,265 @@
+#include "core/segment_models.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dvrx {
+namespace {
+
+/// Gauss–Legendre rules on [−1, 1]: nodes and weights of the 4- and 8-point rules.
+struct GaussRule {
+    int n;
+    double x[8], w[8];
+};
+constexpr GaussRule kGauss4 = {
+    4,
+    {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526},
+    {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538}};
+constexpr GaussRule kGauss8 = {
+    8,
+    {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
+     0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363},
+    {0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
+     0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763}};
+
+/// The cheapest rule whose remainder stays below 1e-12 relative for an optical depth growing by
+/// at most Δτ over one sub-interval. With τ(d) quadratic, H^{2n}·|f^{(2n)}| ≲ (2n)!/n!·Δτ^n for
+/// f = e^{−τ}, so the n-point remainder is about (n!)³/((2n+1)·((2n)!)²)·Δτ^n·H, relative to
+/// integrals of size ≈ H·Δτ/2: 1.9e-6·Δτ³ for n = 4, 1.8e-14·Δτ⁷ for n = 8
+/// (docs/segment_models.md).
+const GaussRule& ruleFor(double dTau) {
+    return dTau <= 0.008 ? kGauss4 : kGauss8;
+}
+
+/// Below this optical depth a linear piece is integrated by its power series instead.
+constexpr double kSeriesTau = 0.5;
+
+/// (1/L)·∫₀ᴸ (1 − e^{−τ(d)}) dd for τ(d) = x·u + y·u², u = d/L, by the alternating series
+/// Σ_{k≥1} (−1)^{k+1}/k! · ∫₀¹ τ^k du, ∫₀¹ (x·u + y·u²)^k du = Σ_j C(k,j)·x^{k−j}·y^j/(k+j+1).
+/// Terms are bounded by τ(L)^k/k! (τ is monotone in [0, τ(L)]), so for τ(L) ≤ 0.5 twenty terms
+/// leave < 1e-25; the loop stops once a term is below 1e-17 of the sum.
+double seriesOneMinusTransmittance(double x, double y) {
+    constexpr int kMax = 20;
+    double xp[kMax + 1], yp[kMax + 1];
+    xp[0] = yp[0] = 1.0;
+    for (int i = 1; i <= kMax; ++i) {
+        xp[i] = xp[i - 1] * x;
+        yp[i] = yp[i - 1] * y;
+    }
+    double sum = 0.0, invFact = 1.0;
+    for (int k = 1; k <= kMax; ++k) {
+        invFact /= k;
+        double sk = 0.0, binom = 1.0;
+        for (int j = 0; j <= k; ++j) {
+            sk += binom * xp[k - j] * yp[j] / double(k + j + 1);
+            binom = binom * double(k - j) / double(j + 1);
+        }
+        const double term = (k % 2 ? 1.0 : -1.0) * invFact * sk;
+        sum += term;
+        if (std::abs(term) <= 1e-17 * std::abs(sum))
+            break;
+    }
+    return sum;
+}
+
+/// Beyond this optical depth what is left of a linear piece is below e^{−40} of its light.
+constexpr double kTauCut = 40.0;
+
+/// d ≥ 0 where σ0·d + (σ1−σ0)·d²/(2L) = tauTarget (the optical depth of a linear-σ piece).
+double depthAtTau(double length, double sigma0, double sigma1, double tauTarget) {
+    if (tauTarget <= 0.0)
+        return 0.0;
+    const double a = 0.5 * (sigma1 - sigma0) / length, b = sigma0;
+    const double disc = std::max(0.0, b * b + 4.0 * a * tauTarget);
+    const double den = b + std::sqrt(disc);
+    if (den <= 0.0)
+        return length;
+    // Stable root of a·d² + b·d − τ = 0: d = 2τ / (b + √(b² + 4aτ)).
+    return std::clamp(2.0 * tauTarget / den, 0.0, length);
+}
+
+/// The TF's linear piece i (as TransferFunction::pieceIndex numbers them) evaluated at v,
+/// without the step rule: used at the ends of a part of a segment that lies inside piece i.
+TfSample evalPiece(const std::vector<TfPoint>& p, int i, double v) {
+    const int n = int(p.size());
+    auto sample = [](const TfPoint& q) { return TfSample{q.r, q.g, q.b, q.sigma}; };
+    if (i < 0)
+        return sample(p.front());
+    if (i >= n - 1)
+        return sample(p.back());
+    const TfPoint &a = p[size_t(i)], &b = p[size_t(i) + 1];
+    const double w = b.v > a.v ? std::clamp((v - a.v) / (b.v - a.v), 0.0, 1.0) : 1.0;
+    return TfSample{a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,
+                    a.sigma + (b.sigma - a.sigma) * w};
+}
+
+glm::dvec3 rgb(const TfSample& s) { return {s.r, s.g, s.b}; }
+
+} // namespace
+
+SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, glm::dvec3 c1,
+                                  double sigma1) {
+    SegmentColor out;
+    if (!(length > 0.0) || (sigma0 <= 0.0 && sigma1 <= 0.0))
+        return out;
+    out.tau = 0.5 * (sigma0 + sigma1) * length;
+    out.alpha = -std::expm1(-out.tau);
+    if (c0 == c1) {
+        out.color = c0 * out.alpha; // ∫c·σ·e^{−τ} = c·(1 − e^{−τ}) exactly
+        return out;
+    }
+    if (out.tau <= kSeriesTau) {
+        // Small optical depth (the common cell): the power series, no transcendental calls.
+        // I1 = L·α − I0 does not cancel here: both are about L·τ/2.
+        const double i0 = length * seriesOneMinusTransmittance(sigma0 * length,
+                                                                0.5 * (sigma1 - sigma0) * length);
+        const double i1 = length * out.alpha - i0;
+        out.color = (c0 * i0 + c1 * i1) / length;
+        return out;
+    }
+    // With c linear, integration by parts gives C = (c0·I0 + c1·I1)/L where
+    // I0 = ∫(1 − e^{−τ(d)}) dd and I1 = ∫(e^{−τ(d)} − e^{−τ(L)}) dd, both with positive
+    // integrands (no cancellation); I0 + I1 = L·α. Gauss–Legendre on sub-intervals over which
+    // τ grows by ≤ 2 (docs/segment_models.md: relative error < 1e-13).
+    double cut = length, tail = 0.0;
+    if (out.tau > kTauCut) {
+        cut = depthAtTau(length, sigma0, sigma1, kTauCut);
+        tail = length - cut; // there 1 − e^{−τ} = 1 and e^{−τ} − e^{−τL} = 0 to e^{−40}
+    }
+    const double tauCut = std::min(out.tau, kTauCut);
+    const int pieces = std::max(1, int(std::ceil(2.0 * tauCut))); // Δτ ≤ 1 per piece
+    const double em1L = std::expm1(-out.tau);
+    const double slope = 0.5 * (sigma1 - sigma0) / length;
+    const double h = cut / pieces;
+    const GaussRule& rule = ruleFor(2.0 * tauCut / pieces);
+    double i0 = 0.0, i1 = 0.0;
+    for (int p = 0; p < pieces; ++p) {
+        const double mid = (p + 0.5) * h, half = 0.5 * h;
+        for (int k = 0; k < rule.n; ++k) {
+            const double d = mid + rule.x[k] * half;
+            const double tau = d * (sigma0 + slope * d);
+            const double em1 = std::expm1(-tau); // e^{−τ} − 1
+            i0 += rule.w[k] * (-em1);
+            i1 += rule.w[k] * (em1 - em1L); // e^{−τ} − e^{−τL}
+        }
+    }
+    i0 = i0 * 0.5 * h + tail;
+    i1 *= 0.5 * h;
+    out.color = (c0 * i0 + c1 * i1) / length;
+    return out;
+}
+
+SegmentColor integrateDataSegment(const TransferFunction& tf, double length, double sIn,
+                                  double sOut) {
+    const std::vector<TfPoint>& p = tf.points();
+    if (!(length > 0.0) || p.empty())
+        return {};
+    if (sIn == sOut) {
+        const TfSample s = tf(sIn);
+        return integrateLinearPiece(length, rgb(s), s.sigma, rgb(s), s.sigma);
+    }
+    // Cut [sIn, sOut] at every control value strictly inside; on each part the TF is one linear
+    // piece, so σ and c are linear in d. Parts are composited front to back.
+    SegmentColor out;
+    const double dv = sOut - sIn;
+    double tauBefore = 0.0;
+    auto addPart = [&](double va, double vb) {
+        const double da = (va - sIn) / dv * length, db = (vb - sIn) / dv * length;
+        if (!(db > da))
+            return;
+        const int piece = tf.pieceIndex(0.5 * (va + vb));
+        const TfSample a = evalPiece(p, piece, va), b = evalPiece(p, piece, vb);
+        const SegmentColor part = integrateLinearPiece(db - da, rgb(a), a.sigma, rgb(b), b.sigma);
+        out.color += std::exp(-tauBefore) * part.color;
+        tauBefore += part.tau;
+    };
+    double v = sIn;
+    const int n = int(p.size());
+    if (dv > 0.0) {
+        for (int i = 0; i < n; ++i)
+            if (p[size_t(i)].v > v && p[size_t(i)].v < sOut) {
+                addPart(v, p[size_t(i)].v);
+                v = p[size_t(i)].v;
+            }
+    } else {
+        for (int i = n - 1; i >= 0; --i)
+            if (p[size_t(i)].v < v && p[size_t(i)].v > sOut) {
+                addPart(v, p[size_t(i)].v);
+                v = p[size_t(i)].v;
+            }
+    }
+    addPart(v, sOut);
+    out.tau = tauBefore;
+    out.alpha = -std::expm1(-tauBefore);
+    return out;
+}
+
+SegmentColor integrateColorSegment(double length, const TfSample& in, const TfSample& out) {
+    return integrateLinearPiece(length, rgb(in), in.sigma, rgb(out), out.sigma);
+}
+
+SegmentColor sampleSegment(double length, const TfSample& s) {
+    SegmentColor out;
+    if (!(length > 0.0) || s.sigma <= 0.0)
+        return out;
+    out.tau = s.sigma * length;
+    out.alpha = -std::expm1(-out.tau);
+    out.color = rgb(s) * out.alpha;
+    return out;
+}
+
+double linearSigmaDepthAtOpacity(double length, double sigma0, double sigma1, double x) {
+    if (!(x > 0.0))
+        return 0.0;
+    return depthAtTau(length, sigma0, sigma1, -std::log1p(-std::min(x, 1.0 - 1e-300)));
+}
+
+double dataSegmentDepthAtOpacity(const TransferFunction& tf, double length, double sIn,
+                                 double sOut, double x) {
+    const std::vector<TfPoint>& p = tf.points();
+    if (!(x > 0.0) || !(length > 0.0) || p.empty())
+        return 0.0;
+    const double target = -std::log1p(-std::min(x, 1.0 - 1e-300));
+    if (sIn == sOut) {
+        const double sigma = tf(sIn).sigma;
+        return sigma > 0.0 ? std::min(length, target / sigma) : length;
+    }
+    // Walk the same parts as integrateDataSegment until their optical depth reaches the target.
+    const double dv = sOut - sIn;
+    double tauBefore = 0.0, result = length;
+    bool found = false;
+    auto part = [&](double va, double vb) {
+        if (found)
+            return;
+        const double da = (va - sIn) / dv * length, db = (vb - sIn) / dv * length;
+        if (!(db > da))
+            return;
+        const int piece = tf.pieceIndex(0.5 * (va + vb));
+        const double sa = evalPiece(p, piece, va).sigma, sb = evalPiece(p, piece, vb).sigma;
+        const double tau = 0.5 * (sa + sb) * (db - da);
+        if (tauBefore + tau >= target) {
+            result = da + depthAtTau(db - da, sa, sb, target - tauBefore);
+            found = true;
+        }
+        tauBefore += tau;
+    };
+    double v = sIn;
+    const int n = int(p.size());
+    if (dv > 0.0) {
+        for (int i = 0; i < n; ++i)
+            if (p[size_t(i)].v > v && p[size_t(i)].v < sOut) {
+                part(v, p[size_t(i)].v);
+                v = p[size_t(i)].v;
+            }
+    } else {
+        for (int i = n - 1; i >= 0; --i)
+            if (p[size_t(i)].v < v && p[size_t(i)].v > sOut) {
+                part(v, p[size_t(i)].v);
+                v = p[size_t(i)].v;
+            }
+    }
+    part(v, sOut);
+    return std::clamp(result, 0.0, length);
+}
+
+} // namespace dvrx

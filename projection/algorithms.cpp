@@ -1,0 +1,21 @@
+#include "projection/algorithms.h"
+
+#include "projection/projector.h"
+
+namespace dvrx::projection {
+
+void registerAlgorithms(AlgorithmRegistry& registry, Order order) {
+    for (SegmentModel m : {SegmentModel::Gouraud, SegmentModel::FaceData, SegmentModel::FaceColor,
+                           SegmentModel::Texture}) {
+        registry.provide(modelName(m),
+                         [m, order](const Scene& scene, const Camera& camera,
+                                    const RenderOptions& opt) {
+                             ProjectionOptions p;
+                             p.model = m;
+                             p.order = order;
+                             return renderProjection(scene, camera, opt, p);
+                         });
+    }
+}
+
+} // namespace dvrx::projection

@@ -1,0 +1,165 @@
+#include "projection/footprint.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dvrx::projection {
+namespace {
+
+double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
+
+double signedArea(const glm::dvec2* p, int n) {
+    double a = 0.0;
+    for (int i = 0; i < n; ++i)
+        a += cross2(p[i], p[(i + 1) % n]);
+    return 0.5 * a;
+}
+
+} // namespace
+
+void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFacing& facing,
+                          const std::array<bool, 3>& ownsUpper) {
+    m_screen = screen;
+    m_lo = m_hi = screen[0];
+    for (const glm::dvec2& p : screen) {
+        m_lo = glm::min(m_lo, p);
+        m_hi = glm::max(m_hi, p);
+    }
+    m_frontCount = m_backCount = 0;
+    for (int face = 0; face < kFaceCount; ++face) {
+        const Facing fc = facing.f[size_t(face)];
+        if (fc == Facing::EdgeOn)
+            continue;
+        const int a = face / 2, s = face % 2, b = (a + 1) % 3, c = (a + 2) % 3;
+        FaceQuad q;
+        q.face = face;
+        q.corner = {faceCorner(a, s, 0, 0), faceCorner(a, s, 1, 0), faceCorner(a, s, 1, 1),
+                    faceCorner(a, s, 0, 1)};
+        glm::dvec2 p[4];
+        for (int k = 0; k < 4; ++k)
+            p[k] = screen[size_t(q.corner[size_t(k)])];
+        const double area = signedArea(p, 4);
+        q.valid = area != 0.0;
+        const double areaSign = area > 0.0 ? 1.0 : -1.0;
+        // Edge k joins corner k and k+1; the adjacent face and whether the cyclic direction is
+        // the canonical one (from the corner with the varying bit 0 to the one with bit 1).
+        const int adjacent[4] = {2 * c + 0, 2 * b + 1, 2 * c + 1, 2 * b + 0};
+        const bool canonical[4] = {true, true, false, false};
+        for (int k = 0; k < 4; ++k) {
+            const int from = q.corner[size_t(k)], to = q.corner[size_t((k + 1) % 4)];
+            q.edgeFrom[size_t(k)] = canonical[k] ? from : to;
+            q.edgeTo[size_t(k)] = canonical[k] ? to : from;
+            q.inside[size_t(k)] = canonical[k] ? areaSign : -areaSign;
+            const int g = adjacent[k];
+            const Facing gf = facing.f[size_t(g)];
+            if (gf == fc)
+                q.owned[size_t(k)] = q.inside[size_t(k)] > 0.0;
+            else if (gf == Facing::EdgeOn)
+                q.owned[size_t(k)] = (g % 2 == 0) || ownsUpper[size_t(g / 2)];
+            else
+                q.owned[size_t(k)] = false;
+        }
+        if (fc == Facing::Front)
+            m_front[size_t(m_frontCount++)] = q;
+        else
+            m_back[size_t(m_backCount++)] = q;
+    }
+}
+
+bool CellFootprint::insideQuad(const FaceQuad& q, glm::dvec2 c) const {
+    if (!q.valid)
+        return false;
+    for (int k = 0; k < 4; ++k) {
+        const double e = q.inside[size_t(k)] * edge(q.edgeFrom[size_t(k)], q.edgeTo[size_t(k)], c);
+        if (e > 0.0 || (e == 0.0 && q.owned[size_t(k)]))
+            continue;
+        return false;
+    }
+    return true;
+}
+
+int CellFootprint::find(const std::array<FaceQuad, kFaceCount>& quads, int n, glm::dvec2 c) const {
+    for (int i = 0; i < n; ++i)
+        if (insideQuad(quads[size_t(i)], c))
+            return i;
+    return -1;
+}
+
+bool CellFootprint::silhouetteSpan(double yc, double band, double& xl, double& xr) const {
+    // The front quads tile the silhouette: its x-range in the band is the range of their edges'
+    // parts inside the band.
+    const double y0 = yc - band, y1 = yc + band;
+    xl = INFINITY;
+    xr = -INFINITY;
+    for (int i = 0; i < m_frontCount; ++i) {
+        const FaceQuad& q = m_front[size_t(i)];
+        for (int k = 0; k < 4; ++k) {
+            const glm::dvec2 a = m_screen[size_t(q.corner[size_t(k)])];
+            const glm::dvec2 b = m_screen[size_t(q.corner[size_t((k + 1) % 4)])];
+            const double lo = std::min(a.y, b.y), hi = std::max(a.y, b.y);
+            if (hi < y0 || lo > y1)
+                continue;
+            if (hi - lo <= 1e-300) {
+                xl = std::min(xl, std::min(a.x, b.x));
+                xr = std::max(xr, std::max(a.x, b.x));
+                continue;
+            }
+            // The edge's part with y in [y0, y1]: parameters where it enters and leaves.
+            double t0 = (std::max(lo, y0) - a.y) / (b.y - a.y);
+            double t1 = (std::min(hi, y1) - a.y) / (b.y - a.y);
+            t0 = std::clamp(t0, 0.0, 1.0);
+            t1 = std::clamp(t1, 0.0, 1.0);
+            const double xa = a.x + (b.x - a.x) * t0, xb = a.x + (b.x - a.x) * t1;
+            xl = std::min(xl, std::min(xa, xb));
+            xr = std::max(xr, std::max(xa, xb));
+        }
+    }
+    return xl <= xr;
+}
+
+int CellFootprint::buildPolygons(std::array<FootprintPolygon, 9>& out) const {
+    int n = 0;
+    for (int fi = 0; fi < m_frontCount; ++fi) {
+        const FaceQuad& f = m_front[size_t(fi)];
+        if (!f.valid)
+            continue;
+        for (int bi = 0; bi < m_backCount; ++bi) {
+            const FaceQuad& b = m_back[size_t(bi)];
+            if (!b.valid)
+                continue;
+            // Sutherland–Hodgman: the front quad clipped by each edge line of the back quad
+            // (inclusive, so polygons that only touch are kept as degenerate ones).
+            std::array<glm::dvec2, 12> poly{}, next{};
+            int count = 4;
+            for (int k = 0; k < 4; ++k)
+                poly[size_t(k)] = m_screen[size_t(f.corner[size_t(k)])];
+            for (int k = 0; k < 4 && count > 0; ++k) {
+                const glm::dvec2 a = m_screen[size_t(b.edgeFrom[size_t(k)])];
+                const glm::dvec2 e = m_screen[size_t(b.edgeTo[size_t(k)])] - a;
+                const double sgn = b.inside[size_t(k)];
+                auto side = [&](glm::dvec2 p) { return sgn * cross2(e, p - a); };
+                int m = 0;
+                for (int i = 0; i < count; ++i) {
+                    const glm::dvec2 p = poly[size_t(i)], q = poly[size_t((i + 1) % count)];
+                    const double sp = side(p), sq = side(q);
+                    if (sp >= 0.0 && m < 12)
+                        next[size_t(m++)] = p;
+                    if (((sp > 0.0 && sq < 0.0) || (sp < 0.0 && sq > 0.0)) && m < 12)
+                        next[size_t(m++)] = p + (q - p) * (sp / (sp - sq));
+                }
+                poly = next;
+                count = m;
+            }
+            if (count == 0)
+                continue;
+            FootprintPolygon& P = out[size_t(n++)];
+            P.front = fi;
+            P.back = bi;
+            P.count = count;
+            P.v = poly;
+        }
+    }
+    return n;
+}
+
+} // namespace dvrx::projection

@@ -1,0 +1,102 @@
+#pragma once
+/// \file footprint.h
+/// A cell's footprint on the screen (internal to projection/, exposed for its tests): the 8
+/// projected corners, the facing of its 6 faces, the projected front and back faces as quads
+/// with an exact fill rule, and the ≤ 7 polygons where one front and one back face overlap.
+///
+/// Fill rule (docs/projection.md). A pixel centre c belongs to a projected face quad when, for
+/// every edge, the edge function E(c) (evaluated with the edge's endpoints in canonical order,
+/// lower vertex index first, so that every cell sharing the edge computes the same bits) is
+/// strictly on the inside, or E(c) = 0 and the quad owns the edge:
+///  - an edge between two faces of the same facing (inside the silhouette) belongs to the quad
+///    on its positive side — exactly one of the two;
+///  - a silhouette edge between a front and a back face belongs to neither: the ray only
+///    touches the cell there;
+///  - an edge on an edge-on face (the view runs inside the face's plane) belongs to the cell
+///    that owns the face under the half-open convention of docs/conventions.md: the cell's lower
+///    face, or its upper face on the volume's upper boundary.
+/// The front quads of a cell tile its silhouette and so do the back quads, so each covered
+/// pixel centre has exactly one (front, back) pair — its polygon.
+
+#include <array>
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+namespace dvrx::projection {
+
+/// Faces are numbered 2·axis + side; side 0 is the lower face (coordinate i·s), 1 the upper.
+inline constexpr int kFaceCount = 6;
+enum class Facing : int8_t { Back = -1, EdgeOn = 0, Front = 1 };
+
+/// The corner of face (axis, side) at bilinear position (iu, iv) ∈ {0,1}², where u runs along
+/// axis (a+1)%3 and v along (a+2)%3; corners are numbered ix + 2·iy + 4·iz.
+inline int faceCorner(int axis, int side, int iu, int iv) {
+    return (side << axis) | (iu << ((axis + 1) % 3)) | (iv << ((axis + 2) % 3));
+}
+
+struct FaceQuad {
+    int face = -1;
+    std::array<int, 4> corner{};      ///< cyclic: (0,0) (1,0) (1,1) (0,1) in (u, v)
+    std::array<int, 4> edgeFrom{}, edgeTo{}; ///< canonical endpoints (corner ids) of each edge
+    std::array<double, 4> inside{};   ///< +1 / −1: the sign of E on the inside of the edge
+    std::array<bool, 4> owned{};      ///< whether E = 0 counts as inside
+    bool valid = false;               ///< false when the projection is degenerate
+};
+
+struct FootprintPolygon {
+    int front = -1, back = -1; ///< indices into CellFootprint::front / back
+    int count = 0;
+    std::array<glm::dvec2, 12> v{};
+};
+
+/// How the cell's faces face the view, from the exact tests every walk uses.
+struct FaceFacing {
+    std::array<Facing, kFaceCount> f{};
+};
+
+class CellFootprint {
+public:
+    /// `screen[n]` the projected corners; `facing` of the 6 faces; `ownsUpper[a]`: whether the
+    /// cell is the last one on axis a (it then owns its upper face when that is edge-on).
+    void build(const std::array<glm::dvec2, 8>& screen, const FaceFacing& facing,
+               const std::array<bool, 3>& ownsUpper);
+
+    /// Index into front() of the front quad that holds pixel centre c, or −1.
+    int frontAt(glm::dvec2 c) const { return find(m_front, m_frontCount, c); }
+    int backAt(glm::dvec2 c) const { return find(m_back, m_backCount, c); }
+
+    const FaceQuad& front(int i) const { return m_front[size_t(i)]; }
+    const FaceQuad& back(int i) const { return m_back[size_t(i)]; }
+    int frontCount() const { return m_frontCount; }
+    int backCount() const { return m_backCount; }
+    const std::array<glm::dvec2, 8>& screen() const { return m_screen; }
+
+    /// The x-range [xl, xr] of the silhouette within the band |y − yc| ≤ band; false if empty.
+    bool silhouetteSpan(double yc, double band, double& xl, double& xr) const;
+    /// Screen bounding box of the corners.
+    glm::dvec2 lower() const { return m_lo; }
+    glm::dvec2 upper() const { return m_hi; }
+
+    /// The ≤ 7 (at most 9 pairs are tried) polygons where a front and a back quad overlap
+    /// (Sutherland–Hodgman clipping); built on demand (proj-gouraud and tests).
+    int buildPolygons(std::array<FootprintPolygon, 9>& out) const;
+
+    /// Edge function of corners (from, to) at c: (to − from) × (c − from).
+    double edge(int from, int to, glm::dvec2 c) const {
+        const glm::dvec2 a = m_screen[size_t(from)], b = m_screen[size_t(to)];
+        return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    }
+    bool insideQuad(const FaceQuad& q, glm::dvec2 c) const;
+
+private:
+    int find(const std::array<FaceQuad, kFaceCount>& quads, int n, glm::dvec2 c) const;
+
+    std::array<glm::dvec2, 8> m_screen{};
+    /// Up to 3 front faces; up to 5 back faces when the eye is level with the cell on two axes.
+    std::array<FaceQuad, kFaceCount> m_front{}, m_back{};
+    int m_frontCount = 0, m_backCount = 0;
+    glm::dvec2 m_lo{0.0}, m_hi{0.0};
+};
+
+} // namespace dvrx::projection

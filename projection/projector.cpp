@@ -1,0 +1,842 @@
+#include "projection/projector.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "core/cell_count.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "core/segment.h"
+#include "core/segment_models.h"
+#include "projection/footprint.h"
+#include "projection/screen_mapping.h"
+
+namespace dvrx::projection {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// A ray stops once A ≥ 1 − ε (and the metric condition held): what is left adds ≤ ε.
+constexpr double kOpaqueEpsilon = 1e-12;
+/// Conservative widening of scan bounds (pixels); the exact edge tests decide coverage.
+constexpr double kScanBand = 1e-7;
+
+/// One pixel's primary ray, relative to the grid origin, and its chord through the volume.
+struct PixelRay {
+    glm::dvec3 o{0.0}, d{0.0};
+    double tEntry = 0, tExit = 0, eps = 0;
+    double dDotF = 1; ///< d·f, for the sample planes of proj-texture
+    double q = 0;     ///< (origin − eye)·f in world coordinates (0 up to rounding)
+    bool hit = false;
+};
+
+/// Clip o + t·d to [0, upper] and t ≥ 0 (slab method, closed slabs, as every walk in dvrx).
+bool clipToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double& t1) {
+    t0 = 0.0;
+    t1 = kInf;
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0) {
+            if (!(o[a] >= 0.0 && o[a] <= upper[a]))
+                return false;
+            continue;
+        }
+        double ta = (0.0 - o[a]) / d[a];
+        double tb = (upper[a] - o[a]) / d[a];
+        if (ta > tb)
+            std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+    }
+    return t1 >= t0 && std::isfinite(t1);
+}
+
+/// What the metric accumulator needs to replay one fragment (back-to-front mode keeps these).
+struct FragmentRecord {
+    double tIn = 0, tOut = 0, alpha = 0, vMin = 0, vMax = 0;
+    double p0 = 0, p1 = 0; ///< model parameters of the depth query: sIn/sOut or σ_in/σ_out
+    int64_t cell = -1;
+    int samples = 0;
+    int32_t prev = -1; ///< back-to-front: the fragment behind this one
+};
+
+struct PixelState {
+    explicit PixelState(double threshold) : metrics(threshold) {}
+    Rgba acc;
+    MetricAccumulator metrics;
+    double tLast = 0;     ///< end of the last fragment (front to back) / start (back to front)
+    int64_t fedCells = 0; ///< cells given to the metrics so far
+    int32_t head = -1;    ///< back to front: the front-most recorded fragment
+    bool done = false;    ///< early exit
+};
+
+/// Everything the tiles share, read-only.
+struct Context {
+    const Grid* grid = nullptr;
+    const TransferFunction* tf = nullptr;
+    const Camera* camera = nullptr;
+    ScreenMapping mapping;
+    ProjectionOptions popt;
+    const RenderOptions* opt = nullptr;
+    const FragmentVisitor* visitor = nullptr;
+    bool measure = false;  ///< any metric requested
+    bool skipping = false; ///< transparent cells are not projected
+    bool earlyExit = false;
+    double step = 0;       ///< proj-texture sample spacing h
+    glm::ivec3 cellDims{0};
+    glm::dvec3 spacing{1.0}, upper{0.0};
+    VisibilityOrder order;
+    std::vector<int> brickAxis[3];
+    std::vector<std::vector<int>> slabsInBrick[3];
+    std::vector<uint8_t> brickTransparent; ///< per brick, in x-fastest order
+    std::vector<glm::dvec4> brickScreen;   ///< per brick: x0, y0, x1, y1 of its projected box
+    glm::ivec3 brickCount{0};
+
+    Context(const Camera& cam, glm::dvec3 origin) : mapping(cam, origin) {}
+
+    glm::dvec2 project(int i, int j, int k) const {
+        return mapping.toScreen(glm::dvec3(double(i) * spacing.x, double(j) * spacing.y,
+                                           double(k) * spacing.z));
+    }
+    bool dataModel() const {
+        return popt.model == SegmentModel::FaceData || popt.model == SegmentModel::Gouraud;
+    }
+};
+
+/// Counters of one tile, summed at the end.
+struct TileStats {
+    int64_t projected = 0, skipped = 0, fragments = 0, dropped = 0, overlaps = 0, holes = 0;
+    int64_t gouraudFallback = 0;
+};
+
+TfSample lerp(const TfSample& a, const TfSample& b, double w) {
+    return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,
+            a.sigma + (b.sigma - a.sigma) * w};
+}
+
+TfSample bilinearSample(const std::array<TfSample, 8>& c, int face, double u, double v) {
+    const int a = face / 2, s = face % 2;
+    const TfSample s0 = lerp(c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))], u);
+    const TfSample s1 = lerp(c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))], u);
+    return lerp(s0, s1, v);
+}
+
+double bilinearValue(const CellCorners<double>& c, int face, double u, double v) {
+    const int a = face / 2, s = face % 2;
+    const std::array<double, 4> q = {c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))],
+                                     c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))]};
+    return bilinear(q, u, v);
+}
+
+TfSample trilinearSample(const std::array<TfSample, 8>& c, glm::dvec3 l) {
+    const TfSample x00 = lerp(c[0], c[1], l.x), x10 = lerp(c[2], c[3], l.x);
+    const TfSample x01 = lerp(c[4], c[5], l.x), x11 = lerp(c[6], c[7], l.x);
+    return lerp(lerp(x00, x10, l.y), lerp(x01, x11, l.y), l.z);
+}
+
+/// The samples of proj-texture / ray-regular-color on one pixel ray (SPEC §4): sample m sits on
+/// the plane (x − eye)·f = m·h, at t_m = m·h/(d·f); it stands for the part of the ray between the
+/// mid-planes m ± ½ inside the volume and is taken at t_m if t_m lies in that part, else at the
+/// part's midpoint. A fragment owns the samples whose point lies in [tIn, tOut) — the last
+/// fragment of the ray also the one at tOut = tExit.
+template <class Fn>
+void forEachSample(const PixelRay& pr, double h, double tIn, double tOut, bool last, Fn&& fn) {
+    // Plane m at t = (m·h − q)/(d·f): the expression ray-regular-color uses, bit for bit.
+    auto tm = [&](double m) { return (m * h - pr.q) / pr.dDotF; };
+    const double mLo = std::floor((tIn * pr.dDotF + pr.q) / h) - 1.0;
+    const double mHi = std::ceil((tOut * pr.dDotF + pr.q) / h) + 1.0;
+    for (double m = mLo; m <= mHi; m += 1.0) {
+        const double p0 = std::max(tm(m - 0.5), pr.tEntry), p1 = std::min(tm(m + 0.5), pr.tExit);
+        if (!(p1 > p0))
+            continue;
+        const double t = tm(m);
+        const double pos = (t >= p0 && t <= p1) ? t : 0.5 * (p0 + p1);
+        if (pos >= tIn && (pos < tOut || (last && pos <= tOut)))
+            fn(pos, p1 - p0, p0);
+    }
+}
+
+/// Samples whose point lies in [t0, t1) (for nsamples over skipped cells).
+int countSamples(const PixelRay& pr, double h, double t0, double t1, bool last) {
+    int n = 0;
+    forEachSample(pr, h, t0, t1, last, [&](double, double, double) { ++n; });
+    return n;
+}
+
+/// One screen tile: its pixels' rays and states, the cells projected onto it, in order.
+class TileRenderer {
+public:
+    TileRenderer(const Context& ctx, const Tile& tile) : m_ctx(ctx), m_tile(tile) {
+        const int w = tile.x1 - tile.x0, h = tile.y1 - tile.y0;
+        m_w = w;
+        m_rays.resize(size_t(w) * size_t(h));
+        m_states.assign(size_t(w) * size_t(h), PixelState(ctx.opt->threshold));
+        for (int y = tile.y0; y < tile.y1; ++y)
+            for (int x = tile.x0; x < tile.x1; ++x) {
+                PixelRay& pr = ray(x, y);
+                const Ray world = ctx.camera->pixelRay(x, y);
+                pr.o = world.origin - ctx.grid->origin();
+                pr.d = world.dir;
+                pr.dDotF = glm::dot(world.dir, ctx.camera->forward());
+                pr.q = glm::dot(world.origin - ctx.camera->eye(), ctx.camera->forward());
+                double t0 = 0, t1 = 0;
+                if (clipToBox(pr.o, pr.d, ctx.upper, t0, t1)) {
+                    pr.tEntry = t0;
+                    pr.tExit = t1;
+                    pr.eps = cellTieTolerance(*ctx.grid, t1);
+                    pr.hit = t1 - t0 > pr.eps;
+                }
+                PixelState& st = state(x, y);
+                st.metrics.beginRay(pr.tEntry);
+                st.tLast = ctx.popt.order == Order::FrontToBack ? pr.tEntry : pr.tExit;
+                if (!pr.hit)
+                    st.done = true;
+            }
+    }
+
+    void run() {
+        const Context& c = m_ctx;
+        const int B = c.popt.brickSize;
+        for (int bz : c.brickAxis[2])
+            for (int by : c.brickAxis[1])
+                for (int bx : c.brickAxis[0]) {
+                    const size_t bi =
+                        size_t(bx) + size_t(c.brickCount.x) * (size_t(by) + size_t(c.brickCount.y) * size_t(bz));
+                    const glm::dvec4 sb = c.brickScreen[bi];
+                    if (sb.z < m_tile.x0 + 0.5 - kScanBand || sb.x > m_tile.x1 - 0.5 + kScanBand ||
+                        sb.w < m_tile.y0 + 0.5 - kScanBand || sb.y > m_tile.y1 - 0.5 + kScanBand)
+                        continue;
+                    if (c.skipping && c.brickTransparent[bi]) {
+                        m_stats.skipped += int64_t(c.slabsInBrick[0][size_t(bx)].size()) *
+                                           int64_t(c.slabsInBrick[1][size_t(by)].size()) *
+                                           int64_t(c.slabsInBrick[2][size_t(bz)].size());
+                        continue;
+                    }
+                    (void)B;
+                    for (int k : c.slabsInBrick[2][size_t(bz)])
+                        for (int j : c.slabsInBrick[1][size_t(by)])
+                            for (int i : c.slabsInBrick[0][size_t(bx)])
+                                projectCell({i, j, k});
+                }
+        finish();
+    }
+
+    const TileStats& stats() const { return m_stats; }
+    /// Final colour and metrics of a pixel of the tile.
+    const Rgba& rgba(int x, int y) const { return m_statesConst(x, y).acc; }
+    const PixelMetrics& metrics(int x, int y) const {
+        return m_metrics[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)];
+    }
+
+private:
+    PixelRay& ray(int x, int y) {
+        return m_rays[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)];
+    }
+    PixelState& state(int x, int y) {
+        return m_states[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)];
+    }
+    const PixelState& m_statesConst(int x, int y) const {
+        return m_states[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)];
+    }
+
+    /// Project one cell onto the tile and hand each covered pixel its fragment.
+    void projectCell(glm::ivec3 cell) {
+        const Context& c = m_ctx;
+        const Grid& g = *c.grid;
+        // Transparent cells give α = 0 fragments: not projected (the metrics count them).
+        const CellCorners<double> data = g.corners<double>(cell);
+        double lo = data[0], hi = data[0];
+        for (double v : data) {
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+        std::array<TfSample, 8> classified{};
+        const bool colorModel = !c.dataModel();
+        if (colorModel) {
+            bool anySigma = false;
+            for (int n = 0; n < 8; ++n) {
+                classified[size_t(n)] = (*c.tf)(data[size_t(n)]);
+                anySigma = anySigma || classified[size_t(n)].sigma > 0.0;
+            }
+            if (c.skipping && !anySigma) {
+                ++m_stats.skipped;
+                return;
+            }
+        } else if (c.skipping && c.tf->transparentOver(lo, hi)) {
+            ++m_stats.skipped;
+            return;
+        }
+
+        // Footprint: the 8 corners on the screen (the same bits in every cell sharing them).
+        std::array<glm::dvec2, 8> screen{};
+        for (int n = 0; n < 8; ++n)
+            screen[size_t(n)] = c.project(cell.x + (n & 1), cell.y + ((n >> 1) & 1), cell.z + ((n >> 2) & 1));
+        glm::dvec2 smin = screen[0], smax = screen[0];
+        for (const auto& p : screen) {
+            smin = glm::min(smin, p);
+            smax = glm::max(smax, p);
+        }
+        const int y0 = std::max(m_tile.y0, int(std::ceil(smin.y - 0.5 - kScanBand)));
+        const int y1 = std::min(m_tile.y1 - 1, int(std::floor(smax.y - 0.5 + kScanBand)));
+        const int xa = std::max(m_tile.x0, int(std::ceil(smin.x - 0.5 - kScanBand)));
+        const int xb = std::min(m_tile.x1 - 1, int(std::floor(smax.x - 0.5 + kScanBand)));
+        if (y0 > y1 || xa > xb)
+            return;
+        ++m_stats.projected;
+
+        // Facing of the six faces from the exact tests the walks use.
+        FaceFacing facing;
+        const glm::dvec3 eye = c.mapping.eyeRel(), f = c.mapping.forward();
+        for (int a = 0; a < 3; ++a) {
+            const double pLo = double(cell[a]) * c.spacing[a];
+            const double pHi = double(cell[a] + 1) * c.spacing[a];
+            if (!c.mapping.perspective()) {
+                facing.f[size_t(2 * a)] = f[a] > 0 ? Facing::Front : (f[a] < 0 ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a + 1)] = f[a] < 0 ? Facing::Front : (f[a] > 0 ? Facing::Back : Facing::EdgeOn);
+            } else {
+                facing.f[size_t(2 * a)] = eye[a] < pLo ? Facing::Front : (eye[a] > pLo ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a + 1)] = eye[a] > pHi ? Facing::Front : (eye[a] < pHi ? Facing::Back : Facing::EdgeOn);
+            }
+        }
+        const std::array<bool, 3> ownsUpper = {cell.x == c.cellDims.x - 1, cell.y == c.cellDims.y - 1,
+                                               cell.z == c.cellDims.z - 1};
+        CellFootprint fp;
+        fp.build(screen, facing, ownsUpper);
+
+        // proj-gouraud: (C, α) integrated through the cell at every polygon vertex.
+        std::array<FootprintPolygon, 9> polys{};
+        std::array<std::array<SegmentColor, 12>, 9> vertexColor{};
+        int polyCount = 0;
+        if (c.popt.model == SegmentModel::Gouraud) {
+            polyCount = fp.buildPolygons(polys);
+            for (int p = 0; p < polyCount; ++p) {
+                const FootprintPolygon& P = polys[size_t(p)];
+                const int ff = fp.front(P.front).face, bf = fp.back(P.back).face;
+                for (int v = 0; v < P.count; ++v) {
+                    const Ray r = c.mapping.rayRel(P.v[size_t(v)].x, P.v[size_t(v)].y);
+                    vertexColor[size_t(p)][size_t(v)] = integrateAt(cell, data, ff, bf, r.origin, r.dir);
+                }
+            }
+        }
+
+        const int64_t cellId = g.cellId(cell);
+        for (int y = y0; y <= y1; ++y) {
+            const double yc = y + 0.5;
+            double xl = 0, xr = 0;
+            if (!fp.silhouetteSpan(yc, kScanBand, xl, xr))
+                continue;
+            const int x0 = std::max(xa, int(std::ceil(xl - 0.5 - kScanBand)));
+            const int x1 = std::min(xb, int(std::floor(xr - 0.5 + kScanBand)));
+            if (x0 > x1)
+                continue;
+            // Re-anchor the span: the rays of its pixels are affine in k = x − x0 from here, so the
+            // bilinear face parameters are ratios of affine functions of k (perspective-correct)
+            // and the error does not grow from one scanline to the next.
+            glm::dvec3 o0, dO, d0, dD;
+            c.mapping.spanRays(x0, y, o0, dO, d0, dD);
+            for (int x = x0; x <= x1; ++x) {
+                PixelState& st = state(x, y);
+                if (st.done)
+                    continue;
+                const glm::dvec2 pc(x + 0.5, yc);
+                const int fi = fp.frontAt(pc);
+                if (fi < 0)
+                    continue;
+                const int bi = fp.backAt(pc);
+                if (bi < 0) {
+                    ++m_stats.holes; // a front quad without a back quad: broken footprint
+                    continue;
+                }
+                const int ff = fp.front(fi).face, bf = fp.back(bi).face;
+                const PixelRay& pr = ray(x, y);
+                // Depths: the exact plane-crossing expression every walk uses, on the pixel's own
+                // ray, so that adjacent cells share their boundary bit for bit.
+                double tIn = planeCrossingT(g, pr.o, pr.d, ff / 2, cell[ff / 2] + ff % 2);
+                double tOut = planeCrossingT(g, pr.o, pr.d, bf / 2, cell[bf / 2] + bf % 2);
+                if (std::abs(tIn - pr.tEntry) <= pr.eps)
+                    tIn = pr.tEntry;
+                if (std::abs(tOut - pr.tExit) <= pr.eps)
+                    tOut = pr.tExit;
+                if (!(tOut - tIn > pr.eps)) {
+                    ++m_stats.dropped;
+                    continue;
+                }
+                // Bilinear face parameters from the span's incremental rays.
+                const double k = double(x - x0);
+                const glm::dvec3 O = o0 + k * dO, D = d0 + k * dD;
+                const glm::dvec2 uvIn = faceParams(cell, ff, O, D);
+                const glm::dvec2 uvOut = faceParams(cell, bf, O, D);
+
+                Fragment frag;
+                frag.x = x;
+                frag.y = y;
+                frag.cell = cellId;
+                frag.tIn = tIn;
+                frag.tOut = tOut;
+                frag.frontFace = ff;
+                frag.backFace = bf;
+                frag.sIn = bilinearValue(data, ff, uvIn.x, uvIn.y);
+                frag.sOut = bilinearValue(data, bf, uvOut.x, uvOut.y);
+                FragmentRecord rec;
+                rec.tIn = tIn;
+                rec.tOut = tOut;
+                rec.cell = cellId;
+                rec.vMin = std::min(frag.sIn, frag.sOut);
+                rec.vMax = std::max(frag.sIn, frag.sOut);
+                rec.samples = 1;
+                const double len = tOut - tIn;
+                SegmentColor seg;
+                switch (c.popt.model) {
+                case SegmentModel::FaceData:
+                    seg = integrateDataSegment(*c.tf, len, frag.sIn, frag.sOut);
+                    rec.p0 = frag.sIn;
+                    rec.p1 = frag.sOut;
+                    break;
+                case SegmentModel::FaceColor: {
+                    const TfSample in = bilinearSample(classified, ff, uvIn.x, uvIn.y);
+                    const TfSample out = bilinearSample(classified, bf, uvOut.x, uvOut.y);
+                    seg = integrateColorSegment(len, in, out);
+                    rec.p0 = in.sigma;
+                    rec.p1 = out.sigma;
+                    break;
+                }
+                case SegmentModel::Texture:
+                    seg = textureFragment(pr, cell, data, classified, tIn, tOut, rec);
+                    break;
+                case SegmentModel::Gouraud:
+                    seg = gouraudAt(fp, polys, vertexColor, polyCount, fi, bi, pc);
+                    if (seg.tau < 0) {
+                        ++m_stats.gouraudFallback;
+                        seg = integrateDataSegment(*c.tf, len, frag.sIn, frag.sOut);
+                    }
+                    break;
+                }
+                frag.alpha = seg.alpha;
+                frag.color = seg.color;
+                rec.alpha = seg.alpha;
+                accept(x, y, frag, rec);
+            }
+        }
+    }
+
+    /// (u, v) of face `face` where the ray O + λ·D meets its plane, clamped to [0, 1]².
+    glm::dvec2 faceParams(glm::ivec3 cell, int face, glm::dvec3 O, glm::dvec3 D) const {
+        const int a = face / 2, b = (a + 1) % 3, cc = (a + 2) % 3;
+        const glm::dvec3 s = m_ctx.spacing;
+        const double plane = double(cell[a] + face % 2) * s[a];
+        const double lambda = (plane - O[a]) / D[a];
+        const double u = (O[b] + lambda * D[b]) / s[b] - double(cell[b]);
+        const double v = (O[cc] + lambda * D[cc]) / s[cc] - double(cell[cc]);
+        return {std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0)};
+    }
+
+    /// The data-model integral through the cell along an arbitrary ray (proj-gouraud vertices).
+    SegmentColor integrateAt(glm::ivec3 cell, const CellCorners<double>& data, int ff, int bf,
+                             glm::dvec3 o, glm::dvec3 d) const {
+        const Grid& g = *m_ctx.grid;
+        const double tIn = planeCrossingT(g, o, d, ff / 2, cell[ff / 2] + ff % 2);
+        const double tOut = planeCrossingT(g, o, d, bf / 2, cell[bf / 2] + bf % 2);
+        const glm::dvec2 uvIn = faceParams(cell, ff, o, d), uvOut = faceParams(cell, bf, o, d);
+        const double len = std::max(0.0, tOut - tIn);
+        return integrateDataSegment(*m_ctx.tf, len, bilinearValue(data, ff, uvIn.x, uvIn.y),
+                                    bilinearValue(data, bf, uvOut.x, uvOut.y));
+    }
+
+    /// Gouraud interpolation of the polygon's vertex colours at pixel centre c: the polygon is
+    /// a fan of triangles from its first vertex, interpolated linearly in screen space. tau < 0
+    /// in the result: no triangle holds c (degenerate polygon), the caller falls back.
+    SegmentColor gouraudAt(const CellFootprint&, const std::array<FootprintPolygon, 9>& polys,
+                           const std::array<std::array<SegmentColor, 12>, 9>& vc, int polyCount,
+                           int fi, int bi, glm::dvec2 c) const {
+        SegmentColor out;
+        out.tau = -1;
+        for (int p = 0; p < polyCount; ++p) {
+            const FootprintPolygon& P = polys[size_t(p)];
+            if (P.front != fi || P.back != bi)
+                continue;
+            double best = -kInf;
+            for (int t = 1; t + 1 < P.count; ++t) {
+                const glm::dvec2 a = P.v[0], b = P.v[size_t(t)], d = P.v[size_t(t + 1)];
+                const double area = (b.x - a.x) * (d.y - a.y) - (b.y - a.y) * (d.x - a.x);
+                if (area == 0.0)
+                    continue;
+                const double wb = ((c.x - a.x) * (d.y - a.y) - (c.y - a.y) * (d.x - a.x)) / area;
+                const double wd = ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)) / area;
+                const double wa = 1.0 - wb - wd;
+                const double minW = std::min(wa, std::min(wb, wd));
+                if (minW < best)
+                    continue;
+                // Keep the triangle that holds c best (c may sit on a shared diagonal).
+                best = minW;
+                const SegmentColor &A = vc[size_t(p)][0], &Bc = vc[size_t(p)][size_t(t)],
+                                   &Dc = vc[size_t(p)][size_t(t + 1)];
+                out.alpha = std::clamp(wa * A.alpha + wb * Bc.alpha + wd * Dc.alpha, 0.0, 1.0);
+                out.color = glm::max(wa * A.color + wb * Bc.color + wd * Dc.color, glm::dvec3(0.0));
+                out.tau = -std::log1p(-std::min(out.alpha, 1.0 - 1e-16));
+            }
+            if (best < -1e-6)
+                out.tau = -1;
+            return out;
+        }
+        return out;
+    }
+
+    /// proj-texture: the fragment's samples composited front to back into one (C_k, α_k).
+    SegmentColor textureFragment(const PixelRay& pr, glm::ivec3 cell, const CellCorners<double>& data,
+                                 const std::array<TfSample, 8>& classified, double tIn, double tOut,
+                                 FragmentRecord& rec) const {
+        SegmentColor out;
+        Rgba acc;
+        int n = 0;
+        double vmin = kInf, vmax = -kInf;
+        const bool last = tOut == pr.tExit;
+        forEachSample(pr, m_ctx.step, tIn, tOut, last, [&](double t, double len, double) {
+            const glm::dvec3 l = glm::clamp((pr.o + t * pr.d) / m_ctx.spacing - glm::dvec3(cell),
+                                            glm::dvec3(0.0), glm::dvec3(1.0));
+            const SegmentColor s = sampleSegment(len, trilinearSample(classified, l));
+            compositeFrontToBack(acc, s.alpha, s.color);
+            const double v = trilinear(data, l.x, l.y, l.z);
+            vmin = std::min(vmin, v);
+            vmax = std::max(vmax, v);
+            ++n;
+        });
+        out.alpha = acc.alpha;
+        out.color = acc.color;
+        rec.samples = n;
+        rec.vMin = vmin;
+        rec.vMax = vmax;
+        return out;
+    }
+
+    /// The depth inside a fragment where its own opacity reaches x (pdepth).
+    double depthAt(const PixelRay& pr, const FragmentRecord& r, double x) const {
+        const double len = r.tOut - r.tIn;
+        switch (m_ctx.popt.model) {
+        case SegmentModel::FaceData:
+            return r.tIn + dataSegmentDepthAtOpacity(*m_ctx.tf, len, r.p0, r.p1, x);
+        case SegmentModel::FaceColor:
+            return r.tIn + linearSigmaDepthAtOpacity(len, r.p0, r.p1, x);
+        case SegmentModel::Gouraud:
+            return constantSigmaDepth(r.tIn, r.tOut, r.alpha, x);
+        case SegmentModel::Texture: {
+            // Through the fragment's samples: each part has constant σ.
+            const glm::ivec3 cell = m_ctx.grid->cellCoords(r.cell);
+            std::array<TfSample, 8> classified{};
+            const CellCorners<double> data = m_ctx.grid->corners<double>(cell);
+            for (int n = 0; n < 8; ++n)
+                classified[size_t(n)] = (*m_ctx.tf)(data[size_t(n)]);
+            double a = 0.0, result = r.tOut;
+            bool found = false;
+            forEachSample(pr, m_ctx.step, r.tIn, r.tOut, r.tOut == pr.tExit,
+                          [&](double t, double partLen, double partStart) {
+                              if (found)
+                                  return;
+                              const glm::dvec3 l = glm::clamp(
+                                  (pr.o + t * pr.d) / m_ctx.spacing - glm::dvec3(cell),
+                                  glm::dvec3(0.0), glm::dvec3(1.0));
+                              const SegmentColor s = sampleSegment(partLen, trilinearSample(classified, l));
+                              const double aAfter = a + (1.0 - a) * s.alpha;
+                              if (aAfter >= x && s.alpha > 0.0) {
+                                  const double need = 1.0 - (1.0 - x) / (1.0 - a);
+                                  result = constantSigmaDepth(partStart, partStart + partLen, s.alpha, need);
+                                  found = true;
+                              }
+                              a = aAfter;
+                          });
+            return result;
+        }
+        }
+        return r.tOut;
+    }
+
+    /// Cells skipped as transparent between two fragment boundaries, given to the metrics.
+    void feedGap(PixelState& st, const PixelRay& pr, double t0, double t1) {
+        if (!(t1 - t0 > pr.eps) || st.metrics.conditionHeld())
+            return;
+        if (!m_ctx.skipping) {
+            ++m_stats.holes;
+            return;
+        }
+        const CellCrossing cc = countCellsBetween(*m_ctx.grid, pr.o, pr.d, t0, t1, pr.eps);
+        const bool texture = m_ctx.popt.model == SegmentModel::Texture;
+        SegmentMetricInput s;
+        s.alpha = 0;
+        s.vMin = kInf;
+        s.vMax = -kInf;
+        // All but the last skipped cell only count; the last one also places vdist.
+        for (int64_t n = 0; n + 1 < cc.cells; ++n) {
+            s.tIn = s.tOut = t0;
+            s.samples = texture ? 0 : (st.fedCells == 0 ? 2 : 1);
+            st.metrics.addSegment(s, st.acc.alpha);
+            ++st.fedCells;
+        }
+        s.tIn = cc.tLastIn;
+        s.tOut = t1;
+        s.samples = texture ? countSamples(pr, m_ctx.step, t0, t1, t1 == pr.tExit)
+                            : (st.fedCells == 0 ? 2 : 1);
+        st.metrics.addSegment(s, st.acc.alpha);
+        ++st.fedCells;
+    }
+
+    /// Give one fragment to the metrics, front to back.
+    void feedMetrics(PixelState& st, const PixelRay& pr, const FragmentRecord& r, double aBefore) {
+        SegmentMetricInput s;
+        s.tIn = r.tIn;
+        s.tOut = r.tOut;
+        s.alpha = r.alpha;
+        s.vMin = r.vMin;
+        s.vMax = r.vMax;
+        s.samples = m_ctx.popt.model == SegmentModel::Texture ? r.samples
+                                                              : (st.fedCells == 0 ? 2 : 1);
+        st.metrics.addSegment(s, aBefore, [&](double x) { return depthAt(pr, r, x); });
+        ++st.fedCells;
+    }
+
+    void accept(int x, int y, const Fragment& frag, FragmentRecord& rec) {
+        PixelState& st = state(x, y);
+        const PixelRay& pr = ray(x, y);
+        ++m_stats.fragments;
+        if (m_ctx.popt.order == Order::FrontToBack) {
+            if (frag.tIn < st.tLast - pr.eps)
+                ++m_stats.overlaps;
+            if (m_ctx.measure) {
+                feedGap(st, pr, st.tLast, frag.tIn);
+                feedMetrics(st, pr, rec, st.acc.alpha);
+            }
+            compositeFrontToBack(st.acc, frag.alpha, frag.color);
+            st.tLast = frag.tOut;
+            if (m_ctx.earlyExit && st.acc.alpha >= 1.0 - kOpaqueEpsilon &&
+                (!m_ctx.measure || st.metrics.conditionHeld()))
+                st.done = true;
+        } else {
+            if (frag.tOut > st.tLast + pr.eps)
+                ++m_stats.overlaps;
+            if (!m_ctx.skipping && frag.tOut < st.tLast - pr.eps)
+                ++m_stats.holes;
+            compositeBackToFront(st.acc, frag.alpha, frag.color);
+            st.tLast = frag.tIn;
+            if (m_ctx.measure) {
+                rec.prev = st.head;
+                st.head = int32_t(m_records.size());
+                m_records.push_back(rec);
+            }
+        }
+        if (m_ctx.visitor && *m_ctx.visitor)
+            (*m_ctx.visitor)(frag);
+    }
+
+    /// Close every pixel: trailing skipped cells, back-to-front replay, the metric values.
+    void finish() {
+        m_metrics.assign(m_states.size(), PixelMetrics::miss());
+        for (int y = m_tile.y0; y < m_tile.y1; ++y)
+            for (int x = m_tile.x0; x < m_tile.x1; ++x) {
+                PixelState& st = state(x, y);
+                const PixelRay& pr = ray(x, y);
+                if (!pr.hit || !m_ctx.measure)
+                    continue;
+                if (m_ctx.popt.order == Order::FrontToBack) {
+                    feedGap(st, pr, st.tLast, pr.tExit);
+                } else {
+                    // Replay front to back: the metrics need the ray's order. The colour is
+                    // already composited back to front; the opacity before each fragment is
+                    // rebuilt here.
+                    double a = 0.0, tLast = pr.tEntry;
+                    const Rgba keep = st.acc;
+                    st.acc = Rgba{};
+                    for (int32_t i = st.head; i >= 0; i = m_records[size_t(i)].prev) {
+                        const FragmentRecord& r = m_records[size_t(i)];
+                        feedGap(st, pr, tLast, r.tIn);
+                        feedMetrics(st, pr, r, a);
+                        a += (1.0 - a) * r.alpha;
+                        st.acc.alpha = a;
+                        tLast = r.tOut;
+                    }
+                    feedGap(st, pr, tLast, pr.tExit);
+                    st.acc = keep;
+                }
+                m_metrics[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)] =
+                    st.metrics.finish(pr.tExit);
+            }
+    }
+
+    const Context& m_ctx;
+    Tile m_tile;
+    int m_w = 0;
+    std::vector<PixelRay> m_rays;
+    std::vector<PixelState> m_states;
+    std::vector<PixelMetrics> m_metrics;
+    std::vector<FragmentRecord> m_records;
+    TileStats m_stats;
+};
+
+std::string vec3(glm::dvec3 v) {
+    std::ostringstream os;
+    os.precision(10);
+    os << "[" << v.x << ", " << v.y << ", " << v.z << "]";
+    return os.str();
+}
+
+} // namespace
+
+const char* modelName(SegmentModel m) {
+    switch (m) {
+    case SegmentModel::Gouraud: return "proj-gouraud";
+    case SegmentModel::FaceData: return "proj-face-data";
+    case SegmentModel::FaceColor: return "proj-face-color";
+    case SegmentModel::Texture: return "proj-texture";
+    }
+    return "?";
+}
+
+double defaultTextureStep(const Grid& grid) {
+    const glm::dvec3 s = grid.spacing();
+    return 0.5 * std::min(s.x, std::min(s.y, s.z));
+}
+
+RenderResult renderProjection(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+                              const ProjectionOptions& popt, const FragmentVisitor& visitor) {
+    const auto start = std::chrono::steady_clock::now();
+    const Grid& grid = scene.grid;
+    const int width = camera.imageWidth(), height = camera.imageHeight();
+
+    Context ctx(camera, grid.origin());
+    ctx.grid = &grid;
+    ctx.tf = &scene.tf;
+    ctx.camera = &camera;
+    ctx.popt = popt;
+    ctx.popt.tileSize = std::max(1, popt.tileSize);
+    ctx.popt.brickSize = std::max(1, popt.brickSize);
+    ctx.opt = &opt;
+    ctx.visitor = &visitor;
+    const std::vector<Metric> metrics = opt.metrics.list();
+    ctx.measure = !metrics.empty();
+    // vmin/vmax need every data value met: transparent cells are projected then.
+    ctx.skipping = opt.emptySpaceSkipping && !opt.metrics.contains(Metric::VMin) &&
+                   !opt.metrics.contains(Metric::VMax);
+    ctx.earlyExit = opt.earlyExit && popt.order == Order::FrontToBack;
+    ctx.step = opt.step > 0 ? opt.step : scene.step.value_or(defaultTextureStep(grid));
+    ctx.cellDims = grid.cellDims();
+    ctx.spacing = grid.spacing();
+    ctx.upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
+
+    // Perspective: every vertex must lie in front of the eye for the perspective divide. An eye
+    // inside the volume, or beside it within its depth range, is refused.
+    if (ctx.mapping.perspective()) {
+        double zMin = kInf;
+        for (int n = 0; n < 8; ++n) {
+            const glm::dvec3 p((n & 1) ? ctx.upper.x : 0.0, (n & 2) ? ctx.upper.y : 0.0,
+                               (n & 4) ? ctx.upper.z : 0.0);
+            zMin = std::min(zMin, ctx.mapping.depth(p));
+        }
+        if (!(zMin > 0.0))
+            throw InputError("", "camera", vec3(camera.eye()),
+                             std::string(modelName(popt.model)) +
+                                 ": the perspective eye must see the whole volume in front of it "
+                                 "(an eye inside the volume or level with it is not supported by "
+                                 "the cell projector; use a ray-* algorithm or move the eye)");
+    }
+
+    // Visibility order of cells and bricks.
+    ctx.order = ctx.mapping.perspective()
+                    ? VisibilityOrder::perspective(grid, ctx.mapping.eyeRel(), popt.order)
+                    : VisibilityOrder::orthographic(ctx.cellDims, camera.forward(), popt.order);
+    const int B = ctx.popt.brickSize;
+    for (int a = 0; a < 3; ++a) {
+        ctx.brickAxis[a] = ctx.order.brickAxis(a, B);
+        ctx.brickCount[a] = (ctx.cellDims[a] + B - 1) / B;
+        ctx.slabsInBrick[a].resize(size_t(ctx.brickCount[a]));
+        for (int b = 0; b < ctx.brickCount[a]; ++b)
+            ctx.slabsInBrick[a][size_t(b)] = ctx.order.slabsInBrick(a, b, B);
+    }
+
+    // Per brick: transparency under the TF (data range) and the screen box of its corners.
+    const size_t nBricks = size_t(ctx.brickCount.x) * size_t(ctx.brickCount.y) * size_t(ctx.brickCount.z);
+    ctx.brickTransparent.assign(nBricks, 0);
+    ctx.brickScreen.assign(nBricks, glm::dvec4(0.0));
+    parallelFor(int64_t(nBricks), opt.threads, [&](int64_t id) {
+        const int bx = int(id % ctx.brickCount.x);
+        const int by = int((id / ctx.brickCount.x) % ctx.brickCount.y);
+        const int bz = int(id / (int64_t(ctx.brickCount.x) * ctx.brickCount.y));
+        const glm::ivec3 lo(bx * B, by * B, bz * B);
+        const glm::ivec3 hi = glm::min(lo + B, ctx.cellDims); // vertex index of the far corner
+        float vmin = std::numeric_limits<float>::infinity(), vmax = -vmin;
+        for (int k = lo.z; k <= hi.z; ++k)
+            for (int j = lo.y; j <= hi.y; ++j)
+                for (int i = lo.x; i <= hi.x; ++i) {
+                    const float v = grid.value(i, j, k);
+                    vmin = std::min(vmin, v);
+                    vmax = std::max(vmax, v);
+                }
+        ctx.brickTransparent[size_t(id)] = scene.tf.transparentOver(vmin, vmax) ? 1 : 0;
+        glm::dvec2 smin(kInf), smax(-kInf);
+        for (int n = 0; n < 8; ++n) {
+            const glm::dvec2 p = ctx.project((n & 1) ? hi.x : lo.x, (n & 2) ? hi.y : lo.y,
+                                             (n & 4) ? hi.z : lo.z);
+            smin = glm::min(smin, p);
+            smax = glm::max(smax, p);
+        }
+        ctx.brickScreen[size_t(id)] = glm::dvec4(smin.x, smin.y, smax.x, smax.y);
+    });
+
+    // Output channels: R, G, B, A, then one per requested metric.
+    RenderResult result;
+    result.image = LayeredImage(width, height);
+    std::vector<std::string> names = {"R", "G", "B", "A"};
+    for (Metric m : metrics)
+        names.emplace_back(metricName(m));
+    for (const auto& n : names)
+        result.image.addChannel(n);
+    std::vector<float*> channels;
+    for (const auto& n : names)
+        channels.push_back(result.image.find(n)->data());
+
+    // Screen tiles in parallel; each projects, in visibility order, the cells that reach it, so
+    // every pixel composites its fragments in the same order whatever the thread count.
+    std::atomic<int64_t> projected{0}, skipped{0}, fragments{0}, dropped{0}, overlaps{0},
+        holes{0}, fallback{0};
+    parallelFor2D(width, height, ctx.popt.tileSize, opt.threads, [&](const Tile& tile) {
+        TileRenderer tr(ctx, tile);
+        tr.run();
+        for (int y = tile.y0; y < tile.y1; ++y)
+            for (int x = tile.x0; x < tile.x1; ++x) {
+                const size_t idx = size_t(y) * size_t(width) + size_t(x);
+                const Rgba& c = tr.rgba(x, y);
+                channels[0][idx] = float(c.color.r);
+                channels[1][idx] = float(c.color.g);
+                channels[2][idx] = float(c.color.b);
+                channels[3][idx] = float(c.alpha);
+                for (size_t m = 0; m < metrics.size(); ++m)
+                    channels[4 + m][idx] = float(tr.metrics(x, y)[metrics[m]]);
+            }
+        const TileStats& s = tr.stats();
+        projected += s.projected;
+        skipped += s.skipped;
+        fragments += s.fragments;
+        dropped += s.dropped;
+        overlaps += s.overlaps;
+        holes += s.holes;
+        fallback += s.gouraudFallback;
+        if (opt.progress)
+            opt.progress->add(int64_t(tile.x1 - tile.x0) * (tile.y1 - tile.y0));
+    });
+
+    result.stats["cells_projected"] = double(projected.load());
+    result.stats["cells_skipped"] = double(skipped.load());
+    result.stats["fragments"] = double(fragments.load());
+    result.stats["fragments_dropped"] = double(dropped.load());
+    result.stats["overlaps"] = double(overlaps.load());
+    result.stats["holes"] = double(holes.load());
+    if (popt.model == SegmentModel::Gouraud)
+        result.stats["gouraud_fallback"] = double(fallback.load());
+    if (popt.model == SegmentModel::Texture)
+        result.stats["step"] = ctx.step;
+    result.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+}
+
+} // namespace dvrx::projection

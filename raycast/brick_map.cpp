@@ -1,0 +1,227 @@
+#include "raycast/brick_map.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <embree3/rtcore.h>
+
+#include "core/cell_count.h"
+#include "core/error.h"
+#include "core/parallel.h"
+
+namespace dvrx::raycast {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void embreeError(void*, RTCError code, const char* message) {
+    std::fprintf(stderr, "dvrx: Embree error %d: %s\n", int(code), message ? message : "");
+}
+
+/// What the user-geometry callbacks need: Embree passes our context pointer through, so the
+/// exact float64 ray travels with the float32 one (Embree's float ray only drives the BVH).
+struct QueryContext {
+    RTCIntersectContext embree; ///< must come first: Embree sees only this part
+    const BrickMap* map = nullptr;
+    const uint32_t* bricks = nullptr;
+    glm::dvec3 o{0.0}, d{0.0};
+    double tFrom = 0, tTo = 0, eps = 0;
+    double best = kInf;
+};
+
+} // namespace
+
+struct BrickGeometryData {
+    const BrickMap* map;
+    const uint32_t* bricks;
+    glm::ivec3 brickGrid;
+    glm::dvec3 brickSize; ///< world extent of a full brick
+    glm::dvec3 upper;     ///< box of the vertices, relative to the origin
+    float pad;
+};
+
+namespace {
+
+void brickBounds(const RTCBoundsFunctionArguments* args) {
+    const auto* g = static_cast<const BrickGeometryData*>(args->geometryUserPtr);
+    const uint32_t flat = g->bricks[args->primID];
+    const glm::ivec3 b(int(flat % uint32_t(g->brickGrid.x)),
+                       int((flat / uint32_t(g->brickGrid.x)) % uint32_t(g->brickGrid.y)),
+                       int(flat / (uint32_t(g->brickGrid.x) * uint32_t(g->brickGrid.y))));
+    const glm::dvec3 lo = glm::dvec3(b) * g->brickSize;
+    const glm::dvec3 hi = glm::min(lo + g->brickSize, g->upper);
+    // Padded so that the float32 BVH never culls a brick the float64 ray meets.
+    args->bounds_o->lower_x = float(lo.x) - g->pad;
+    args->bounds_o->lower_y = float(lo.y) - g->pad;
+    args->bounds_o->lower_z = float(lo.z) - g->pad;
+    args->bounds_o->upper_x = float(hi.x) + g->pad;
+    args->bounds_o->upper_y = float(hi.y) + g->pad;
+    args->bounds_o->upper_z = float(hi.z) + g->pad;
+}
+
+void brickIntersect(const RTCIntersectFunctionNArguments* args) {
+    auto* q = reinterpret_cast<QueryContext*>(args->context);
+    RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1)
+            continue;
+        double tEnter = 0, tExit = 0;
+        if (!q->map->brickInterval(q->bricks[args->primID], q->o, q->d, tEnter, tExit))
+            continue;
+        if (!(tExit > q->tFrom + q->eps) || !(tEnter < q->tTo - q->eps) || !(tExit > tEnter))
+            continue;
+        const double e = std::max(tEnter, q->tFrom);
+        if (e < q->best) {
+            q->best = e;
+            // Let the BVH cull what lies farther; rounded up so nothing nearer is culled.
+            RTCRayN_tfar(ray, args->N, i) =
+                std::nextafter(float(e) * (1.0f + 1e-6f) + 1e-30f, std::numeric_limits<float>::max());
+        }
+    }
+}
+
+} // namespace
+
+BrickMap::BrickMap(const Grid& grid, int brickCells, int threads)
+    : m_grid(grid), m_brickCells(brickCells) {
+    const auto start = std::chrono::steady_clock::now();
+    const glm::ivec3 cells = grid.cellDims();
+    m_bricks = (cells + brickCells - 1) / brickCells;
+    const size_t n = size_t(brickCount());
+    m_min.assign(n, 0.0f);
+    m_max.assign(n, 0.0f);
+    m_nonEmpty.assign(n, 1);
+    // Value range over the brick's vertices, boundary vertices included (a ray on a shared
+    // face sees values of both bricks; each range holds them).
+    parallelFor(int64_t(m_bricks.z) * m_bricks.y, threads, [&](int64_t zy) {
+        const int bz = int(zy / m_bricks.y), by = int(zy % m_bricks.y);
+        const glm::ivec3 d = grid.dims();
+        for (int bx = 0; bx < m_bricks.x; ++bx) {
+            float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+            const int k1 = std::min(d.z - 1, (bz + 1) * brickCells);
+            const int j1 = std::min(d.y - 1, (by + 1) * brickCells);
+            const int i1 = std::min(d.x - 1, (bx + 1) * brickCells);
+            for (int k = bz * brickCells; k <= k1; ++k)
+                for (int j = by * brickCells; j <= j1; ++j) {
+                    const float* row = grid.values().data() + grid.vertexIndex(0, j, k);
+                    for (int i = bx * brickCells; i <= i1; ++i) {
+                        lo = std::min(lo, row[i]);
+                        hi = std::max(hi, row[i]);
+                    }
+                }
+            const size_t f = flatIndex({bx, by, bz});
+            m_min[f] = lo;
+            m_max[f] = hi;
+        }
+    });
+    m_rangeMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    // One device per map; no "threads=" config: it would install a process-wide TBB limit.
+    m_device = rtcNewDevice(nullptr);
+    DVRX_CHECK(m_device != nullptr);
+    rtcSetDeviceErrorFunction(m_device, embreeError, nullptr);
+}
+
+BrickMap::~BrickMap() {
+    if (m_scene)
+        rtcReleaseScene(m_scene);
+    if (m_device)
+        rtcReleaseDevice(m_device);
+}
+
+bool BrickMap::brickInterval(int64_t flat, glm::dvec3 o, glm::dvec3 d, double& tEnter,
+                             double& tExit) const {
+    const glm::ivec3 b(int(flat % m_bricks.x), int((flat / m_bricks.x) % m_bricks.y),
+                       int(flat / (int64_t(m_bricks.x) * m_bricks.y)));
+    const glm::ivec3 n = m_grid.dims();
+    tEnter = -kInf;
+    tExit = kInf;
+    for (int a = 0; a < 3; ++a) {
+        const int lo = b[a] * m_brickCells, hi = std::min(n[a] - 1, lo + m_brickCells);
+        if (d[a] == 0.0) {
+            const double s = m_grid.spacing()[a];
+            if (!(o[a] >= lo * s && o[a] <= hi * s))
+                return false;
+            continue;
+        }
+        double ta = planeCrossingT(m_grid, o, d, a, lo), tb = planeCrossingT(m_grid, o, d, a, hi);
+        if (ta > tb)
+            std::swap(ta, tb);
+        tEnter = std::max(tEnter, ta);
+        tExit = std::min(tExit, tb);
+    }
+    return tExit >= tEnter;
+}
+
+double BrickMap::rebuild(const TransferFunction& tf, int threads) {
+    const auto start = std::chrono::steady_clock::now();
+    // Flag, then list the non-empty bricks in index order (deterministic primitive ids).
+    parallelFor(int64_t(m_nonEmpty.size()), threads, [&](int64_t i) {
+        m_nonEmpty[size_t(i)] = tf.maxSigma(m_min[size_t(i)], m_max[size_t(i)]) > 0.0 ? 1 : 0;
+    });
+    m_nonEmptyList.clear();
+    for (size_t i = 0; i < m_nonEmpty.size(); ++i)
+        if (m_nonEmpty[i])
+            m_nonEmptyList.push_back(uint32_t(i));
+
+    if (m_scene)
+        rtcReleaseScene(m_scene);
+    m_scene = rtcNewScene(m_device);
+    rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_MEDIUM);
+    if (!m_nonEmptyList.empty()) {
+        RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_USER);
+        const glm::dvec3 upper = glm::dvec3(m_grid.dims() - 1) * m_grid.spacing();
+        m_geometry = std::make_unique<BrickGeometryData>(BrickGeometryData{
+            this, m_nonEmptyList.data(), m_bricks, glm::dvec3(m_brickCells) * m_grid.spacing(),
+            upper, float(1e-5 * glm::length(upper) + 1e-30)});
+        rtcSetGeometryUserPrimitiveCount(geom, unsigned(m_nonEmptyList.size()));
+        rtcSetGeometryUserData(geom, m_geometry.get());
+        rtcSetGeometryBoundsFunction(geom, brickBounds, m_geometry.get());
+        rtcSetGeometryIntersectFunction(geom, brickIntersect);
+        rtcCommitGeometry(geom);
+        rtcAttachGeometry(m_scene, geom);
+        rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(m_scene);
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+        .count();
+}
+
+double BrickMap::nextNonEmpty(glm::dvec3 o, glm::dvec3 d, double tFrom, double tTo,
+                              double eps) const {
+    if (m_nonEmptyList.empty() || !(tTo > tFrom))
+        return kInf;
+    QueryContext q;
+    rtcInitIntersectContext(&q.embree);
+    q.map = this;
+    q.bricks = m_nonEmptyList.data();
+    q.o = o;
+    q.d = d;
+    q.tFrom = tFrom;
+    q.tTo = tTo;
+    q.eps = eps;
+    RTCRayHit rh;
+    rh.ray.org_x = float(o.x);
+    rh.ray.org_y = float(o.y);
+    rh.ray.org_z = float(o.z);
+    rh.ray.dir_x = float(d.x);
+    rh.ray.dir_y = float(d.y);
+    rh.ray.dir_z = float(d.z);
+    // Generous float bounds: the callback decides exactly in float64.
+    rh.ray.tnear = std::max(0.0f, float(tFrom) * (1.0f - 1e-5f) - 1e-5f * float(tTo - tFrom));
+    rh.ray.tfar = float(tTo) * (1.0f + 1e-5f) + 1e-5f;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.flags = 0;
+    rh.ray.time = 0.0f;
+    rh.ray.id = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(m_scene, &q.embree, &rh);
+    return q.best;
+}
+
+} // namespace dvrx::raycast

@@ -1,0 +1,87 @@
+#pragma once
+/// \file brick_map.h
+/// Empty-space skipping for the ray caster (internal to raycast/).
+///
+/// The cells are grouped into bricks of kBrickCells³ cells (the last brick per axis may be
+/// smaller). Each brick keeps the value range of all its vertices (its boundary vertices
+/// included), computed once per grid. For a transfer function, a brick is *non-empty* when
+/// TransferFunction::maxSigma over that range is > 0: conservative for trilinear interpolation,
+/// which never leaves the range of its corners (Open VKL's macrocell value ranges). The
+/// non-empty bricks are boxes of an Embree user geometry; a ray finds the next one through
+/// Embree's BVH. Rebuilding for a new TF re-flags the bricks and rebuilds the BVH only.
+///
+/// Ownership: BrickMap owns its Embree device and scene; it keeps a reference to the grid,
+/// which must outlive it. Queries are const and thread-safe.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/grid.h"
+#include "core/transfer_function.h"
+
+typedef struct RTCDeviceTy* RTCDevice;
+typedef struct RTCSceneTy* RTCScene;
+
+namespace dvrx::raycast {
+
+struct BrickGeometryData;
+
+/// Brick edge in cells. 8 measured fastest on the bench volumes (docs/raycast.md).
+inline constexpr int kBrickCells = 8;
+
+class BrickMap {
+public:
+    /// Compute the per-brick value ranges of `grid` (not yet flagged: call rebuild()).
+    explicit BrickMap(const Grid& grid, int brickCells = kBrickCells, int threads = 0);
+    ~BrickMap();
+    BrickMap(const BrickMap&) = delete;
+    BrickMap& operator=(const BrickMap&) = delete;
+
+    /// Flag the bricks that can be visible under `tf` and rebuild the Embree BVH over them.
+    /// Returns the wall time of the rebuild in milliseconds.
+    double rebuild(const TransferFunction& tf, int threads = 0);
+
+    /// True when every cell of the brick holding `cell` is transparent under the TF.
+    bool cellEmpty(glm::ivec3 cell) const {
+        const glm::ivec3 b = cell / m_brickCells;
+        return m_nonEmpty[flatIndex(b)] == 0;
+    }
+
+    /// The earliest t ≥ tFrom at which the ray o + t·d (o relative to the grid origin) enters a
+    /// non-empty brick whose exact float64 interval along the ray ends after tFrom + eps and
+    /// starts before tTo; +inf when none. The value is computed with the walk's own plane
+    /// crossing expression (planeCrossingT), so it is a cell boundary of the walk bit for bit.
+    double nextNonEmpty(glm::dvec3 o, glm::dvec3 d, double tFrom, double tTo, double eps) const;
+
+    size_t flatIndex(glm::ivec3 b) const {
+        return size_t(b.x) + size_t(m_bricks.x) * (size_t(b.y) + size_t(m_bricks.y) * size_t(b.z));
+    }
+    int64_t brickCount() const { return int64_t(m_bricks.x) * m_bricks.y * m_bricks.z; }
+    int64_t nonEmptyCount() const { return int64_t(m_nonEmptyList.size()); }
+    glm::ivec3 bricks() const { return m_bricks; }
+    int brickCells() const { return m_brickCells; }
+    /// Milliseconds spent on the value ranges in the constructor.
+    double rangeMs() const { return m_rangeMs; }
+
+    /// Exact float64 interval [tEnter, tExit] of the ray in brick `flatIndex` (closed boxes).
+    /// Returns false when the ray misses it.
+    bool brickInterval(int64_t flatIndex, glm::dvec3 o, glm::dvec3 d, double& tEnter,
+                       double& tExit) const;
+
+private:
+    const Grid& m_grid;
+    int m_brickCells;
+    glm::ivec3 m_bricks{0};
+    std::vector<float> m_min, m_max;     ///< per brick value range
+    std::vector<uint8_t> m_nonEmpty;     ///< per brick flag under the current TF
+    std::vector<uint32_t> m_nonEmptyList; ///< flat brick index of each Embree primitive
+    double m_rangeMs = 0;
+    RTCDevice m_device = nullptr;
+    RTCScene m_scene = nullptr;
+    std::unique_ptr<BrickGeometryData> m_geometry; ///< user data of the Embree geometry
+};
+
+} // namespace dvrx::raycast

@@ -1,0 +1,159 @@
+#include "raycast/cell_walk.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/cell_count.h"
+
+namespace dvrx::raycast {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+bool clipToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double& t1) {
+    t0 = 0.0;
+    t1 = kInf;
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0) {
+            if (!(o[a] >= 0.0 && o[a] <= upper[a]))
+                return false;
+            continue;
+        }
+        double ta = (0.0 - o[a]) / d[a], tb = (upper[a] - o[a]) / d[a];
+        if (ta > tb)
+            std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+    }
+    return t1 >= t0 && std::isfinite(t1);
+}
+
+CellWalk::CellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir, const BrickMap* bricks)
+    : m_grid(grid), m_bricks(bricks), m_o(originRel), m_d(dir),
+      m_invSpacing(1.0 / grid.spacing()) {
+    const glm::dvec3 upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
+    double t0 = 0, t1 = 0;
+    if (!clipToBox(m_o, m_d, upper, t0, t1))
+        return;
+    m_t0 = t0;
+    m_t1 = t1;
+    m_eps = cellTieTolerance(grid, t1);
+    if (!(t1 - t0 > m_eps))
+        return; // touches an edge or a corner only
+    m_hit = true;
+    m_done = false;
+    m_skip = bricks != nullptr;
+    m_tCur = t0;
+    for (int a = 0; a < 3; ++a)
+        m_step[a] = (m_d[a] == 0.0 || grid.dims()[a] < 3) ? 0 : (m_d[a] > 0.0 ? 1 : -1);
+    restartAt(t0);
+}
+
+double CellWalk::planeT(int axis, int index) const {
+    return planeCrossingT(m_grid, m_o, m_d, axis, index);
+}
+
+void CellWalk::advance(int axis) {
+    const int i = m_nextPlane[axis] + m_step[axis];
+    m_nextPlane[axis] = i;
+    m_nextT[axis] = (i >= 1 && i <= m_grid.dims()[axis] - 2) ? planeT(axis, i) : kInf;
+}
+
+void CellWalk::restartAt(double t) {
+    // First plane per axis strictly after t: an estimate from the coordinate, corrected by
+    // comparing the crossing t itself so that the choice agrees with planeT() exactly.
+    for (int a = 0; a < 3; ++a) {
+        const int n = m_grid.dims()[a];
+        if (m_step[a] == 0) {
+            m_nextT[a] = kInf;
+            continue;
+        }
+        const double coord = (m_o[a] + m_d[a] * t) * m_invSpacing[a];
+        int i;
+        if (m_step[a] > 0) {
+            i = int(std::clamp(std::floor(coord) + 1.0, 1.0, double(n - 1)));
+            while (i - 1 >= 1 && planeT(a, i - 1) > t)
+                --i;
+            while (i <= n - 2 && planeT(a, i) <= t)
+                ++i;
+        } else {
+            i = int(std::clamp(std::ceil(coord) - 1.0, 0.0, double(n - 2)));
+            while (i + 1 <= n - 2 && planeT(a, i + 1) > t)
+                ++i;
+            while (i >= 1 && planeT(a, i) <= t)
+                --i;
+        }
+        m_nextPlane[a] = i;
+        m_nextT[a] = (i >= 1 && i <= n - 2) ? planeT(a, i) : kInf;
+    }
+}
+
+glm::dvec3 CellWalk::localAt(double t, glm::ivec3 cell) const {
+    const glm::dvec3 p = (m_o + m_d * t) * m_invSpacing - glm::dvec3(cell);
+    return glm::clamp(p, glm::dvec3(0.0), glm::dvec3(1.0));
+}
+
+bool CellWalk::next(WalkStep& step) {
+    if (m_done)
+        return false;
+    const double tStart = m_tCur;
+    // Crossings that merge into the step's start (edge and vertex ties) are dropped.
+    for (int a = 0; a < 3; ++a)
+        while (m_nextT[a] <= tStart + m_eps)
+            advance(a);
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+        if (m_nextT[a] < m_nextT[axis])
+            axis = a;
+    double tEnd = m_nextT[axis];
+    const bool last = tEnd >= m_t1 - m_eps;
+    if (last)
+        tEnd = m_t1;
+    const glm::ivec3 cell = m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd)));
+
+    if (m_skip && m_bricks->cellEmpty(cell)) {
+        // Transparent brick: ask Embree where the next non-empty brick begins.
+        ++m_queries;
+        const double tNext = m_bricks->nextNonEmpty(m_o, m_d, tStart, m_t1, m_eps);
+        if (tNext > tEnd + m_eps) {
+            double tGap = std::min(tNext, m_t1);
+            if (tGap >= m_t1 - m_eps)
+                tGap = m_t1;
+            const CellCrossing cc = countCellsBetween(m_grid, m_o, m_d, tStart, tGap, m_eps);
+            step.kind = WalkStep::Kind::Gap;
+            step.cell = cell;
+            step.tIn = tStart;
+            step.tOut = tGap;
+            step.cells = cc.cells;
+            step.tLastIn = cc.tLastIn;
+            m_tCur = tGap;
+            if (tGap == m_t1)
+                m_done = true;
+            else
+                restartAt(tGap);
+            return true;
+        }
+        // A non-empty brick begins inside this very cell (a tie along a brick face, or the
+        // next brick is adjacent): skip just this cell.
+        step.kind = WalkStep::Kind::Gap;
+        step.cells = 1;
+        step.tLastIn = tStart;
+    } else {
+        step.kind = WalkStep::Kind::Cell;
+        step.cells = 1;
+        step.localIn = localAt(tStart, cell);
+        step.localOut = localAt(tEnd, cell);
+    }
+    step.cell = cell;
+    step.tIn = tStart;
+    step.tOut = tEnd;
+    if (last)
+        m_done = true;
+    else
+        advance(axis);
+    m_tCur = tEnd;
+    return true;
+}
+
+} // namespace dvrx::raycast

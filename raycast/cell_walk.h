@@ -1,0 +1,85 @@
+#pragma once
+/// \file cell_walk.h
+/// The ray caster's traversal (internal to raycast/): a caller-driven iterator over the cells
+/// one ray crosses, with empty-space skipping.
+///
+/// Contract of next(WalkStep&) (the tests check every point):
+///  - Steps are ordered front to back and contiguous: the first starts at tEntry(), each
+///    tIn is the previous tOut, the last ends at tExit(); every step has tOut > tIn.
+///  - A Cell step is one cell of the ray's path (the cell containing the step's midpoint under
+///    the half-open convention of docs/conventions.md), with its entry and exit points in the
+///    cell's local coordinates [0,1]³: the face samples the segment models evaluate.
+///  - A Gap step covers skipped empty space: `cells` cells whose bricks are transparent under
+///    the TF, counted exactly by countCellsBetween (core/cell_count.h); `tLastIn` is where the
+///    last of them begins, so ncells and vdist do not depend on skipping.
+///  - Without skipping (no BrickMap, or setSkipping(false)) every step is a Cell step, and the
+///    sequence equals the cut of the ray at its crossings of the interior grid planes, with
+///    crossings within tieTolerance() of the previous boundary merged (edges, vertices) — the
+///    same list ray-exact's walk produces, bit for bit.
+/// Geometry is float64 relative to the grid origin (SPEC §4 Precision). No allocation.
+
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+#include "core/grid.h"
+#include "raycast/brick_map.h"
+
+namespace dvrx::raycast {
+
+struct WalkStep {
+    enum class Kind : uint8_t { Cell, Gap };
+    Kind kind = Kind::Cell;
+    glm::ivec3 cell{0};          ///< Cell: the cell; Gap: the first skipped cell
+    double tIn = 0, tOut = 0;    ///< world distance along the ray
+    int64_t cells = 1;           ///< 1 for a Cell step; cells skipped for a Gap
+    double tLastIn = 0;          ///< Gap: start of its last cell (tIn when cells == 1)
+    glm::dvec3 localIn{0.0}, localOut{0.0}; ///< Cell: entry / exit in the cell's [0,1]³
+};
+
+/// Clip o + t·d (o relative to the grid origin) to the vertex box [0, upper] and t ≥ 0 (slab
+/// method, float64). An axis with d = 0 keeps the ray iff o lies in the closed slab. False when
+/// the ray misses; the interval may have zero length.
+bool clipToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double& t1);
+
+class CellWalk {
+public:
+    /// `originRel` = ray origin − grid origin, `dir` unit length. `bricks` may be null (no
+    /// skipping). Grid and bricks must outlive the walk.
+    CellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir,
+             const BrickMap* bricks = nullptr);
+
+    /// False when the ray misses the box or only touches it (chord ≤ tieTolerance()).
+    bool hit() const { return m_hit; }
+    double tEntry() const { return m_t0; }
+    double tExit() const { return m_t1; }
+    double tieTolerance() const { return m_eps; }
+
+    /// Skipping may be switched per step (a metric that needs every data value turns it off
+    /// until its condition holds).
+    void setSkipping(bool on) { m_skip = on && m_bricks != nullptr; }
+
+    /// The next step; false when the path is exhausted.
+    bool next(WalkStep& step);
+
+    /// Embree queries made so far (statistics).
+    int64_t queries() const { return m_queries; }
+
+private:
+    double planeT(int axis, int index) const;
+    void advance(int axis);
+    /// Put the walk at boundary t (a crossing or the exit): next planes strictly after it.
+    void restartAt(double t);
+    glm::dvec3 localAt(double t, glm::ivec3 cell) const;
+
+    const Grid& m_grid;
+    const BrickMap* m_bricks;
+    glm::dvec3 m_o, m_d, m_invSpacing;
+    bool m_hit = false, m_done = true, m_skip = false;
+    double m_t0 = 0, m_t1 = 0, m_eps = 0, m_tCur = 0;
+    glm::ivec3 m_nextPlane{0}, m_step{0};
+    glm::dvec3 m_nextT{0.0};
+    int64_t m_queries = 0;
+};
+
+} // namespace dvrx::raycast

@@ -1,0 +1,46 @@
+#pragma once
+/// \file exact_trace.h
+/// One ray of ray-exact (internal to raycast/): walk, integrate, composite and measure. Kept
+/// apart from the image loop so that a single pixel can be replayed with its whole segment
+/// list (STYLE point 8) and tested on its own.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/grid.h"
+#include "core/metrics.h"
+#include "core/segment.h"
+#include "raycast/exact_segment.h"
+
+namespace dvrx::raycast {
+
+/// Early termination: a ray stops once A ≥ 1 − kExactOpaqueEpsilon (and the metric condition
+/// has held, when metrics are measured). What is left can add at most ε·max colour.
+inline constexpr double kExactOpaqueEpsilon = 1e-12;
+/// Absolute colour error allowed per channel and pixel for the quadrature (SPEC §4: ≤ 1e-9);
+/// half of it, the other half is left for rounding.
+inline constexpr double kExactColorTolerance = 0.5e-9;
+
+struct ExactRayOptions {
+    double threshold = 0.06; ///< the stopping condition A ≥ T of SPEC §6
+    bool measureMetrics = true;
+    bool earlyExit = true;
+};
+
+struct ExactRayResult {
+    Rgba rgba;
+    PixelMetrics metrics = PixelMetrics::miss();
+    bool hit = false;
+    bool terminatedEarly = false; ///< stopped before the volume exit
+    int64_t segments = 0;
+    int64_t quadratureEvals = 0;
+};
+
+/// Trace one ray (world origin, unit direction). When `segmentsOut` is given, every segment
+/// walked is appended to it (cell id, t, s at the ends, α_k, C_k).
+ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& integrator,
+                             const Ray& ray, const ExactRayOptions& opt, ExactScratch& scratch,
+                             std::vector<Segment>* segmentsOut = nullptr);
+
+} // namespace dvrx::raycast

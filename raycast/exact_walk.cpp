@@ -1,0 +1,116 @@
+#include "raycast/exact_walk.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace dvrx::raycast {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+bool clipRayToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double& t1) {
+    t0 = 0.0;
+    t1 = kInf;
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0) {
+            // Parallel to the slab: inside for every t or for none.
+            if (!(o[a] >= 0.0 && o[a] <= upper[a]))
+                return false;
+            continue;
+        }
+        double ta = (0.0 - o[a]) / d[a];
+        double tb = (upper[a] - o[a]) / d[a];
+        if (ta > tb)
+            std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+    }
+    return t1 >= t0 && std::isfinite(t1);
+}
+
+ExactCellWalk::ExactCellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir)
+    : m_grid(grid), m_o(originRel), m_d(dir) {
+    const glm::dvec3 upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
+    double t0 = 0, t1 = 0;
+    if (!clipRayToBox(m_o, m_d, upper, t0, t1))
+        return;
+    m_t0 = t0;
+    m_t1 = t1;
+    // One tolerance per ray, relative to the scene's scale: below it two crossings are one.
+    m_eps = kTieRelative * std::max(t1, glm::length(upper));
+    if (!(t1 - t0 > m_eps))
+        return; // touches an edge or a corner only
+    m_hit = true;
+    m_done = false;
+    m_tCur = t0;
+
+    // First plane per axis strictly after t0: start from the cell index at t0 and correct by
+    // comparing the crossing t itself, so the choice agrees with planeT() exactly.
+    for (int a = 0; a < 3; ++a) {
+        const int n = grid.dims()[a];
+        if (m_d[a] == 0.0 || n < 3) {
+            m_step[a] = 0;
+            m_nextT[a] = kInf;
+            continue;
+        }
+        const double s = grid.spacing()[a];
+        const double coord = (m_o[a] + m_d[a] * t0) / s;
+        int i;
+        if (m_d[a] > 0.0) {
+            m_step[a] = 1;
+            i = int(std::clamp(std::floor(coord) + 1.0, 1.0, double(n - 1)));
+            while (i - 1 >= 1 && planeT(a, i - 1) > t0)
+                --i;
+            while (i <= n - 2 && planeT(a, i) <= t0)
+                ++i;
+        } else {
+            m_step[a] = -1;
+            i = int(std::clamp(std::ceil(coord) - 1.0, 0.0, double(n - 2)));
+            while (i + 1 <= n - 2 && planeT(a, i + 1) > t0)
+                ++i;
+            while (i >= 1 && planeT(a, i) <= t0)
+                --i;
+        }
+        m_nextPlane[a] = i;
+        m_nextT[a] = (i >= 1 && i <= n - 2) ? planeT(a, i) : kInf;
+    }
+}
+
+double ExactCellWalk::planeT(int axis, int index) const {
+    return (double(index) * m_grid.spacing()[axis] - m_o[axis]) / m_d[axis];
+}
+
+void ExactCellWalk::advance(int axis) {
+    const int i = m_nextPlane[axis] + m_step[axis];
+    m_nextPlane[axis] = i;
+    m_nextT[axis] = (i >= 1 && i <= m_grid.dims()[axis] - 2) ? planeT(axis, i) : kInf;
+}
+
+bool ExactCellWalk::next(ExactCellStep& step) {
+    if (m_done)
+        return false;
+    const double tStart = m_tCur;
+    // Drop crossings that merge into the interval's start (the edge/vertex ties).
+    for (int a = 0; a < 3; ++a)
+        while (m_nextT[a] <= tStart + m_eps)
+            advance(a);
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+        if (m_nextT[a] < m_nextT[axis])
+            axis = a;
+    double tEnd = m_nextT[axis];
+    if (tEnd >= m_t1 - m_eps) {
+        tEnd = m_t1;
+        m_done = true;
+    } else {
+        advance(axis);
+    }
+    step.tIn = tStart;
+    step.tOut = tEnd;
+    step.cell = m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd)));
+    m_tCur = tEnd;
+    return true;
+}
+
+} // namespace dvrx::raycast

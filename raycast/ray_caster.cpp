@@ -1,0 +1,401 @@
+#include "raycast/ray_caster.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "core/segment_models.h"
+
+namespace dvrx::raycast {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Trilinear interpolation of classified corner samples (colour and σ separately).
+TfSample trilinearSample(const CellCorners<TfSample>& c, glm::dvec3 p) {
+    CellCorners<double> r, g, b, s;
+    for (int i = 0; i < 8; ++i) {
+        r[size_t(i)] = c[size_t(i)].r;
+        g[size_t(i)] = c[size_t(i)].g;
+        b[size_t(i)] = c[size_t(i)].b;
+        s[size_t(i)] = c[size_t(i)].sigma;
+    }
+    return {trilinear(r, p.x, p.y, p.z), trilinear(g, p.x, p.y, p.z), trilinear(b, p.x, p.y, p.z),
+            trilinear(s, p.x, p.y, p.z)};
+}
+
+CellCorners<TfSample> classify(const TransferFunction& tf, const CellCorners<double>& v) {
+    CellCorners<TfSample> c;
+    for (size_t i = 0; i < 8; ++i)
+        c[i] = tf(v[i]);
+    return c;
+}
+
+/// The shared view-aligned sample planes (x − eye)·f = m·h of SPEC §4 along one ray:
+/// plane m (m may be a half-integer for the mid-planes) sits at t = (m·h − q)/(d·f).
+struct RegularPlanes {
+    double h = 1, q = 0, df = 1, t0 = 0, t1 = 0;
+    int64_t first = 0, last = -1; ///< samples whose part of the ray lies in [t0, t1]
+
+    double planeT(double m) const { return (m * h - q) / df; }
+    void part(int64_t m, double& lo, double& hi) const {
+        lo = std::max(t0, planeT(double(m) - 0.5));
+        hi = std::min(t1, planeT(double(m) + 0.5));
+    }
+    /// Sample m sits at t_m when t_m lies in its part, else at the part's midpoint.
+    double point(int64_t m) const {
+        double lo, hi;
+        part(m, lo, hi);
+        const double tm = planeT(double(m));
+        return (tm >= lo && tm <= hi) ? tm : 0.5 * (lo + hi);
+    }
+    void init(double step, double qOffset, double dirDotF, double tEntry, double tExit) {
+        h = step;
+        q = qOffset;
+        df = dirDotF;
+        t0 = tEntry;
+        t1 = tExit;
+        first = int64_t(std::floor((t0 * df + q) / h + 0.5));
+        while (planeT(double(first) + 0.5) <= t0)
+            ++first;
+        while (planeT(double(first) - 0.5) > t0)
+            --first;
+        last = int64_t(std::ceil((t1 * df + q) / h - 0.5));
+        while (planeT(double(last) + 0.5) < t1)
+            ++last;
+        while (last >= first && planeT(double(last) - 0.5) >= t1)
+            --last;
+    }
+    /// The first sample index ≥ m whose point is ≥ t (last + 1 when none).
+    int64_t firstAtOrAfter(int64_t m, double t) const {
+        int64_t k = std::max(m, std::min(last + 1, int64_t(std::ceil((t * df + q) / h))));
+        while (k > m && point(k - 1) >= t)
+            --k;
+        while (k <= last && point(k) < t)
+            ++k;
+        return k;
+    }
+};
+
+} // namespace
+
+std::string_view algorithmName(SegmentModel model) {
+    switch (model) {
+    case SegmentModel::FaceData: return "ray-face-data";
+    case SegmentModel::FaceColor: return "ray-face-color";
+    case SegmentModel::Regular: return "ray-regular";
+    case SegmentModel::RegularColor: return "ray-regular-color";
+    }
+    return "?";
+}
+
+double defaultRegularStep(const Grid& grid) {
+    const glm::dvec3 s = grid.spacing();
+    return 0.5 * std::min({s.x, s.y, s.z});
+}
+
+RayCaster::RayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+                     SegmentModel model, int brickCells)
+    : m_scene(scene), m_camera(camera), m_opt(opt), m_model(model) {
+    m_step = opt.step > 0.0 ? opt.step : defaultRegularStep(scene.grid);
+    m_measure = !opt.metrics.empty();
+    m_needValues = opt.metrics.contains(Metric::VMin) || opt.metrics.contains(Metric::VMax);
+    if (opt.traversal == "embree-faces") {
+        m_faces = std::make_unique<FaceMesh>(scene.grid);
+        m_faceMs = m_faces->buildMs();
+    } else if (!opt.traversal.empty() && opt.traversal != "cell-walk") {
+        throw InputError("", "--traversal", opt.traversal, "expected cell-walk or embree-faces");
+    } else if (opt.emptySpaceSkipping) {
+        m_bricks = std::make_unique<BrickMap>(scene.grid, brickCells, opt.threads);
+        m_bvhMs = m_bricks->rebuild(scene.tf, opt.threads);
+    }
+}
+
+RayCaster::~RayCaster() = default;
+
+CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
+                                 std::vector<Segment>* segments,
+                                 std::vector<WalkStep>* steps) const {
+    const glm::dvec3 o = ray.origin - m_scene.grid.origin();
+    if (m_faces) {
+        FaceMeshWalk walk(*m_faces, m_scene.grid, o, ray.dir, scratch.faces);
+        return traceWith(walk, ray, scratch, segments, steps);
+    }
+    CellWalk walk(m_scene.grid, o, ray.dir, m_bricks.get());
+    return traceWith(walk, ray, scratch, segments, steps);
+}
+
+template <class Walk>
+CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
+                                     std::vector<Segment>* segments,
+                                     std::vector<WalkStep>* steps) const {
+    CasterRayResult out;
+    if (!walk.hit())
+        return out;
+    out.hit = true;
+    const Grid& grid = m_scene.grid;
+    const TransferFunction& tf = m_scene.tf;
+    MetricAccumulator acc(m_opt.threshold);
+    acc.beginRay(walk.tEntry());
+    const bool regular =
+        m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor;
+    RegularPlanes planes;
+    int64_t nextSample = 0;
+    if (regular) {
+        planes.init(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
+                    glm::dot(ray.dir, m_camera.forward()), walk.tEntry(), walk.tExit());
+        nextSample = planes.first;
+    }
+    const glm::dvec3 o = ray.origin - grid.origin();
+    const glm::dvec3 invSpacing = 1.0 / grid.spacing();
+
+    // Face samples carried from one cell's exit to the next cell's entry (the field and the
+    // classified colour are continuous across faces); reset after a gap.
+    bool havePrev = false, firstStep = true;
+    double prevValue = 0;
+    TfSample prevSample;
+    WalkStep step;
+    for (;;) {
+        walk.setSkipping(!m_needValues || !m_measure || acc.conditionHeld());
+        if (!walk.next(step))
+            break;
+        if (steps)
+            steps->push_back(step);
+        const double aBefore = out.rgba.alpha;
+        const bool feedMetrics = m_measure && !acc.conditionHeld();
+
+        if (step.kind == WalkStep::Kind::Gap) {
+            // Skipped empty space: α = 0, so only the counting metrics move.
+            out.cellsSkipped += step.cells;
+            int64_t samples = step.cells + (firstStep ? 1 : 0);
+            if (regular) {
+                const int64_t k = step.tOut >= walk.tExit()
+                                      ? planes.last + 1
+                                      : planes.firstAtOrAfter(nextSample, step.tOut);
+                samples = k - nextSample;
+                nextSample = k;
+            }
+            if (feedMetrics) {
+                SegmentMetricInput in;
+                in.vMin = kInf;
+                in.vMax = -kInf;
+                in.tIn = in.tOut = step.tIn;
+                for (int64_t c = 0; c + 1 < step.cells; ++c)
+                    acc.addSegment(in, aBefore);
+                in.tIn = step.tLastIn;
+                in.tOut = step.tOut;
+                in.samples = int(samples);
+                acc.addSegment(in, aBefore);
+            }
+            havePrev = false;
+            firstStep = false;
+            continue;
+        }
+
+        ++out.cellsVisited;
+        const double len = step.tOut - step.tIn;
+        const CellCorners<double> corners = grid.corners<double>(step.cell);
+        SegmentColor seg;
+        SegmentMetricInput in;
+        in.tIn = step.tIn;
+        in.tOut = step.tOut;
+        double sIn = 0, sOut = 0, sigmaIn = 0, sigmaOut = 0;
+        switch (m_model) {
+        case SegmentModel::FaceData: {
+            sIn = havePrev ? prevValue
+                           : trilinear(corners, step.localIn.x, step.localIn.y, step.localIn.z);
+            sOut = trilinear(corners, step.localOut.x, step.localOut.y, step.localOut.z);
+            seg = integrateDataSegment(tf, len, sIn, sOut);
+            in.samples = firstStep ? 2 : 1;
+            in.vMin = std::min(sIn, sOut);
+            in.vMax = std::max(sIn, sOut);
+            break;
+        }
+        case SegmentModel::FaceColor: {
+            const CellCorners<TfSample> cc = classify(tf, corners);
+            const TfSample a = havePrev ? prevSample : trilinearSample(cc, step.localIn);
+            const TfSample b = trilinearSample(cc, step.localOut);
+            sIn = havePrev ? prevValue
+                           : trilinear(corners, step.localIn.x, step.localIn.y, step.localIn.z);
+            sOut = trilinear(corners, step.localOut.x, step.localOut.y, step.localOut.z);
+            seg = integrateColorSegment(len, a, b);
+            prevSample = b;
+            sigmaIn = a.sigma;
+            sigmaOut = b.sigma;
+            in.samples = firstStep ? 2 : 1;
+            in.vMin = std::min(sIn, sOut);
+            in.vMax = std::max(sIn, sOut);
+            break;
+        }
+        case SegmentModel::Regular:
+        case SegmentModel::RegularColor: {
+            // The samples whose point lies in [tIn, tOut) (the last cell takes the rest).
+            const bool lastCell = step.tOut >= walk.tExit();
+            Rgba cell;
+            in.vMin = kInf;
+            in.vMax = -kInf;
+            scratch.pieces.clear();
+            CellCorners<TfSample> cc;
+            if (m_model == SegmentModel::RegularColor)
+                cc = classify(tf, corners);
+            int samples = 0;
+            for (; nextSample <= planes.last; ++nextSample) {
+                const double tp = planes.point(nextSample);
+                if (!lastCell && tp >= step.tOut)
+                    break;
+                double lo, hi;
+                planes.part(nextSample, lo, hi);
+                const glm::dvec3 p = glm::clamp((o + ray.dir * tp) * invSpacing -
+                                                    glm::dvec3(step.cell),
+                                                glm::dvec3(0.0), glm::dvec3(1.0));
+                const double v = trilinear(corners, p.x, p.y, p.z);
+                const TfSample s =
+                    m_model == SegmentModel::Regular ? tf(v) : trilinearSample(cc, p);
+                const SegmentColor sc = sampleSegment(hi - lo, s);
+                compositeFrontToBack(cell, sc.alpha, sc.color);
+                seg.tau += sc.tau;
+                if (feedMetrics)
+                    scratch.pieces.push_back({lo, hi, sc.alpha});
+                in.vMin = std::min(in.vMin, v);
+                in.vMax = std::max(in.vMax, v);
+                ++samples;
+            }
+            seg.alpha = cell.alpha;
+            seg.color = cell.color;
+            in.samples = samples;
+            if (samples > 0) {
+                sIn = in.vMin;
+                sOut = in.vMax;
+            }
+            break;
+        }
+        }
+        prevValue = sOut;
+        havePrev = !regular;
+        firstStep = false;
+
+        if (feedMetrics) {
+            in.alpha = seg.alpha;
+            acc.addSegment(in, aBefore, [&](double x) {
+                if (m_model == SegmentModel::FaceData)
+                    return step.tIn + dataSegmentDepthAtOpacity(tf, len, sIn, sOut, x);
+                if (m_model == SegmentModel::FaceColor)
+                    return step.tIn + linearSigmaDepthAtOpacity(len, sigmaIn, sigmaOut, x);
+                // Regular samples: constant σ over each sample's part of the ray.
+                double a = 0.0;
+                for (const RegularPiece& piece : scratch.pieces) {
+                    const double after = a + (1.0 - a) * piece.alpha;
+                    if (after >= x) {
+                        const double y = 1.0 - (1.0 - x) / (1.0 - a);
+                        return constantSigmaDepth(piece.tLo, piece.tHi, piece.alpha, y);
+                    }
+                    a = after;
+                }
+                return step.tOut;
+            });
+        }
+        compositeFrontToBack(out.rgba, seg.alpha, seg.color);
+        if (segments)
+            segments->push_back(Segment{grid.cellId(step.cell), step.tIn, step.tOut, sIn, sOut,
+                                        seg.alpha, seg.color});
+
+        // Colour needs the whole ray, metrics only up to the condition.
+        if (m_opt.earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon &&
+            (!m_measure || acc.conditionHeld())) {
+            out.terminatedEarly = step.tOut < walk.tExit();
+            break;
+        }
+    }
+    out.queries = walk.queries();
+    out.metrics = acc.finish(walk.tExit());
+    return out;
+}
+
+RenderResult RayCaster::render() const {
+    const auto start = std::chrono::steady_clock::now();
+    const int width = m_camera.imageWidth(), height = m_camera.imageHeight();
+    RenderResult result;
+    result.image = LayeredImage(width, height);
+    const std::vector<Metric> metrics = m_opt.metrics.list();
+    const std::vector<std::string> names = renderChannelNames(m_opt.metrics);
+    for (const auto& n : names)
+        result.image.addChannel(n);
+    // Pointers only after every channel exists: adding one may move the others.
+    std::vector<float*> channels;
+    for (const auto& n : names)
+        channels.push_back(result.image.find(n)->data());
+
+    std::atomic<int64_t> visited{0}, skipped{0}, early{0}, hits{0}, queries{0};
+    parallelFor2D(width, height, 16, m_opt.threads, [&](const Tile& tile) {
+        CasterScratch scratch;
+        scratch.pieces.reserve(256);
+        scratch.faces.hits.reserve(1024);
+        scratch.faces.bounds.reserve(1024);
+        int64_t tVisited = 0, tSkipped = 0, tEarly = 0, tHits = 0, tQueries = 0;
+        for (int y = tile.y0; y < tile.y1; ++y)
+            for (int x = tile.x0; x < tile.x1; ++x) {
+                const CasterRayResult r = trace(m_camera.pixelRay(x, y), scratch);
+                const size_t idx = size_t(y) * size_t(width) + size_t(x);
+                channels[0][idx] = float(r.rgba.color.r);
+                channels[1][idx] = float(r.rgba.color.g);
+                channels[2][idx] = float(r.rgba.color.b);
+                channels[3][idx] = float(r.rgba.alpha);
+                for (size_t m = 0; m < metrics.size(); ++m)
+                    channels[4 + m][idx] = float(r.metrics[metrics[m]]);
+                tVisited += r.cellsVisited;
+                tSkipped += r.cellsSkipped;
+                tEarly += r.terminatedEarly ? 1 : 0;
+                tHits += r.hit ? 1 : 0;
+                tQueries += r.queries;
+            }
+        visited += tVisited;
+        skipped += tSkipped;
+        early += tEarly;
+        hits += tHits;
+        queries += tQueries;
+        if (m_opt.progress)
+            m_opt.progress->add(int64_t(tile.x1 - tile.x0) * (tile.y1 - tile.y0));
+    });
+
+    auto& st = result.stats;
+    st["cells_visited"] = double(visited.load());
+    st["cells_skipped"] = double(skipped.load());
+    st["segments"] = double(visited.load());
+    st["rays_hit"] = double(hits.load());
+    st["rays_terminated_early"] = double(early.load());
+    st["embree_queries"] = double(queries.load());
+    if (m_bricks) {
+        st["bricks_total"] = double(m_bricks->brickCount());
+        st["bricks_nonempty"] = double(m_bricks->nonEmptyCount());
+        st["brick_size"] = double(m_bricks->brickCells());
+        st["bvh_build_ms"] = m_bvhMs;
+        st["brick_ranges_ms"] = m_bricks->rangeMs();
+    }
+    if (m_faces) {
+        st["face_quads"] = double(m_faces->quadCount());
+        st["face_mesh_build_ms"] = m_faceMs;
+    }
+    if (m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor)
+        st["step"] = m_step;
+    result.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+}
+
+RenderResult renderRayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+                             SegmentModel model) {
+    const auto start = std::chrono::steady_clock::now();
+    const RayCaster caster(scene, camera, opt, model);
+    RenderResult r = caster.render();
+    // Wall time includes the brick map / face mesh build.
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+}
+
+} // namespace dvrx::raycast

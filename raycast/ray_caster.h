@@ -1,0 +1,102 @@
+#pragma once
+/// \file ray_caster.h
+/// The Embree ray caster of SPEC §4: `ray-face-data`, `ray-face-color`, `ray-regular` and
+/// `ray-regular-color`. One traversal (cell_walk.h, or the face mesh of face_mesh.h with
+/// `--traversal embree-faces`) and four segment models (core/segment_models.h); empty-space
+/// skipping through brick_map.h; early ray termination; the §6 metrics through the one
+/// MetricAccumulator. docs/raycast.md describes the contracts, defaults and counters.
+
+#include <cstdint>
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include "core/algorithm.h"
+#include "core/metrics.h"
+#include "core/scene.h"
+#include "core/segment.h"
+#include "raycast/cell_walk.h"
+#include "raycast/face_mesh.h"
+
+namespace dvrx::raycast {
+
+enum class SegmentModel : uint8_t { FaceData, FaceColor, Regular, RegularColor };
+
+/// The --algo name of a model ("ray-face-data", ...).
+std::string_view algorithmName(SegmentModel model);
+
+/// Early termination: a ray stops once A ≥ 1 − kOpaqueEpsilon (and the metric condition has
+/// held, when metrics are measured). What is left changes A by < ε and colour by < ε·max c.
+inline constexpr double kOpaqueEpsilon = 1e-6;
+
+/// Default regular-sampling step: half the smallest grid spacing (world units).
+double defaultRegularStep(const Grid& grid);
+
+/// One sample of the regular models, kept for the pdepth query of its cell.
+struct RegularPiece {
+    double tLo = 0, tHi = 0, alpha = 0;
+};
+
+/// Per-thread buffers (reused by every ray of a tile; no allocation per ray once warm).
+struct CasterScratch {
+    FaceScratch faces;
+    std::vector<RegularPiece> pieces;
+};
+
+struct CasterRayResult {
+    Rgba rgba;
+    PixelMetrics metrics = PixelMetrics::miss();
+    bool hit = false;
+    bool terminatedEarly = false;
+    int64_t cellsVisited = 0; ///< cells whose segment was integrated
+    int64_t cellsSkipped = 0; ///< cells inside reported gaps
+    int64_t queries = 0;      ///< Embree queries
+};
+
+class RayCaster {
+public:
+    /// Builds the brick map (skipping on) or the face mesh (`traversal == "embree-faces"`,
+    /// which throws InputError above kFaceMeshMaxCells cells or for an unknown traversal).
+    /// Keeps references to scene and camera, which must outlive it.
+    /// `brickCells`: brick edge for skipping (the default is the measured choice; the
+    /// benchmark sweeps it).
+    RayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+              SegmentModel model, int brickCells = kBrickCells);
+    ~RayCaster();
+
+    /// Trace one ray. `segments` receives every integrated cell segment (cell, t, s at the
+    /// ends for the data models, α_k, C_k); `steps` every traversal step, gaps included.
+    CasterRayResult trace(const Ray& ray, CasterScratch& scratch,
+                          std::vector<Segment>* segments = nullptr,
+                          std::vector<WalkStep>* steps = nullptr) const;
+
+    /// The whole image, TBB-parallel over 16×16 tiles; independent of the thread count.
+    RenderResult render() const;
+
+    double step() const { return m_step; }
+    const BrickMap* bricks() const { return m_bricks.get(); }
+    double bvhBuildMs() const { return m_bvhMs; }
+
+private:
+    template <class Walk>
+    CasterRayResult traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
+                              std::vector<Segment>* segments,
+                              std::vector<WalkStep>* steps) const;
+
+    const Scene& m_scene;
+    const Camera& m_camera;
+    RenderOptions m_opt;
+    SegmentModel m_model;
+    double m_step = 0;
+    bool m_measure = false;     ///< some metric requested
+    bool m_needValues = false;  ///< vmin / vmax requested: no skipping before the condition
+    std::unique_ptr<BrickMap> m_bricks;
+    std::unique_ptr<FaceMesh> m_faces;
+    double m_bvhMs = 0, m_faceMs = 0;
+};
+
+/// Render with one of the four models (the registry's entry points).
+RenderResult renderRayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+                             SegmentModel model);
+
+} // namespace dvrx::raycast

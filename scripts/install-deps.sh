@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian packages dvrx builds on, when they are missing.
+# As root: apt-get installs them. Otherwise: prints the one apt-get line and stops (exit 1).
+set -euo pipefail
+
+PACKAGES=(cmake g++ make pkg-config zlib1g-dev
+          libembree-dev libtbb-dev libglm-dev libopenexr-dev libimath-dev
+          catch2 libcli11-dev nlohmann-json3-dev libstb-dev
+          libnifti2-dev libteem-dev openexr)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+    status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+    [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+[[ ${#missing[@]} -eq 0 ]] && exit 0
+
+line="apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends ${missing[*]}"
+if [[ $(id -u) -ne 0 ]]; then
+    echo "dvrx needs these Debian packages: ${missing[*]}" >&2
+    echo "Run as root:" >&2
+    echo "  $line" >&2
+    exit 1
+fi
+echo "Installing missing Debian packages: ${missing[*]}"
+apt-get update -qq
+DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,152 @@
+// core/segment_models.h against brute-force quadrature of the emission–absorption integral
+// and closed forms: constant colour, constant σ, TF steps, the depth queries.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <algorithm>
+#include <functional>
+#include <vector>
+
+#include "core/segment_models.h"
+
+using namespace dvrx;
+
+namespace {
+
+/// ∫₀ᴸ c(d)·σ(d)·e^{−∫₀ᵈσ} dd and the opacity by brute force: the midpoint rule with the exact
+/// transmittance of each tiny step, on the smooth parts between `breaks` (values of d where
+/// the integrand jumps), Richardson-extrapolated from n and 2n steps per part.
+SegmentColor bruteForce(double length, const std::function<TfSample(double)>& f,
+                        std::vector<double> breaks = {}, int n = 20000) {
+    auto run = [&](int steps) {
+        std::vector<double> cuts = {0.0};
+        for (double b : breaks)
+            if (b > 0.0 && b < length)
+                cuts.push_back(b);
+        std::sort(cuts.begin(), cuts.end());
+        cuts.push_back(length);
+        SegmentColor out;
+        for (size_t p = 0; p + 1 < cuts.size(); ++p) {
+            const double h = (cuts[p + 1] - cuts[p]) / steps;
+            for (int i = 0; i < steps; ++i) {
+                const TfSample a = f(cuts[p] + (i + 0.5) * h);
+                const double dt = a.sigma * h;
+                out.color += std::exp(-out.tau) * (-std::expm1(-dt)) * glm::dvec3(a.r, a.g, a.b);
+                out.tau += dt;
+            }
+        }
+        return out;
+    };
+    const SegmentColor a = run(n), b = run(2 * n);
+    SegmentColor out;
+    out.tau = (4.0 * b.tau - a.tau) / 3.0;
+    out.alpha = -std::expm1(-out.tau);
+    out.color = (4.0 * b.color - a.color) / 3.0;
+    return out;
+}
+
+TfSample lerp(const TfSample& a, const TfSample& b, double w) {
+    return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,
+            a.sigma + (b.sigma - a.sigma) * w};
+}
+
+} // namespace
+
+TEST_CASE("integrateLinearPiece matches brute force and closed forms", "[core][segment_models]") {
+    struct Case {
+        double L;
+        TfSample a, b;
+    };
+    for (const Case& k : {Case{1.0, {1, 0.5, 0, 0.3}, {0, 0.5, 1, 2.0}},
+                          Case{0.25, {0.2, 0.4, 0.6, 0.0}, {0.9, 0.1, 0.3, 5.0}},
+                          Case{2.0, {0.9, 0.4, 0.1, 30.0}, {0.1, 0.9, 0.5, 0.0}},
+                          Case{1e-3, {1, 1, 0, 0.2}, {0, 1, 1, 0.4}},
+                          Case{3.0, {1, 0, 0, 50.0}, {0, 0, 1, 80.0}}}) {
+        const SegmentColor got =
+            integrateLinearPiece(k.L, {k.a.r, k.a.g, k.a.b}, k.a.sigma, {k.b.r, k.b.g, k.b.b},
+                                 k.b.sigma);
+        const SegmentColor ref = bruteForce(k.L, [&](double d) { return lerp(k.a, k.b, d / k.L); });
+        INFO("L " << k.L << " sigma " << k.a.sigma << ".." << k.b.sigma);
+        CHECK(got.tau == Approx(0.5 * (k.a.sigma + k.b.sigma) * k.L).epsilon(1e-14));
+        CHECK(got.alpha == Approx(-std::expm1(-got.tau)).epsilon(1e-14));
+        for (int c = 0; c < 3; ++c)
+            CHECK(got.color[c] == Approx(ref.color[c]).epsilon(1e-10).margin(1e-13));
+        // Constant colour: C = c·α exactly.
+        const SegmentColor flat = integrateLinearPiece(k.L, {0.3, 0.6, 0.9}, k.a.sigma,
+                                                       {0.3, 0.6, 0.9}, k.b.sigma);
+        CHECK(flat.color.y == Approx(0.6 * flat.alpha).epsilon(1e-15));
+    }
+    CHECK(integrateLinearPiece(1.0, {1, 1, 1}, 0.0, {0, 0, 0}, 0.0).alpha == 0.0);
+    CHECK(integrateLinearPiece(0.0, {1, 1, 1}, 1.0, {0, 0, 0}, 1.0).alpha == 0.0);
+}
+
+TEST_CASE("integrateDataSegment splits at control values and steps", "[core][segment_models]") {
+    // A step at v = 0.5 (σ 0 → 2) plus a kink at 0.8. For 0.1 → 0.95 over L = 1.7 by hand:
+    // τ = (0.3·1.5 + 0.15·1)/0.5 = 1.2.
+    const TransferFunction tf = TransferFunction::fromSigma({{0.0, 1, 0, 0, 0.0},
+                                                             {0.5, 1, 0, 0, 0.0},
+                                                             {0.5, 0, 1, 0, 2.0},
+                                                             {0.8, 0, 0, 1, 1.0},
+                                                             {1.0, 1, 1, 1, 1.0}});
+    for (auto [sIn, sOut] : {std::pair{0.1, 0.95}, std::pair{0.95, 0.1}, std::pair{0.6, 0.7},
+                             std::pair{0.3, 0.3}, std::pair{0.55, 0.55}}) {
+        const double L = 1.7;
+        const SegmentColor got = integrateDataSegment(tf, L, sIn, sOut);
+        std::vector<double> breaks;
+        for (double v : {0.5, 0.8})
+            breaks.push_back((v - sIn) / (sOut - sIn) * L);
+        const SegmentColor ref = bruteForce(
+            L, [&](double d) { return tf(sIn + (sOut - sIn) * d / L); }, breaks);
+        INFO("s " << sIn << " -> " << sOut);
+        if (std::min(sIn, sOut) == 0.1)
+            CHECK(got.tau == Approx(1.2).epsilon(1e-14));
+        CHECK(got.alpha == Approx(ref.alpha).epsilon(1e-10).margin(1e-12));
+        for (int c = 0; c < 3; ++c)
+            CHECK(got.color[c] == Approx(ref.color[c]).epsilon(1e-9).margin(1e-12));
+        // The depth query inverts the opacity of the part [0, d].
+        if (got.alpha > 0.0) {
+            const double x = 0.6 * got.alpha;
+            const double d = dataSegmentDepthAtOpacity(tf, L, sIn, sOut, x);
+            const double sAt = sIn + (sOut - sIn) * d / L;
+            CHECK(integrateDataSegment(tf, d, sIn, sAt).alpha == Approx(x).epsilon(1e-10));
+        }
+    }
+}
+
+TEST_CASE("sampleSegment and the linear-σ depth query", "[core][segment_models]") {
+    const SegmentColor s = sampleSegment(0.5, TfSample{0.2, 0.4, 0.8, 3.0});
+    CHECK(s.alpha == Approx(1.0 - std::exp(-1.5)).epsilon(1e-15));
+    CHECK(s.color.z == Approx(0.8 * s.alpha).epsilon(1e-15));
+    for (auto [s0, s1] : {std::pair{0.0, 4.0}, std::pair{4.0, 0.0}, std::pair{1.0, 1.0}}) {
+        const double L = 2.0;
+        const SegmentColor whole = integrateLinearPiece(L, {1, 1, 1}, s0, {1, 1, 1}, s1);
+        const double x = 0.4 * whole.alpha;
+        const double d = linearSigmaDepthAtOpacity(L, s0, s1, x);
+        const double sigmaAtD = s0 + (s1 - s0) * d / L;
+        CHECK(integrateLinearPiece(d, {1, 1, 1}, s0, {1, 1, 1}, sigmaAtD).alpha ==
+              Approx(x).epsilon(1e-12));
+    }
+}
+
+TEST_CASE("integrateLinearPiece is accurate to 1e-12 relative for constant σ and linear colour",
+          "[core][segment_models]") {
+    // Closed form for σ constant: with x = σL, I0 = L·Σ_{k≥1} −(−x)^k/(k+1)! and
+    // I1 = L·Σ_{k≥1} −k·(−x)^k/(k+1)!, summed in long double.
+    for (double x : {1e-7, 3e-4, 2e-3, 0.03, 0.2, 0.9, 3.0}) {
+        const double L = 1.3, sigma = x / L;
+        long double i0 = 0, i1 = 0, term = 1; // term = (−x)^k/(k+1)!
+        for (int k = 1; k < 60; ++k) {
+            term *= -(long double)x / (k + 1);
+            i0 -= term;
+            i1 -= k * term;
+        }
+        const glm::dvec3 c0(0.9, 0.1, 0.4), c1(0.2, 0.8, 0.4);
+        const SegmentColor got = integrateLinearPiece(L, c0, sigma, c1, sigma);
+        for (int c = 0; c < 3; ++c) {
+            const double ref = double((c0[c] * i0 + c1[c] * i1));
+            INFO("x " << x << " channel " << c);
+            CHECK(got.color[c] == Approx(ref).epsilon(1e-12));
+        }
+    }
+}

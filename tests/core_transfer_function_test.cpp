@@ -1,0 +1,74 @@
+// Transfer function of SPEC §2: interpolation, steps, the α form, validation, maxSigma.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/transfer_function.h"
+
+using namespace dvrx;
+
+TEST_CASE("piecewise linear evaluation and constant ends", "[core][tf]") {
+    const auto tf = TransferFunction::fromSigma({{0, 0, 0, 0, 0}, {10, 1, 0.5, 0, 2}, {20, 0, 1, 1, 0}});
+    CHECK(tf(-5).sigma == 0.0);
+    CHECK(tf(5).sigma == Approx(1.0));
+    CHECK(tf(5).g == Approx(0.25));
+    CHECK(tf(15).r == Approx(0.5));
+    CHECK(tf(15).b == Approx(0.5));
+    CHECK(tf(25).b == 1.0);
+    CHECK(tf(10).sigma == 2.0);
+    CHECK(tf.controlValues() == std::vector<double>{0, 10, 20});
+}
+
+TEST_CASE("a step: the later point holds from its value on", "[core][tf]") {
+    const auto tf = TransferFunction::fromSigma(
+        {{0, 1, 1, 1, 0}, {0.5, 1, 1, 1, 0}, {0.5, 1, 0, 0, 3}, {1, 1, 0, 0, 3}});
+    CHECK(tf(0.4999999).sigma == 0.0);
+    CHECK(tf(0.5).sigma == 3.0);
+    CHECK(tf(0.5).g == 0.0);
+    CHECK(tf.pieceIndex(0.5) == 2);
+    CHECK(tf.controlValues() == std::vector<double>{0, 0.5, 1});
+    CHECK(tf.maxSigma(0.0, 0.49) == 0.0);
+    CHECK(tf.maxSigma(0.0, 0.5) == 3.0);
+    CHECK(tf.transparentOver(-1.0, 0.3));
+}
+
+TEST_CASE("alpha form converts each control point to sigma", "[core][tf]") {
+    const auto tf = TransferFunction::fromAlpha({{0, 1, 1, 1, 0.0}, {1, 1, 1, 1, 0.5}}, 2.0);
+    CHECK(tf(1).sigma == Approx(-std::log(0.5) / 2.0).epsilon(1e-15));
+    // σ is then interpolated linearly (not α)
+    CHECK(tf(0.5).sigma == Approx(-std::log(0.5) / 4.0).epsilon(1e-15));
+}
+
+TEST_CASE("bad transfer functions name the point", "[core][tf]") {
+    auto fieldOf = [](auto&& fn) {
+        try {
+            fn();
+        } catch (const InputError& e) {
+            return e.field();
+        }
+        return std::string("<no error>");
+    };
+    CHECK(fieldOf([] { TransferFunction::fromSigma({{1, 0, 0, 0, 0}, {0, 0, 0, 0, 0}}); }) ==
+          "points[1]");
+    CHECK(fieldOf([] { TransferFunction::fromSigma({{0, 0, 0, 0, -1}}); }) == "points[0]");
+    CHECK(fieldOf([] { TransferFunction::fromSigma({{0, -1, 0, 0, 0}}); }) == "points[0]");
+    CHECK(fieldOf([] { TransferFunction::fromSigma({{0, NAN, 0, 0, 0}}); }) == "points[0]");
+    CHECK(fieldOf([] { TransferFunction::fromSigma({}); }) == "points");
+    CHECK(fieldOf([] { TransferFunction::fromAlpha({{0, 0, 0, 0, 1.5}}, 1.0); }) ==
+          "alpha_points[0]");
+    CHECK(fieldOf([] { TransferFunction::fromAlpha({{0, 0, 0, 0, 0.5}}, 0.0); }) ==
+          "unit_distance");
+    CHECK(fieldOf([] { TransferFunction::preset("nope", 0, 1, 1); }) == "preset");
+}
+
+TEST_CASE("presets cover the requested range", "[core][tf]") {
+    for (const auto& name : TransferFunction::presetNames()) {
+        const auto tf = TransferFunction::preset(name, 10, 20, 4.0);
+        INFO(name);
+        CHECK(tf.points().front().v == 10);
+        CHECK(tf.points().back().v == 20);
+        CHECK(tf.maxSigma(10, 20) == 4.0);
+    }
+}

@@ -1,0 +1,264 @@
+// The ray caster's traversal (raycast/cell_walk.h, raycast/face_mesh.h): the iterator contract,
+// the cell walk against the independent embree-faces traversal and against ray-exact's walk on
+// random small volumes and views, the tie convention on axis-aligned views whose pixel centres
+// lie on faces and edges, and empty-space gaps that count their cells exactly.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/cell_count.h"
+#include "core/error.h"
+#include "core/scene.h"
+#include "raycast/cell_walk.h"
+#include "raycast/exact_trace.h"
+#include "raycast/ray_caster.h"
+
+using namespace dvrx;
+using namespace dvrx::raycast;
+
+namespace {
+
+Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,
+              const std::function<double(int, int, int)>& fn) {
+    std::vector<float> v(size_t(dims.x) * dims.y * dims.z);
+    for (int k = 0; k < dims.z; ++k)
+        for (int j = 0; j < dims.y; ++j)
+            for (int i = 0; i < dims.x; ++i)
+                v[size_t(i) + size_t(dims.x) * (size_t(j) + size_t(dims.y) * k)] =
+                    float(fn(i, j, k));
+    return Grid(dims, spacing, origin, std::move(v));
+}
+
+Scene makeScene(Grid g, TransferFunction tf, int w, int h) {
+    Scene s;
+    s.grid = std::move(g);
+    s.tf = std::move(tf);
+    s.width = w;
+    s.height = h;
+    return s;
+}
+
+TransferFunction greyTf(double sigma) {
+    return TransferFunction::fromSigma({{0.0, 0.2, 0.3, 0.4, 0.1 * sigma}, {1.0, 1.0, 0.8, 0.5, sigma}});
+}
+
+RenderOptions noSkip() {
+    RenderOptions o;
+    o.threads = 1;
+    o.emptySpaceSkipping = false;
+    o.earlyExit = false;
+    return o;
+}
+
+/// Steps of one ray, traced by a caster.
+std::vector<WalkStep> stepsOf(const RayCaster& caster, const Ray& ray) {
+    CasterScratch scratch;
+    std::vector<WalkStep> steps;
+    caster.trace(ray, scratch, nullptr, &steps);
+    return steps;
+}
+
+/// Contract: ordered, contiguous, positive length, from entry to exit.
+void checkContract(const std::vector<WalkStep>& steps, double tEntry, double tExit) {
+    if (steps.empty())
+        return;
+    CHECK(steps.front().tIn == tEntry);
+    CHECK(steps.back().tOut == tExit);
+    for (size_t i = 0; i < steps.size(); ++i) {
+        INFO("step " << i);
+        CHECK(steps[i].tOut > steps[i].tIn);
+        CHECK(steps[i].cells >= 1);
+        if (i > 0)
+            CHECK(steps[i].tIn == steps[i - 1].tOut);
+    }
+}
+
+} // namespace
+
+TEST_CASE("cell walk and embree-faces give identical segment lists, equal to ray-exact's",
+          "[raycast][traversal]") {
+    std::mt19937 rng(20261213);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    int raysCompared = 0, raysHit = 0;
+    for (int trial = 0; trial < 12; ++trial) {
+        const glm::ivec3 dims(3 + int(uni(rng) * 6), 3 + int(uni(rng) * 6), 2 + int(uni(rng) * 7));
+        const glm::dvec3 spacing(0.5 + uni(rng), 0.5 + uni(rng), 0.5 + 1.5 * uni(rng));
+        const glm::dvec3 origin = trial % 3 == 0 ? glm::dvec3(1e6, -2e5, 3e4)
+                                                 : glm::dvec3(uni(rng), uni(rng), uni(rng));
+        Scene scene = makeScene(
+            makeGrid(dims, spacing, origin, [&](int, int, int) { return uni(rng); }),
+            greyTf(0.7), 16, 16);
+        const Projection proj = trial % 2 ? Projection::Perspective : Projection::Orthographic;
+        OrbitView view{360.0 * uni(rng), 170.0 * uni(rng) - 85.0, 0.0, 0.9 + 0.5 * uni(rng)};
+        if (trial == 4)
+            view = {0, 0, 0, 1}; // axis-aligned
+        if (trial == 5)
+            view = {90, 0, 0, 1};
+        if (trial == 6)
+            view = {45, 0, 0, 1}; // rays that can run through edges
+        const Camera camera = Camera::fromOrbit(proj, view, scene.grid.boundsLower(),
+                                                scene.grid.boundsUpper(), 16, 16);
+        RenderOptions walkOpt = noSkip();
+        RenderOptions faceOpt = noSkip();
+        faceOpt.traversal = "embree-faces";
+        const RayCaster walk(scene, camera, walkOpt, SegmentModel::FaceData);
+        const RayCaster faces(scene, camera, faceOpt, SegmentModel::FaceData);
+        const ExactSegmentIntegrator integrator(scene.tf);
+        ExactScratch exactScratch;
+        ExactRayOptions exactOpt;
+        exactOpt.earlyExit = false;
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x) {
+                const Ray ray = camera.pixelRay(x, y);
+                INFO("trial " << trial << " pixel " << x << "," << y);
+                const std::vector<WalkStep> a = stepsOf(walk, ray);
+                const std::vector<WalkStep> b = stepsOf(faces, ray);
+                std::vector<Segment> exact;
+                traceExactRay(scene.grid, integrator, ray, exactOpt, exactScratch, &exact);
+                REQUIRE(a.size() == b.size());
+                REQUIRE(a.size() == exact.size());
+                for (size_t i = 0; i < a.size(); ++i) {
+                    INFO("segment " << i);
+                    CHECK(a[i].kind == WalkStep::Kind::Cell);
+                    CHECK(a[i].cell == b[i].cell);
+                    CHECK(a[i].tIn == b[i].tIn);
+                    CHECK(a[i].tOut == b[i].tOut);
+                    CHECK(scene.grid.cellId(a[i].cell) == exact[i].cell);
+                    CHECK(a[i].tIn == Approx(exact[i].tIn).margin(1e-9));
+                    CHECK(a[i].tOut == Approx(exact[i].tOut).margin(1e-9));
+                }
+                ++raysCompared;
+                raysHit += a.empty() ? 0 : 1;
+            }
+    }
+    CHECK(raysCompared == 12 * 256);
+    CHECK(raysHit > 1000);
+}
+
+TEST_CASE("ties: rays on faces, edges and vertices take the cells on the + side",
+          "[raycast][traversal][ties]") {
+    // 5×5×5 vertices, spacing 1: a 5-pixel image of width 5 puts pixel centres on x = 0…4.
+    Scene scene = makeScene(makeGrid({5, 5, 5}, {1, 1, 1}, {10, 20, 30},
+                                     [](int i, int j, int k) { return 0.1 * (i + 2 * j + 3 * k) / 6.0; }),
+                            greyTf(1.0), 5, 5);
+    struct Case {
+        std::string name;
+        ExplicitView view;
+        int width, height;
+    };
+    const glm::dvec3 c(12, 22, 32);
+    const std::vector<Case> cases = {
+        // Along −z, pixel centres on the x and y planes: every ray runs along an edge line.
+        {"edges along z", {c + glm::dvec3(0, 0, 10), c, {0, 1, 0}, 5.0, 30.0}, 5, 5},
+        // Along +x, centres on z planes only (y between planes): rays in faces.
+        {"faces along x", {c - glm::dvec3(10, 0, 0), c, {0, 0, 1}, 5.0, 30.0}, 5, 4},
+    };
+    for (const Case& k : cases) {
+        const Camera camera =
+            Camera::fromExplicit(Projection::Orthographic, k.view, k.width, k.height);
+        const RayCaster walk(scene, camera, noSkip(), SegmentModel::FaceData);
+        RenderOptions faceOpt = noSkip();
+        faceOpt.traversal = "embree-faces";
+        const RayCaster faces(scene, camera, faceOpt, SegmentModel::FaceData);
+        for (int y = 0; y < k.height; ++y)
+            for (int x = 0; x < k.width; ++x) {
+                INFO(k.name << " pixel " << x << "," << y);
+                const Ray ray = camera.pixelRay(x, y);
+                const glm::dvec3 rel = ray.origin - scene.grid.origin();
+                const std::vector<WalkStep> a = stepsOf(walk, ray);
+                const std::vector<WalkStep> b = stepsOf(faces, ray);
+                REQUIRE(a.size() == 4);
+                REQUIRE(b.size() == 4);
+                for (size_t i = 0; i < a.size(); ++i) {
+                    CHECK(a[i].cell == b[i].cell);
+                    // The + side of every plane the ray lies in; the last cell on the upper face.
+                    for (int axis = 0; axis < 3; ++axis)
+                        if (ray.dir[axis] == 0.0) {
+                            const int expect = std::min(3, int(std::floor(rel[axis])));
+                            CHECK(a[i].cell[axis] == expect);
+                        }
+                }
+            }
+    }
+}
+
+TEST_CASE("gaps over empty bricks keep the contract and count their cells exactly",
+          "[raycast][traversal][skip]") {
+    // 41³ vertices (5³ bricks of 8³ cells); only a ball in the middle is visible.
+    const glm::ivec3 dims(41, 41, 41);
+    Scene scene = makeScene(makeGrid(dims, {0.5, 0.5, 0.75}, {-3, 4, 1e5},
+                                     [](int i, int j, int k) {
+                                         const double x = i - 20, y = j - 20, z = k - 20;
+                                         return std::sqrt(x * x + y * y + z * z) / 20.0;
+                                     }),
+                            TransferFunction::fromSigma({{0.0, 1, 1, 1, 1.0}, {0.3, 1, 1, 1, 0.0}}),
+                            24, 24);
+    for (int v = 0; v < 3; ++v) {
+        const OrbitView view = v == 0 ? OrbitView{30, 20, 0, 1}
+                                      : (v == 1 ? OrbitView{0, 0, 0, 1} : OrbitView{45, 45, 0, 1.3});
+        const Camera camera = Camera::fromOrbit(Projection::Perspective, view,
+                                                scene.grid.boundsLower(),
+                                                scene.grid.boundsUpper(), 24, 24);
+        RenderOptions skipOpt = noSkip();
+        skipOpt.emptySpaceSkipping = true;
+        skipOpt.metrics = MetricSet::parse("ncells,vdist");
+        const RayCaster skipping(scene, camera, skipOpt, SegmentModel::FaceData);
+        const RayCaster dense(scene, camera, noSkip(), SegmentModel::FaceData);
+        REQUIRE(skipping.bricks() != nullptr);
+        CHECK(skipping.bricks()->nonEmptyCount() < skipping.bricks()->brickCount());
+        int gaps = 0;
+        for (int y = 0; y < 24; ++y)
+            for (int x = 0; x < 24; ++x) {
+                INFO("view " << v << " pixel " << x << "," << y);
+                const Ray ray = camera.pixelRay(x, y);
+                const std::vector<WalkStep> s = stepsOf(skipping, ray);
+                const std::vector<WalkStep> d = stepsOf(dense, ray);
+                if (d.empty()) {
+                    CHECK(s.empty());
+                    continue;
+                }
+                checkContract(s, d.front().tIn, d.back().tOut);
+                // Every skipped cell is one of the dense list, with the same boundaries.
+                size_t j = 0;
+                for (const WalkStep& st : s) {
+                    REQUIRE(j + st.cells <= d.size());
+                    CHECK(d[j].tIn == st.tIn);
+                    CHECK(d[j + st.cells - 1].tOut == st.tOut);
+                    if (st.kind == WalkStep::Kind::Gap) {
+                        ++gaps;
+                        CHECK(d[j + st.cells - 1].tIn == st.tLastIn);
+                    } else {
+                        CHECK(st.cell == d[j].cell);
+                    }
+                    j += size_t(st.cells);
+                }
+                CHECK(j == d.size());
+            }
+        CHECK(gaps > 0);
+    }
+}
+
+TEST_CASE("embree-faces refuses large volumes with a clear message", "[raycast][traversal]") {
+    Scene scene = makeScene(makeGrid({66, 66, 66}, {1, 1, 1}, {0, 0, 0},
+                                     [](int, int, int) { return 0.0; }),
+                            greyTf(1.0), 8, 8);
+    const Camera camera = scene.makeCamera();
+    RenderOptions opt = noSkip();
+    opt.traversal = "embree-faces";
+    try {
+        RayCaster caster(scene, camera, opt, SegmentModel::FaceData);
+        FAIL("no error");
+    } catch (const InputError& e) {
+        CHECK(e.field() == "--traversal");
+        CHECK(e.value() == "embree-faces");
+        CHECK(e.reason().find("small volumes") != std::string::npos);
+    }
+    opt.traversal = "sideways";
+    CHECK_THROWS_AS(RayCaster(scene, camera, opt, SegmentModel::FaceData), InputError);
+}
