@@ -28,6 +28,8 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_flag("--no-early-exit", o.noEarlyExit, "Integrate every ray to the volume exit");
     cmd.add_flag("--no-empty-skip", o.noSkip, "Do not skip bricks that are transparent under the TF");
     cmd.add_flag("--stats", o.stats, "Print the renderer's counters (cells visited, skipped, ...)");
+    cmd.add_option("--order", o.order,
+                   "Cell projection compositing order: front-to-back (default) or back-to-front");
     cmd.add_option("--traversal", o.traversal,
                    "Ray traversal: cell-walk (default) or embree-faces (validation, small volumes)");
 }
@@ -95,6 +97,8 @@ SceneOverrides makeOverrides(const CommonOptions& o) {
         throw InputError("", "--step", std::to_string(*o.step), "must be a finite number > 0");
     if (!o.traversal.empty() && o.traversal != "cell-walk" && o.traversal != "embree-faces")
         throw InputError("", "--traversal", o.traversal, "expected cell-walk or embree-faces");
+    if (o.order != "front-to-back" && o.order != "back-to-front")
+        throw InputError("", "--order", o.order, "expected front-to-back or back-to-front");
     MetricSet::parse(o.metrics); // validate early
     return ov;
 }
@@ -108,6 +112,7 @@ RenderOptions makeRenderOptions(const CommonOptions& o, const Scene& scene) {
     r.earlyExit = !o.noEarlyExit;
     r.emptySpaceSkipping = !o.noSkip;
     r.traversal = o.traversal == "cell-walk" ? "" : o.traversal;
+    r.backToFront = o.order == "back-to-front";
     return r;
 }
 

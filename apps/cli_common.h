@@ -32,6 +32,7 @@ struct CommonOptions {
     bool noSkip = false;       ///< --no-empty-skip
     bool stats = false;        ///< --stats: print the renderer's counters
     std::string traversal;     ///< --traversal
+    std::string order = "front-to-back"; ///< --order (cell projection)
 };
 
 /// Register the shared options on a subcommand.

@@ -27,6 +27,7 @@ struct RenderOptions {
     bool earlyExit = true;                 ///< stop rays once A ≥ 1 − ε and no metric needs more
     bool emptySpaceSkipping = true;        ///< skip bricks that are transparent under the TF
     std::string traversal;                 ///< ray traversal: "" (default) or "embree-faces"
+    bool backToFront = false;              ///< cell projection compositing order (same image)
     Progress* progress = nullptr;          ///< ticks once per finished pixel row of a tile
 };
 

@@ -4,15 +4,15 @@
 
 namespace dvrx::projection {
 
-void registerAlgorithms(AlgorithmRegistry& registry, Order order) {
+void registerAlgorithms(AlgorithmRegistry& registry) {
     for (SegmentModel m : {SegmentModel::Gouraud, SegmentModel::FaceData, SegmentModel::FaceColor,
                            SegmentModel::Texture}) {
         registry.provide(modelName(m),
-                         [m, order](const Scene& scene, const Camera& camera,
+                         [m](const Scene& scene, const Camera& camera,
                                     const RenderOptions& opt) {
                              ProjectionOptions p;
                              p.model = m;
-                             p.order = order;
+                             p.order = opt.backToFront ? Order::BackToFront : Order::FrontToBack;
                              return renderProjection(scene, camera, opt, p);
                          });
     }

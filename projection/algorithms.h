@@ -7,8 +7,8 @@
 
 namespace dvrx::projection {
 
-/// Attach proj-gouraud, proj-face-data, proj-face-color and proj-texture, compositing in
-/// `order` (front to back by default; both orders give the same image).
-void registerAlgorithms(AlgorithmRegistry& registry, Order order = Order::FrontToBack);
+/// Attach proj-gouraud, proj-face-data, proj-face-color and proj-texture. Each run composites
+/// front to back, or back to front when RenderOptions::backToFront (both give the same image).
+void registerAlgorithms(AlgorithmRegistry& registry);
 
 } // namespace dvrx::projection

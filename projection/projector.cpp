@@ -1,5 +1,7 @@
 #include "projection/projector.h"
 
+#include "core/ray_box.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -34,26 +36,6 @@ struct PixelRay {
     double q = 0;     ///< (origin − eye)·f in world coordinates (0 up to rounding)
     bool hit = false;
 };
-
-/// Clip o + t·d to [0, upper] and t ≥ 0 (slab method, closed slabs, as every walk in dvrx).
-bool clipToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double& t1) {
-    t0 = 0.0;
-    t1 = kInf;
-    for (int a = 0; a < 3; ++a) {
-        if (d[a] == 0.0) {
-            if (!(o[a] >= 0.0 && o[a] <= upper[a]))
-                return false;
-            continue;
-        }
-        double ta = (0.0 - o[a]) / d[a];
-        double tb = (upper[a] - o[a]) / d[a];
-        if (ta > tb)
-            std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
-    }
-    return t1 >= t0 && std::isfinite(t1);
-}
 
 /// What the metric accumulator needs to replay one fragment (back-to-front mode keeps these).
 struct FragmentRecord {
@@ -184,7 +166,7 @@ public:
                 pr.dDotF = glm::dot(world.dir, ctx.camera->forward());
                 pr.q = glm::dot(world.origin - ctx.camera->eye(), ctx.camera->forward());
                 double t0 = 0, t1 = 0;
-                if (clipToBox(pr.o, pr.d, ctx.upper, t0, t1)) {
+                if (clipRayToBox(pr.o, pr.d, ctx.upper, t0, t1)) {
                     pr.tEntry = t0;
                     pr.tExit = t1;
                     pr.eps = cellTieTolerance(*ctx.grid, t1);

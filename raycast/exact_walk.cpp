@@ -1,5 +1,7 @@
 #include "raycast/exact_walk.h"
 
+#include "core/ray_box.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,26 +9,6 @@
 namespace dvrx::raycast {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
-}
-
-bool clipRayToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double& t1) {
-    t0 = 0.0;
-    t1 = kInf;
-    for (int a = 0; a < 3; ++a) {
-        if (d[a] == 0.0) {
-            // Parallel to the slab: inside for every t or for none.
-            if (!(o[a] >= 0.0 && o[a] <= upper[a]))
-                return false;
-            continue;
-        }
-        double ta = (0.0 - o[a]) / d[a];
-        double tb = (upper[a] - o[a]) / d[a];
-        if (ta > tb)
-            std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
-    }
-    return t1 >= t0 && std::isfinite(t1);
 }
 
 ExactCellWalk::ExactCellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir)

@@ -15,6 +15,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/ray_box.h"
+
 #include "core/grid.h"
 
 namespace dvrx::raycast {
@@ -23,11 +25,7 @@ namespace dvrx::raycast {
 /// of each other are one crossing.
 inline constexpr double kTieRelative = 1e-12;
 
-/// Clip the ray o + t·d (o relative to the grid origin) to the box [0, upper] and to t ≥ 0 by
-/// the slab method. An axis with d = 0 keeps the ray iff o lies in [0, upper] on that axis
-/// (inclusive: a ray along a boundary face is inside). Returns false when the interval is empty;
-/// otherwise writes it (possibly of zero length).
-bool clipRayToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double& t1);
+// clipRayToBox comes from core/ray_box.h (one implementation for every traversal).
 
 /// One interval of the walk.
 struct ExactCellStep {

@@ -188,7 +188,7 @@ TEST_CASE("render writes an EXR whose header shows channels and reproduction att
     fs::remove_all(dir);
 }
 
-TEST_CASE("--metrics none writes the image alone", "[apps]") {
+TEST_CASE("metrics none writes the image alone", "[apps]") {
     const fs::path dir = scratchDir("nometrics");
     writeText(dir / "scene.json", sceneText(kRampVolume));
     const fs::path out = dir / "img.exr";
