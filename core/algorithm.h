@@ -13,6 +13,7 @@
 #include "core/camera.h"
 #include "core/layered_image.h"
 #include "core/metrics.h"
+#include "core/segment.h"
 
 namespace dvrx {
 
@@ -28,7 +29,11 @@ struct RenderOptions {
     bool emptySpaceSkipping = true;        ///< skip bricks that are transparent under the TF
     std::string traversal;                 ///< ray traversal: "" (default) or "embree-faces"
     bool backToFront = false;              ///< cell projection compositing order (same image)
-    Progress* progress = nullptr;          ///< ticks once per finished pixel row of a tile
+    Progress* progress = nullptr;          ///< add(pixels) as tiles finish (may be null)
+    /// When set, every composited segment (α may be 0) is passed here, from the worker threads:
+    /// it must be safe to call concurrently for different pixels. The segments of one pixel
+    /// come from one thread. Off by default: rendering then keeps no lists (SPEC §5 Memory).
+    std::function<void(const SegmentRecord&)> segmentVisitor;
 };
 
 struct RenderResult {

@@ -21,6 +21,14 @@ struct Segment {
     glm::dvec3 color{0.0};   ///< premultiplied colour of the segment alone
 };
 
+/// A segment as an algorithm streams it to a visitor: the pixel it belongs to and the segment
+/// itself. Ray algorithms stream a pixel's segments front to back (the ray basis); projection
+/// algorithms stream cell by cell in visibility order (the projection basis).
+struct SegmentRecord {
+    int x = 0, y = 0;
+    Segment segment;
+};
+
 /// Accumulated premultiplied colour and opacity.
 struct Rgba {
     glm::dvec3 color{0.0};
