@@ -4,7 +4,7 @@
 // size sweep, the TF rebuild time of the brick BVH at 256³, 1 → 2 thread scaling and the
 // sparse-TF (≈10 % of bricks non-empty) against the dense-TF time.
 //
-//   build/bench/dvrx_raycast_bench [--runs N] [--size S] [--data DIR] [--quick]
+//   build/bench/dvrx_raycast_bench [--runs N] [--size S] [--data DIR] [--quick] [--sweep]
 
 #include <algorithm>
 #include <chrono>
@@ -119,7 +119,7 @@ double sparseFrom(const Grid& grid, double lo, double hi, double fraction) {
 
 int main(int argc, char** argv) {
     int runs = 5, size = 512;
-    bool quick = false;
+    bool quick = false, sweepOnly = false;
     std::filesystem::path data = std::filesystem::path(DVRX_SOURCE_DIR) / ".." / "shared" / "data";
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--runs") && i + 1 < argc)
@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
             data = argv[++i];
         else if (!std::strcmp(argv[i], "--quick"))
             quick = true;
+        else if (!std::strcmp(argv[i], "--sweep"))
+            sweepOnly = true;
     }
     const int threads = 2;
     std::printf("dvrx ray-caster benchmark: %dx%d, oblique view (az 30, el 20), %d threads, "
@@ -155,9 +157,9 @@ int main(int argc, char** argv) {
         // σ so that a dense ray through the whole box reaches an optical depth of about 4.
         const double sigma = 4.0 / extent * 4.0;
         scene.tf = rampTf(lo, hi, 0.25, sigma);
-        const Camera camera = Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1},
-                                                scene.grid.boundsLower(),
-                                                scene.grid.boundsUpper(), size, size);
+        const Camera camera =
+            Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1}, scene.grid.boundsLower(),
+                              scene.grid.boundsUpper(), size, size);
         RenderOptions opt;
         opt.threads = threads;
         opt.metrics = MetricSet::none();
@@ -181,71 +183,76 @@ int main(int argc, char** argv) {
                         (long long)total);
         }
 
-        // The algorithms side by side.
-        std::printf("| algorithm | step | median s | vs ray-face-data |\n|---|---|---|---|\n");
         auto render = [&](SegmentModel m, const RenderOptions& o) {
             return timeIt(runs, [&] { renderRayCaster(scene, camera, o, m); });
         };
-        const double tFace = render(SegmentModel::FaceData, opt);
-        std::printf("| ray-face-data | - | %.4f | 1.00 |\n", tFace);
-        const double tColor = render(SegmentModel::FaceColor, opt);
-        std::printf("| ray-face-color | - | %.4f | %.2f |\n", tColor, tColor / tFace);
-        for (double step : {1.0, 0.5}) {
-            RenderOptions o = opt;
-            o.step = step;
-            const double t = render(SegmentModel::Regular, o);
-            std::printf("| ray-regular | %.2f | %.4f | %.2f |\n", step, t, t / tFace);
-            const double tc = render(SegmentModel::RegularColor, o);
-            std::printf("| ray-regular-color | %.2f | %.4f | %.2f |\n", step, tc, tc / tFace);
-        }
-        if (scene.grid.cellCount() <= 64 * 64 * 64) {
-            const double t = timeIt(1, [&] { renderRayExact(scene, camera, opt); });
-            std::printf("| ray-exact (1 run) | - | %.4f | %.2f |\n", t, t / tFace);
-        }
-        std::printf("\n");
+        if (!sweepOnly) {
+            // The algorithms side by side.
+            std::printf("| algorithm | step | median s | vs ray-face-data |\n|---|---|---|---|\n");
+            const double tFace = render(SegmentModel::FaceData, opt);
+            std::printf("| ray-face-data | - | %.4f | 1.00 |\n", tFace);
+            const double tColor = render(SegmentModel::FaceColor, opt);
+            std::printf("| ray-face-color | - | %.4f | %.2f |\n", tColor, tColor / tFace);
+            for (double step : {1.0, 0.5}) {
+                RenderOptions o = opt;
+                o.step = step;
+                const double t = render(SegmentModel::Regular, o);
+                std::printf("| ray-regular | %.2f | %.4f | %.2f |\n", step, t, t / tFace);
+                const double tc = render(SegmentModel::RegularColor, o);
+                std::printf("| ray-regular-color | %.2f | %.4f | %.2f |\n", step, tc, tc / tFace);
+            }
+            if (scene.grid.cellCount() <= 64 * 64 * 64) {
+                const double t = timeIt(1, [&] { renderRayExact(scene, camera, opt); });
+                std::printf("| ray-exact (1 run) | - | %.4f | %.2f |\n", t, t / tFace);
+            }
+            std::printf("\n");
 
-        // Skipping off, 1 thread, early exit off.
-        {
-            RenderOptions o = opt;
-            o.emptySpaceSkipping = false;
-            const double tNoSkip = render(SegmentModel::FaceData, o);
-            o = opt;
-            o.threads = 1;
-            const double t1 = render(SegmentModel::FaceData, o);
-            std::printf("ray-face-data: no skipping %.4f s (skipping saves %.0f%%); 1 thread "
-                        "%.4f s -> 2 threads %.4f s = %.2fx\n",
-                        tNoSkip, 100.0 * (1.0 - tFace / tNoSkip), t1, tFace, t1 / tFace);
-        }
+            // Skipping off, 1 thread, early exit off.
+            {
+                RenderOptions o = opt;
+                o.emptySpaceSkipping = false;
+                const double tNoSkip = render(SegmentModel::FaceData, o);
+                o = opt;
+                o.threads = 1;
+                const double t1 = render(SegmentModel::FaceData, o);
+                std::printf("ray-face-data: no skipping %.4f s (skipping saves %.0f%%); 1 thread "
+                            "%.4f s -> 2 threads %.4f s = %.2fx\n",
+                            tNoSkip, 100.0 * (1.0 - tFace / tNoSkip), t1, tFace, t1 / tFace);
+            }
 
-        // Sparse TF (≈10 % of bricks non-empty) against a TF that leaves every brick non-empty.
-        {
-            const double from = sparseFrom(scene.grid, lo, hi, 0.10);
-            Scene sparse = scene;
-            sparse.tf = rampTf(lo, hi, from, sigma);
-            Scene dense = scene;
-            dense.tf = denseTf(lo, hi, sigma * 0.25);
-            BrickMap probe(sparse.grid);
-            probe.rebuild(sparse.tf);
-            const double fraction = double(probe.nonEmptyCount()) / double(probe.brickCount());
-            const double ts = timeIt(runs, [&] {
-                renderRayCaster(sparse, camera, opt, SegmentModel::FaceData);
-            });
-            const double td = timeIt(runs, [&] {
-                renderRayCaster(dense, camera, opt, SegmentModel::FaceData);
-            });
-            std::printf("sparse TF (%.1f%% of bricks non-empty) %.4f s vs dense TF %.4f s: "
-                        "%.0f%% of the dense time\n",
-                        100.0 * fraction, ts, td, 100.0 * ts / td);
-        }
+            // Sparse TF (≈10 % of bricks non-empty) against a TF that leaves every brick non-empty.
+            {
+                const double from = sparseFrom(scene.grid, lo, hi, 0.10);
+                Scene sparse = scene;
+                sparse.tf = rampTf(lo, hi, from, sigma);
+                Scene dense = scene;
+                dense.tf = denseTf(lo, hi, sigma * 0.25);
+                BrickMap probe(sparse.grid);
+                probe.rebuild(sparse.tf);
+                const double fraction = double(probe.nonEmptyCount()) / double(probe.brickCount());
+                const double ts = timeIt(
+                    runs, [&] { renderRayCaster(sparse, camera, opt, SegmentModel::FaceData); });
+                const double td = timeIt(
+                    runs, [&] { renderRayCaster(dense, camera, opt, SegmentModel::FaceData); });
+                std::printf("sparse TF (%.1f%% of bricks non-empty) %.4f s vs dense TF %.4f s: "
+                            "%.0f%% of the dense time\n",
+                            100.0 * fraction, ts, td, 100.0 * ts / td);
+            }
 
-        // Brick size sweep (ray-face-data, the scene's TF).
-        std::printf("brick size sweep (ray-face-data):");
+        } // !sweepOnly
+
+        // Brick size sweep (ray-face-data, the scene's TF): render time and TF rebuild time.
+        std::printf("brick size sweep (ray-face-data render s / TF rebuild ms):");
         for (int b : {4, 8, 16, 32}) {
             const double t = timeIt(runs, [&] {
                 const RayCaster caster(scene, camera, opt, SegmentModel::FaceData, b);
                 caster.render();
             });
-            std::printf(" %d^3 %.4f s;", b, t);
+            BrickMap map(scene.grid, b, threads);
+            std::vector<double> ms;
+            for (int r = 0; r < 3; ++r)
+                ms.push_back(map.rebuild(scene.tf, threads));
+            std::printf(" %d^3 %.4f s / %.2f ms;", b, t, median(ms));
         }
         std::printf("\n\n");
     }

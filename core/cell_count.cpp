@@ -98,8 +98,8 @@ double cellTieTolerance(const Grid& grid, double tExit) {
     return kCellTieRelative * std::max(tExit, glm::length(upper));
 }
 
-CellCrossing countCellsByWalking(const Grid& grid, glm::dvec3 o, glm::dvec3 d, double tA,
-                                 double tB, double eps) {
+CellCrossing countCellsByWalking(const Grid& grid, glm::dvec3 o, glm::dvec3 d, double tA, double tB,
+                                 double eps) {
     CellCrossing out{1, tA};
     const double lo = tA + eps, hi = tB - eps;
     AxisRange r[3];
@@ -137,8 +137,8 @@ CellCrossing countCellsByWalking(const Grid& grid, glm::dvec3 o, glm::dvec3 d, d
     return out;
 }
 
-CellCrossing countCellsBetween(const Grid& grid, glm::dvec3 o, glm::dvec3 d, double tA,
-                               double tB, double eps) {
+CellCrossing countCellsBetween(const Grid& grid, glm::dvec3 o, glm::dvec3 d, double tA, double tB,
+                               double eps) {
     const double lo = tA + eps, hi = tB - eps;
     AxisRange r[3];
     for (int a = 0; a < 3; ++a)

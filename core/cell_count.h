@@ -49,7 +49,7 @@ CellCrossing countCellsBetween(const Grid& grid, glm::dvec3 originRel, glm::dvec
                                double tB, double eps);
 
 /// The same by merging the crossings one by one (the reference for tests; O(cells)).
-CellCrossing countCellsByWalking(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir,
-                                 double tA, double tB, double eps);
+CellCrossing countCellsByWalking(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir, double tA,
+                                 double tB, double eps);
 
 } // namespace dvrx

@@ -1,6 +1,7 @@
 #include "core/segment_models.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace dvrx {
@@ -40,19 +41,24 @@ constexpr double kSeriesTau = 0.5;
 /// leave < 1e-25; the loop stops once a term is below 1e-17 of the sum.
 double seriesOneMinusTransmittance(double x, double y) {
     constexpr int kMax = 20;
+    // Reciprocals 1/n, n ≤ 2·kMax + 1: no division in the loops.
+    static constexpr auto kRecip = [] {
+        std::array<double, 2 * kMax + 2> r{};
+        for (int n = 1; n < int(r.size()); ++n)
+            r[size_t(n)] = 1.0 / n;
+        return r;
+    }();
     double xp[kMax + 1], yp[kMax + 1];
     xp[0] = yp[0] = 1.0;
-    for (int i = 1; i <= kMax; ++i) {
-        xp[i] = xp[i - 1] * x;
-        yp[i] = yp[i - 1] * y;
-    }
     double sum = 0.0, invFact = 1.0;
     for (int k = 1; k <= kMax; ++k) {
-        invFact /= k;
+        xp[k] = xp[k - 1] * x;
+        yp[k] = yp[k - 1] * y;
+        invFact *= kRecip[size_t(k)];
         double sk = 0.0, binom = 1.0;
         for (int j = 0; j <= k; ++j) {
-            sk += binom * xp[k - j] * yp[j] / double(k + j + 1);
-            binom = binom * double(k - j) / double(j + 1);
+            sk += binom * xp[k - j] * yp[j] * kRecip[size_t(k + j + 1)];
+            binom *= double(k - j) * kRecip[size_t(j + 1)];
         }
         const double term = (k % 2 ? 1.0 : -1.0) * invFact * sk;
         sum += term;
@@ -93,7 +99,9 @@ TfSample evalPiece(const std::vector<TfPoint>& p, int i, double v) {
                     a.sigma + (b.sigma - a.sigma) * w};
 }
 
-glm::dvec3 rgb(const TfSample& s) { return {s.r, s.g, s.b}; }
+glm::dvec3 rgb(const TfSample& s) {
+    return {s.r, s.g, s.b};
+}
 
 } // namespace
 
@@ -111,8 +119,8 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
     if (out.tau <= kSeriesTau) {
         // Small optical depth (the common cell): the power series, no transcendental calls.
         // I1 = L·α − I0 does not cancel here: both are about L·τ/2.
-        const double i0 = length * seriesOneMinusTransmittance(sigma0 * length,
-                                                                0.5 * (sigma1 - sigma0) * length);
+        const double i0 =
+            length * seriesOneMinusTransmittance(sigma0 * length, 0.5 * (sigma1 - sigma0) * length);
         const double i1 = length * out.alpha - i0;
         out.color = (c0 * i0 + c1 * i1) / length;
         return out;
@@ -170,7 +178,7 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
         const int piece = tf.pieceIndex(0.5 * (va + vb));
         const TfSample a = evalPiece(p, piece, va), b = evalPiece(p, piece, vb);
         const SegmentColor part = integrateLinearPiece(db - da, rgb(a), a.sigma, rgb(b), b.sigma);
-        out.color += std::exp(-tauBefore) * part.color;
+        out.color += (tauBefore > 0.0 ? std::exp(-tauBefore) : 1.0) * part.color;
         tauBefore += part.tau;
     };
     double v = sIn;
@@ -214,8 +222,8 @@ double linearSigmaDepthAtOpacity(double length, double sigma0, double sigma1, do
     return depthAtTau(length, sigma0, sigma1, -std::log1p(-std::min(x, 1.0 - 1e-300)));
 }
 
-double dataSegmentDepthAtOpacity(const TransferFunction& tf, double length, double sIn,
-                                 double sOut, double x) {
+double dataSegmentDepthAtOpacity(const TransferFunction& tf, double length, double sIn, double sOut,
+                                 double x) {
     const std::vector<TfPoint>& p = tf.points();
     if (!(x > 0.0) || !(length > 0.0) || p.empty())
         return 0.0;

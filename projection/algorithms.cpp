@@ -13,7 +13,17 @@ void registerAlgorithms(AlgorithmRegistry& registry) {
                              ProjectionOptions p;
                              p.model = m;
                              p.order = opt.backToFront ? Order::BackToFront : Order::FrontToBack;
-                             return renderProjection(scene, camera, opt, p);
+                             if (!opt.segmentVisitor)
+                                 return renderProjection(scene, camera, opt, p);
+                             // The projection basis streamed as SegmentRecords (SPEC §5): one
+                             // per fragment, cell by cell in visibility order.
+                             const auto& visit = opt.segmentVisitor;
+                             const FragmentVisitor forward = [&visit](const Fragment& f) {
+                                 visit(SegmentRecord{f.x, f.y,
+                                                     Segment{f.cell, f.tIn, f.tOut, f.sIn, f.sOut,
+                                                             f.alpha, f.color}});
+                             };
+                             return renderProjection(scene, camera, opt, p, forward);
                          });
     }
 }

@@ -77,8 +77,8 @@ void brickIntersect(const RTCIntersectFunctionNArguments* args) {
         if (e < q->best) {
             q->best = e;
             // Let the BVH cull what lies farther; rounded up so nothing nearer is culled.
-            RTCRayN_tfar(ray, args->N, i) =
-                std::nextafter(float(e) * (1.0f + 1e-6f) + 1e-30f, std::numeric_limits<float>::max());
+            RTCRayN_tfar(ray, args->N, i) = std::nextafter(float(e) * (1.0f + 1e-6f) + 1e-30f,
+                                                           std::numeric_limits<float>::max());
         }
     }
 }

@@ -75,8 +75,8 @@ private:
     const Grid& m_grid;
     int m_brickCells;
     glm::ivec3 m_bricks{0};
-    std::vector<float> m_min, m_max;     ///< per brick value range
-    std::vector<uint8_t> m_nonEmpty;     ///< per brick flag under the current TF
+    std::vector<float> m_min, m_max;      ///< per brick value range
+    std::vector<uint8_t> m_nonEmpty;      ///< per brick flag under the current TF
     std::vector<uint32_t> m_nonEmptyList; ///< flat brick index of each Embree primitive
     double m_rangeMs = 0;
     RTCDevice m_device = nullptr;

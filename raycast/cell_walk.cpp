@@ -30,8 +30,7 @@ bool clipToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double&
 }
 
 CellWalk::CellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir, const BrickMap* bricks)
-    : m_grid(grid), m_bricks(bricks), m_o(originRel), m_d(dir),
-      m_invSpacing(1.0 / grid.spacing()) {
+    : m_grid(grid), m_bricks(bricks), m_o(originRel), m_d(dir), m_invSpacing(1.0 / grid.spacing()) {
     const glm::dvec3 upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
     double t0 = 0, t1 = 0;
     if (!clipToBox(m_o, m_d, upper, t0, t1))

@@ -30,10 +30,10 @@ namespace dvrx::raycast {
 struct WalkStep {
     enum class Kind : uint8_t { Cell, Gap };
     Kind kind = Kind::Cell;
-    glm::ivec3 cell{0};          ///< Cell: the cell; Gap: the first skipped cell
-    double tIn = 0, tOut = 0;    ///< world distance along the ray
-    int64_t cells = 1;           ///< 1 for a Cell step; cells skipped for a Gap
-    double tLastIn = 0;          ///< Gap: start of its last cell (tIn when cells == 1)
+    glm::ivec3 cell{0};                     ///< Cell: the cell; Gap: the first skipped cell
+    double tIn = 0, tOut = 0;               ///< world distance along the ray
+    int64_t cells = 1;                      ///< 1 for a Cell step; cells skipped for a Gap
+    double tLastIn = 0;                     ///< Gap: start of its last cell (tIn when cells == 1)
     glm::dvec3 localIn{0.0}, localOut{0.0}; ///< Cell: entry / exit in the cell's [0,1]³
 };
 

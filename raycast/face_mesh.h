@@ -28,8 +28,8 @@ inline constexpr int64_t kFaceMeshMaxCells = 64 * 64 * 64;
 
 /// Per-thread buffers of the face traversal (reused; no allocation per ray once warm).
 struct FaceScratch {
-    std::vector<uint32_t> hits;  ///< plane codes (axis << 28 | index) of the recorded hits
-    std::vector<double> bounds;  ///< merged cell boundaries t0 < … < t1 of the ray
+    std::vector<uint32_t> hits; ///< plane codes (axis << 28 | index) of the recorded hits
+    std::vector<double> bounds; ///< merged cell boundaries t0 < … < t1 of the ray
 };
 
 class FaceMesh {

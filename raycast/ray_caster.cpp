@@ -87,10 +87,14 @@ struct RegularPlanes {
 
 std::string_view algorithmName(SegmentModel model) {
     switch (model) {
-    case SegmentModel::FaceData: return "ray-face-data";
-    case SegmentModel::FaceColor: return "ray-face-color";
-    case SegmentModel::Regular: return "ray-regular";
-    case SegmentModel::RegularColor: return "ray-regular-color";
+    case SegmentModel::FaceData:
+        return "ray-face-data";
+    case SegmentModel::FaceColor:
+        return "ray-face-color";
+    case SegmentModel::Regular:
+        return "ray-regular";
+    case SegmentModel::RegularColor:
+        return "ray-regular-color";
     }
     return "?";
 }
@@ -143,8 +147,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     const TransferFunction& tf = m_scene.tf;
     MetricAccumulator acc(m_opt.threshold);
     acc.beginRay(walk.tEntry());
-    const bool regular =
-        m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor;
+    const bool regular = m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor;
     RegularPlanes planes;
     int64_t nextSample = 0;
     if (regular) {
@@ -251,9 +254,9 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
                     break;
                 double lo, hi;
                 planes.part(nextSample, lo, hi);
-                const glm::dvec3 p = glm::clamp((o + ray.dir * tp) * invSpacing -
-                                                    glm::dvec3(step.cell),
-                                                glm::dvec3(0.0), glm::dvec3(1.0));
+                const glm::dvec3 p =
+                    glm::clamp((o + ray.dir * tp) * invSpacing - glm::dvec3(step.cell),
+                               glm::dvec3(0.0), glm::dvec3(1.0));
                 const double v = trilinear(corners, p.x, p.y, p.z);
                 const TfSample s =
                     m_model == SegmentModel::Regular ? tf(v) : trilinearSample(cc, p);
@@ -340,7 +343,12 @@ RenderResult RayCaster::render() const {
         int64_t tVisited = 0, tSkipped = 0, tEarly = 0, tHits = 0, tQueries = 0;
         for (int y = tile.y0; y < tile.y1; ++y)
             for (int x = tile.x0; x < tile.x1; ++x) {
-                const CasterRayResult r = trace(m_camera.pixelRay(x, y), scratch);
+                // Segment lists only when a visitor asks for them (SPEC §5 Memory).
+                std::vector<Segment> raySegments;
+                const CasterRayResult r = trace(m_camera.pixelRay(x, y), scratch,
+                                                m_opt.segmentVisitor ? &raySegments : nullptr);
+                for (const Segment& s : raySegments)
+                    m_opt.segmentVisitor(SegmentRecord{x, y, s});
                 const size_t idx = size_t(y) * size_t(width) + size_t(x);
                 channels[0][idx] = float(r.rgba.color.r);
                 channels[1][idx] = float(r.rgba.color.g);

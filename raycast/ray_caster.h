@@ -80,16 +80,15 @@ public:
 private:
     template <class Walk>
     CasterRayResult traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
-                              std::vector<Segment>* segments,
-                              std::vector<WalkStep>* steps) const;
+                              std::vector<Segment>* segments, std::vector<WalkStep>* steps) const;
 
     const Scene& m_scene;
     const Camera& m_camera;
     RenderOptions m_opt;
     SegmentModel m_model;
     double m_step = 0;
-    bool m_measure = false;     ///< some metric requested
-    bool m_needValues = false;  ///< vmin / vmax requested: no skipping before the condition
+    bool m_measure = false;    ///< some metric requested
+    bool m_needValues = false; ///< vmin / vmax requested: no skipping before the condition
     std::unique_ptr<BrickMap> m_bricks;
     std::unique_ptr<FaceMesh> m_faces;
     double m_bvhMs = 0, m_faceMs = 0;

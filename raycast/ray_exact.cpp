@@ -43,11 +43,18 @@ RenderResult renderRayExact(const Scene& scene, const Camera& camera, const Rend
         ExactScratch scratch;
         scratch.splits.reserve(64);
         scratch.pieces.reserve(64);
+        // Segment lists only when a visitor asks for them (SPEC §5 Memory): one ray's worth.
+        std::vector<Segment> raySegments;
+        std::vector<Segment>* const keep = opt.segmentVisitor ? &raySegments : nullptr;
         int64_t tSegments = 0, tHit = 0, tEarly = 0, tQuad = 0;
         for (int y = tile.y0; y < tile.y1; ++y)
             for (int x = tile.x0; x < tile.x1; ++x) {
-                const ExactRayResult r =
-                    traceExactRay(scene.grid, integrator, camera.pixelRay(x, y), rayOpt, scratch);
+                raySegments.clear();
+                const ExactRayResult r = traceExactRay(scene.grid, integrator,
+                                                       camera.pixelRay(x, y), rayOpt, scratch, keep);
+                if (keep)
+                    for (const Segment& s : raySegments)
+                        opt.segmentVisitor(SegmentRecord{x, y, s});
                 const size_t idx = size_t(y) * size_t(width) + size_t(x);
                 rgba[0][idx] = float(r.rgba.color.r);
                 rgba[1][idx] = float(r.rgba.color.g);

@@ -80,10 +80,10 @@ TEST_CASE("countCellsBetween merges crossings on edges and vertices", "[core][ce
         int64_t cellsInBox;
     };
     const double r3 = 1.0 / std::sqrt(3.0), r2 = 1.0 / std::sqrt(2.0);
-    for (const Ray1& r : {Ray1{{-1, -1, -1}, {r3, r3, r3}, 8},   // through 7 interior vertices
-                          Ray1{{-1, -1, 0.5}, {r2, r2, 0}, 8},   // through 7 interior edges
+    for (const Ray1& r : {Ray1{{-1, -1, -1}, {r3, r3, r3}, 8},    // through 7 interior vertices
+                          Ray1{{-1, -1, 0.5}, {r2, r2, 0}, 8},    // through 7 interior edges
                           Ray1{{-1, -0.5, 0.5}, {r2, r2, 0}, 15}, // generic in z, ties none
-                          Ray1{{-1, 2.0, 3.0}, {1, 0, 0}, 8}}) { // along an edge line
+                          Ray1{{-1, 2.0, 3.0}, {1, 0, 0}, 8}}) {  // along an edge line
         // Entry and exit of the box [0, 8]³ by hand.
         double t0 = 0, t1 = 1e300;
         for (int a = 0; a < 3; ++a) {

@@ -3,8 +3,8 @@
 
 #include <catch2/catch.hpp>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <vector>
 
@@ -63,9 +63,8 @@ TEST_CASE("integrateLinearPiece matches brute force and closed forms", "[core][s
                           Case{2.0, {0.9, 0.4, 0.1, 30.0}, {0.1, 0.9, 0.5, 0.0}},
                           Case{1e-3, {1, 1, 0, 0.2}, {0, 1, 1, 0.4}},
                           Case{3.0, {1, 0, 0, 50.0}, {0, 0, 1, 80.0}}}) {
-        const SegmentColor got =
-            integrateLinearPiece(k.L, {k.a.r, k.a.g, k.a.b}, k.a.sigma, {k.b.r, k.b.g, k.b.b},
-                                 k.b.sigma);
+        const SegmentColor got = integrateLinearPiece(k.L, {k.a.r, k.a.g, k.a.b}, k.a.sigma,
+                                                      {k.b.r, k.b.g, k.b.b}, k.b.sigma);
         const SegmentColor ref = bruteForce(k.L, [&](double d) { return lerp(k.a, k.b, d / k.L); });
         INFO("L " << k.L << " sigma " << k.a.sigma << ".." << k.b.sigma);
         CHECK(got.tau == Approx(0.5 * (k.a.sigma + k.b.sigma) * k.L).epsilon(1e-14));
@@ -73,8 +72,8 @@ TEST_CASE("integrateLinearPiece matches brute force and closed forms", "[core][s
         for (int c = 0; c < 3; ++c)
             CHECK(got.color[c] == Approx(ref.color[c]).epsilon(1e-10).margin(1e-13));
         // Constant colour: C = c·α exactly.
-        const SegmentColor flat = integrateLinearPiece(k.L, {0.3, 0.6, 0.9}, k.a.sigma,
-                                                       {0.3, 0.6, 0.9}, k.b.sigma);
+        const SegmentColor flat =
+            integrateLinearPiece(k.L, {0.3, 0.6, 0.9}, k.a.sigma, {0.3, 0.6, 0.9}, k.b.sigma);
         CHECK(flat.color.y == Approx(0.6 * flat.alpha).epsilon(1e-15));
     }
     CHECK(integrateLinearPiece(1.0, {1, 1, 1}, 0.0, {0, 0, 0}, 0.0).alpha == 0.0);

@@ -41,11 +41,11 @@ Scene makeScene(Grid g, TransferFunction tf, int w, int h) {
 
 /// ramp in x over a 9×7×6 grid (values 0…1, exact in float32), linear TF in one piece.
 Scene rampScene(int size) {
-    return makeScene(makeGrid({9, 7, 6}, {0.5, 0.75, 0.6}, {1e5, -20, 3},
-                              [](int i, int, int) { return i / 8.0; }),
-                     TransferFunction::fromSigma(
-                         {{0.0, 0.9, 0.2, 0.1, 0.3}, {1.0, 0.1, 0.6, 1.0, 2.5}}),
-                     size, size);
+    return makeScene(
+        makeGrid({9, 7, 6}, {0.5, 0.75, 0.6}, {1e5, -20, 3},
+                 [](int i, int, int) { return i / 8.0; }),
+        TransferFunction::fromSigma({{0.0, 0.9, 0.2, 0.1, 0.3}, {1.0, 0.1, 0.6, 1.0, 2.5}}), size,
+        size);
 }
 
 double maxRgbaDiff(const RenderResult& a, const RenderResult& b) {
@@ -130,14 +130,14 @@ TEST_CASE("ray-face-color equals ray-face-data where the TF is linear and σ is 
           "[raycast][models]") {
     // Constant σ and colour linear in v: classifying at the vertices and interpolating the
     // colour commutes with the linear TF, so both models integrate the same linear pieces.
-    const Scene scene = makeScene(makeGrid({9, 7, 6}, {0.5, 0.75, 0.6}, {0, 0, 0},
-                                           [](int i, int j, int k) { return (i + j + k) / 19.0; }),
-                                  TransferFunction::fromSigma(
-                                      {{0.0, 0.9, 0.2, 0.1, 0.8}, {1.0, 0.1, 0.6, 1.0, 0.8}}),
-                                  20, 20);
-    const Camera camera = Camera::fromOrbit(Projection::Orthographic, {25, 30, 0, 1},
-                                            scene.grid.boundsLower(), scene.grid.boundsUpper(),
-                                            20, 20);
+    const Scene scene = makeScene(
+        makeGrid({9, 7, 6}, {0.5, 0.75, 0.6}, {0, 0, 0},
+                 [](int i, int j, int k) { return (i + j + k) / 19.0; }),
+        TransferFunction::fromSigma({{0.0, 0.9, 0.2, 0.1, 0.8}, {1.0, 0.1, 0.6, 1.0, 0.8}}), 20,
+        20);
+    const Camera camera =
+        Camera::fromOrbit(Projection::Orthographic, {25, 30, 0, 1}, scene.grid.boundsLower(),
+                          scene.grid.boundsUpper(), 20, 20);
     RenderOptions opt;
     opt.threads = 1;
     const RenderResult a = renderRayCaster(scene, camera, opt, SegmentModel::FaceData);
@@ -150,14 +150,14 @@ TEST_CASE("ray-regular converges to ray-exact at order 2", "[raycast][models][or
     // A smooth field (a ramp along a diagonal) and a linear TF: the only error is the
     // one-point (midpoint-like) rule of each sample; docs/segment_models.md derives order 2.
     // Steps 0.8 … 0.05 of the unit spacing, RMS of RGBA over the image.
-    const Scene scene = makeScene(makeGrid({9, 9, 9}, {1, 1, 1}, {0, 0, 0},
-                                           [](int i, int j, int k) { return (i + 0.5 * j + 0.25 * k) / 14.0; }),
-                                  TransferFunction::fromSigma(
-                                      {{0.0, 0.9, 0.2, 0.1, 0.05}, {1.0, 0.1, 0.6, 1.0, 0.6}}),
-                                  24, 24);
-    const Camera camera = Camera::fromOrbit(Projection::Orthographic, {33, 21, 0, 1.1},
-                                            scene.grid.boundsLower(), scene.grid.boundsUpper(),
-                                            24, 24);
+    const Scene scene = makeScene(
+        makeGrid({9, 9, 9}, {1, 1, 1}, {0, 0, 0},
+                 [](int i, int j, int k) { return (i + 0.5 * j + 0.25 * k) / 14.0; }),
+        TransferFunction::fromSigma({{0.0, 0.9, 0.2, 0.1, 0.05}, {1.0, 0.1, 0.6, 1.0, 0.6}}), 24,
+        24);
+    const Camera camera =
+        Camera::fromOrbit(Projection::Orthographic, {33, 21, 0, 1.1}, scene.grid.boundsLower(),
+                          scene.grid.boundsUpper(), 24, 24);
     RenderOptions opt;
     opt.threads = 2;
     opt.metrics = MetricSet::none();
@@ -191,17 +191,16 @@ TEST_CASE("ray-regular converges to ray-exact at order 2", "[raycast][models][or
 TEST_CASE("empty-space skipping changes neither colour nor metrics, and visits fewer cells",
           "[raycast][models][skip]") {
     const glm::ivec3 dims(41, 41, 41);
-    const Scene scene = makeScene(makeGrid(dims, {1, 1, 1}, {0, 0, 0},
-                                           [](int i, int j, int k) {
-                                               const double x = i - 20, y = j - 20, z = k - 20;
-                                               return std::sqrt(x * x + y * y + z * z) / 20.0;
-                                           }),
-                                  TransferFunction::fromSigma(
-                                      {{0.0, 1, 0.5, 0.2, 0.4}, {0.35, 0.2, 0.5, 1, 0.0}}),
-                                  32, 32);
-    const Camera camera = Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1},
-                                            scene.grid.boundsLower(), scene.grid.boundsUpper(),
-                                            32, 32);
+    const Scene scene = makeScene(
+        makeGrid(dims, {1, 1, 1}, {0, 0, 0},
+                 [](int i, int j, int k) {
+                     const double x = i - 20, y = j - 20, z = k - 20;
+                     return std::sqrt(x * x + y * y + z * z) / 20.0;
+                 }),
+        TransferFunction::fromSigma({{0.0, 1, 0.5, 0.2, 0.4}, {0.35, 0.2, 0.5, 1, 0.0}}), 32, 32);
+    const Camera camera =
+        Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1}, scene.grid.boundsLower(),
+                          scene.grid.boundsUpper(), 32, 32);
     for (SegmentModel model : {SegmentModel::FaceData, SegmentModel::FaceColor,
                                SegmentModel::Regular, SegmentModel::RegularColor}) {
         for (const char* metrics : {"ncells,vdist,pdepth,nsamples,reached,first", "all"}) {
@@ -224,14 +223,14 @@ TEST_CASE("empty-space skipping changes neither colour nor metrics, and visits f
 
 TEST_CASE("early termination changes RGBA by at most epsilon and metrics not at all",
           "[raycast][models][early]") {
-    const Scene scene = makeScene(makeGrid({17, 17, 17}, {1, 1, 1}, {0, 0, 0},
-                                           [](int i, int j, int k) { return ((i * 7 + j * 3 + k * 5) % 11) / 10.0; }),
-                                  TransferFunction::fromSigma(
-                                      {{0.0, 0.9, 0.2, 0.1, 2.0}, {1.0, 0.1, 0.6, 1.0, 6.0}}),
-                                  24, 24);
-    const Camera camera = Camera::fromOrbit(Projection::Perspective, {20, 30, 0, 1},
-                                            scene.grid.boundsLower(), scene.grid.boundsUpper(),
-                                            24, 24);
+    const Scene scene = makeScene(
+        makeGrid({17, 17, 17}, {1, 1, 1}, {0, 0, 0},
+                 [](int i, int j, int k) { return ((i * 7 + j * 3 + k * 5) % 11) / 10.0; }),
+        TransferFunction::fromSigma({{0.0, 0.9, 0.2, 0.1, 2.0}, {1.0, 0.1, 0.6, 1.0, 6.0}}), 24,
+        24);
+    const Camera camera =
+        Camera::fromOrbit(Projection::Perspective, {20, 30, 0, 1}, scene.grid.boundsLower(),
+                          scene.grid.boundsUpper(), 24, 24);
     for (SegmentModel model : {SegmentModel::FaceData, SegmentModel::FaceColor,
                                SegmentModel::Regular, SegmentModel::RegularColor}) {
         INFO(algorithmName(model));
@@ -252,16 +251,19 @@ TEST_CASE("early termination changes RGBA by at most epsilon and metrics not at 
 }
 
 TEST_CASE("one thread and several threads give bit-identical images", "[raycast][models]") {
-    const Scene scene = makeScene(makeGrid({12, 10, 9}, {1, 1, 1.5}, {0, 0, 0},
-                                           [](int i, int j, int k) { return std::sin(i * 0.7 + j * 0.3) * std::cos(k * 0.5) * 0.5 + 0.5; }),
-                                  TransferFunction::fromSigma({{0.0, 0.9, 0.2, 0.1, 0.0},
-                                                               {0.5, 0.2, 0.9, 0.1, 0.0},
-                                                               {0.5, 0.2, 0.9, 0.1, 1.5},
-                                                               {1.0, 0.1, 0.6, 1.0, 0.4}}),
-                                  40, 36);
-    const Camera camera = Camera::fromOrbit(Projection::Perspective, {-25, 15, 5, 1},
-                                            scene.grid.boundsLower(), scene.grid.boundsUpper(),
-                                            40, 36);
+    const Scene scene =
+        makeScene(makeGrid({12, 10, 9}, {1, 1, 1.5}, {0, 0, 0},
+                           [](int i, int j, int k) {
+                               return std::sin(i * 0.7 + j * 0.3) * std::cos(k * 0.5) * 0.5 + 0.5;
+                           }),
+                  TransferFunction::fromSigma({{0.0, 0.9, 0.2, 0.1, 0.0},
+                                               {0.5, 0.2, 0.9, 0.1, 0.0},
+                                               {0.5, 0.2, 0.9, 0.1, 1.5},
+                                               {1.0, 0.1, 0.6, 1.0, 0.4}}),
+                  40, 36);
+    const Camera camera =
+        Camera::fromOrbit(Projection::Perspective, {-25, 15, 5, 1}, scene.grid.boundsLower(),
+                          scene.grid.boundsUpper(), 40, 36);
     for (SegmentModel model : {SegmentModel::FaceData, SegmentModel::FaceColor,
                                SegmentModel::Regular, SegmentModel::RegularColor}) {
         INFO(algorithmName(model));

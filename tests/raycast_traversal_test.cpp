@@ -45,7 +45,8 @@ Scene makeScene(Grid g, TransferFunction tf, int w, int h) {
 }
 
 TransferFunction greyTf(double sigma) {
-    return TransferFunction::fromSigma({{0.0, 0.2, 0.3, 0.4, 0.1 * sigma}, {1.0, 1.0, 0.8, 0.5, sigma}});
+    return TransferFunction::fromSigma(
+        {{0.0, 0.2, 0.3, 0.4, 0.1 * sigma}, {1.0, 1.0, 0.8, 0.5, sigma}});
 }
 
 RenderOptions noSkip() {
@@ -89,11 +90,11 @@ TEST_CASE("cell walk and embree-faces give identical segment lists, equal to ray
     for (int trial = 0; trial < 12; ++trial) {
         const glm::ivec3 dims(3 + int(uni(rng) * 6), 3 + int(uni(rng) * 6), 2 + int(uni(rng) * 7));
         const glm::dvec3 spacing(0.5 + uni(rng), 0.5 + uni(rng), 0.5 + 1.5 * uni(rng));
-        const glm::dvec3 origin = trial % 3 == 0 ? glm::dvec3(1e6, -2e5, 3e4)
-                                                 : glm::dvec3(uni(rng), uni(rng), uni(rng));
-        Scene scene = makeScene(
-            makeGrid(dims, spacing, origin, [&](int, int, int) { return uni(rng); }),
-            greyTf(0.7), 16, 16);
+        const glm::dvec3 origin =
+            trial % 3 == 0 ? glm::dvec3(1e6, -2e5, 3e4) : glm::dvec3(uni(rng), uni(rng), uni(rng));
+        Scene scene =
+            makeScene(makeGrid(dims, spacing, origin, [&](int, int, int) { return uni(rng); }),
+                      greyTf(0.7), 16, 16);
         const Projection proj = trial % 2 ? Projection::Perspective : Projection::Orthographic;
         OrbitView view{360.0 * uni(rng), 170.0 * uni(rng) - 85.0, 0.0, 0.9 + 0.5 * uni(rng)};
         if (trial == 4)
@@ -144,9 +145,10 @@ TEST_CASE("cell walk and embree-faces give identical segment lists, equal to ray
 TEST_CASE("ties: rays on faces, edges and vertices take the cells on the + side",
           "[raycast][traversal][ties]") {
     // 5×5×5 vertices, spacing 1: a 5-pixel image of width 5 puts pixel centres on x = 0…4.
-    Scene scene = makeScene(makeGrid({5, 5, 5}, {1, 1, 1}, {10, 20, 30},
-                                     [](int i, int j, int k) { return 0.1 * (i + 2 * j + 3 * k) / 6.0; }),
-                            greyTf(1.0), 5, 5);
+    Scene scene =
+        makeScene(makeGrid({5, 5, 5}, {1, 1, 1}, {10, 20, 30},
+                           [](int i, int j, int k) { return 0.1 * (i + 2 * j + 3 * k) / 6.0; }),
+                  greyTf(1.0), 5, 5);
     struct Case {
         std::string name;
         ExplicitView view;
@@ -192,19 +194,20 @@ TEST_CASE("gaps over empty bricks keep the contract and count their cells exactl
           "[raycast][traversal][skip]") {
     // 41³ vertices (5³ bricks of 8³ cells); only a ball in the middle is visible.
     const glm::ivec3 dims(41, 41, 41);
-    Scene scene = makeScene(makeGrid(dims, {0.5, 0.5, 0.75}, {-3, 4, 1e5},
-                                     [](int i, int j, int k) {
-                                         const double x = i - 20, y = j - 20, z = k - 20;
-                                         return std::sqrt(x * x + y * y + z * z) / 20.0;
-                                     }),
-                            TransferFunction::fromSigma({{0.0, 1, 1, 1, 1.0}, {0.3, 1, 1, 1, 0.0}}),
-                            24, 24);
+    Scene scene =
+        makeScene(makeGrid(dims, {0.5, 0.5, 0.75}, {-3, 4, 1e5},
+                           [](int i, int j, int k) {
+                               const double x = i - 20, y = j - 20, z = k - 20;
+                               return std::sqrt(x * x + y * y + z * z) / 20.0;
+                           }),
+                  TransferFunction::fromSigma({{0.0, 1, 1, 1, 1.0}, {0.3, 1, 1, 1, 0.0}}), 24, 24);
     for (int v = 0; v < 3; ++v) {
-        const OrbitView view = v == 0 ? OrbitView{30, 20, 0, 1}
-                                      : (v == 1 ? OrbitView{0, 0, 0, 1} : OrbitView{45, 45, 0, 1.3});
-        const Camera camera = Camera::fromOrbit(Projection::Perspective, view,
-                                                scene.grid.boundsLower(),
-                                                scene.grid.boundsUpper(), 24, 24);
+        const OrbitView view = v == 0
+                                   ? OrbitView{30, 20, 0, 1}
+                                   : (v == 1 ? OrbitView{0, 0, 0, 1} : OrbitView{45, 45, 0, 1.3});
+        const Camera camera =
+            Camera::fromOrbit(Projection::Perspective, view, scene.grid.boundsLower(),
+                              scene.grid.boundsUpper(), 24, 24);
         RenderOptions skipOpt = noSkip();
         skipOpt.emptySpaceSkipping = true;
         skipOpt.metrics = MetricSet::parse("ncells,vdist");
@@ -245,9 +248,9 @@ TEST_CASE("gaps over empty bricks keep the contract and count their cells exactl
 }
 
 TEST_CASE("embree-faces refuses large volumes with a clear message", "[raycast][traversal]") {
-    Scene scene = makeScene(makeGrid({66, 66, 66}, {1, 1, 1}, {0, 0, 0},
-                                     [](int, int, int) { return 0.0; }),
-                            greyTf(1.0), 8, 8);
+    Scene scene =
+        makeScene(makeGrid({66, 66, 66}, {1, 1, 1}, {0, 0, 0}, [](int, int, int) { return 0.0; }),
+                  greyTf(1.0), 8, 8);
     const Camera camera = scene.makeCamera();
     RenderOptions opt = noSkip();
     opt.traversal = "embree-faces";
