@@ -13,6 +13,7 @@ endif()
 option(DVRX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DVRX_TSAN "Build with ThreadSanitizer" OFF)
 option(DVRX_WERROR "Treat warnings as errors" OFF)
+option(DVRX_FUZZ "Build the libFuzzer targets in fuzz/ (clang; the \"fuzz\" preset)" OFF)
 include(CTest) # provides BUILD_TESTING
 
 include(cmake/Dependencies.cmake)
@@ -29,4 +30,8 @@ add_subdirectory(apps)
 add_subdirectory(bench)
 if(BUILD_TESTING)
     add_subdirectory(tests)
+endif()
+# Also instruments every dvrx library for libFuzzer (see fuzz/CMakeLists.txt).
+if(DVRX_FUZZ)
+    add_subdirectory(fuzz)
 endif()

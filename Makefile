@@ -1,10 +1,18 @@
 # Thin wrapper over CMake presets. The two commands a new user types:
 #   make demo   installs missing Debian packages, builds, renders the default scene, says where
-#   make test   builds release and ASan+UBSan and runs ctest on both
+#   make test   builds release and ASan+UBSan and runs ctest on both, then every fuzz target
+#               briefly (docs/testing.md); `make test-tsan` runs the threaded tests under TSan
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 DEMO_OUT ?= demo-out
+# Seconds per fuzz target: `make fuzz` and the short run inside `make test`.
+FUZZ_SECONDS ?= 60
+FUZZ_CI_SECONDS ?= 10
+# Under TSan: the tests that run TBB with several threads (Catch test specs; docs/testing.md).
+TSAN_RAYCAST_TESTS ?= *thread*
+TSAN_PROJECTION_TESTS ?= *thread*,[reciprocity]~[data]
 
-.PHONY: all deps build asan test test-release test-asan demo format format-check clean
+.PHONY: all deps build asan test test-release test-asan test-tsan test-fuzz fuzz demo paper format \
+	format-check clean bench bench-peers
 
 all: build
 
@@ -26,7 +34,36 @@ test-asan: asan
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
-test: test-release test-asan
+# TSan: only the threaded tests and one threaded render (TSan makes code 5-15x slower);
+# halt_on_error makes the first race fail the run. tsan.supp lists what is suppressed and why.
+test-tsan: deps
+	@cmake --preset tsan >/dev/null
+	@cmake --build --preset tsan -j $(JOBS)
+	@export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$(CURDIR)/tsan.supp"; \
+	set -e; \
+	build-tsan/dvrx_raycast_tests '$(TSAN_RAYCAST_TESTS)'; \
+	build-tsan/dvrx_projection_tests '$(TSAN_PROJECTION_TESTS)'; \
+	build-tsan/dvrx render scenes/demo.json --algo ray-exact --threads 4 --size 48x48 --quiet \
+	    -o build-tsan/tsan-render.exr; \
+	echo "test-tsan: no data races reported"
+
+# libFuzzer needs clang; without it (or its runtime) the fuzz step is skipped, saying so.
+fuzz: deps
+	@cmake --preset fuzz >/dev/null
+	@cmake --build --preset fuzz -j $(JOBS)
+	@fuzz/run_fuzzers.sh build-fuzz $(FUZZ_SECONDS) $(JOBS)
+
+test-fuzz:
+	@if fuzz/have_libfuzzer.sh; then \
+	    $(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_CI_SECONDS); \
+	else \
+	    echo "test-fuzz: SKIPPED: clang++ with libFuzzer (-fsanitize=fuzzer) is not available"; \
+	fi
+
+# test-tsan is not in `test` yet: Debian's TBB is not built with TSan, so every hand-over of
+# data from the caller to TBB's workers is reported until core/parallel.cpp marks its fork and
+# join points for TSan (docs/testing.md, "ThreadSanitizer"). Run it by hand meanwhile.
+test: test-release test-asan test-fuzz
 
 demo: build
 	@mkdir -p $(DEMO_OUT)
@@ -36,6 +73,21 @@ demo: build
 	@ls -1 $(DEMO_OUT) | sed 's/^/  /'
 	@echo "Inspect the layers with: exrheader $(DEMO_OUT)/demo.exr  (or open it in tev)"
 
+# The benchmark suite (docs/benchmarks.md): timings, errors against ray-exact, orders of
+# convergence; writes bench/results/ and bench/RESULTS.md. About 10-15 minutes on 2 cores.
+bench: build
+	bench/run_suite.sh build/dvrx
+
+# dvrx beside VTK 9 and yt 4 (bench/peers/README.md); installs their Debian packages as root.
+bench-peers: build
+	bench/peers/run_peers.sh build/dvrx
+
+# The paper's Figures 6.1-6.3 as self-contained HTML reports in paper-out/fig6-N/ (docs/report.md).
+paper: build
+	@scripts/make-paper.sh paper-out
+	@echo
+	@echo "Open $(CURDIR)/paper-out/fig6-1/index.html (and fig6-2, fig6-3) in a browser."
+
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.h')
 
@@ -43,4 +95,4 @@ format-check:
 	clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.h')
 
 clean:
-	rm -rf build build-asan build-debug build-tsan $(DEMO_OUT)
+	rm -rf build build-asan build-debug build-tsan build-fuzz $(DEMO_OUT)

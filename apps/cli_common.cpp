@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <regex>
+#include <sstream>
 #include <unistd.h>
 
 #include "core/error.h"
@@ -159,6 +160,49 @@ void checkOutputPath(const std::filesystem::path& p, const std::string& option,
 
 bool progressWanted(const CommonOptions& o) {
     return !o.json && !o.quiet && ::isatty(STDERR_FILENO) == 1;
+}
+
+std::string shellQuote(const std::string& s) {
+    if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                          "0123456789_-+./,:=") == std::string::npos)
+        return s;
+    std::string q = "'";
+    for (char c : s)
+        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+std::string renderOptionsText(const CommonOptions& o) {
+    std::ostringstream os;
+    os.precision(17);
+    if (!o.size.empty())
+        os << " --size " << shellQuote(o.size);
+    if (!o.view.empty())
+        os << " --view " << shellQuote(o.view);
+    if (!o.projection.empty())
+        os << " --projection " << o.projection;
+    if (o.threshold)
+        os << " --threshold " << *o.threshold;
+    if (o.step)
+        os << " --step " << *o.step;
+    if (o.nanAs)
+        os << " --nan-as " << *o.nanAs;
+    if (!o.traversal.empty())
+        os << " --traversal " << o.traversal;
+    if (o.order != "front-to-back")
+        os << " --order " << o.order;
+    if (o.noEarlyExit)
+        os << " --no-early-exit";
+    if (o.noSkip)
+        os << " --no-empty-skip";
+    return os.str();
+}
+
+PartialOutputs::~PartialOutputs() {
+    for (const auto& p : m_paths) {
+        std::error_code ec;
+        std::filesystem::remove(p, ec);
+    }
 }
 
 } // namespace dvrx::app

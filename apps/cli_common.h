@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -57,5 +58,24 @@ void checkOutputPath(const std::filesystem::path& p, const std::string& option,
 
 /// Progress bars only on a TTY and not in --json / --quiet.
 bool progressWanted(const CommonOptions& o);
+
+/// The options of `o` that change what is rendered (--size, --view, --projection, --threshold,
+/// --step, --nan-as, --traversal, --order, --no-early-exit, --no-empty-skip), as command-line
+/// text with a leading space, for the replay lines that crossval prints (STYLE point 8).
+std::string renderOptionsText(const CommonOptions& o);
+
+/// The scene path quoted for a shell when it needs it.
+std::string shellQuote(const std::string& s);
+
+/// Removes the files it was given unless released: no partial output on failure (SPEC §10).
+class PartialOutputs {
+public:
+    void add(const std::filesystem::path& p) { m_paths.push_back(p); }
+    void release() { m_paths.clear(); }
+    ~PartialOutputs();
+
+private:
+    std::vector<std::filesystem::path> m_paths;
+};
 
 } // namespace dvrx::app

@@ -17,5 +17,9 @@ using Command = std::function<int()>;
 
 Command addRenderCommand(CLI::App& app, const GlobalOptions& g);
 Command addListCommand(CLI::App& app, const GlobalOptions& g);
+Command addCompareCommand(CLI::App& app, const GlobalOptions& g);
+Command addCrossvalCommand(CLI::App& app, const GlobalOptions& g);
+Command addProbeCommand(CLI::App& app, const GlobalOptions& g);
+Command addBenchCommand(CLI::App& app, const GlobalOptions& g);
 
 } // namespace dvrx::app

@@ -26,7 +26,11 @@ int main(int argc, char** argv) {
             commands[subs.back()] = std::move(c);
     };
     add(addRenderCommand);
+    add(addCompareCommand);
+    add(addCrossvalCommand);
+    add(addProbeCommand);
     add(addListCommand);
+    add(addBenchCommand);
 
     try {
         app.parse(argc, argv);

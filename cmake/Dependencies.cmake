@@ -7,6 +7,7 @@ find_package(glm REQUIRED)             # glm::glm
 find_package(CLI11 REQUIRED)           # CLI11::CLI11
 find_package(nlohmann_json 3 REQUIRED) # nlohmann_json::nlohmann_json
 find_package(ZLIB REQUIRED)            # ZLIB::ZLIB
+find_package(TinyGLTF REQUIRED)        # TinyGLTF::TinyGLTF (header <tiny_gltf.h>, shared library)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb) # PkgConfig::STB
 

@@ -143,15 +143,45 @@ std::string directionText(const Nrrd* n) {
     return t;
 }
 
+/// teem reads header lines of any length and any number of them. A NRRD header is a few hundred
+/// bytes, so bound it (1 MiB) and every line (64 KiB) before teem sees the file; the header ends
+/// at the first empty line (attached data) or at the end of the file (a detached header).
+void checkHeaderSize(const fs::path& path, int64_t fileSize) {
+    constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
+    constexpr size_t kMaxLineBytes = size_t(1) << 16;
+    const std::string file = path.string();
+    const std::string text = readFilePrefix(path, kMaxHeaderBytes + 1);
+    size_t pos = 0;
+    while (pos < text.size()) {
+        size_t eol = text.find('\n', pos);
+        if (eol == std::string::npos)
+            eol = text.size();
+        if (eol - pos > kMaxLineBytes)
+            fail({file, "header", "line at byte " + std::to_string(pos)},
+                 "a header line longer than 64 KiB: not a NRRD header");
+        const std::string_view line = std::string_view(text).substr(pos, eol - pos);
+        if (line.empty() || line == "\r")
+            return;
+        pos = eol + 1;
+    }
+    if (int64_t(text.size()) < fileSize)
+        fail({file, "header", std::to_string(fileSize) + " bytes"},
+             "the header is longer than 1 MiB (no empty line ends it): not a NRRD header");
+}
+
 } // namespace
 
 DecodedVolume readNrrdVolume(const VolumeFileRequest& request) {
     const fs::path& path = request.file;
     const std::string file = path.string();
-    regularFileSize(path, request.fieldPrefix);
-    const std::string magic = readFilePrefix(path, 4);
-    if (magic != "NRRD")
+    const int64_t fileSize = regularFileSize(path, request.fieldPrefix);
+    // The whole magic: with anything else after "NRRD" teem would try its other formats
+    // (plain text, PNM, VTK) on the file, and leaks memory when those fail (found by fuzzing).
+    const std::string magic = readFilePrefix(path, 8);
+    if (magic.size() != 8 || magic.compare(0, 7, "NRRD000") != 0 || magic[7] < '1' ||
+        magic[7] > '9')
         fail({file, "", ""}, "not a NRRD file: it does not start with the NRRD000x magic");
+    checkHeaderSize(path, fileSize);
 
     std::lock_guard<std::mutex> lock(g_teemMutex);
 

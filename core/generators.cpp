@@ -218,7 +218,8 @@ glm::ivec3 checkedDims(const std::string& name, std::optional<glm::ivec3> dims, 
             throw InputError("", prefix + ".dims", dimsText(d),
                              "generator '" + name + "' would make more than " +
                                  std::to_string(limits.maxVoxels) +
-                                 " samples (the limit; see docs/inputs.md)");
+                                 " samples, the limit (raise it with --max-voxels N; see "
+                                 "docs/inputs.md)");
         n *= d[a];
     }
     return d;

@@ -8,6 +8,17 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+// Debian's TBB is not built for ThreadSanitizer, so TSan cannot see TBB hand work to its
+// threads and collect it back: mark those two edges by hand (docs/testing.md).
+#if defined(__SANITIZE_THREAD__)
+#include <sanitizer/tsan_interface.h>
+#define DVRX_TSAN_RELEASE(p) __tsan_release(p)
+#define DVRX_TSAN_ACQUIRE(p) __tsan_acquire(p)
+#else
+#define DVRX_TSAN_RELEASE(p) ((void)(p))
+#define DVRX_TSAN_ACQUIRE(p) ((void)(p))
+#endif
+
 namespace dvrx {
 
 int resolveThreads(int threads) {
@@ -37,14 +48,19 @@ void parallelFor2D(int width, int height, int tileSize, int threads,
         return;
     }
     tbb::task_arena arena(n);
+    int handOver = 0, collect = 0; // addresses that carry the TSan happens-before edges
+    DVRX_TSAN_RELEASE(&handOver);
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range2d<int>(0, tilesY, 1, 0, tilesX, 1),
                           [&](const tbb::blocked_range2d<int>& r) {
+                              DVRX_TSAN_ACQUIRE(&handOver);
                               for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
                                   for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
                                       runTile(tx, ty);
+                              DVRX_TSAN_RELEASE(&collect);
                           });
     });
+    DVRX_TSAN_ACQUIRE(&collect);
 }
 
 void parallelFor(int64_t n, int threads, const std::function<void(int64_t)>& fn) {
@@ -55,12 +71,17 @@ void parallelFor(int64_t n, int threads, const std::function<void(int64_t)>& fn)
         return;
     }
     tbb::task_arena arena(nt);
+    int handOver = 0, collect = 0;
+    DVRX_TSAN_RELEASE(&handOver);
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<int64_t>(0, n), [&](const tbb::blocked_range<int64_t>& r) {
+            DVRX_TSAN_ACQUIRE(&handOver);
             for (int64_t i = r.begin(); i < r.end(); ++i)
                 fn(i);
+            DVRX_TSAN_RELEASE(&collect);
         });
     });
+    DVRX_TSAN_ACQUIRE(&collect);
 }
 
 } // namespace dvrx

@@ -59,7 +59,9 @@ public:
     /// Throw for the first key of `obj` that is not in `known`, naming it as prefix.key.
     void rejectUnknown(const json& obj, const std::string& prefix,
                        std::initializer_list<const char*> known) const {
-        for (const auto& [key, value] : obj.items()) {
+        for (const auto& item : obj.items()) {
+            // Not a structured binding: clang 14 (the fuzz build) cannot capture one.
+            const std::string& key = item.key();
             const bool ok =
                 std::any_of(known.begin(), known.end(), [&](const char* k) { return key == k; });
             if (ok)
@@ -67,7 +69,7 @@ public:
             std::string list;
             for (const char* k : known)
                 list += (list.empty() ? "" : ", ") + std::string(k);
-            fail(join(prefix, key), shortDump(value),
+            fail(join(prefix, key), shortDump(item.value()),
                  "unknown key (known here: " + list + "; see scenes/README.md)");
         }
     }
@@ -144,7 +146,7 @@ glm::ivec3 readDims(const Reader& r, const json& v, const std::string& field,
         if (n > limits.maxVoxels / d[a])
             r.fail(field, shortDump(v),
                    "more than " + std::to_string(limits.maxVoxels) +
-                       " samples (the limit; see docs/inputs.md)");
+                       " samples, the limit (raise it with --max-voxels N; see docs/inputs.md)");
         n *= d[a];
     }
     return d;
@@ -578,11 +580,12 @@ Scene parseScene(const nlohmann::json& input, const std::filesystem::path& path,
             r.fail("image.width", std::to_string(s.width), "image size must be >= 1");
         if (s.height < 1)
             r.fail("image.height", std::to_string(s.height), "image size must be >= 1");
-        if (int64_t(s.width) * s.height > overrides.limits.maxPixels)
-            r.fail("image", std::to_string(s.width) + "x" + std::to_string(s.height),
-                   "more than " + std::to_string(overrides.limits.maxPixels) +
-                       " pixels (the limit; see docs/inputs.md)");
     }
+    // Also for the default size, which a small --max-pixels may forbid.
+    if (int64_t(s.width) * s.height > overrides.limits.maxPixels)
+        r.fail("image", std::to_string(s.width) + "x" + std::to_string(s.height),
+               "more than " + std::to_string(overrides.limits.maxPixels) +
+                   " pixels, the limit (raise it with --max-pixels N; see docs/inputs.md)");
 
     // The default pair to compare: two names of SPEC §4.
     if (j.contains("compare")) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -26,6 +27,12 @@ void validate(const std::vector<TfPoint>& p, const char* key) {
         for (double x : vals)
             if (!std::isfinite(x))
                 throw InputError("", field, fmt(x), "control point values must be finite");
+        // Samples are float32; a wider v would let the width of a piece overflow a double, so
+        // that interpolation gives NaN (found by fuzzing: points at ±1e308).
+        if (std::fabs(p[i].v) > double(std::numeric_limits<float>::max()))
+            throw InputError("", field, fmt(p[i].v),
+                             "control point value outside the float32 range of the samples "
+                             "(|v| <= 3.4e38)");
         if (p[i].r < 0 || p[i].g < 0 || p[i].b < 0)
             throw InputError("", field, fmt(std::min({p[i].r, p[i].g, p[i].b})),
                              "colour must be >= 0");

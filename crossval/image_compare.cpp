@@ -1,5 +1,6 @@
 #include "crossval/image_compare.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -9,6 +10,14 @@ namespace dvrx::crossval {
 
 ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
                            const std::vector<float>& b, int width, double failTolerance) {
+    Tolerances t;
+    t.fail = failTolerance;
+    return compareChannel(name, a, b, width, t);
+}
+
+ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
+                           const std::vector<float>& b, int width, const Tolerances& t) {
+    const double failTolerance = t.fail;
     DVRX_CHECK_EQ(a.size(), b.size());
     ChannelDiff d;
     d.channel = name;
@@ -31,7 +40,8 @@ ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
                 d.maxY = int(i / size_t(width));
             }
         }
-        if (ad > failTolerance)
+        const double rel = t.failRelative * std::max(std::abs(double(a[i])), std::abs(double(b[i])));
+        if (ad > failTolerance && (t.failRelative <= 0 || ad > rel))
             ++d.overTolerance;
     }
     const double n = double(d.pixels - d.nonFinite);
@@ -41,6 +51,19 @@ ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
     }
     d.psnr = d.rms > 0 ? -20.0 * std::log10(d.rms) : std::numeric_limits<double>::infinity();
     return d;
+}
+
+nlohmann::json toJson(const ChannelDiff& d) {
+    nlohmann::json j = {{"channel", d.channel},
+                        {"rms", d.rms},
+                        {"mean_abs", d.meanAbs},
+                        {"max_abs", d.maxAbs},
+                        {"max_pixel", {d.maxX, d.maxY}},
+                        {"over_tolerance", d.overTolerance},
+                        {"pixels", d.pixels},
+                        {"non_finite", d.nonFinite}};
+    j["psnr"] = std::isfinite(d.psnr) ? nlohmann::json(d.psnr) : nlohmann::json(nullptr);
+    return j;
 }
 
 Verdict judge(const ChannelDiff& d, const Tolerances& t) {

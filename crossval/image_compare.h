@@ -6,10 +6,13 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace dvrx::crossval {
 
 struct Tolerances {
     double fail = 1e-6;        ///< |Δ| above this counts a pixel as failing
+    double failRelative = 0.0; ///< ... and also above failRelative·max(|a|, |b|) (0: off)
     double failPercent = 0.0;  ///< a comparison fails when more than this % of pixels fail
     double hardFail = 0.0;     ///< any pixel above this fails the comparison (0: off)
 };
@@ -29,6 +32,14 @@ enum class Verdict { Pass = 0, Fail = 1 };
 /// Compare two channels of the same size (row-major, width × height).
 ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
                            const std::vector<float>& b, int width, double failTolerance);
+
+/// The same with every tolerance of `t` applied per pixel (absolute and relative).
+ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
+                           const std::vector<float>& b, int width, const Tolerances& t);
+
+/// One summary row as JSON: channel, rms, mean_abs, max_abs, max_pixel [x, y], psnr (null when
+/// infinite), over_tolerance, pixels, non_finite.
+nlohmann::json toJson(const ChannelDiff& d);
 
 /// Pass when no pixel exceeds the hard limit and the share over `fail` ≤ failPercent.
 Verdict judge(const ChannelDiff& d, const Tolerances& t);

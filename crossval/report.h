@@ -23,8 +23,8 @@ struct ReportInput {
     /// The summary table: the JSON that `dvrx compare --json` prints (per layer RMS, mean |Δ|,
     /// max |Δ| with pixel, PSNR, pixels over tolerance; verdict; timings).
     nlohmann::json summary;
-    std::string title;   ///< e.g. "proj-gouraud vs ray-face-data on neghip"
-    std::string command; ///< the command line as typed
+    std::string title;    ///< e.g. "proj-gouraud vs ray-face-data on neghip"
+    std::string command;  ///< the command line as typed
     nlohmann::json scene; ///< the scene as run
     /// Optional extra pictures (probe SVG plots, data-probe PNGs) with captions, inlined.
     std::vector<std::pair<std::filesystem::path, std::string>> extras;

@@ -13,8 +13,8 @@
 namespace dvrx::crossval {
 
 struct SurfaceOptions {
-    std::string depthChannel = "pdepth";  ///< height of each pixel's vertex (world units)
-    std::string colorChannel = "ncells";  ///< metric mapped to vertex colours
+    std::string depthChannel = "pdepth"; ///< height of each pixel's vertex (world units)
+    std::string colorChannel = "ncells"; ///< metric mapped to vertex colours
     ColorMapKind map = ColorMapKind::Rainbow;
     /// Pixels where this channel is 0 (e.g. "reached" or "a.A") are left out of the mesh;
     /// "" keeps every pixel.
@@ -45,7 +45,6 @@ struct SurfacePreviewOptions {
 /// oblique direction, vertex colours with two-sided Lambert shading, over a dark background.
 /// Written atomically as PNG.
 void writeSculptedPreviewPng(const LayeredImage& layers, const SurfaceOptions& options,
-                             const SurfacePreviewOptions& view,
-                             const std::filesystem::path& path);
+                             const SurfacePreviewOptions& view, const std::filesystem::path& path);
 
 } // namespace dvrx::crossval

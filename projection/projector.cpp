@@ -14,6 +14,8 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "core/regular_samples.h"
+#include "core/render_image.h"
 #include "core/segment.h"
 #include "core/segment_models.h"
 #include "projection/footprint.h"
@@ -32,8 +34,7 @@ constexpr double kScanBand = 1e-7;
 struct PixelRay {
     glm::dvec3 o{0.0}, d{0.0};
     double tEntry = 0, tExit = 0, eps = 0;
-    double dDotF = 1; ///< d·f, for the sample planes of proj-texture
-    double q = 0;     ///< (origin − eye)·f in world coordinates (0 up to rounding)
+    RegularSamples samples; ///< proj-texture: the samples on the shared planes (SPEC §4)
     bool hit = false;
 };
 
@@ -68,7 +69,7 @@ struct Context {
     bool measure = false;  ///< any metric requested
     bool skipping = false; ///< transparent cells are not projected
     bool earlyExit = false;
-    double step = 0;       ///< proj-texture sample spacing h
+    double step = 0; ///< proj-texture sample spacing h
     glm::ivec3 cellDims{0};
     glm::dvec3 spacing{1.0}, upper{0.0};
     VisibilityOrder order;
@@ -81,8 +82,8 @@ struct Context {
     Context(const Camera& cam, glm::dvec3 origin) : mapping(cam, origin) {}
 
     glm::dvec2 project(int i, int j, int k) const {
-        return mapping.toScreen(glm::dvec3(double(i) * spacing.x, double(j) * spacing.y,
-                                           double(k) * spacing.z));
+        return mapping.toScreen(
+            glm::dvec3(double(i) * spacing.x, double(j) * spacing.y, double(k) * spacing.z));
     }
     bool dataModel() const {
         return popt.model == SegmentModel::FaceData || popt.model == SegmentModel::Gouraud;
@@ -102,15 +103,18 @@ TfSample lerp(const TfSample& a, const TfSample& b, double w) {
 
 TfSample bilinearSample(const std::array<TfSample, 8>& c, int face, double u, double v) {
     const int a = face / 2, s = face % 2;
-    const TfSample s0 = lerp(c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))], u);
-    const TfSample s1 = lerp(c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))], u);
+    const TfSample s0 =
+        lerp(c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))], u);
+    const TfSample s1 =
+        lerp(c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))], u);
     return lerp(s0, s1, v);
 }
 
 double bilinearValue(const CellCorners<double>& c, int face, double u, double v) {
     const int a = face / 2, s = face % 2;
-    const std::array<double, 4> q = {c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))],
-                                     c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))]};
+    const std::array<double, 4> q = {
+        c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))],
+        c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))]};
     return bilinear(q, u, v);
 }
 
@@ -118,35 +122,6 @@ TfSample trilinearSample(const std::array<TfSample, 8>& c, glm::dvec3 l) {
     const TfSample x00 = lerp(c[0], c[1], l.x), x10 = lerp(c[2], c[3], l.x);
     const TfSample x01 = lerp(c[4], c[5], l.x), x11 = lerp(c[6], c[7], l.x);
     return lerp(lerp(x00, x10, l.y), lerp(x01, x11, l.y), l.z);
-}
-
-/// The samples of proj-texture / ray-regular-color on one pixel ray (SPEC §4): sample m sits on
-/// the plane (x − eye)·f = m·h, at t_m = m·h/(d·f); it stands for the part of the ray between the
-/// mid-planes m ± ½ inside the volume and is taken at t_m if t_m lies in that part, else at the
-/// part's midpoint. A fragment owns the samples whose point lies in [tIn, tOut) — the last
-/// fragment of the ray also the one at tOut = tExit.
-template <class Fn>
-void forEachSample(const PixelRay& pr, double h, double tIn, double tOut, bool last, Fn&& fn) {
-    // Plane m at t = (m·h − q)/(d·f): the expression ray-regular-color uses, bit for bit.
-    auto tm = [&](double m) { return (m * h - pr.q) / pr.dDotF; };
-    const double mLo = std::floor((tIn * pr.dDotF + pr.q) / h) - 1.0;
-    const double mHi = std::ceil((tOut * pr.dDotF + pr.q) / h) + 1.0;
-    for (double m = mLo; m <= mHi; m += 1.0) {
-        const double p0 = std::max(tm(m - 0.5), pr.tEntry), p1 = std::min(tm(m + 0.5), pr.tExit);
-        if (!(p1 > p0))
-            continue;
-        const double t = tm(m);
-        const double pos = (t >= p0 && t <= p1) ? t : 0.5 * (p0 + p1);
-        if (pos >= tIn && (pos < tOut || (last && pos <= tOut)))
-            fn(pos, p1 - p0, p0);
-    }
-}
-
-/// Samples whose point lies in [t0, t1) (for nsamples over skipped cells).
-int countSamples(const PixelRay& pr, double h, double t0, double t1, bool last) {
-    int n = 0;
-    forEachSample(pr, h, t0, t1, last, [&](double, double, double) { ++n; });
-    return n;
 }
 
 /// One screen tile: its pixels' rays and states, the cells projected onto it, in order.
@@ -163,8 +138,6 @@ public:
                 const Ray world = ctx.camera->pixelRay(x, y);
                 pr.o = world.origin - ctx.grid->origin();
                 pr.d = world.dir;
-                pr.dDotF = glm::dot(world.dir, ctx.camera->forward());
-                pr.q = glm::dot(world.origin - ctx.camera->eye(), ctx.camera->forward());
                 double t0 = 0, t1 = 0;
                 if (clipRayToBox(pr.o, pr.d, ctx.upper, t0, t1)) {
                     pr.tEntry = t0;
@@ -172,6 +145,10 @@ public:
                     pr.eps = cellTieTolerance(*ctx.grid, t1);
                     pr.hit = t1 - t0 > pr.eps;
                 }
+                if (pr.hit && ctx.popt.model == SegmentModel::Texture)
+                    pr.samples = RegularSamples(
+                        ctx.step, glm::dot(world.origin - ctx.camera->eye(), ctx.camera->forward()),
+                        glm::dot(world.dir, ctx.camera->forward()), pr.tEntry, pr.tExit);
                 PixelState& st = state(x, y);
                 st.metrics.beginRay(pr.tEntry);
                 st.tLast = ctx.popt.order == Order::FrontToBack ? pr.tEntry : pr.tExit;
@@ -187,7 +164,8 @@ public:
             for (int by : c.brickAxis[1])
                 for (int bx : c.brickAxis[0]) {
                     const size_t bi =
-                        size_t(bx) + size_t(c.brickCount.x) * (size_t(by) + size_t(c.brickCount.y) * size_t(bz));
+                        size_t(bx) +
+                        size_t(c.brickCount.x) * (size_t(by) + size_t(c.brickCount.y) * size_t(bz));
                     const glm::dvec4 sb = c.brickScreen[bi];
                     if (sb.z < m_tile.x0 + 0.5 - kScanBand || sb.x > m_tile.x1 - 0.5 + kScanBand ||
                         sb.w < m_tile.y0 + 0.5 - kScanBand || sb.y > m_tile.y1 - 0.5 + kScanBand)
@@ -256,7 +234,8 @@ private:
         // Footprint: the 8 corners on the screen (the same bits in every cell sharing them).
         std::array<glm::dvec2, 8> screen{};
         for (int n = 0; n < 8; ++n)
-            screen[size_t(n)] = c.project(cell.x + (n & 1), cell.y + ((n >> 1) & 1), cell.z + ((n >> 2) & 1));
+            screen[size_t(n)] =
+                c.project(cell.x + (n & 1), cell.y + ((n >> 1) & 1), cell.z + ((n >> 2) & 1));
         glm::dvec2 smin = screen[0], smax = screen[0];
         for (const auto& p : screen) {
             smin = glm::min(smin, p);
@@ -277,15 +256,19 @@ private:
             const double pLo = double(cell[a]) * c.spacing[a];
             const double pHi = double(cell[a] + 1) * c.spacing[a];
             if (!c.mapping.perspective()) {
-                facing.f[size_t(2 * a)] = f[a] > 0 ? Facing::Front : (f[a] < 0 ? Facing::Back : Facing::EdgeOn);
-                facing.f[size_t(2 * a + 1)] = f[a] < 0 ? Facing::Front : (f[a] > 0 ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a)] =
+                    f[a] > 0 ? Facing::Front : (f[a] < 0 ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a + 1)] =
+                    f[a] < 0 ? Facing::Front : (f[a] > 0 ? Facing::Back : Facing::EdgeOn);
             } else {
-                facing.f[size_t(2 * a)] = eye[a] < pLo ? Facing::Front : (eye[a] > pLo ? Facing::Back : Facing::EdgeOn);
-                facing.f[size_t(2 * a + 1)] = eye[a] > pHi ? Facing::Front : (eye[a] < pHi ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a)] =
+                    eye[a] < pLo ? Facing::Front : (eye[a] > pLo ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a + 1)] =
+                    eye[a] > pHi ? Facing::Front : (eye[a] < pHi ? Facing::Back : Facing::EdgeOn);
             }
         }
-        const std::array<bool, 3> ownsUpper = {cell.x == c.cellDims.x - 1, cell.y == c.cellDims.y - 1,
-                                               cell.z == c.cellDims.z - 1};
+        const std::array<bool, 3> ownsUpper = {
+            cell.x == c.cellDims.x - 1, cell.y == c.cellDims.y - 1, cell.z == c.cellDims.z - 1};
         CellFootprint fp;
         fp.build(screen, facing, ownsUpper);
 
@@ -300,7 +283,8 @@ private:
                 const int ff = fp.front(P.front).face, bf = fp.back(P.back).face;
                 for (int v = 0; v < P.count; ++v) {
                     const Ray r = c.mapping.rayRel(P.v[size_t(v)].x, P.v[size_t(v)].y);
-                    vertexColor[size_t(p)][size_t(v)] = integrateAt(cell, data, ff, bf, r.origin, r.dir);
+                    vertexColor[size_t(p)][size_t(v)] =
+                        integrateAt(cell, data, ff, bf, r.origin, r.dir);
                 }
             }
         }
@@ -468,7 +452,8 @@ private:
     }
 
     /// proj-texture: the fragment's samples composited front to back into one (C_k, α_k).
-    SegmentColor textureFragment(const PixelRay& pr, glm::ivec3 cell, const CellCorners<double>& data,
+    SegmentColor textureFragment(const PixelRay& pr, glm::ivec3 cell,
+                                 const CellCorners<double>& data,
                                  const std::array<TfSample, 8>& classified, double tIn, double tOut,
                                  FragmentRecord& rec) const {
         SegmentColor out;
@@ -476,10 +461,10 @@ private:
         int n = 0;
         double vmin = kInf, vmax = -kInf;
         const bool last = tOut == pr.tExit;
-        forEachSample(pr, m_ctx.step, tIn, tOut, last, [&](double t, double len, double) {
+        pr.samples.forEachOwned(tIn, tOut, last, [&](double t, double lo, double hi) {
             const glm::dvec3 l = glm::clamp((pr.o + t * pr.d) / m_ctx.spacing - glm::dvec3(cell),
                                             glm::dvec3(0.0), glm::dvec3(1.0));
-            const SegmentColor s = sampleSegment(len, trilinearSample(classified, l));
+            const SegmentColor s = sampleSegment(hi - lo, trilinearSample(classified, l));
             compositeFrontToBack(acc, s.alpha, s.color);
             const double v = trilinear(data, l.x, l.y, l.z);
             vmin = std::min(vmin, v);
@@ -513,22 +498,24 @@ private:
                 classified[size_t(n)] = (*m_ctx.tf)(data[size_t(n)]);
             double a = 0.0, result = r.tOut;
             bool found = false;
-            forEachSample(pr, m_ctx.step, r.tIn, r.tOut, r.tOut == pr.tExit,
-                          [&](double t, double partLen, double partStart) {
-                              if (found)
-                                  return;
-                              const glm::dvec3 l = glm::clamp(
-                                  (pr.o + t * pr.d) / m_ctx.spacing - glm::dvec3(cell),
-                                  glm::dvec3(0.0), glm::dvec3(1.0));
-                              const SegmentColor s = sampleSegment(partLen, trilinearSample(classified, l));
-                              const double aAfter = a + (1.0 - a) * s.alpha;
-                              if (aAfter >= x && s.alpha > 0.0) {
-                                  const double need = 1.0 - (1.0 - x) / (1.0 - a);
-                                  result = constantSigmaDepth(partStart, partStart + partLen, s.alpha, need);
-                                  found = true;
-                              }
-                              a = aAfter;
-                          });
+            pr.samples.forEachOwned(
+                r.tIn, r.tOut, r.tOut == pr.tExit, [&](double t, double partStart, double partEnd) {
+                    if (found)
+                        return;
+                    const glm::dvec3 l =
+                        glm::clamp((pr.o + t * pr.d) / m_ctx.spacing - glm::dvec3(cell),
+                                   glm::dvec3(0.0), glm::dvec3(1.0));
+                    const SegmentColor s =
+                        sampleSegment(partEnd - partStart, trilinearSample(classified, l));
+                    const double aAfter = a + (1.0 - a) * s.alpha;
+                    if (aAfter >= x && s.alpha > 0.0) {
+                        const double need = 1.0 - (1.0 - x) / (1.0 - a);
+                        result = constantSigmaDepth(partStart, partStart + (partEnd - partStart),
+                                                    s.alpha, need);
+                        found = true;
+                    }
+                    a = aAfter;
+                });
             return result;
         }
         }
@@ -558,8 +545,8 @@ private:
         }
         s.tIn = cc.tLastIn;
         s.tOut = t1;
-        s.samples = texture ? countSamples(pr, m_ctx.step, t0, t1, t1 == pr.tExit)
-                            : (st.fedCells == 0 ? 2 : 1);
+        s.samples =
+            texture ? pr.samples.countOwned(t0, t1, t1 == pr.tExit) : (st.fedCells == 0 ? 2 : 1);
         st.metrics.addSegment(s, st.acc.alpha);
         ++st.fedCells;
     }
@@ -572,8 +559,8 @@ private:
         s.alpha = r.alpha;
         s.vMin = r.vMin;
         s.vMax = r.vMax;
-        s.samples = m_ctx.popt.model == SegmentModel::Texture ? r.samples
-                                                              : (st.fedCells == 0 ? 2 : 1);
+        s.samples =
+            m_ctx.popt.model == SegmentModel::Texture ? r.samples : (st.fedCells == 0 ? 2 : 1);
         st.metrics.addSegment(s, aBefore, [&](double x) { return depthAt(pr, r, x); });
         ++st.fedCells;
     }
@@ -666,17 +653,16 @@ std::string vec3(glm::dvec3 v) {
 
 const char* modelName(SegmentModel m) {
     switch (m) {
-    case SegmentModel::Gouraud: return "proj-gouraud";
-    case SegmentModel::FaceData: return "proj-face-data";
-    case SegmentModel::FaceColor: return "proj-face-color";
-    case SegmentModel::Texture: return "proj-texture";
+    case SegmentModel::Gouraud:
+        return "proj-gouraud";
+    case SegmentModel::FaceData:
+        return "proj-face-data";
+    case SegmentModel::FaceColor:
+        return "proj-face-color";
+    case SegmentModel::Texture:
+        return "proj-texture";
     }
     return "?";
-}
-
-double defaultTextureStep(const Grid& grid) {
-    const glm::dvec3 s = grid.spacing();
-    return 0.5 * std::min(s.x, std::min(s.y, s.z));
 }
 
 RenderResult renderProjection(const Scene& scene, const Camera& camera, const RenderOptions& opt,
@@ -694,13 +680,12 @@ RenderResult renderProjection(const Scene& scene, const Camera& camera, const Re
     ctx.popt.brickSize = std::max(1, popt.brickSize);
     ctx.opt = &opt;
     ctx.visitor = &visitor;
-    const std::vector<Metric> metrics = opt.metrics.list();
-    ctx.measure = !metrics.empty();
+    ctx.measure = !opt.metrics.empty();
     // vmin/vmax need every data value met: transparent cells are projected then.
     ctx.skipping = opt.emptySpaceSkipping && !opt.metrics.contains(Metric::VMin) &&
                    !opt.metrics.contains(Metric::VMax);
     ctx.earlyExit = opt.earlyExit && popt.order == Order::FrontToBack;
-    ctx.step = opt.step > 0 ? opt.step : scene.step.value_or(defaultTextureStep(grid));
+    ctx.step = opt.step > 0 ? opt.step : defaultRegularStep(grid);
     ctx.cellDims = grid.cellDims();
     ctx.spacing = grid.spacing();
     ctx.upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
@@ -736,7 +721,8 @@ RenderResult renderProjection(const Scene& scene, const Camera& camera, const Re
     }
 
     // Per brick: transparency under the TF (data range) and the screen box of its corners.
-    const size_t nBricks = size_t(ctx.brickCount.x) * size_t(ctx.brickCount.y) * size_t(ctx.brickCount.z);
+    const size_t nBricks =
+        size_t(ctx.brickCount.x) * size_t(ctx.brickCount.y) * size_t(ctx.brickCount.z);
     ctx.brickTransparent.assign(nBricks, 0);
     ctx.brickScreen.assign(nBricks, glm::dvec4(0.0));
     parallelFor(int64_t(nBricks), opt.threads, [&](int64_t id) {
@@ -756,44 +742,29 @@ RenderResult renderProjection(const Scene& scene, const Camera& camera, const Re
         ctx.brickTransparent[size_t(id)] = scene.tf.transparentOver(vmin, vmax) ? 1 : 0;
         glm::dvec2 smin(kInf), smax(-kInf);
         for (int n = 0; n < 8; ++n) {
-            const glm::dvec2 p = ctx.project((n & 1) ? hi.x : lo.x, (n & 2) ? hi.y : lo.y,
-                                             (n & 4) ? hi.z : lo.z);
+            const glm::dvec2 p =
+                ctx.project((n & 1) ? hi.x : lo.x, (n & 2) ? hi.y : lo.y, (n & 4) ? hi.z : lo.z);
             smin = glm::min(smin, p);
             smax = glm::max(smax, p);
         }
         ctx.brickScreen[size_t(id)] = glm::dvec4(smin.x, smin.y, smax.x, smax.y);
     });
 
-    // Output channels: R, G, B, A, then one per requested metric.
+    // Output channels: R, G, B, A, then one per requested metric (core/render_image.h).
     RenderResult result;
     result.image = LayeredImage(width, height);
-    std::vector<std::string> names = {"R", "G", "B", "A"};
-    for (Metric m : metrics)
-        names.emplace_back(metricName(m));
-    for (const auto& n : names)
-        result.image.addChannel(n);
-    std::vector<float*> channels;
-    for (const auto& n : names)
-        channels.push_back(result.image.find(n)->data());
+    const RenderImageWriter output(result.image, opt.metrics);
 
     // Screen tiles in parallel; each projects, in visibility order, the cells that reach it, so
     // every pixel composites its fragments in the same order whatever the thread count.
-    std::atomic<int64_t> projected{0}, skipped{0}, fragments{0}, dropped{0}, overlaps{0},
-        holes{0}, fallback{0};
+    std::atomic<int64_t> projected{0}, skipped{0}, fragments{0}, dropped{0}, overlaps{0}, holes{0},
+        fallback{0};
     parallelFor2D(width, height, ctx.popt.tileSize, opt.threads, [&](const Tile& tile) {
         TileRenderer tr(ctx, tile);
         tr.run();
         for (int y = tile.y0; y < tile.y1; ++y)
-            for (int x = tile.x0; x < tile.x1; ++x) {
-                const size_t idx = size_t(y) * size_t(width) + size_t(x);
-                const Rgba& c = tr.rgba(x, y);
-                channels[0][idx] = float(c.color.r);
-                channels[1][idx] = float(c.color.g);
-                channels[2][idx] = float(c.color.b);
-                channels[3][idx] = float(c.alpha);
-                for (size_t m = 0; m < metrics.size(); ++m)
-                    channels[4 + m][idx] = float(tr.metrics(x, y)[metrics[m]]);
-            }
+            for (int x = tile.x0; x < tile.x1; ++x)
+                output.store(x, y, tr.rgba(x, y), tr.metrics(x, y));
         const TileStats& s = tr.stats();
         projected += s.projected;
         skipped += s.skipped;

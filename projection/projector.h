@@ -26,8 +26,8 @@ namespace dvrx::projection {
 
 /// How a fragment's (C_k, α_k) is computed (SPEC §4).
 enum class SegmentModel {
-    Gouraud,   ///< proj-gouraud: data integral at the polygon vertices, interpolated in screen
-    FaceData,  ///< proj-face-data: data bilinear on front/back face, TF integrated (pre-integration)
+    Gouraud,  ///< proj-gouraud: data integral at the polygon vertices, interpolated in screen
+    FaceData, ///< proj-face-data: data bilinear on front/back face, TF integrated (pre-integration)
     FaceColor, ///< proj-face-color: colour/σ classified at vertices, bilinear on faces
     Texture,   ///< proj-texture: samples on the planes (x − eye)·f = m·h, colour trilinear
 };
@@ -44,12 +44,12 @@ struct ProjectionOptions {
 
 /// One (cell, pixel) fragment: the projection basis of SPEC §5.
 struct Fragment {
-    int x = 0, y = 0;        ///< pixel
-    int64_t cell = -1;       ///< cell id (SPEC §1)
-    double tIn = 0, tOut = 0; ///< world distance along the pixel's ray (Camera::pixelRay)
-    double sIn = 0, sOut = 0; ///< data value on the front / back face
-    double alpha = 0;        ///< α_k
-    glm::dvec3 color{0.0};   ///< C_k, premultiplied
+    int x = 0, y = 0;                  ///< pixel
+    int64_t cell = -1;                 ///< cell id (SPEC §1)
+    double tIn = 0, tOut = 0;          ///< world distance along the pixel's ray (Camera::pixelRay)
+    double sIn = 0, sOut = 0;          ///< data value on the front / back face
+    double alpha = 0;                  ///< α_k
+    glm::dvec3 color{0.0};             ///< C_k, premultiplied
     int frontFace = -1, backFace = -1; ///< faces 2·axis + side (side 1: the upper face)
 };
 
@@ -57,10 +57,6 @@ struct Fragment {
 /// call concurrently for different pixels (the fragments of one pixel come from one thread, in
 /// the order of the contract above).
 using FragmentVisitor = std::function<void(const Fragment&)>;
-
-/// Default sampling step of proj-texture when RenderOptions::step is 0: half the smallest grid
-/// spacing (it must equal ray-regular-color's default; see docs/projection.md).
-double defaultTextureStep(const Grid& grid);
 
 /// Render `scene` through `camera`. RenderResult holds R,G,B,A and the requested metric
 /// channels (row y = 0 on top, index y·W + x) and stats: "cells_projected",
@@ -70,7 +66,6 @@ double defaultTextureStep(const Grid& grid);
 /// Throws InputError("", "camera", ...) for a perspective eye that does not see the whole
 /// volume in front of it (an eye inside the volume or beside it).
 RenderResult renderProjection(const Scene& scene, const Camera& camera, const RenderOptions& opt,
-                              const ProjectionOptions& popt,
-                              const FragmentVisitor& visitor = {});
+                              const ProjectionOptions& popt, const FragmentVisitor& visitor = {});
 
 } // namespace dvrx::projection

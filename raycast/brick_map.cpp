@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 #include <embree3/rtcore.h>
@@ -11,15 +10,12 @@
 #include "core/cell_count.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "raycast/embree_support.h"
 
 namespace dvrx::raycast {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-void embreeError(void*, RTCError code, const char* message) {
-    std::fprintf(stderr, "dvrx: Embree error %d: %s\n", int(code), message ? message : "");
-}
 
 /// What the user-geometry callbacks need: Embree passes our context pointer through, so the
 /// exact float64 ray travels with the float32 one (Embree's float ray only drives the BVH).
@@ -120,9 +116,7 @@ BrickMap::BrickMap(const Grid& grid, int brickCells, int threads)
     m_rangeMs =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     // One device per map; no "threads=" config: it would install a process-wide TBB limit.
-    m_device = rtcNewDevice(nullptr);
-    DVRX_CHECK(m_device != nullptr);
-    rtcSetDeviceErrorFunction(m_device, embreeError, nullptr);
+    m_device = newEmbreeDevice();
 }
 
 BrickMap::~BrickMap() {
@@ -203,23 +197,10 @@ double BrickMap::nextNonEmpty(glm::dvec3 o, glm::dvec3 d, double tFrom, double t
     q.tFrom = tFrom;
     q.tTo = tTo;
     q.eps = eps;
-    RTCRayHit rh;
-    rh.ray.org_x = float(o.x);
-    rh.ray.org_y = float(o.y);
-    rh.ray.org_z = float(o.z);
-    rh.ray.dir_x = float(d.x);
-    rh.ray.dir_y = float(d.y);
-    rh.ray.dir_z = float(d.z);
     // Generous float bounds: the callback decides exactly in float64.
-    rh.ray.tnear = std::max(0.0f, float(tFrom) * (1.0f - 1e-5f) - 1e-5f * float(tTo - tFrom));
-    rh.ray.tfar = float(tTo) * (1.0f + 1e-5f) + 1e-5f;
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.ray.flags = 0;
-    rh.ray.time = 0.0f;
-    rh.ray.id = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit rh = embreeRayHit(
+        o, d, std::max(0.0f, float(tFrom) * (1.0f - 1e-5f) - 1e-5f * float(tTo - tFrom)),
+        float(tTo) * (1.0f + 1e-5f) + 1e-5f);
     rtcIntersect1(m_scene, &q.embree, &rh);
     return q.best;
 }

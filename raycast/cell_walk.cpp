@@ -5,35 +5,18 @@
 #include <limits>
 
 #include "core/cell_count.h"
+#include "core/ray_box.h"
 
 namespace dvrx::raycast {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
-bool clipToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double& t1) {
-    t0 = 0.0;
-    t1 = kInf;
-    for (int a = 0; a < 3; ++a) {
-        if (d[a] == 0.0) {
-            if (!(o[a] >= 0.0 && o[a] <= upper[a]))
-                return false;
-            continue;
-        }
-        double ta = (0.0 - o[a]) / d[a], tb = (upper[a] - o[a]) / d[a];
-        if (ta > tb)
-            std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
-    }
-    return t1 >= t0 && std::isfinite(t1);
-}
-
 CellWalk::CellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir, const BrickMap* bricks)
     : m_grid(grid), m_bricks(bricks), m_o(originRel), m_d(dir), m_invSpacing(1.0 / grid.spacing()) {
     const glm::dvec3 upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
     double t0 = 0, t1 = 0;
-    if (!clipToBox(m_o, m_d, upper, t0, t1))
+    if (!clipRayToBox(m_o, m_d, upper, t0, t1))
         return;
     m_t0 = t0;
     m_t1 = t1;

@@ -37,11 +37,6 @@ struct WalkStep {
     glm::dvec3 localIn{0.0}, localOut{0.0}; ///< Cell: entry / exit in the cell's [0,1]³
 };
 
-/// Clip o + t·d (o relative to the grid origin) to the vertex box [0, upper] and t ≥ 0 (slab
-/// method, float64). An axis with d = 0 keeps the ray iff o lies in the closed slab. False when
-/// the ray misses; the interval may have zero length.
-bool clipToBox(glm::dvec3 o, glm::dvec3 d, glm::dvec3 upper, double& t0, double& t1);
-
 class CellWalk {
 public:
     /// `originRel` = ray origin − grid origin, `dir` unit length. `bricks` may be null (no

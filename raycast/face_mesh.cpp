@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -11,13 +10,11 @@
 
 #include "core/cell_count.h"
 #include "core/error.h"
+#include "core/ray_box.h"
+#include "raycast/embree_support.h"
 
 namespace dvrx::raycast {
 namespace {
-
-void embreeError(void*, RTCError code, const char* message) {
-    std::fprintf(stderr, "dvrx: Embree error %d: %s\n", int(code), message ? message : "");
-}
 
 /// Our context: the hit list travels with the ray into the filter function.
 struct FaceContext {
@@ -60,9 +57,7 @@ FaceMesh::FaceMesh(const Grid& grid) : m_grid(grid) {
                              std::to_string(grid.cellCount()) + " cells is more than " +
                              std::to_string(kFaceMeshMaxCells) + " (64^3); use cell-walk");
     const auto start = std::chrono::steady_clock::now();
-    m_device = rtcNewDevice(nullptr);
-    DVRX_CHECK(m_device != nullptr);
-    rtcSetDeviceErrorFunction(m_device, embreeError, nullptr);
+    m_device = newEmbreeDevice();
     const glm::ivec3 n = grid.dims();
     const glm::dvec3 s = grid.spacing();
     m_faces[0] = int64_t(n.x) * (n.y - 1) * (n.z - 1);
@@ -141,7 +136,7 @@ bool FaceMesh::boundaries(glm::dvec3 o, glm::dvec3 d, FaceScratch& scratch) cons
     scratch.bounds.clear();
     const glm::dvec3 upper = glm::dvec3(m_grid.dims() - 1) * m_grid.spacing();
     double t0 = 0, t1 = 0;
-    if (!clipToBox(o, d, upper, t0, t1))
+    if (!clipRayToBox(o, d, upper, t0, t1))
         return false;
     const double eps = cellTieTolerance(m_grid, t1);
     if (!(t1 - t0 > eps))
@@ -154,22 +149,7 @@ bool FaceMesh::boundaries(glm::dvec3 o, glm::dvec3 d, FaceScratch& scratch) cons
     ctx.hits = &scratch.hits;
     ctx.faces = m_faces;
     ctx.dims = m_grid.dims();
-    RTCRayHit rh;
-    rh.ray.org_x = float(o.x);
-    rh.ray.org_y = float(o.y);
-    rh.ray.org_z = float(o.z);
-    rh.ray.dir_x = float(d.x);
-    rh.ray.dir_y = float(d.y);
-    rh.ray.dir_z = float(d.z);
-    rh.ray.tnear = 0.0f;
-    rh.ray.tfar = std::numeric_limits<float>::infinity();
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.ray.flags = 0;
-    rh.ray.time = 0.0f;
-    rh.ray.id = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit rh = embreeRayHit(o, d, 0.0f, std::numeric_limits<float>::infinity());
     rtcIntersect1(m_scene, &ctx.embree, &rh);
 
     // Planes, not quads: duplicates (shared edges, vertices, both triangles) collapse here.

@@ -10,6 +10,8 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "core/regular_samples.h"
+#include "core/render_image.h"
 #include "core/segment_models.h"
 
 namespace dvrx::raycast {
@@ -37,52 +39,6 @@ CellCorners<TfSample> classify(const TransferFunction& tf, const CellCorners<dou
     return c;
 }
 
-/// The shared view-aligned sample planes (x − eye)·f = m·h of SPEC §4 along one ray:
-/// plane m (m may be a half-integer for the mid-planes) sits at t = (m·h − q)/(d·f).
-struct RegularPlanes {
-    double h = 1, q = 0, df = 1, t0 = 0, t1 = 0;
-    int64_t first = 0, last = -1; ///< samples whose part of the ray lies in [t0, t1]
-
-    double planeT(double m) const { return (m * h - q) / df; }
-    void part(int64_t m, double& lo, double& hi) const {
-        lo = std::max(t0, planeT(double(m) - 0.5));
-        hi = std::min(t1, planeT(double(m) + 0.5));
-    }
-    /// Sample m sits at t_m when t_m lies in its part, else at the part's midpoint.
-    double point(int64_t m) const {
-        double lo, hi;
-        part(m, lo, hi);
-        const double tm = planeT(double(m));
-        return (tm >= lo && tm <= hi) ? tm : 0.5 * (lo + hi);
-    }
-    void init(double step, double qOffset, double dirDotF, double tEntry, double tExit) {
-        h = step;
-        q = qOffset;
-        df = dirDotF;
-        t0 = tEntry;
-        t1 = tExit;
-        first = int64_t(std::floor((t0 * df + q) / h + 0.5));
-        while (planeT(double(first) + 0.5) <= t0)
-            ++first;
-        while (planeT(double(first) - 0.5) > t0)
-            --first;
-        last = int64_t(std::ceil((t1 * df + q) / h - 0.5));
-        while (planeT(double(last) + 0.5) < t1)
-            ++last;
-        while (last >= first && planeT(double(last) - 0.5) >= t1)
-            --last;
-    }
-    /// The first sample index ≥ m whose point is ≥ t (last + 1 when none).
-    int64_t firstAtOrAfter(int64_t m, double t) const {
-        int64_t k = std::max(m, std::min(last + 1, int64_t(std::ceil((t * df + q) / h))));
-        while (k > m && point(k - 1) >= t)
-            --k;
-        while (k <= last && point(k) < t)
-            ++k;
-        return k;
-    }
-};
-
 } // namespace
 
 std::string_view algorithmName(SegmentModel model) {
@@ -97,11 +53,6 @@ std::string_view algorithmName(SegmentModel model) {
         return "ray-regular-color";
     }
     return "?";
-}
-
-double defaultRegularStep(const Grid& grid) {
-    const glm::dvec3 s = grid.spacing();
-    return 0.5 * std::min({s.x, s.y, s.z});
 }
 
 RayCaster::RayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
@@ -148,12 +99,12 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     MetricAccumulator acc(m_opt.threshold);
     acc.beginRay(walk.tEntry());
     const bool regular = m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor;
-    RegularPlanes planes;
+    RegularSamples planes;
     int64_t nextSample = 0;
     if (regular) {
-        planes.init(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
-                    glm::dot(ray.dir, m_camera.forward()), walk.tEntry(), walk.tExit());
-        nextSample = planes.first;
+        planes = RegularSamples(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
+                                glm::dot(ray.dir, m_camera.forward()), walk.tEntry(), walk.tExit());
+        nextSample = planes.first();
     }
     const glm::dvec3 o = ray.origin - grid.origin();
     const glm::dvec3 invSpacing = 1.0 / grid.spacing();
@@ -179,7 +130,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             int64_t samples = step.cells + (firstStep ? 1 : 0);
             if (regular) {
                 const int64_t k = step.tOut >= walk.tExit()
-                                      ? planes.last + 1
+                                      ? planes.last() + 1
                                       : planes.firstAtOrAfter(nextSample, step.tOut);
                 samples = k - nextSample;
                 nextSample = k;
@@ -248,7 +199,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             if (m_model == SegmentModel::RegularColor)
                 cc = classify(tf, corners);
             int samples = 0;
-            for (; nextSample <= planes.last; ++nextSample) {
+            for (; nextSample <= planes.last(); ++nextSample) {
                 const double tp = planes.point(nextSample);
                 if (!lastCell && tp >= step.tOut)
                     break;
@@ -325,14 +276,7 @@ RenderResult RayCaster::render() const {
     const int width = m_camera.imageWidth(), height = m_camera.imageHeight();
     RenderResult result;
     result.image = LayeredImage(width, height);
-    const std::vector<Metric> metrics = m_opt.metrics.list();
-    const std::vector<std::string> names = renderChannelNames(m_opt.metrics);
-    for (const auto& n : names)
-        result.image.addChannel(n);
-    // Pointers only after every channel exists: adding one may move the others.
-    std::vector<float*> channels;
-    for (const auto& n : names)
-        channels.push_back(result.image.find(n)->data());
+    const RenderImageWriter output(result.image, m_opt.metrics);
 
     std::atomic<int64_t> visited{0}, skipped{0}, early{0}, hits{0}, queries{0};
     parallelFor2D(width, height, 16, m_opt.threads, [&](const Tile& tile) {
@@ -349,13 +293,7 @@ RenderResult RayCaster::render() const {
                                                 m_opt.segmentVisitor ? &raySegments : nullptr);
                 for (const Segment& s : raySegments)
                     m_opt.segmentVisitor(SegmentRecord{x, y, s});
-                const size_t idx = size_t(y) * size_t(width) + size_t(x);
-                channels[0][idx] = float(r.rgba.color.r);
-                channels[1][idx] = float(r.rgba.color.g);
-                channels[2][idx] = float(r.rgba.color.b);
-                channels[3][idx] = float(r.rgba.alpha);
-                for (size_t m = 0; m < metrics.size(); ++m)
-                    channels[4 + m][idx] = float(r.metrics[metrics[m]]);
+                output.store(x, y, r.rgba, r.metrics);
                 tVisited += r.cellsVisited;
                 tSkipped += r.cellsSkipped;
                 tEarly += r.terminatedEarly ? 1 : 0;

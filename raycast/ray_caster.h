@@ -29,9 +29,6 @@ std::string_view algorithmName(SegmentModel model);
 /// held, when metrics are measured). What is left changes A by < ε and colour by < ε·max c.
 inline constexpr double kOpaqueEpsilon = 1e-6;
 
-/// Default regular-sampling step: half the smallest grid spacing (world units).
-double defaultRegularStep(const Grid& grid);
-
 /// One sample of the regular models, kept for the pdepth query of its cell.
 struct RegularPiece {
     double tLo = 0, tHi = 0, alpha = 0;
@@ -73,6 +70,8 @@ public:
     /// The whole image, TBB-parallel over 16×16 tiles; independent of the thread count.
     RenderResult render() const;
 
+    /// The regular models' step h: RenderOptions::step, or when 0 defaultRegularStep(grid)
+    /// (core/regular_samples.h, the rule proj-texture uses too).
     double step() const { return m_step; }
     const BrickMap* bricks() const { return m_bricks.get(); }
     double bvhBuildMs() const { return m_bvhMs; }

@@ -7,6 +7,7 @@
 
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "core/render_image.h"
 #include "raycast/exact_trace.h"
 
 namespace dvrx::raycast {
@@ -15,26 +16,15 @@ RenderResult renderRayExact(const Scene& scene, const Camera& camera, const Rend
     const auto start = std::chrono::steady_clock::now();
     const int width = camera.imageWidth(), height = camera.imageHeight();
 
-    // Output channels: R, G, B, A, then one per requested metric, in renderChannelNames order.
+    // Output channels: R, G, B, A, then one per requested metric (core/render_image.h).
     RenderResult result;
     result.image = LayeredImage(width, height);
-    const std::vector<Metric> metrics = opt.metrics.list();
-    std::vector<std::string> names = {"R", "G", "B", "A"};
-    for (Metric m : metrics)
-        names.emplace_back(metricName(m));
-    for (const auto& n : names)
-        result.image.addChannel(n);
-    // Pointers only after every channel exists: adding one may move the others' headers.
-    std::vector<float*> channels;
-    for (const auto& n : names)
-        channels.push_back(result.image.find(n)->data());
-    float* const* rgba = channels.data();
-    float* const* metricChannels = channels.data() + 4;
+    const RenderImageWriter output(result.image, opt.metrics);
 
     const ExactSegmentIntegrator integrator(scene.tf);
     ExactRayOptions rayOpt;
     rayOpt.threshold = opt.threshold;
-    rayOpt.measureMetrics = !metrics.empty();
+    rayOpt.measureMetrics = !opt.metrics.empty();
     rayOpt.earlyExit = opt.earlyExit;
 
     std::atomic<int64_t> segments{0}, raysHit{0}, raysEarly{0}, quadEvals{0};
@@ -50,18 +40,12 @@ RenderResult renderRayExact(const Scene& scene, const Camera& camera, const Rend
         for (int y = tile.y0; y < tile.y1; ++y)
             for (int x = tile.x0; x < tile.x1; ++x) {
                 raySegments.clear();
-                const ExactRayResult r = traceExactRay(scene.grid, integrator,
-                                                       camera.pixelRay(x, y), rayOpt, scratch, keep);
+                const ExactRayResult r = traceExactRay(
+                    scene.grid, integrator, camera.pixelRay(x, y), rayOpt, scratch, keep);
                 if (keep)
                     for (const Segment& s : raySegments)
                         opt.segmentVisitor(SegmentRecord{x, y, s});
-                const size_t idx = size_t(y) * size_t(width) + size_t(x);
-                rgba[0][idx] = float(r.rgba.color.r);
-                rgba[1][idx] = float(r.rgba.color.g);
-                rgba[2][idx] = float(r.rgba.color.b);
-                rgba[3][idx] = float(r.rgba.alpha);
-                for (size_t m = 0; m < metrics.size(); ++m)
-                    metricChannels[m][idx] = float(r.metrics[metrics[m]]);
+                output.store(x, y, r.rgba, r.metrics);
                 tSegments += r.segments;
                 tHit += r.hit ? 1 : 0;
                 tEarly += r.terminatedEarly ? 1 : 0;

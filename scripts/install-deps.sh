@@ -6,7 +6,8 @@ set -euo pipefail
 PACKAGES=(cmake g++ make pkg-config zlib1g-dev
           libembree-dev libtbb-dev libglm-dev libopenexr-dev libimath-dev
           catch2 libcli11-dev nlohmann-json3-dev libstb-dev
-          libnifti2-dev libteem-dev openexr)
+          libnifti2-dev libteem-dev openexr
+          libtinygltf-dev openimageio-tools)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

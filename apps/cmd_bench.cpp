@@ -1,0 +1,649 @@
+// `dvrx bench SCENE --algos LIST [--steps LIST] [--sizes LIST] [--threads LIST] [--repeat N]
+// -o DIR`: run time against error (docs/benchmarks.md). Per configuration one warm-up and N
+// timed runs; the error is measured against ray-exact on the same scene and size. Writes
+// DIR/bench.csv, DIR/bench.json, DIR/error_vs_time*.svg and DIR/speedup.svg, prints a table.
+// `dvrx bench --convergence [SCENE] -o DIR`: observed orders of convergence beside the
+// documented ones (DIR/convergence.{csv,json,svg}).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/cli_common.h"
+#include "apps/commands.h"
+#include "core/error.h"
+#include "core/generators.h"
+#include "core/layered_image.h"
+#include "core/progress.h"
+#include "core/reproduction.h"
+#include "crossval/bench.h"
+#include "crossval/bench_plot.h"
+
+namespace dvrx::app {
+namespace {
+
+namespace fs = std::filesystem;
+using crossval::BenchConfig;
+using crossval::BenchRecord;
+
+struct BenchArgs {
+    std::string scenePath;
+    std::string algos = "all";
+    std::string steps;        ///< world units, comma list; "" → the algorithm's default
+    std::string sizes;        ///< "512,256x128"; "" → the scene's
+    std::string threads = "2";
+    int repeat = 5;
+    std::string output;
+    std::string view, projection, metrics = "none", errorMetrics = "ncells,vdist,pdepth";
+    std::optional<double> threshold;
+    std::string peers;        ///< JSON file from bench/peers (images + timings)
+    std::string title;
+    bool convergence = false;
+    bool check = false;       ///< --convergence: exit 1 when an order is off by > tolerance
+    double tolerance = 0.15;
+    std::string convSize = "48x48";
+    bool json = false, quiet = false;
+    int64_t maxVoxels = int64_t(1) << 30;
+};
+
+std::vector<std::string> splitList(const std::string& s, char sep = ',') {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string part;
+    while (std::getline(ss, part, sep)) {
+        part.erase(0, part.find_first_not_of(" \t"));
+        part.erase(part.find_last_not_of(" \t") + 1);
+        if (!part.empty())
+            out.push_back(part);
+    }
+    return out;
+}
+
+double parsePositive(const std::string& s, const std::string& option) {
+    try {
+        size_t used = 0;
+        const double v = std::stod(s, &used);
+        if (used == s.size() && std::isfinite(v) && v > 0)
+            return v;
+    } catch (const std::exception&) {
+    }
+    throw InputError("", option, s, "expected a finite number > 0");
+}
+
+std::pair<int, int> parseSize(const std::string& s, const std::string& option) {
+    static const std::regex square(R"(^(\d{1,6})$)"), rect(R"(^(\d{1,6})[xX](\d{1,6})$)");
+    std::smatch m;
+    int w = 0, h = 0;
+    if (std::regex_match(s, m, square))
+        w = h = std::stoi(m[1]);
+    else if (std::regex_match(s, m, rect)) {
+        w = std::stoi(m[1]);
+        h = std::stoi(m[2]);
+    }
+    if (w < 1 || h < 1)
+        throw InputError("", option, s, "expected sizes like 512 or 512x256");
+    return {w, h};
+}
+
+std::string fmtNum(double v, const char* f = "%.4g") {
+    if (!std::isfinite(v))
+        return "-";
+    char b[40];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+void writeFile(const fs::path& p, const std::string& text) {
+    std::ofstream f(p, std::ios::binary);
+    f << text;
+    if (!f)
+        throw InputError(p.string(), "-o", p.string(), "cannot write this file");
+}
+
+/// The output folder: created when missing (its parent must exist), must be writable.
+fs::path prepareOutputDir(const std::string& dir) {
+    if (dir.empty())
+        throw InputError("", "-o", "", "an output folder is required");
+    const fs::path p(dir);
+    std::error_code ec;
+    if (fs::exists(p, ec) && !fs::is_directory(p, ec))
+        throw InputError("", "-o", dir, "exists and is not a folder");
+    const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    if (!fs::is_directory(parent, ec))
+        throw InputError("", "-o", dir, "the folder " + parent.string() + " does not exist");
+    fs::create_directories(p, ec);
+    if (ec)
+        throw InputError("", "-o", dir, "cannot create the folder: " + ec.message());
+    return p;
+}
+
+/// A peer's image: raw float32 RGBA, premultiplied, row 0 at the top (bench/peers/README.md).
+LayeredImage readPeerImage(const fs::path& file, int w, int h) {
+    std::ifstream f(file, std::ios::binary);
+    if (!f)
+        throw InputError(file.string(), "image", file.string(), "cannot open the peer image");
+    std::vector<float> rgba(size_t(w) * h * 4);
+    f.read(reinterpret_cast<char*>(rgba.data()), std::streamsize(rgba.size() * sizeof(float)));
+    if (f.gcount() != std::streamsize(rgba.size() * sizeof(float)))
+        throw InputError(file.string(), "image", std::to_string(f.gcount()) + " bytes",
+                         "expected " + std::to_string(rgba.size() * 4) + " bytes of float32 RGBA");
+    LayeredImage img(w, h);
+    const char* names[4] = {"R", "G", "B", "A"};
+    for (int c = 0; c < 4; ++c) {
+        auto& ch = img.addChannel(names[c]);
+        for (size_t i = 0; i < ch.size(); ++i)
+            ch[i] = rgba[i * 4 + c];
+    }
+    return img;
+}
+
+/// The table printed on stdout.
+void printTable(const std::vector<BenchRecord>& recs) {
+    std::printf("%-18s %-9s %3s %6s %9s %9s %9s %9s %9s %8s %8s %9s %9s\n", "algorithm", "size",
+                "thr", "step", "median_s", "min_s", "max_s", "Mrays/s", "Mseg/s", "setup_ms",
+                "peak_MiB", "rms_rgba", "max_rgba");
+    for (const BenchRecord& r : recs) {
+        const std::string size = std::to_string(r.config.width) + "x" + std::to_string(r.config.height);
+        const double step = std::isfinite(r.stepUsed) ? r.stepUsed : (r.config.step > 0 ? r.config.step : NAN);
+        std::printf("%-18s %-9s %3d %6s %9s %9s %9s %9s %9s %8s %8s %9s %9s\n",
+                    (r.source == "dvrx" ? r.config.algorithm : r.source).c_str(), size.c_str(),
+                    r.config.threads, fmtNum(step, "%.3g").c_str(), fmtNum(r.time.median).c_str(),
+                    fmtNum(r.time.min).c_str(), fmtNum(r.time.max).c_str(),
+                    fmtNum(r.raysPerSecond / 1e6).c_str(), fmtNum(r.segmentsPerSecond / 1e6).c_str(),
+                    fmtNum(r.setupMs, "%.3g").c_str(), fmtNum(r.peakMiB, "%.0f").c_str(),
+                    r.hasError ? fmtNum(r.error.rmsRgba, "%.3e").c_str() : "-",
+                    r.hasError ? fmtNum(r.error.maxRgba, "%.3e").c_str() : "-");
+    }
+}
+
+/// The same table in Markdown (bench/RESULTS.md collects these), with speed-ups when several
+/// thread counts ran.
+std::string markdownTable(const std::vector<BenchRecord>& recs, const std::string& heading) {
+    std::ostringstream o;
+    o << "### " << heading << "\n\n";
+    o << "| algorithm | size | threads | step | median s | min s | max s | Mrays/s | Msegments/s "
+         "| set-up ms | peak MiB | RMS err RGBA | max err RGBA | max Δncells | max Δpdepth |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const BenchRecord& r : recs) {
+        const double step = std::isfinite(r.stepUsed) ? r.stepUsed : (r.config.step > 0 ? r.config.step : NAN);
+        auto metric = [&](const char* m) {
+            const auto it = r.error.maxAbs.find(m);
+            return it == r.error.maxAbs.end() ? std::string("-") : fmtNum(it->second, "%.3g");
+        };
+        o << "| " << (r.source == "dvrx" ? r.config.algorithm : r.source + " (peer)") << " | "
+          << r.config.width << "x" << r.config.height << " | " << r.config.threads << " | "
+          << fmtNum(step, "%.3g") << " | " << fmtNum(r.time.median) << " | "
+          << fmtNum(r.time.min) << " | " << fmtNum(r.time.max) << " | "
+          << fmtNum(r.raysPerSecond / 1e6, "%.3g") << " | "
+          << fmtNum(r.segmentsPerSecond / 1e6, "%.3g") << " | " << fmtNum(r.setupMs, "%.3g")
+          << " | " << fmtNum(r.peakMiB, "%.0f") << " | "
+          << (r.hasError ? fmtNum(r.error.rmsRgba, "%.3e") : "-") << " | "
+          << (r.hasError ? fmtNum(r.error.maxRgba, "%.3e") : "-") << " | " << metric("ncells")
+          << " | " << metric("pdepth") << " |\n";
+    }
+    // Speed-up from the fewest to the most threads, per algorithm and step.
+    std::map<std::string, std::map<int, double>> t;
+    for (const BenchRecord& r : recs)
+        if (r.source == "dvrx")
+            t[r.config.algorithm + (r.config.step > 0 ? " h=" + fmtNum(r.config.step, "%.3g") : "")]
+             [r.config.threads] = r.time.median;
+    bool any = false;
+    for (const auto& [k, m] : t)
+        if (m.size() > 1) {
+            if (!any)
+                o << "\n| algorithm | threads | median s | speed-up |\n|---|---|---|---|\n";
+            any = true;
+            const double base = m.begin()->second;
+            for (const auto& [th, sec] : m)
+                o << "| " << k << " | " << th << " | " << fmtNum(sec) << " | "
+                  << fmtNum(base / sec, "%.2f") << "x |\n";
+        }
+    o << "\n";
+    return o.str();
+}
+
+/// Error against time, one series per algorithm (steps connected), peers hollow, the front.
+std::string errorTimePlot(const std::vector<BenchRecord>& recs, const std::string& title) {
+    crossval::PlotSpec spec;
+    spec.title = title;
+    spec.xLabel = "median wall time per frame (s)";
+    spec.yLabel = "RMS error of RGBA against ray-exact";
+    spec.logX = spec.logY = true;
+    std::vector<std::string> order;
+    std::map<std::string, crossval::PlotSeries> byName;
+    std::vector<double> t, e;
+    std::vector<crossval::PlotPoint> all;
+    for (const BenchRecord& r : recs) {
+        if (!r.hasError || r.error.rmsRgba <= 0)
+            continue;
+        const std::string name = r.source == "dvrx" ? r.config.algorithm : r.source;
+        if (!byName.count(name)) {
+            order.push_back(name);
+            crossval::PlotSeries s;
+            s.name = name;
+            s.connect = true;
+            s.hollow = r.source != "dvrx";
+            byName[name] = s;
+        }
+        crossval::PlotPoint p{r.time.median, r.error.rmsRgba, ""};
+        const double step = std::isfinite(r.stepUsed) ? r.stepUsed : r.config.step;
+        if (step > 0)
+            p.label = "h=" + fmtNum(step, "%.3g");
+        byName[name].points.push_back(p);
+        byName[name].annotate = byName[name].points.size() > 1;
+        t.push_back(p.x);
+        e.push_back(p.y);
+        all.push_back(p);
+    }
+    for (auto& [name, s] : byName)
+        std::sort(s.points.begin(), s.points.end(),
+                  [](const crossval::PlotPoint& a, const crossval::PlotPoint& b) { return a.x < b.x; });
+    for (const std::string& n : order)
+        spec.series.push_back(byName[n]);
+    for (size_t i : crossval::paretoFront(t, e))
+        spec.front.push_back(all[i]);
+    return crossval::renderSvgPlot(spec);
+}
+
+/// Speed-up over the smallest thread count, per algorithm, with the ideal line.
+std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string& title) {
+    crossval::PlotSpec spec;
+    spec.title = title;
+    spec.xLabel = "threads";
+    spec.yLabel = "speed-up over the fewest threads (median times)";
+    std::map<std::string, std::map<int, double>> times; // key: algorithm [step]
+    std::vector<std::string> order;
+    int tmin = 1 << 30, tmax = 0;
+    for (const BenchRecord& r : recs) {
+        if (r.source != "dvrx")
+            continue;
+        std::string key = r.config.algorithm;
+        if (r.config.step > 0)
+            key += " h=" + fmtNum(r.config.step, "%.3g");
+        key += " " + std::to_string(r.config.width) + "x" + std::to_string(r.config.height);
+        if (!times.count(key))
+            order.push_back(key);
+        times[key][r.config.threads] = r.time.median;
+        tmin = std::min(tmin, r.config.threads);
+        tmax = std::max(tmax, r.config.threads);
+    }
+    for (const std::string& k : order) {
+        const auto& m = times[k];
+        if (!m.count(tmin))
+            continue;
+        crossval::PlotSeries s;
+        s.name = k;
+        s.connect = true;
+        for (const auto& [th, sec] : m)
+            s.points.push_back({double(th), m.at(tmin) / sec, fmtNum(m.at(tmin) / sec, "%.2fx")});
+        spec.series.push_back(s);
+    }
+    crossval::PlotSeries ideal;
+    ideal.name = "ideal (linear)";
+    ideal.connect = true;
+    ideal.dashed = true;
+    ideal.markers = false;
+    ideal.color = "#888888";
+    ideal.points = {{double(tmin), 1.0, ""}, {double(tmax), double(tmax) / tmin, ""}};
+    spec.series.push_back(ideal);
+    return crossval::renderSvgPlot(spec);
+}
+
+/// The grid of the scene's analytic generator resampled with `cells` cells per axis over the
+/// same box; empty when the scene's volume is a file.
+std::function<Scene(int)> generatorRefinement(const Scene& scene) {
+    const nlohmann::json& v = scene.json.contains("volume") ? scene.json["volume"] : nlohmann::json();
+    if (!v.is_object() || !v.contains("generator") || v["generator"] == "corners3")
+        return {};
+    return [scene, v](int cells) {
+        Scene s = scene;
+        const glm::dvec3 extent = scene.grid.boundsUpper() - scene.grid.boundsLower();
+        const glm::ivec3 cd = scene.grid.cellDims();
+        const int longest = std::max({cd.x, cd.y, cd.z});
+        // Keep the aspect of the cell counts; the longest axis gets `cells`.
+        glm::ivec3 dims;
+        for (int a = 0; a < 3; ++a)
+            dims[a] = std::max(1, int(std::lround(double(cd[a]) * cells / longest))) + 1;
+        const glm::dvec3 spacing = extent / glm::dvec3(dims - 1);
+        s.grid = generateVolume(v["generator"].get<std::string>(), dims,
+                                v.value("params", nlohmann::json::object()), spacing,
+                                scene.grid.boundsLower());
+        return s;
+    };
+}
+
+int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
+    crossval::ConvergenceOptions opt;
+    const auto [w, h] = parseSize(args.convSize, "--conv-size");
+    opt.width = w;
+    opt.height = h;
+    const auto threadList = splitList(args.threads);
+    opt.threads = threadList.empty() ? 0 : std::stoi(threadList.back());
+    Scene scene;
+    std::function<Scene(int)> grid;
+    if (args.scenePath.empty()) {
+        scene = crossval::convergenceScene(16, w, h);
+        grid = [w = w, h = h](int cells) { return crossval::convergenceScene(cells, w, h); };
+    } else {
+        SceneOverrides ov;
+        ov.limits.maxVoxels = args.maxVoxels;
+        scene = loadScene(args.scenePath, ov);
+        grid = generatorRefinement(scene);
+    }
+    Progress progress("convergence", int64_t(opt.stepAlgorithms.size() + opt.cells.size()),
+                      !args.json && !args.quiet);
+    const auto series = crossval::runConvergence(registry(), scene, grid, opt,
+                                                 [&](const std::string&) { progress.add(1); });
+    progress.done();
+
+    // CSV, JSON, table, plot.
+    std::ostringstream csv;
+    csv << "algorithm,parameter,h,rms_rgba,seconds\n";
+    nlohmann::json j = nlohmann::json::array();
+    bool ok = true;
+    for (const auto& s : series) {
+        for (size_t i = 0; i < s.h.size(); ++i)
+            csv << s.algorithm << "," << s.parameter << "," << s.h[i] << "," << s.error[i] << ","
+                << s.seconds[i] << "\n";
+        const bool checked = std::isfinite(s.documentedOrder);
+        const bool pass = !checked || std::abs(s.fit.slope - s.documentedOrder) <= args.tolerance;
+        ok = ok && pass;
+        j.push_back({{"algorithm", s.algorithm},
+                     {"parameter", s.parameter},
+                     {"h", s.h},
+                     {"rms_rgba", s.error},
+                     {"seconds", s.seconds},
+                     {"observed_order", s.fit.slope},
+                     {"r2", s.fit.r2},
+                     {"documented_order", checked ? nlohmann::json(s.documentedOrder) : nlohmann::json()},
+                     {"documented_in", s.documentedIn},
+                     {"within_tolerance", checked ? nlohmann::json(pass) : nlohmann::json()}});
+    }
+    writeFile(dir / "convergence.csv", csv.str());
+    writeFile(dir / "convergence.json", j.dump(2) + "\n");
+
+    crossval::PlotSpec spec;
+    spec.title = "Convergence to ray-exact (" + (scene.name.empty() ? std::string("analytic") : scene.name) + ")";
+    spec.xLabel = "step or cell size h (world units)";
+    spec.yLabel = "RMS error of RGBA against ray-exact";
+    spec.logX = spec.logY = true;
+    for (const auto& s : series) {
+        crossval::PlotSeries ps;
+        ps.name = s.algorithm + " (" + s.parameter + ", p=" + fmtNum(s.fit.slope, "%.2f") + ")";
+        ps.connect = true;
+        for (size_t i = 0; i < s.h.size(); ++i)
+            ps.points.push_back({s.h[i], s.error[i], ""});
+        spec.series.push_back(ps);
+    }
+    writeFile(dir / "convergence.svg", crossval::renderSvgPlot(spec));
+    {
+        std::ostringstream md;
+        md << "| algorithm | refined | h range | documented order | observed order | R² | points "
+              "| documented in |\n|---|---|---|---|---|---|---|---|\n";
+        for (const auto& s : series)
+            md << "| " << s.algorithm << " | " << s.parameter << " | " << fmtNum(s.h.front(), "%.3g")
+               << " … " << fmtNum(s.h.back(), "%.3g") << " | " << fmtNum(s.documentedOrder, "%.0f")
+               << " | " << fmtNum(s.fit.slope, "%.3f") << " | " << fmtNum(s.fit.r2, "%.4f") << " | "
+               << s.fit.points << " | " << s.documentedIn << " |\n";
+        writeFile(dir / "convergence.md", md.str());
+    }
+
+    if (args.json) {
+        std::cout << j.dump(2) << "\n";
+    } else if (!args.quiet) {
+        std::printf("Orders of convergence against ray-exact (RMS of RGBA, %dx%d, least squares "
+                    "on log-log):\n",
+                    w, h);
+        std::printf("%-18s %-5s %-10s %-9s %-8s %-7s %s\n", "algorithm", "refine", "h range",
+                    "observed", "R^2", "docs", "where");
+        for (const auto& s : series)
+            std::printf("%-18s %-5s %-10s %-9s %-8s %-7s %s\n", s.algorithm.c_str(),
+                        s.parameter.c_str(),
+                        (fmtNum(s.h.front(), "%.2g") + "-" + fmtNum(s.h.back(), "%.2g")).c_str(),
+                        fmtNum(s.fit.slope, "%.3f").c_str(), fmtNum(s.fit.r2, "%.4f").c_str(),
+                        fmtNum(s.documentedOrder, "%.0f").c_str(), s.documentedIn.c_str());
+        std::printf("Wrote %s/convergence.{csv,json,svg,md}\n", dir.string().c_str());
+    }
+    return (args.check && !ok) ? 1 : 0;
+}
+
+int runBench(const BenchArgs& args, const GlobalOptions&) {
+    // Validate everything before any work.
+    const fs::path dir = prepareOutputDir(args.output);
+    if (args.repeat < 1 || args.repeat > 1000)
+        throw InputError("", "--repeat", std::to_string(args.repeat), "expected 1 to 1000");
+    std::vector<int> threadList;
+    for (const std::string& t : splitList(args.threads)) {
+        const double v = parsePositive(t, "--threads");
+        if (v != std::floor(v) || v > 1024)
+            throw InputError("", "--threads", t, "expected whole thread counts >= 1");
+        threadList.push_back(int(v));
+    }
+    if (threadList.empty())
+        throw InputError("", "--threads", args.threads, "expected a list like 1,2");
+    if (args.convergence)
+        return runConvergenceMode(args, dir);
+    if (args.scenePath.empty())
+        throw InputError("", "scene", "", "a scene file is required (except with --convergence)");
+
+    std::vector<const AlgorithmInfo*> algos;
+    if (args.algos == "all") {
+        for (const AlgorithmInfo& a : registry().all())
+            if (a.built())
+                algos.push_back(&a);
+    } else {
+        for (const std::string& n : splitList(args.algos))
+            algos.push_back(&requireAlgorithm(n, "--algos"));
+    }
+    if (algos.empty())
+        throw InputError("", "--algos", args.algos, "no algorithm to run");
+    std::vector<double> steps;
+    for (const std::string& s : splitList(args.steps))
+        steps.push_back(parsePositive(s, "--steps"));
+    CommonOptions common;
+    common.scenePath = args.scenePath;
+    common.view = args.view;
+    common.projection = args.projection;
+    common.threshold = args.threshold;
+    common.metrics = args.metrics;
+    common.maxVoxels = args.maxVoxels;
+    const SceneOverrides overrides = makeOverrides(common);
+    const MetricSet timedMetrics = MetricSet::parse(args.metrics);
+    const MetricSet errorMetrics = MetricSet::parse(args.errorMetrics);
+
+    const Scene base = loadScene(args.scenePath, overrides);
+    std::vector<std::pair<int, int>> sizes;
+    for (const std::string& s : splitList(args.sizes))
+        sizes.push_back(parseSize(s, "--sizes"));
+    if (sizes.empty())
+        sizes.push_back({base.width, base.height});
+    std::string viewLabel = args.view;
+    if (viewLabel.empty())
+        if (const auto* o = std::get_if<OrbitView>(&base.camera.view))
+            viewLabel = fmtNum(o->azimuth, "%g") + "," + fmtNum(o->elevation, "%g");
+
+    // Peers: images and timings measured by bench/peers (validated before the long runs).
+    nlohmann::json peers = nlohmann::json::array();
+    if (!args.peers.empty()) {
+        std::ifstream f(args.peers);
+        if (!f)
+            throw InputError(args.peers, "--peers", args.peers, "cannot open the peers file");
+        try {
+            peers = nlohmann::json::parse(f);
+        } catch (const std::exception& e) {
+            throw InputError(args.peers, "--peers", "", std::string("malformed JSON: ") + e.what());
+        }
+        if (!peers.is_array())
+            throw InputError(args.peers, "--peers", "", "expected a JSON array of peer runs");
+    }
+
+    // The configurations, then the progress bar over them.
+    struct Job {
+        const AlgorithmInfo* algo;
+        double step;
+        int w, h, threads;
+    };
+    std::vector<Job> jobs;
+    for (const auto& [w, h] : sizes)
+        for (const AlgorithmInfo* a : algos)
+            for (int th : threadList) {
+                if (crossval::usesStep(a->name) && !steps.empty())
+                    for (double s : steps)
+                        jobs.push_back({a, s, w, h, th});
+                else
+                    jobs.push_back({a, 0.0, w, h, th});
+            }
+    const bool showProgress = !args.json && !args.quiet;
+    Progress progress("bench " + base.name, int64_t(jobs.size() + sizes.size()), showProgress);
+
+    std::vector<BenchRecord> records;
+    const AlgorithmInfo& exact = requireAlgorithm("ray-exact", "--algos");
+    for (const auto& [w, h] : sizes) {
+        Scene scene = base;
+        scene.width = w;
+        scene.height = h;
+        const Camera camera = scene.makeCamera();
+        // The reference: ray-exact with every core, RGBA and the metrics the error compares.
+        RenderOptions refOpt;
+        refOpt.threads = *std::max_element(threadList.begin(), threadList.end());
+        refOpt.metrics = errorMetrics;
+        refOpt.threshold = scene.threshold;
+        const RenderResult reference = exact.render(scene, camera, refOpt);
+        progress.add(1);
+        for (const Job& job : jobs) {
+            if (job.w != w || job.h != h)
+                continue;
+            RenderOptions ro;
+            ro.threads = job.threads;
+            ro.metrics = timedMetrics;
+            ro.threshold = scene.threshold;
+            ro.step = job.step > 0 ? job.step : scene.step.value_or(0.0);
+            BenchConfig cfg{job.algo->name, job.step, w, h, job.threads, viewLabel};
+            const bool isReference = job.algo->name == "ray-exact";
+            records.push_back(crossval::runBenchConfig(*job.algo, scene, camera, ro, args.repeat,
+                                                       isReference ? nullptr : &reference.image,
+                                                       errorMetrics, cfg));
+            if (isReference) {
+                records.back().hasError = true; // the reference itself: error 0 by definition
+            }
+            progress.add(1);
+        }
+        for (const auto& p : peers) {
+            if (!p.is_object() || p.value("width", 0) != w || p.value("height", 0) != h)
+                continue;
+            BenchRecord r;
+            r.source = p.value("name", std::string("peer"));
+            r.config = {p.value("mapper", r.source), p.value("sample_distance", 0.0), w, h,
+                        p.value("threads", 0), viewLabel};
+            r.time = crossval::summarizeTimes(p.value("seconds", std::vector<double>{}));
+            r.raysPerSecond = r.time.median > 0 ? double(w) * h / r.time.median : crossval::kNotMeasured;
+            if (p.contains("setup_seconds") && p["setup_seconds"].is_number())
+                r.setupMs = 1000.0 * p["setup_seconds"].get<double>();
+            fs::path img = p.value("image", std::string());
+            if (img.is_relative())
+                img = fs::path(args.peers).parent_path() / img;
+            r.error = crossval::imageError(reference.image, readPeerImage(img, w, h));
+            r.hasError = true;
+            records.push_back(std::move(r));
+        }
+    }
+    progress.done();
+
+    // Outputs.
+    writeFile(dir / "bench.csv", crossval::benchCsv(records));
+    nlohmann::json j = {{"scene", base.path.string()},
+                        {"scene_name", base.name},
+                        {"view", viewLabel},
+                        {"repeat", args.repeat},
+                        {"timed_metrics", timedMetrics.toString()},
+                        {"error_metrics", errorMetrics.toString()},
+                        {"peak_memory", "VmHWM over one configuration's warm-up and timed runs "
+                                        "(reset through /proc/self/clear_refs), MiB"},
+                        {"dvrx_version", dvrxVersion()},
+                        {"records", nlohmann::json::array()}};
+    for (const BenchRecord& r : records)
+        j["records"].push_back(crossval::benchJson(r));
+    writeFile(dir / "bench.json", j.dump(2) + "\n");
+    std::vector<std::string> plots;
+    const std::string title = args.title.empty() ? base.name : args.title;
+    writeFile(dir / "bench.md", markdownTable(records, title + ", view " + viewLabel + ", warm-up + median of " +
+                                                   std::to_string(args.repeat) + " runs"));
+    for (const auto& [w, h] : sizes) {
+        std::vector<BenchRecord> atSize;
+        const int th = *std::max_element(threadList.begin(), threadList.end());
+        for (const BenchRecord& r : records)
+            if (r.config.width == w && r.config.height == h &&
+                (r.source != "dvrx" || r.config.threads == th))
+                atSize.push_back(r);
+        const std::string name = sizes.size() == 1 ? "error_vs_time.svg"
+                                                   : "error_vs_time_" + std::to_string(w) + "x" +
+                                                         std::to_string(h) + ".svg";
+        writeFile(dir / name,
+                  errorTimePlot(atSize, title + ": error against time, " + std::to_string(w) + "x" +
+                                            std::to_string(h) + ", " + std::to_string(th) +
+                                            " threads"));
+        plots.push_back((dir / name).string());
+    }
+    if (threadList.size() > 1) {
+        writeFile(dir / "speedup.svg", speedupPlot(records, title + ": speed-up against threads"));
+        plots.push_back((dir / "speedup.svg").string());
+    }
+
+    if (args.json) {
+        std::cout << j.dump(2) << "\n";
+    } else if (!args.quiet) {
+        std::printf("dvrx bench %s: view %s, warm-up + %d runs per configuration, timed with "
+                    "--metrics %s\n",
+                    base.name.c_str(), viewLabel.c_str(), args.repeat,
+                    timedMetrics.toString().c_str());
+        printTable(records);
+        std::printf("Wrote %s/bench.csv, %s/bench.json", dir.string().c_str(), dir.string().c_str());
+        for (const auto& p : plots)
+            std::printf(", %s", p.c_str());
+        std::printf("\n");
+    }
+    return 0;
+}
+
+} // namespace
+
+Command addBenchCommand(CLI::App& app, const GlobalOptions& g) {
+    auto* cmd = app.add_subcommand(
+        "bench", "Run time against error: time algorithms, measure their error against ray-exact");
+    auto a = std::make_shared<BenchArgs>();
+    cmd->add_option("scene", a->scenePath, "Scene file (optional with --convergence)");
+    cmd->add_option("--algos", a->algos, "Algorithms, comma list, or all (default: every built one)");
+    cmd->add_option("--steps", a->steps,
+                    "Regular sampling steps in world units, comma list (ray-regular*, proj-texture)");
+    cmd->add_option("--sizes", a->sizes, "Image sizes, comma list: 512 or 512x256 (default: the scene's)");
+    cmd->add_option("--threads", a->threads, "Thread counts, comma list (default 2)");
+    cmd->add_option("--repeat", a->repeat, "Timed runs per configuration after one warm-up (default 5)");
+    cmd->add_option("-o,--output", a->output, "Output folder (bench.csv, bench.json, *.svg)")->required();
+    cmd->add_option("--view", a->view, "Orbit view AZ,EL[,ROLL] in degrees (overrides the scene)");
+    cmd->add_option("--projection", a->projection, "orthographic or perspective");
+    cmd->add_option("--threshold", a->threshold, "Stopping condition A >= T for the metrics");
+    cmd->add_option("--metrics", a->metrics, "Metric layers computed in the timed runs (default none)");
+    cmd->add_option("--error-metrics", a->errorMetrics,
+                    "Metrics compared with ray-exact in one extra untimed run (default "
+                    "ncells,vdist,pdepth; none to skip)");
+    cmd->add_option("--peers", a->peers, "JSON of peer renderer runs from bench/peers (images, times)");
+    cmd->add_option("--title", a->title, "Title of the plots (default: the scene name)");
+    cmd->add_option("--max-voxels", a->maxVoxels, "Largest volume a run may allocate (samples)");
+    cmd->add_flag("--convergence", a->convergence,
+                  "Orders of convergence: refine step and grid, fit log-log, compare with the docs");
+    cmd->add_flag("--check", a->check, "With --convergence: exit 1 when a documented order is missed");
+    cmd->add_option("--tolerance", a->tolerance, "With --check: allowed |observed - documented| (0.15)");
+    cmd->add_option("--conv-size", a->convSize, "With --convergence: image size (default 48x48)");
+    cmd->add_flag("--json", a->json, "Print the results as JSON on stdout");
+    cmd->add_flag("--quiet", a->quiet, "No progress or table");
+    return [a, &g]() { return runBench(*a, g); };
+}
+
+} // namespace dvrx::app

@@ -1,0 +1,258 @@
+// `dvrx compare SCENE --a X --b Y -o out.exr`: two algorithms on one scene → one layered EXR
+// with the SPEC §7 names (a.*, b.*, diff.*, <metric>.a/.b/.diff, sim.*, agree.* for reciprocal
+// pairs, err.a/err.b with --reference), the summary table (and --json), idiff-style tolerances
+// and exit codes (0 pass, 1 over tolerance, 2 bad input). --contribution writes each
+// algorithm's contribution-factor volume (NRRD) and, with --iso, its isosurface (glTF);
+// --report writes the HTML report and the sculpted surfaces.
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/cli_common.h"
+#include "apps/commands.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/reproduction.h"
+#include "crossval/comparison.h"
+#include "crossval/contribution.h"
+#include "crossval/report.h"
+#include "crossval/surface.h"
+
+namespace dvrx::app {
+namespace {
+
+struct CompareArgs {
+    CommonOptions common;
+    std::string a, b; ///< default: the scene's compare pair
+    std::string output;
+    bool reference = false;
+    std::string contributionDir;
+    std::optional<double> iso;
+    std::string reportDir;
+    bool noSim = false;
+    bool noAgree = false;
+    crossval::Tolerances tol;
+    int64_t maxSegments = int64_t(1) << 24;
+};
+
+std::string fmt(double v) {
+    char buf[32];
+    if (std::isinf(v))
+        return "inf";
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+}
+
+int runCompare(const CompareArgs& args, const GlobalOptions& g) {
+    const auto& c = args.common;
+    // Validate everything before any work.
+    const SceneOverrides overrides = makeOverrides(c);
+    const std::filesystem::path out = args.output;
+    if (!out.empty())
+        checkOutputPath(out, "-o", ".exr");
+    if (args.iso && args.contributionDir.empty())
+        throw InputError("", "--iso", std::to_string(*args.iso), "needs --contribution DIR");
+    if (args.iso && !std::isfinite(*args.iso))
+        throw InputError("", "--iso", std::to_string(*args.iso), "must be a finite number");
+    for (const auto& [name, dir] : {std::pair{"--contribution", args.contributionDir},
+                                    std::pair{"--report", args.reportDir}})
+        if (!dir.empty()) {
+            std::error_code ec;
+            std::filesystem::create_directories(dir, ec);
+            if (!std::filesystem::is_directory(dir))
+                throw InputError("", name, dir, "cannot create this folder");
+        }
+    if (!(args.tol.fail >= 0) || !(args.tol.failPercent >= 0) || !(args.tol.hardFail >= 0) ||
+        !(args.tol.failRelative >= 0))
+        throw InputError("", "--fail", std::to_string(args.tol.fail), "tolerances must be >= 0");
+
+    const Scene scene = loadScene(c.scenePath, overrides);
+    crossval::CompareRequest req;
+    req.a = args.a.empty() ? scene.compareA : args.a;
+    req.b = args.b.empty() ? scene.compareB : args.b;
+    requireAlgorithm(req.a, "--a");
+    requireAlgorithm(req.b, "--b");
+    const Camera camera = scene.makeCamera();
+    req.options = makeRenderOptions(c, scene);
+    req.similarity = !args.noSim;
+    req.reference = args.reference;
+    req.contributionVolume = !args.contributionDir.empty();
+    req.maxSegments = args.maxSegments;
+    // agree.* for reciprocal pairs, when both ray bases fit in memory.
+    std::string agreeNote;
+    if (crossval::isReciprocal(req.a, req.b) && !args.noAgree) {
+        const glm::ivec3 d = scene.grid.dims();
+        const int64_t bound = int64_t(scene.width) * scene.height * (int64_t(d.x) + d.y + d.z - 3);
+        req.agreement = bound <= args.maxSegments;
+        if (!req.agreement)
+            agreeNote = "agree.* skipped: up to " + std::to_string(bound) +
+                        " segments per algorithm, more than --max-segments";
+    }
+
+    Progress progress("compare " + req.a + " / " + req.b,
+                      (req.reference ? 3 : 2) * int64_t(scene.width) * scene.height,
+                      progressWanted(c));
+    req.options.progress = &progress;
+    crossval::CompareResult r = crossval::runComparison(registry(), scene, camera, req);
+    progress.done();
+
+    LayeredImage& img = r.layers;
+    addSceneAttributes(img, scene, camera);
+    addRunAttributes(img, "a", req.a, r.a.options, r.a.result);
+    addRunAttributes(img, "b", req.b, r.b.options, r.b.result);
+    addCommandAttribute(img, g.argc, g.argv);
+    if (r.reference)
+        img.attributes()["dvrx:reference.timeRenderSeconds"] =
+            nlohmann::json(r.reference->seconds).dump();
+
+    const auto summary = crossval::summarize(img, req.options.metrics, args.tol);
+    const crossval::Verdict verdict = crossval::judgeImage(summary, args.tol);
+    nlohmann::json j = {{"a", req.a},
+                        {"b", req.b},
+                        {"scene", scene.path.string()},
+                        {"width", scene.width},
+                        {"height", scene.height},
+                        {"pass", verdict == crossval::Verdict::Pass},
+                        {"tolerances",
+                         {{"fail", args.tol.fail},
+                          {"fail_relative", args.tol.failRelative},
+                          {"fail_percent", args.tol.failPercent},
+                          {"hardfail", args.tol.hardFail}}},
+                        {"seconds", {{"a", r.a.result.seconds}, {"b", r.b.result.seconds}}},
+                        {"layers", nlohmann::json::array()},
+                        {"channels", img.channelNames()}};
+    for (const auto& d : summary)
+        j["layers"].push_back(crossval::toJson(d));
+    if (r.agreement)
+        j["agreement"] = {{"pixels", r.agreement->pixels},
+                          {"cells_agree", r.agreement->cellsAgree},
+                          {"ties", r.agreement->ties},
+                          {"max_rgba", r.agreement->maxRgba},
+                          {"max_depth", r.agreement->maxDepth},
+                          {"pass", r.agreement->pass()}};
+    if (!agreeNote.empty())
+        j["notes"].push_back(agreeNote);
+    img.attributes()["dvrx:summary"] = j["layers"].dump();
+
+    // Outputs; any failure removes what was written (SPEC §10).
+    PartialOutputs partial;
+    std::vector<std::string> written;
+    auto wrote = [&](const std::filesystem::path& p) {
+        partial.add(p);
+        written.push_back(p.string());
+    };
+    if (!out.empty()) {
+        writeExr(img, out);
+        wrote(out);
+    }
+    if (req.contributionVolume) {
+        for (const crossval::AlgorithmRun* run : {&r.a, &r.b}) {
+            const auto vol =
+                crossval::makeContributionVolume(scene.grid, run->streams->contributionVolume());
+            const auto base = std::filesystem::path(args.contributionDir) / run->name;
+            const auto nrrd = base.string() + ".contribution.nrrd";
+            crossval::writeContributionNrrd(
+                vol, nrrd,
+                {{"dvrx_algorithm", run->name}, {"dvrx_scene", scene.path.string()},
+                 {"dvrx_field", "contribution factor w = T_before*alpha_k summed over pixels"}});
+            wrote(nrrd);
+            if (args.iso) {
+                const auto mesh = crossval::isosurface(vol, *args.iso);
+                const auto glb = base.string() + ".iso.glb";
+                crossval::writeMeshGlb(mesh, glb, run->name + " contribution = " + fmt(*args.iso));
+                wrote(glb);
+                j["isosurface"][run->name] = {{"file", glb},
+                                              {"triangles", mesh.indices.size() / 3}};
+            }
+        }
+    }
+    if (!args.reportDir.empty()) {
+        const std::filesystem::path dir = args.reportDir;
+        // The sculpted surfaces (SPEC §7) of each algorithm, when the metrics needed are there.
+        if (img.find("pdepth.a") && img.find("ncells.a") && img.find("reached.a")) {
+            for (const char* role : {"a", "b"}) {
+                crossval::SurfaceOptions so;
+                so.depthChannel = std::string("pdepth.") + role;
+                so.colorChannel = std::string("ncells.") + role;
+                so.maskChannel = std::string("reached.") + role;
+                const auto stem = dir / (std::string("sculpted.") + role);
+                crossval::writeSculptedVrml(img, so, stem.string() + ".wrl");
+                wrote(stem.string() + ".wrl");
+                crossval::writeSculptedGlb(img, so, stem.string() + ".glb");
+                wrote(stem.string() + ".glb");
+            }
+        }
+        crossval::ReportInput in;
+        in.layers = &img;
+        in.summary = j;
+        in.title = req.a + " vs " + req.b + " on " + scene.name;
+        in.command = img.attributes()["dvrx:command"];
+        in.scene = scene.json;
+        crossval::writeReport(dir, in);
+        wrote(dir / "index.html");
+    }
+    partial.release();
+    j["outputs"] = written;
+
+    if (c.json) {
+        std::cout << j.dump(2) << "\n";
+    } else if (!c.quiet) {
+        std::printf("%s vs %s on %s (%dx%d): %s\n", req.a.c_str(), req.b.c_str(),
+                    scene.name.c_str(), scene.width, scene.height,
+                    verdict == crossval::Verdict::Pass ? "PASS" : "FAIL");
+        std::printf("  %-14s %11s %11s %11s %11s %9s %9s\n", "layer", "RMS", "mean|d|", "max|d|",
+                    "at pixel", "PSNR", ">tol");
+        for (const auto& d : summary) {
+            const bool colour = d.channel.rfind("diff.", 0) == 0 || d.channel.rfind("err.", 0) == 0;
+            const std::string at = "(" + std::to_string(d.maxX) + "," + std::to_string(d.maxY) + ")";
+            std::printf("  %-14s %11s %11s %11s %11s %9s %9lld\n", d.channel.c_str(),
+                        fmt(d.rms).c_str(), fmt(d.meanAbs).c_str(), fmt(d.maxAbs).c_str(),
+                        at.c_str(), colour ? fmt(d.psnr).c_str() : "-", d.overTolerance);
+        }
+        if (r.agreement)
+            std::printf("  agreement: cell sequences agree on %lld of %lld pixels (%lld ties), "
+                        "max |dRGBA| %s, max |dt| %s\n",
+                        (long long)r.agreement->cellsAgree, (long long)r.agreement->pixels,
+                        (long long)r.agreement->ties, fmt(r.agreement->maxRgba).c_str(),
+                        fmt(r.agreement->maxDepth).c_str());
+        if (!agreeNote.empty())
+            std::printf("  %s\n", agreeNote.c_str());
+        std::printf("Wrote:\n");
+        for (const auto& w : written)
+            std::printf("  %s\n", w.c_str());
+    }
+    return verdict == crossval::Verdict::Pass ? 0 : 1;
+}
+
+} // namespace
+
+Command addCompareCommand(CLI::App& app, const GlobalOptions& g) {
+    auto* cmd = app.add_subcommand("compare", "Compare two algorithms on one scene, per pixel");
+    auto args = std::make_shared<CompareArgs>();
+    addCommonOptions(*cmd, args->common);
+    cmd->add_option("--a", args->a, "First algorithm (default: the scene's compare.a)");
+    cmd->add_option("--b", args->b, "Second algorithm (default: the scene's compare.b)");
+    cmd->add_option("-o,--output", args->output, "Output EXR with every layer");
+    cmd->add_flag("--reference", args->reference, "Also err.a / err.b against ray-exact");
+    cmd->add_option("--contribution", args->contributionDir,
+                    "Folder for each algorithm's contribution-factor volume (NRRD)");
+    cmd->add_option("--iso", args->iso, "Isosurface of the contribution volume at V (glTF .glb)");
+    cmd->add_option("--report", args->reportDir, "Folder for the HTML report and surfaces");
+    cmd->add_flag("--no-sim", args->noSim, "Do not compute sim.jaccard/corr/std");
+    cmd->add_flag("--no-agree", args->noAgree, "Do not compute agree.* for a reciprocal pair");
+    cmd->add_option("--fail", args->tol.fail, "A pixel fails when |d| exceeds this (default 1e-6)");
+    cmd->add_option("--fail-relative", args->tol.failRelative,
+                    "... and also exceeds this times max(|a|,|b|) (default 0: off)");
+    cmd->add_option("--fail-percent", args->tol.failPercent,
+                    "The comparison fails when more than this % of pixels fail (default 0)");
+    cmd->add_option("--hardfail", args->tol.hardFail,
+                    "Any pixel with |d| above this fails the comparison (default 0: off)");
+    cmd->add_option("--max-segments", args->maxSegments,
+                    "Most segments kept per algorithm for agree.* (default 2^24)");
+    return [args, &g]() { return runCompare(*args, g); };
+}
+
+} // namespace dvrx::app

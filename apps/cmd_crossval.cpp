@@ -1,0 +1,246 @@
+// `dvrx crossval SCENE [--pair NAME]`: every reciprocal pair of SPEC §4 rendered on the scene,
+// compared segment by segment (agree.* layers) and judged against the documented tolerances
+// (docs/crossval.md). A failure names the worst pixel and cell and prints the command that
+// replays that pixel alone (STYLE point 8). --a/--b runs any pair, so that a test can show the
+// validator fails on a pair that is not reciprocal.
+
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/cli_common.h"
+#include "apps/commands.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/reproduction.h"
+#include "crossval/comparison.h"
+
+namespace dvrx::app {
+namespace {
+
+struct CrossvalArgs {
+    CommonOptions common;
+    std::string pair;   ///< "" (all), a pair name or a member's name
+    std::string a, b;   ///< an explicit pair
+    std::string output; ///< optional EXR
+    double rgbaTolerance = 1e-5;
+    double depthTolerance = 1e-6;
+    int64_t maxSegments = int64_t(1) << 24;
+    bool emptySkip = false; ///< --empty-skip: compare contributing segments only
+};
+
+/// Short names of the reciprocal pairs for --pair and for per-pair output files.
+std::string pairName(const std::string& a, const std::string& b) {
+    if (a == "ray-face-data" || b == "ray-face-data")
+        return "face-data";
+    if (a == "ray-face-color" || b == "ray-face-color")
+        return "face-color";
+    if (a == "ray-regular-color" || b == "ray-regular-color")
+        return "regular-color";
+    return a + "_vs_" + b;
+}
+
+std::vector<std::pair<std::string, std::string>> selectPairs(const CrossvalArgs& args) {
+    if (!args.a.empty() || !args.b.empty()) {
+        if (args.a.empty() || args.b.empty())
+            throw InputError("", args.a.empty() ? "--a" : "--b", "",
+                             "--a and --b name the two algorithms of one pair; give both");
+        if (!args.pair.empty())
+            throw InputError("", "--pair", args.pair, "give either --pair or --a/--b");
+        requireAlgorithm(args.a, "--a");
+        requireAlgorithm(args.b, "--b");
+        return {{args.a, args.b}};
+    }
+    std::vector<std::pair<std::string, std::string>> out;
+    std::string names;
+    for (const auto& [a, b] : crossval::reciprocalPairs()) {
+        const std::string n = pairName(a, b);
+        names += (names.empty() ? "" : ", ") + n;
+        if (args.pair.empty() || args.pair == n || args.pair == a || args.pair == b)
+            out.push_back({a, b});
+    }
+    if (out.empty())
+        throw InputError("", "--pair", args.pair, "not a reciprocal pair (one of: " + names + ")");
+    for (const auto& [a, b] : out) {
+        requireAlgorithm(a, "--pair");
+        requireAlgorithm(b, "--pair");
+    }
+    return out;
+}
+
+std::string cellText(const Grid& grid, int64_t cell) {
+    if (cell < 0 || cell >= grid.cellCount())
+        return "none (the list had ended)";
+    const glm::ivec3 c = grid.cellCoords(cell);
+    return std::to_string(cell) + " (" + std::to_string(c.x) + "," + std::to_string(c.y) + "," +
+           std::to_string(c.z) + ")";
+}
+
+int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
+    const auto& c = args.common;
+    // Validate everything before any work.
+    const SceneOverrides overrides = makeOverrides(c);
+    const auto pairs = selectPairs(args);
+    if (!(args.rgbaTolerance >= 0))
+        throw InputError("", "--rgba-tolerance", std::to_string(args.rgbaTolerance), "must be >= 0");
+    if (!(args.depthTolerance >= 0))
+        throw InputError("", "--depth-tolerance", std::to_string(args.depthTolerance),
+                         "must be >= 0");
+    if (args.maxSegments < 1)
+        throw InputError("", "--max-segments", std::to_string(args.maxSegments), "must be >= 1");
+    const std::filesystem::path out = args.output;
+    if (!out.empty())
+        checkOutputPath(out, "-o", ".exr");
+
+    const Scene scene = loadScene(c.scenePath, overrides);
+    const Camera camera = scene.makeCamera();
+    crossval::CompareRequest req;
+    req.options = makeRenderOptions(c, scene);
+    req.similarity = false;
+    req.agreement = true;
+    req.footprints = true;
+    req.agreementSkipping = args.emptySkip;
+    req.agreementTolerances.rgba = args.rgbaTolerance;
+    req.agreementTolerances.depthRelative = args.depthTolerance;
+    req.maxSegments = args.maxSegments;
+
+    nlohmann::json report = {{"scene", scene.path.string()},
+                             {"width", scene.width},
+                             {"height", scene.height},
+                             {"rgba_tolerance", args.rgbaTolerance},
+                             {"depth_tolerance_relative", args.depthTolerance},
+                             {"pairs", nlohmann::json::array()}};
+    PartialOutputs partial;
+    std::vector<std::string> written;
+    bool allPass = true;
+    for (const auto& [a, b] : pairs) {
+        req.a = a;
+        req.b = b;
+        Progress progress("crossval " + a + " / " + b, 2 * int64_t(scene.width) * scene.height,
+                          progressWanted(c));
+        req.options.progress = &progress;
+        crossval::CompareResult r = crossval::runComparison(registry(), scene, camera, req);
+        progress.done();
+        const crossval::AgreementSummary& s = *r.agreement;
+        allPass = allPass && s.pass();
+
+        // The replay line: the same scene and options, one pixel, one thread, no early exit
+        // and no skipping (as crossval renders).
+        std::string replay;
+        if (!s.pass()) {
+            CommonOptions rc = c;
+            rc.noEarlyExit = true;
+            rc.noSkip = !args.emptySkip;
+            replay = "dvrx probe " + shellQuote(c.scenePath) + " --a " + a + " --b " + b +
+                     " --pixel " + std::to_string(s.worstX) + "," + std::to_string(s.worstY) +
+                     " --threads 1" + renderOptionsText(rc) + " --json";
+        }
+        nlohmann::json pj = {{"a", a},
+                             {"b", b},
+                             {"reciprocal", crossval::isReciprocal(a, b)},
+                             {"compared", args.emptySkip ? "segments with alpha > 0"
+                                                         : "every segment"},
+                             {"pass", s.pass()},
+                             {"pixels", s.pixels},
+                             {"cells_agree", s.cellsAgree},
+                             {"ties", s.ties},
+                             {"failing_pixels", s.failing},
+                             {"max_rgba", s.maxRgba},
+                             {"max_depth", s.maxDepth},
+                             {"depth_tolerance", s.depthTolerance},
+                             {"segments_a", r.a.streams->rays().segmentCount()},
+                             {"segments_b", r.b.streams->rays().segmentCount()},
+                             {"seconds_a", r.a.result.seconds},
+                             {"seconds_b", r.b.result.seconds}};
+        if (r.footprints)
+            pj["footprints"] = {{"cells", r.footprints->cells},
+                                {"cells_agree", r.footprints->cellsAgree}};
+        if (!s.pass()) {
+            pj["worst"] = {{"pixel", {s.worstX, s.worstY}},
+                           {"reason", crossval::disagreementName(s.worst.first)},
+                           {"segment", s.worst.index},
+                           {"cell_a", s.worst.cellA},
+                           {"cell_b", s.worst.cellB}};
+            pj["replay"] = replay;
+        }
+        report["pairs"].push_back(pj);
+
+        if (!c.json && !c.quiet) {
+            std::printf("%s <-> %s on %s (%dx%d): %s\n", a.c_str(), b.c_str(), scene.name.c_str(),
+                        scene.width, scene.height, s.pass() ? "PASS" : "FAIL");
+            std::printf("  cell sequences agree on %lld of %lld pixels (%lld ties)\n",
+                        (long long)s.cellsAgree, (long long)s.pixels, (long long)s.ties);
+            std::printf("  max |dRGBA| %.3g (tolerance %.3g), max |dt| %.3g (tolerance %.3g)\n",
+                        s.maxRgba, args.rgbaTolerance, s.maxDepth, s.depthTolerance);
+            if (r.footprints)
+                std::printf("  footprints agree for %lld of %lld cells\n",
+                            (long long)r.footprints->cellsAgree, (long long)r.footprints->cells);
+            if (!s.pass()) {
+                std::printf("  %lld pixels fail; worst pixel (%d,%d): %s differs at segment %d: "
+                            "%s cell %s, %s cell %s; |dRGBA| there %.3g\n",
+                            (long long)s.failing, s.worstX, s.worstY,
+                            crossval::disagreementName(s.worst.first), s.worst.index, a.c_str(),
+                            cellText(scene.grid, s.worst.cellA).c_str(), b.c_str(),
+                            cellText(scene.grid, s.worst.cellB).c_str(),
+                            double(r.layers.at("agree.rgba", s.worstX, s.worstY)));
+                std::printf("  replay: %s\n", replay.c_str());
+            }
+        }
+
+        if (!out.empty()) {
+            std::filesystem::path file = out;
+            if (pairs.size() > 1)
+                file = out.parent_path() /
+                       (out.stem().string() + "." + pairName(a, b) + out.extension().string());
+            LayeredImage& img = r.layers;
+            addSceneAttributes(img, scene, camera);
+            addRunAttributes(img, "a", a, r.a.options, r.a.result);
+            addRunAttributes(img, "b", b, r.b.options, r.b.result);
+            addCommandAttribute(img, g.argc, g.argv);
+            img.attributes()["dvrx:crossval"] = pj.dump();
+            writeExr(img, file);
+            partial.add(file);
+            written.push_back(file.string());
+        }
+    }
+    partial.release();
+    report["pass"] = allPass;
+    report["outputs"] = written;
+    if (c.json)
+        std::cout << report.dump(2) << "\n";
+    else if (!c.quiet) {
+        std::printf("crossval: %s\n", allPass ? "every pair agrees" : "DISAGREEMENT");
+        for (const auto& w : written)
+            std::printf("Wrote %s\n", w.c_str());
+    }
+    return allPass ? 0 : 1;
+}
+
+} // namespace
+
+Command addCrossvalCommand(CLI::App& app, const GlobalOptions& g) {
+    auto* cmd = app.add_subcommand(
+        "crossval", "Check that every reciprocal pair produces the same segments and colours");
+    auto args = std::make_shared<CrossvalArgs>();
+    addCommonOptions(*cmd, args->common);
+    cmd->add_option("--pair", args->pair,
+                    "One pair: face-data, face-color, regular-color (or a member's name)");
+    cmd->add_option("--a", args->a, "First algorithm of an explicit pair (with --b)");
+    cmd->add_option("--b", args->b, "Second algorithm of an explicit pair (with --a)");
+    cmd->add_option("-o,--output", args->output,
+                    "EXR with a.*, b.*, diff.*, agree.* (several pairs: OUT.<pair>.exr)");
+    cmd->add_option("--rgba-tolerance", args->rgbaTolerance,
+                    "Largest |dR|,|dG|,|dB|,|dA| per pixel (default 1e-5)");
+    cmd->add_option("--depth-tolerance", args->depthTolerance,
+                    "Largest |dt| per segment, relative to the volume diagonal (default 1e-6)");
+    cmd->add_option("--max-segments", args->maxSegments,
+                    "Most segments kept per algorithm (default 2^24)");
+    cmd->add_flag("--empty-skip", args->emptySkip,
+                  "Keep empty-space skipping on and compare only segments with alpha > 0 "
+                  "(fast on large volumes; transparent cells unchecked)");
+    args->common.metrics = "none";
+    return [args, &g]() { return runCrossval(*args, g); };
+}
+
+} // namespace dvrx::app

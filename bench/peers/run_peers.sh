@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# `make bench-peers`: dvrx beside VTK 9 and yt 4 (bench/peers/README.md). Installs the peers'
+# Debian packages when run as root (they are never part of `make test` or install-deps.sh),
+# checks the TF/camera mapping on a constant field, then neghip (every peer) and engine (the
+# peers that take a 256×256×128 grid: VTK fixed-point and yt), and refreshes bench/RESULTS.md.
+#
+#   bench/peers/run_peers.sh [DVRX_BINARY]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+BIN=${1:-build/dvrx}
+OUT=bench/results
+PY=/usr/bin/python3
+PKGS="python3-vtk9 python3-yt xvfb xauth"
+REPEAT=${DVRX_PEERS_REPEAT:-3}
+
+missing=$(for p in $PKGS; do dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"; done)
+if [ -n "$missing" ]; then
+    if [ "$(id -u)" = 0 ]; then
+        DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $missing
+    else
+        echo "bench-peers needs: apt-get install -y --no-install-recommends $missing (as root)"
+        exit 2
+    fi
+fi
+if ! "$PY" -c "import yt" 2>/dev/null; then
+    echo "(yt is not importable: the yt peer is skipped)"
+fi
+
+peers() { xvfb-run -a -s "-screen 0 1280x1024x24" "$PY" bench/peers/peers.py "$@"; }
+
+# 1. The mapping check: a constant field, where every renderer has the closed form.
+peers bench/peers/constant.json --dvrx "$BIN" --size 256x256 --repeat 1 -o "$OUT/peers-constant/peers"
+"$BIN" bench bench/peers/constant.json --algos ray-face-data,ray-regular,proj-texture --sizes 256 \
+    --threads 2 --repeat 1 --quiet --peers "$OUT/peers-constant/peers/peers.json" -o "$OUT/peers-constant"
+
+# 2. neghip: every peer; engine: fixed-point and yt (the tetrahedral mappers would need 42 M tets).
+peers scenes/neghip.json --dvrx "$BIN" --size 512x512 --repeat "$REPEAT" -o "$OUT/peers-neghip/peers"
+"$BIN" bench scenes/neghip.json --sizes 512 --threads 2 --repeat "$REPEAT" --steps 1,0.5,0.25 \
+    --error-metrics none --quiet --title "neghip with peers" \
+    --peers "$OUT/peers-neghip/peers/peers.json" -o "$OUT/peers-neghip"
+if [ -f ../shared/data/engine_256x256x128_uint8.raw.gz ]; then
+    peers scenes/engine.json --dvrx "$BIN" --size 512x512 --repeat "$REPEAT" \
+        --mappers fixed-point,yt --pairs fixed-point:ray-regular,fixed-point:ray-face-data,yt:ray-regular \
+        -o "$OUT/peers-engine/peers"
+    "$BIN" bench scenes/engine.json --sizes 512 --threads 2 --repeat 2 --steps 1,0.5 \
+        --error-metrics none --quiet --title "engine with peers" \
+        --peers "$OUT/peers-engine/peers/peers.json" -o "$OUT/peers-engine"
+fi
+bench/write_results.sh "$BIN"

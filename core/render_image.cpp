@@ -1,0 +1,15 @@
+#include "core/render_image.h"
+
+#include <string>
+
+#include "core/algorithm.h"
+
+namespace dvrx {
+
+RenderImageWriter::RenderImageWriter(LayeredImage& image, const MetricSet& metrics)
+    : m_width(image.width()), m_metrics(metrics.list()) {
+    for (const std::string& name : renderChannelNames(metrics))
+        m_channels.push_back(image.addChannel(name).data());
+}
+
+} // namespace dvrx

@@ -1,0 +1,154 @@
+#include "crossval/comparison.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace dvrx::crossval {
+
+namespace {
+
+const AlgorithmInfo& requireBuilt(const AlgorithmRegistry& registry, const std::string& name,
+                                  const std::string& option) {
+    const AlgorithmInfo* info = registry.find(name);
+    if (!info)
+        throw InputError("", option, name, "unknown algorithm (see `dvrx list`)");
+    if (!info->built())
+        throw InputError("", option, name, "this algorithm is not built yet (see `dvrx list`)");
+    return *info;
+}
+
+/// Does this algorithm stream each pixel's segments front to back?
+bool streamsFrontToBack(const AlgorithmInfo& info, const RenderOptions& opt) {
+    return info.traversal == "ray" || !opt.backToFront;
+}
+
+AlgorithmRun runOne(const AlgorithmInfo& info, const Scene& scene, const Camera& camera,
+                    const RenderOptions& base, const StreamRequest& request) {
+    AlgorithmRun run;
+    run.name = info.name;
+    run.options = base;
+    run.streams = std::make_unique<SegmentStreams>(camera.imageWidth(), camera.imageHeight(),
+                                                   request, streamsFrontToBack(info, base));
+    const bool wantStream = request.keepSegments || request.contributions ||
+                            request.contributionVolume || request.probeCell >= 0;
+    RenderOptions opt = base;
+    if (wantStream)
+        opt.segmentVisitor = run.streams->visitor();
+    run.result = info.render(scene, camera, opt);
+    run.streams->finish();
+    return run;
+}
+
+} // namespace
+
+CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scene,
+                            const Camera& camera, const CompareRequest& request) {
+    const AlgorithmInfo& infoA = requireBuilt(registry, request.a, "--a");
+    const AlgorithmInfo& infoB = requireBuilt(registry, request.b, "--b");
+    const Grid& grid = scene.grid;
+    const int width = camera.imageWidth(), height = camera.imageHeight();
+
+    // What each stream is reduced to.
+    StreamRequest sr;
+    sr.threshold = request.options.threshold;
+    sr.cellCount = grid.cellCount();
+    sr.contributions = request.similarity;
+    sr.contributionVolume = request.contributionVolume;
+    sr.keepSegments = request.agreement;
+    RenderOptions opt = request.options;
+    opt.segmentVisitor = nullptr;
+    if (request.agreement) {
+        // The whole cell sequence of every ray: a ray crosses at most nx+ny+nz−3 cells.
+        const glm::ivec3 d = grid.dims();
+        const int64_t perRay = int64_t(d.x) + d.y + d.z - 3;
+        const int64_t bound = int64_t(width) * height * perRay;
+        if (bound > request.maxSegments)
+            throw InputError("", "--size", std::to_string(width) + "x" + std::to_string(height),
+                             "agreement keeps every segment: up to " + std::to_string(bound) +
+                                 " per algorithm, more than the limit of " +
+                                 std::to_string(request.maxSegments) +
+                                 "; choose a smaller --size (or raise --max-segments)");
+        opt.earlyExit = false;
+        opt.emptySpaceSkipping = request.agreementSkipping;
+    }
+
+    CompareResult out;
+    out.a = runOne(infoA, scene, camera, opt, sr);
+    out.b = runOne(infoB, scene, camera, opt, sr);
+    out.layers = LayeredImage(width, height);
+    addPairLayers(out.layers, out.a.result.image, out.b.result.image, opt.metrics);
+    if (request.similarity)
+        addSimilarityLayers(out.layers, *out.a.streams, *out.b.streams);
+
+    if (request.agreement) {
+        const double diagonal = glm::length(grid.boundsUpper() - grid.boundsLower());
+        const RayBasis* ra = &out.a.streams->rays();
+        const RayBasis* rb = &out.b.streams->rays();
+        RayBasis fa, fb;
+        if (request.agreementSkipping) {
+            fa = contributingSegments(*ra);
+            fb = contributingSegments(*rb);
+            ra = &fa;
+            rb = &fb;
+        }
+        out.agreement =
+            addAgreementLayers(out.layers, *ra, *rb, diagonal, request.agreementTolerances);
+        if (request.footprints)
+            out.footprints = compareFootprints(toFootprints(*ra), toFootprints(*rb),
+                                               out.agreement->depthTolerance,
+                                               request.agreementTolerances.rgba);
+    }
+
+    if (request.reference) {
+        const AlgorithmInfo& exact = requireBuilt(registry, "ray-exact", "--reference");
+        RenderOptions ro = request.options;
+        ro.segmentVisitor = nullptr;
+        ro.metrics = MetricSet::none();
+        out.reference = exact.render(scene, camera, ro);
+        const LayeredImage& ref = out.reference->image;
+        for (const char* role : {"a", "b"}) {
+            std::vector<float>& err = out.layers.addChannel(std::string("err.") + role);
+            for (const char* c : {"R", "G", "B", "A"}) {
+                const std::vector<float>& v = out.layers.channel(std::string(role) + "." + c);
+                const std::vector<float>& r = ref.channel(c);
+                for (size_t i = 0; i < err.size(); ++i)
+                    err[i] = std::max(err[i], std::abs(v[i] - r[i]));
+            }
+        }
+    }
+    return out;
+}
+
+std::vector<ChannelDiff> summarize(const LayeredImage& layers, const MetricSet& metrics,
+                                   const Tolerances& tolerances) {
+    std::vector<ChannelDiff> rows;
+    const int w = layers.width();
+    for (const char* c : {"R", "G", "B", "A"})
+        rows.push_back(compareChannel(std::string("diff.") + c,
+                                      layers.channel(std::string("a.") + c),
+                                      layers.channel(std::string("b.") + c), w, tolerances));
+    for (Metric m : metrics.list()) {
+        const std::string name(metricName(m));
+        if (layers.find(name + ".a") && layers.find(name + ".b"))
+            rows.push_back(compareChannel(name + ".diff", layers.channel(name + ".a"),
+                                          layers.channel(name + ".b"), w, tolerances));
+    }
+    for (const char* e : {"err.a", "err.b"})
+        if (const auto* v = layers.find(e)) {
+            const std::vector<float> zero(v->size(), 0.0f);
+            rows.push_back(compareChannel(e, *v, zero, w, tolerances));
+        }
+    return rows;
+}
+
+Verdict judgeImage(const std::vector<ChannelDiff>& summary, const Tolerances& tolerances) {
+    for (const ChannelDiff& d : summary)
+        if (d.channel.rfind("diff.", 0) == 0 && d.channel.size() == 6 &&
+            judge(d, tolerances) == Verdict::Fail)
+            return Verdict::Fail;
+    return Verdict::Pass;
+}
+
+} // namespace dvrx::crossval

@@ -1,0 +1,57 @@
+#pragma once
+/// \file contribution.h
+/// The contribution factor of SPEC §6: per cell, w = T_before·α_k summed over all pixels — a 3D
+/// field per algorithm, written as a volume file that dvrx reads back (NRRD with a hand-written
+/// header), and its isosurface as a glTF 2.0 binary mesh.
+///
+/// Spaces: the field lives at cell centres, so the volume has the grid's cell dims, its spacing,
+/// and its origin moved by half a spacing (origin + s/2): sample (i, j, k) is cell (i, j, k).
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/grid.h"
+
+namespace dvrx::crossval {
+
+struct ContributionVolume {
+    glm::ivec3 dims{0};     ///< the grid's cell dims
+    glm::dvec3 spacing{1.0};
+    glm::dvec3 origin{0.0}; ///< world position of cell (0,0,0)'s centre
+    std::vector<float> w;   ///< x fastest, one per cell id (SPEC §1 order)
+};
+
+/// Wrap per-cell sums (one per cell id of `grid`) as a cell-centred volume.
+ContributionVolume makeContributionVolume(const Grid& grid, const std::vector<double>& perCell);
+
+/// Write as NRRD (float, little-endian, raw, "space directions"/"space origin" so that
+/// spacing and origin survive), atomically. `keyValues` become NRRD key/value lines
+/// ("dvrx_algorithm:=ray-face-data"). Throws InputError (field "--contribution") on failure.
+void writeContributionNrrd(const ContributionVolume& volume, const std::filesystem::path& path,
+                           const std::map<std::string, std::string>& keyValues = {});
+
+/// A triangle mesh in world coordinates.
+struct TriangleMesh {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;   ///< unit, pointing towards lower values
+    std::vector<uint32_t> indices;    ///< three per triangle, counter-clockwise seen from outside
+};
+
+/// The isosurface {w = iso} of the trilinear-free (piecewise linear) field by marching
+/// tetrahedra: every cube of 8 neighbouring samples is cut into 6 tetrahedra around its main
+/// diagonal, so neighbouring cubes share their face diagonals and the mesh has no cracks.
+/// Vertices on shared edges are shared.
+TriangleMesh isosurface(const ContributionVolume& volume, double iso);
+
+/// Write a mesh as glTF 2.0 binary (.glb): POSITION (with min/max), NORMAL, indices; one
+/// node. An empty mesh gives a valid file with an empty scene. Atomic; throws InputError
+/// (field "--iso") on failure.
+void writeMeshGlb(const TriangleMesh& mesh, const std::filesystem::path& path,
+                  const std::string& name);
+
+} // namespace dvrx::crossval

@@ -1,0 +1,261 @@
+#include "crossval/probe.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+#include "crossval/streams.h"
+
+namespace dvrx::crossval {
+
+namespace fs = std::filesystem;
+
+namespace {
+const AlgorithmInfo& requireBuilt(const AlgorithmRegistry& registry, const std::string& name) {
+    const AlgorithmInfo* info = registry.find(name);
+    if (!info || !info->built())
+        throw InputError("", "--a/--b", name, "unknown or not built algorithm (see `dvrx list`)");
+    return *info;
+}
+} // namespace
+
+PixelProbe makePixelProbe(const Grid& grid, const std::string& algorithm, int x, int y,
+                          const std::vector<Segment>& segments) {
+    PixelProbe p;
+    p.algorithm = algorithm;
+    p.x = x;
+    p.y = y;
+    Rgba acc;
+    for (const Segment& s : segments) {
+        ProbeRow r;
+        r.segment = s;
+        r.ijk = s.cell >= 0 && s.cell < grid.cellCount() ? grid.cellCoords(s.cell) : glm::ivec3(-1);
+        r.w = (1.0 - acc.alpha) * s.alpha;
+        compositeFrontToBack(acc, s.alpha, s.color);
+        r.alphaAfter = acc.alpha;
+        r.colorAfter = acc.color;
+        p.rows.push_back(r);
+    }
+    return p;
+}
+
+PixelProbe probePixel(const AlgorithmRegistry& registry, const std::string& algorithm,
+                      const Scene& scene, const Camera& camera, const RenderOptions& options,
+                      int x, int y) {
+    const AlgorithmInfo& info = requireBuilt(registry, algorithm);
+    // Only this pixel's records are kept; they all come from one thread.
+    std::vector<Segment> kept;
+    RenderOptions opt = options;
+    opt.segmentVisitor = [&kept, x, y](const SegmentRecord& r) {
+        if (r.x == x && r.y == y && r.segment.tOut > r.segment.tIn)
+            kept.push_back(r.segment);
+    };
+    info.render(scene, camera, opt);
+    std::stable_sort(kept.begin(), kept.end(),
+                     [](const Segment& a, const Segment& b) { return a.tIn < b.tIn; });
+    return makePixelProbe(scene.grid, algorithm, x, y, kept);
+}
+
+nlohmann::json pixelProbeJson(const std::vector<PixelProbe>& probes, double tolerance) {
+    nlohmann::json j;
+    j["pixel"] = probes.empty() ? nlohmann::json::array() : nlohmann::json{probes[0].x, probes[0].y};
+    j["algorithms"] = nlohmann::json::array();
+    for (const PixelProbe& p : probes) {
+        nlohmann::json segs = nlohmann::json::array();
+        for (const ProbeRow& r : p.rows) {
+            const Segment& s = r.segment;
+            segs.push_back({{"cell", s.cell},
+                            {"i", r.ijk.x},
+                            {"j", r.ijk.y},
+                            {"k", r.ijk.z},
+                            {"t_in", s.tIn},
+                            {"t_out", s.tOut},
+                            {"s_in", s.sIn},
+                            {"s_out", s.sOut},
+                            {"alpha", s.alpha},
+                            {"color", {s.color.r, s.color.g, s.color.b}},
+                            {"w", r.w},
+                            {"A", r.alphaAfter},
+                            {"C", {r.colorAfter.r, r.colorAfter.g, r.colorAfter.b}}});
+        }
+        j["algorithms"].push_back({{"name", p.algorithm}, {"segments", segs}});
+    }
+    if (probes.size() == 2) {
+        const auto& a = probes[0].rows;
+        const auto& b = probes[1].rows;
+        bool same = a.size() == b.size();
+        double worst = 0;
+        for (size_t k = 0; same && k < a.size(); ++k) {
+            const Segment& sa = a[k].segment;
+            const Segment& sb = b[k].segment;
+            same = sa.cell == sb.cell;
+            double d = std::max({std::abs(sa.tIn - sb.tIn), std::abs(sa.tOut - sb.tOut),
+                                 std::abs(sa.sIn - sb.sIn), std::abs(sa.sOut - sb.sOut),
+                                 std::abs(sa.alpha - sb.alpha)});
+            for (int c = 0; c < 3; ++c)
+                d = std::max(d, std::abs(sa.color[c] - sb.color[c]));
+            worst = std::max(worst, d);
+        }
+        j["identical"] = same && worst <= tolerance;
+        j["same_cells"] = same;
+        j["max_difference"] = worst;
+        j["tolerance"] = tolerance;
+    }
+    return j;
+}
+
+namespace {
+
+std::string fmt(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+}
+
+std::string escapeXml(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+        switch (c) {
+        case '<': o += "&lt;"; break;
+        case '>': o += "&gt;"; break;
+        case '&': o += "&amp;"; break;
+        case '"': o += "&quot;"; break;
+        default: o += c;
+        }
+    }
+    return o;
+}
+
+} // namespace
+
+void writePixelProbeSvg(const std::vector<PixelProbe>& probes, const std::string& title,
+                        const fs::path& path) {
+    // Plot area and the data ranges: t over every segment, value over every s.
+    const double W = 820, H = 460, left = 70, right = 90, top = 50, bottom = 60;
+    const double pw = W - left - right, ph = H - top - bottom;
+    double t0 = 1e300, t1 = -1e300, v0 = 1e300, v1 = -1e300;
+    for (const auto& p : probes)
+        for (const auto& r : p.rows) {
+            t0 = std::min(t0, r.segment.tIn);
+            t1 = std::max(t1, r.segment.tOut);
+            v0 = std::min({v0, r.segment.sIn, r.segment.sOut});
+            v1 = std::max({v1, r.segment.sIn, r.segment.sOut});
+        }
+    if (!(t1 > t0)) {
+        t0 = 0;
+        t1 = 1;
+    }
+    if (!(v1 > v0)) {
+        v0 = (v0 < 1e300 ? v0 : 0.0) - 0.5;
+        v1 = v0 + 1.0;
+    }
+    auto X = [&](double t) { return left + (t - t0) / (t1 - t0) * pw; };
+    auto YA = [&](double a) { return top + (1.0 - a) * ph; };
+    auto YV = [&](double v) { return top + (1.0 - (v - v0) / (v1 - v0)) * ph; };
+
+    std::ostringstream o;
+    o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+      << "\" viewBox=\"0 0 " << W << " " << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+      << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">"
+      << escapeXml(title) << "</text>\n";
+    // Axes, ticks and labels.
+    o << "<g stroke=\"black\" fill=\"none\"><rect x=\"" << left << "\" y=\"" << top
+      << "\" width=\"" << pw << "\" height=\"" << ph << "\"/></g>\n";
+    for (int k = 0; k <= 5; ++k) {
+        const double f = k / 5.0;
+        const double tx = X(t0 + f * (t1 - t0));
+        o << "<line x1=\"" << tx << "\" y1=\"" << top + ph << "\" x2=\"" << tx << "\" y2=\""
+          << top + ph + 5 << "\" stroke=\"black\"/>"
+          << "<text x=\"" << tx << "\" y=\"" << top + ph + 18 << "\" text-anchor=\"middle\">"
+          << fmt(t0 + f * (t1 - t0)) << "</text>\n";
+        o << "<line x1=\"" << left - 5 << "\" y1=\"" << YA(f) << "\" x2=\"" << left << "\" y2=\""
+          << YA(f) << "\" stroke=\"black\"/>"
+          << "<text x=\"" << left - 8 << "\" y=\"" << YA(f) + 4 << "\" text-anchor=\"end\">"
+          << fmt(f) << "</text>\n";
+        const double v = v0 + f * (v1 - v0);
+        o << "<line x1=\"" << left + pw << "\" y1=\"" << YV(v) << "\" x2=\"" << left + pw + 5
+          << "\" y2=\"" << YV(v) << "\" stroke=\"black\"/>"
+          << "<text x=\"" << left + pw + 8 << "\" y=\"" << YV(v) + 4 << "\">" << fmt(v)
+          << "</text>\n";
+    }
+    o << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 18
+      << "\" text-anchor=\"middle\">depth t (world units along the ray)</text>\n"
+      << "<text transform=\"translate(18," << top + ph / 2
+      << ") rotate(-90)\" text-anchor=\"middle\">opacity: segment alpha_k, accumulated A</text>\n"
+      << "<text transform=\"translate(" << W - 16 << "," << top + ph / 2
+      << ") rotate(90)\" text-anchor=\"middle\">data value s</text>\n";
+
+    // One colour per algorithm; value solid, α_k dashed steps, A thick.
+    const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
+    for (size_t n = 0; n < probes.size(); ++n) {
+        const char* col = colors[n % 4];
+        const auto& rows = probes[n].rows;
+        std::ostringstream value, alpha, acc;
+        double aPrev = 0;
+        for (const auto& r : rows) {
+            const Segment& s = r.segment;
+            value << "<line x1=\"" << X(s.tIn) << "\" y1=\"" << YV(s.sIn) << "\" x2=\""
+                  << X(s.tOut) << "\" y2=\"" << YV(s.sOut) << "\"/>";
+            alpha << X(s.tIn) << "," << YA(s.alpha) << " " << X(s.tOut) << "," << YA(s.alpha)
+                  << " ";
+            acc << X(s.tIn) << "," << YA(aPrev) << " " << X(s.tOut) << "," << YA(r.alphaAfter)
+                << " ";
+            aPrev = r.alphaAfter;
+        }
+        const double dash = n == 0 ? 0 : 3; // offset b's dashes so equal curves stay visible
+        o << "<g stroke=\"" << col << "\" stroke-width=\"1.5\" fill=\"none\">" << value.str()
+          << "</g>\n";
+        if (!rows.empty()) {
+            o << "<polyline points=\"" << alpha.str() << "\" stroke=\"" << col
+              << "\" stroke-dasharray=\"6,4\" stroke-dashoffset=\"" << dash
+              << "\" fill=\"none\"/>\n";
+            o << "<polyline points=\"" << acc.str() << "\" stroke=\"" << col
+              << "\" stroke-width=\"3\" stroke-opacity=\"0.6\" fill=\"none\"/>\n";
+        }
+        // Legend entry.
+        const double ly = top + 14 + 46 * double(n), lx = left + 10;
+        o << "<text x=\"" << lx << "\" y=\"" << ly << "\" fill=\"" << col << "\">"
+          << escapeXml(probes[n].algorithm) << " (" << rows.size() << " segments)</text>\n"
+          << "<line x1=\"" << lx << "\" y1=\"" << ly + 10 << "\" x2=\"" << lx + 24 << "\" y2=\""
+          << ly + 10 << "\" stroke=\"" << col << "\" stroke-width=\"1.5\"/><text x=\"" << lx + 28
+          << "\" y=\"" << ly + 14 << "\">value s</text>"
+          << "<line x1=\"" << lx + 90 << "\" y1=\"" << ly + 10 << "\" x2=\"" << lx + 114
+          << "\" y2=\"" << ly + 10 << "\" stroke=\"" << col
+          << "\" stroke-dasharray=\"6,4\"/><text x=\"" << lx + 118 << "\" y=\"" << ly + 14
+          << "\">alpha_k</text>"
+          << "<line x1=\"" << lx + 180 << "\" y1=\"" << ly + 10 << "\" x2=\"" << lx + 204
+          << "\" y2=\"" << ly + 10 << "\" stroke=\"" << col
+          << "\" stroke-width=\"3\" stroke-opacity=\"0.6\"/><text x=\"" << lx + 208 << "\" y=\""
+          << ly + 14 << "\">accumulated A</text>\n";
+    }
+    o << "</svg>\n";
+    const std::string text = o.str();
+    writeFileAtomically(path, [&](const fs::path& tmp) {
+        std::ofstream f(tmp, std::ios::binary);
+        f << text;
+        if (!f)
+            throw InputError("", "--svg", path.string(), "write failed");
+    });
+}
+
+std::vector<float> probeCell(const AlgorithmRegistry& registry, const std::string& algorithm,
+                             const Scene& scene, const Camera& camera,
+                             const RenderOptions& options, int64_t cell) {
+    const AlgorithmInfo& info = requireBuilt(registry, algorithm);
+    StreamRequest sr;
+    sr.probeCell = cell;
+    sr.threshold = options.threshold;
+    SegmentStreams streams(camera.imageWidth(), camera.imageHeight(), sr,
+                           info.traversal == "ray" || !options.backToFront);
+    RenderOptions opt = options;
+    opt.segmentVisitor = streams.visitor();
+    info.render(scene, camera, opt);
+    streams.finish();
+    return streams.probeImage();
+}
+
+} // namespace dvrx::crossval

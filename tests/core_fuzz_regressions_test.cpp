@@ -1,0 +1,77 @@
+// Inputs the fuzz targets (fuzz/, docs/testing.md) found to break a parser, inlined byte for
+// byte, each with what the parser must do now. Run in the ASan+UBSan build with leak checking,
+// so a leak or overflow that comes back fails here too.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <string>
+
+#include "core/error.h"
+#include "core/transfer_function.h"
+#include "core/volume_io.h"
+#include "tests/test_support.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Write `bytes` as `name` in a fresh folder and load it with the fuzz targets' limits.
+dvrx::InputError loadError(const std::string& name, const std::string& bytes) {
+    const fs::path dir = dvrx::test::scratchDir("fuzz-regression");
+    dvrx::test::writeText(dir / name, bytes);
+    dvrx::VolumeFileRequest request;
+    request.file = dir / name;
+    request.limits.maxVoxels = int64_t(1) << 20;
+    try {
+        (void)dvrx::loadVolumeFile(request);
+    } catch (const dvrx::InputError& e) {
+        fs::remove_all(dir);
+        return e;
+    }
+    fs::remove_all(dir);
+    FAIL("the input loaded; an InputError was expected");
+    return dvrx::InputError("", "", "", "");
+}
+
+} // namespace
+
+TEST_CASE("fuzz nrrd: \"NRRD\" without the NRRD000x magic is refused before teem reads it",
+          "[core][io][fuzz]") {
+    // nrrd_fuzz, leak-967ead02 minimized: teem took the file for another of its formats and
+    // leaked an airArray (88 + 8192 bytes) when that failed.
+    const std::string input("NRRD-pi\xff\xff\xff\x1fp\n\n\x1f\x8b\x08\x00"
+                            "ers\x00xu\xaa\xb2\x00\x02\x00\x00\x02\x00\x00",
+                            33);
+    const dvrx::InputError e = loadError("input.nrrd", input);
+    CHECK(e.file().find("input.nrrd") != std::string::npos);
+    CHECK_THAT(e.reason(), Catch::Matchers::Contains("NRRD000x magic"));
+    // A plain-text table of numbers is one of teem's formats, not NRRD.
+    CHECK_THAT(loadError("table.nrrd", "NRRD 1 2 3\n4 5 6\n").reason(),
+               Catch::Matchers::Contains("NRRD000x magic"));
+}
+
+TEST_CASE("fuzz tf: control values beyond the float32 range are refused", "[core][tf][fuzz]") {
+    // tf_fuzz: with points at ±1e308 a piece is wider than the double range, and evaluating
+    // just below the upper point gave NaN (inf / inf); between them every value gave the
+    // lower point's colour (x / inf = 0).
+    using dvrx::TfPoint;
+    using dvrx::TransferFunction;
+    try {
+        (void)TransferFunction::fromSigma({{-1e308, 0, 0, 0, 0}, {1e308, 1, 1, 1, 1}});
+        FAIL("accepted");
+    } catch (const dvrx::InputError& e) {
+        CHECK(e.field() == "points[0]");
+        CHECK(e.value() == "-1e+308");
+    }
+    CHECK_THROWS_AS(TransferFunction::fromAlpha({{0, 0, 0, 0, 0}, {1e39, 1, 1, 1, 0.5}}, 1.0),
+                    dvrx::InputError);
+    // The widest accepted TF interpolates properly everywhere.
+    const double m = double(std::numeric_limits<float>::max());
+    const TransferFunction tf = TransferFunction::fromSigma({{-m, 0, 0, 0, 0}, {m, 1, 1, 1, 2}});
+    CHECK(tf(0.0).sigma == Approx(1.0));
+    CHECK(tf(std::nextafter(m, 0.0)).sigma == Approx(2.0));
+    CHECK(std::isfinite(tf(std::nextafter(m, 0.0)).r));
+}
