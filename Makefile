@@ -68,10 +68,14 @@ test: test-release test-asan test-fuzz
 demo: build
 	@mkdir -p $(DEMO_OUT)
 	./build/dvrx render scenes/demo.json --algo ray-exact -o $(DEMO_OUT)/demo.exr --metric-pngs
+	@# compare exits 1 when the pair differs beyond tolerance, which is what the demo shows
+	./build/dvrx compare scenes/demo.json -o $(DEMO_OUT)/compare.exr --report $(DEMO_OUT)/report \
+	    || [ $$? -eq 1 ]
 	@echo
 	@echo "Demo written to $(CURDIR)/$(DEMO_OUT):"
 	@ls -1 $(DEMO_OUT) | sed 's/^/  /'
-	@echo "Inspect the layers with: exrheader $(DEMO_OUT)/demo.exr  (or open it in tev)"
+	@echo "Report (open in a browser): $(CURDIR)/$(DEMO_OUT)/report/index.html"
+	@echo "Inspect the layers with: exrheader $(DEMO_OUT)/compare.exr  (or open it in tev)"
 
 # The benchmark suite (docs/benchmarks.md): timings, errors against ray-exact, orders of
 # convergence; writes bench/results/ and bench/RESULTS.md. About 10-15 minutes on 2 cores.
