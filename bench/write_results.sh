@@ -18,6 +18,10 @@ ELAPSED=$(cat "$OUT/suite_seconds.txt" 2>/dev/null || echo "?")
     echo "- commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet 2>/dev/null || echo ' (with uncommitted changes)')"
     echo "- binary: $BIN ($("$BIN" --version)); image ${SIZE}x${SIZE}, orthographic; suite time ${ELAPSED} s"
     echo "- timings: one warm-up, then the median / min / max of N runs (N in each table's heading); \`--metrics none\` (image only) in the timed runs; errors against \`ray-exact\` on the same scene and size"
+    if awk -v n="$(nproc)" '{ exit !($1 > n + 0.5) }' /proc/loadavg; then
+        echo
+        echo "**Warning:** the load average ($(cut -d' ' -f1 /proc/loadavg)) exceeded the $(nproc) cores while this was written: other processes shared the CPU, so absolute times are inflated and 1 → 2 thread speed-ups are not representative (a second thread gets no free core). Errors and orders of convergence do not depend on load; ratios measured side by side in one run are the most robust timings here."
+    fi
     echo
     echo "## Orders of convergence"
     echo
