@@ -69,22 +69,26 @@ TEST_CASE("crossval exits 0 on every scene at oblique, axis-aligned and perspect
         }
         // Volumes of more than 2^21 cells: contributing segments only (--empty-skip), so that
         // the projectors need not project every transparent cell; the others: every segment.
-        // Under the sanitizers (10× slower) a large volume runs at the oblique view only.
+        // Under the sanitizers (10× slower) a large volume runs one pair at the oblique view.
         const bool large = sceneCells(entry.path()) > (int64_t(1) << 21);
-        for (const char* view : views) {
 #if defined(__SANITIZE_ADDRESS__)
-            if (large && view != views[0])
-                continue;
+        const bool reduced = large;
+#else
+        const bool reduced = false;
 #endif
+        for (const char* view : views) {
+            if (reduced && view != views[0])
+                continue;
             const std::string args = "crossval " + q(entry.path()) + " --size 24x24 --threads 2 " +
-                                     view + (large ? " --empty-skip" : "") + " --json";
+                                     view + (large ? " --empty-skip" : "") +
+                                     (reduced ? " --pair face-data" : "") + " --json";
             const test::CommandResult r = test::runDvrx(args);
             INFO("dvrx " << args << "\n" << r.out << r.err);
             CHECK(r.exitCode == 0);
             if (r.exitCode == 0) {
                 const auto j = nlohmann::json::parse(r.out);
                 CHECK(j["pass"].get<bool>());
-                CHECK(j["pairs"].size() == 3);
+                CHECK(j["pairs"].size() == (reduced ? 1u : 3u));
             }
             ++ran;
         }
