@@ -1,15 +1,15 @@
 # Thin wrapper over CMake presets. The two commands a new user types:
 #   make demo   installs missing Debian packages, builds, renders the default scene, says where
-#   make test   builds release and ASan+UBSan and runs ctest on both, then every fuzz target
-#               briefly (docs/testing.md); `make test-tsan` runs the threaded tests under TSan
+#   make test   builds release and ASan+UBSan and runs ctest on both, the threaded suites under
+#               TSan, then every fuzz target briefly (docs/testing.md)
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 DEMO_OUT ?= demo-out
 # Seconds per fuzz target: `make fuzz` and the short run inside `make test`.
 FUZZ_SECONDS ?= 60
-FUZZ_CI_SECONDS ?= 10
-# Under TSan: the tests that run TBB with several threads (Catch test specs; docs/testing.md).
-TSAN_RAYCAST_TESTS ?= *thread*
-TSAN_PROJECTION_TESTS ?= *thread*,[reciprocity]~[data]
+FUZZ_CI_SECONDS ?= 40
+# The short fuzz pass of `make test` is reproducible: a fixed seed and a fixed number of inputs
+# per target (FUZZ_CI_RUNS), with FUZZ_CI_SECONDS as the bound on each target's time.
+FUZZ_CI_RUNS ?= 6000
 
 .PHONY: all deps build asan test test-release test-asan test-tsan test-fuzz fuzz demo paper format \
 	format-check clean bench bench-peers
@@ -34,36 +34,36 @@ test-asan: asan
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
-# TSan: only the threaded tests and one threaded render (TSan makes code 5-15x slower);
-# halt_on_error makes the first race fail the run. tsan.supp lists what is suppressed and why.
+# TSan: the ray caster's and the projector's whole test suites (they render with every hardware
+# thread) and a threaded render and crossval of the dvrx command; halt_on_error makes the first
+# race fail the run. tsan.supp lists what is suppressed and why.
 test-tsan: deps
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS)
 	@export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$(CURDIR)/tsan.supp"; \
 	set -e; \
-	build-tsan/dvrx_raycast_tests '$(TSAN_RAYCAST_TESTS)'; \
-	build-tsan/dvrx_projection_tests '$(TSAN_PROJECTION_TESTS)'; \
+	build-tsan/dvrx_raycast_tests; \
+	build-tsan/dvrx_projection_tests; \
 	build-tsan/dvrx render scenes/demo.json --algo ray-exact --threads 4 --size 48x48 --quiet \
 	    -o build-tsan/tsan-render.exr; \
+	build-tsan/dvrx crossval scenes/demo.json --threads 4 --size 40x40 --quiet \
+	    -o build-tsan/tsan-crossval.exr; \
 	echo "test-tsan: no data races reported"
 
 # libFuzzer needs clang; without it (or its runtime) the fuzz step is skipped, saying so.
 fuzz: deps
 	@cmake --preset fuzz >/dev/null
 	@cmake --build --preset fuzz -j $(JOBS)
-	@fuzz/run_fuzzers.sh build-fuzz $(FUZZ_SECONDS) $(JOBS)
+	@FUZZ_RUNS=$(FUZZ_RUNS) fuzz/run_fuzzers.sh build-fuzz $(FUZZ_SECONDS) $(JOBS)
 
 test-fuzz:
 	@if fuzz/have_libfuzzer.sh; then \
-	    $(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_CI_SECONDS); \
+	    $(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_CI_SECONDS) FUZZ_RUNS=$(FUZZ_CI_RUNS); \
 	else \
 	    echo "test-fuzz: SKIPPED: clang++ with libFuzzer (-fsanitize=fuzzer) is not available"; \
 	fi
 
-# test-tsan is not in `test` yet: Debian's TBB is not built with TSan, so every hand-over of
-# data from the caller to TBB's workers is reported until core/parallel.cpp marks its fork and
-# join points for TSan (docs/testing.md, "ThreadSanitizer"). Run it by hand meanwhile.
-test: test-release test-asan test-fuzz
+test: format-check test-release test-asan test-tsan test-fuzz
 
 demo: build
 	@mkdir -p $(DEMO_OUT)

@@ -15,9 +15,12 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("scene", o.scenePath, "Scene file (JSON, see scenes/README.md)")->required();
     cmd.add_option("--size", o.size, "Image size WxH (overrides the scene)");
     cmd.add_option("--view", o.view, "Orbit view AZ,EL[,ROLL] in degrees (overrides the scene)");
-    cmd.add_option("--threshold", o.threshold, "Stopping condition A >= T for the metrics, T in (0,1]");
-    cmd.add_option("--step", o.step, "Regular sampling step in world units (ray-regular*, proj-texture)");
-    cmd.add_option("--projection", o.projection, "orthographic or perspective (overrides the scene)");
+    cmd.add_option("--threshold", o.threshold,
+                   "Stopping condition A >= T for the metrics, T in (0,1]");
+    cmd.add_option("--step", o.step,
+                   "Regular sampling step in world units (ray-regular*, proj-texture)");
+    cmd.add_option("--projection", o.projection,
+                   "orthographic or perspective (overrides the scene)");
     cmd.add_option("--nan-as", o.nanAs, "Map NaN/Inf samples in the data to this value");
     cmd.add_option("--max-voxels", o.maxVoxels, "Largest volume a run may allocate (samples)");
     cmd.add_option("--max-pixels", o.maxPixels, "Largest image a run may allocate (pixels)");
@@ -27,12 +30,14 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_flag("--json", o.json, "Machine-readable summary on stdout");
     cmd.add_flag("--quiet", o.quiet, "No progress or summary text");
     cmd.add_flag("--no-early-exit", o.noEarlyExit, "Integrate every ray to the volume exit");
-    cmd.add_flag("--no-empty-skip", o.noSkip, "Do not skip bricks that are transparent under the TF");
+    cmd.add_flag("--no-empty-skip", o.noSkip,
+                 "Do not skip bricks that are transparent under the TF");
     cmd.add_flag("--stats", o.stats, "Print the renderer's counters (cells visited, skipped, ...)");
     cmd.add_option("--order", o.order,
                    "Cell projection compositing order: front-to-back (default) or back-to-front");
-    cmd.add_option("--traversal", o.traversal,
-                   "Ray traversal: cell-walk (default) or embree-faces (validation, small volumes)");
+    cmd.add_option(
+        "--traversal", o.traversal,
+        "Ray traversal: cell-walk (default) or embree-faces (validation, small volumes)");
 }
 
 SceneOverrides makeOverrides(const CommonOptions& o) {
@@ -150,8 +155,7 @@ void checkOutputPath(const std::filesystem::path& p, const std::string& option,
     const auto dir = p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path();
     std::error_code ec;
     if (!std::filesystem::is_directory(dir, ec))
-        throw InputError("", option, p.string(),
-                         "the folder " + dir.string() + " does not exist");
+        throw InputError("", option, p.string(), "the folder " + dir.string() + " does not exist");
     if (std::filesystem::is_directory(p, ec))
         throw InputError("", option, p.string(), "is a directory");
     if (::access(dir.c_str(), W_OK) != 0)

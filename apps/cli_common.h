@@ -17,11 +17,11 @@ namespace dvrx::app {
 /// Options every command that renders shares (SPEC §8).
 struct CommonOptions {
     std::string scenePath;
-    std::string size;        ///< "WxH"
-    std::string view;        ///< "AZ,EL[,ROLL]"
+    std::string size; ///< "WxH"
+    std::string view; ///< "AZ,EL[,ROLL]"
     std::optional<double> threshold;
     std::optional<double> step;
-    std::string projection;  ///< "orthographic" | "perspective" | ""
+    std::string projection; ///< "orthographic" | "perspective" | ""
     std::optional<double> nanAs;
     int64_t maxVoxels = int64_t(1) << 30;
     int64_t maxPixels = int64_t(1) << 26;
@@ -30,9 +30,9 @@ struct CommonOptions {
     bool json = false;
     bool quiet = false;
     bool noEarlyExit = false;
-    bool noSkip = false;       ///< --no-empty-skip
-    bool stats = false;        ///< --stats: print the renderer's counters
-    std::string traversal;     ///< --traversal
+    bool noSkip = false;                 ///< --no-empty-skip
+    bool stats = false;                  ///< --stats: print the renderer's counters
+    std::string traversal;               ///< --traversal
     std::string order = "front-to-back"; ///< --order (cell projection)
 };
 

@@ -36,17 +36,17 @@ using crossval::BenchRecord;
 struct BenchArgs {
     std::string scenePath;
     std::string algos = "all";
-    std::string steps;        ///< world units, comma list; "" → the algorithm's default
-    std::string sizes;        ///< "512,256x128"; "" → the scene's
+    std::string steps; ///< world units, comma list; "" → the algorithm's default
+    std::string sizes; ///< "512,256x128"; "" → the scene's
     std::string threads = "2";
     int repeat = 5;
     std::string output;
     std::string view, projection, metrics = "none", errorMetrics = "ncells,vdist,pdepth";
     std::optional<double> threshold;
-    std::string peers;        ///< JSON file from bench/peers (images + timings)
+    std::string peers; ///< JSON file from bench/peers (images + timings)
     std::string title;
     bool convergence = false;
-    bool check = false;       ///< --convergence: exit 1 when an order is off by > tolerance
+    bool check = false; ///< --convergence: exit 1 when an order is off by > tolerance
     double tolerance = 0.15;
     std::string convSize = "48x48";
     bool json = false, quiet = false;
@@ -150,14 +150,17 @@ void printTable(const std::vector<BenchRecord>& recs) {
                 "thr", "step", "median_s", "min_s", "max_s", "Mrays/s", "Mseg/s", "setup_ms",
                 "peak_MiB", "rms_rgba", "max_rgba");
     for (const BenchRecord& r : recs) {
-        const std::string size = std::to_string(r.config.width) + "x" + std::to_string(r.config.height);
-        const double step = std::isfinite(r.stepUsed) ? r.stepUsed : (r.config.step > 0 ? r.config.step : NAN);
+        const std::string size =
+            std::to_string(r.config.width) + "x" + std::to_string(r.config.height);
+        const double step =
+            std::isfinite(r.stepUsed) ? r.stepUsed : (r.config.step > 0 ? r.config.step : NAN);
         std::printf("%-18s %-9s %3d %6s %9s %9s %9s %9s %9s %8s %8s %9s %9s\n",
                     (r.source == "dvrx" ? r.config.algorithm : r.source).c_str(), size.c_str(),
                     r.config.threads, fmtNum(step, "%.3g").c_str(), fmtNum(r.time.median).c_str(),
                     fmtNum(r.time.min).c_str(), fmtNum(r.time.max).c_str(),
-                    fmtNum(r.raysPerSecond / 1e6).c_str(), fmtNum(r.segmentsPerSecond / 1e6).c_str(),
-                    fmtNum(r.setupMs, "%.3g").c_str(), fmtNum(r.peakMiB, "%.0f").c_str(),
+                    fmtNum(r.raysPerSecond / 1e6).c_str(),
+                    fmtNum(r.segmentsPerSecond / 1e6).c_str(), fmtNum(r.setupMs, "%.3g").c_str(),
+                    fmtNum(r.peakMiB, "%.0f").c_str(),
                     r.hasError ? fmtNum(r.error.rmsRgba, "%.3e").c_str() : "-",
                     r.hasError ? fmtNum(r.error.maxRgba, "%.3e").c_str() : "-");
     }
@@ -172,16 +175,16 @@ std::string markdownTable(const std::vector<BenchRecord>& recs, const std::strin
          "| set-up ms | peak MiB | RMS err RGBA | max err RGBA | max Δncells | max Δpdepth |\n";
     o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const BenchRecord& r : recs) {
-        const double step = std::isfinite(r.stepUsed) ? r.stepUsed : (r.config.step > 0 ? r.config.step : NAN);
+        const double step =
+            std::isfinite(r.stepUsed) ? r.stepUsed : (r.config.step > 0 ? r.config.step : NAN);
         auto metric = [&](const char* m) {
             const auto it = r.error.maxAbs.find(m);
             return it == r.error.maxAbs.end() ? std::string("-") : fmtNum(it->second, "%.3g");
         };
         o << "| " << (r.source == "dvrx" ? r.config.algorithm : r.source + " (peer)") << " | "
           << r.config.width << "x" << r.config.height << " | " << r.config.threads << " | "
-          << fmtNum(step, "%.3g") << " | " << fmtNum(r.time.median) << " | "
-          << fmtNum(r.time.min) << " | " << fmtNum(r.time.max) << " | "
-          << fmtNum(r.raysPerSecond / 1e6, "%.3g") << " | "
+          << fmtNum(step, "%.3g") << " | " << fmtNum(r.time.median) << " | " << fmtNum(r.time.min)
+          << " | " << fmtNum(r.time.max) << " | " << fmtNum(r.raysPerSecond / 1e6, "%.3g") << " | "
           << fmtNum(r.segmentsPerSecond / 1e6, "%.3g") << " | " << fmtNum(r.setupMs, "%.3g")
           << " | " << fmtNum(r.peakMiB, "%.0f") << " | "
           << (r.hasError ? fmtNum(r.error.rmsRgba, "%.3e") : "-") << " | "
@@ -243,8 +246,9 @@ std::string errorTimePlot(const std::vector<BenchRecord>& recs, const std::strin
         all.push_back(p);
     }
     for (auto& [name, s] : byName)
-        std::sort(s.points.begin(), s.points.end(),
-                  [](const crossval::PlotPoint& a, const crossval::PlotPoint& b) { return a.x < b.x; });
+        std::sort(
+            s.points.begin(), s.points.end(),
+            [](const crossval::PlotPoint& a, const crossval::PlotPoint& b) { return a.x < b.x; });
     for (const std::string& n : order)
         spec.series.push_back(byName[n]);
     for (size_t i : crossval::paretoFront(t, e))
@@ -299,7 +303,8 @@ std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string&
 /// The grid of the scene's analytic generator resampled with `cells` cells per axis over the
 /// same box; empty when the scene's volume is a file.
 std::function<Scene(int)> generatorRefinement(const Scene& scene) {
-    const nlohmann::json& v = scene.json.contains("volume") ? scene.json["volume"] : nlohmann::json();
+    const nlohmann::json& v =
+        scene.json.contains("volume") ? scene.json["volume"] : nlohmann::json();
     if (!v.is_object() || !v.contains("generator") || v["generator"] == "corners3")
         return {};
     return [scene, v](int cells) {
@@ -355,22 +360,24 @@ int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
         const bool checked = std::isfinite(s.documentedOrder);
         const bool pass = !checked || std::abs(s.fit.slope - s.documentedOrder) <= args.tolerance;
         ok = ok && pass;
-        j.push_back({{"algorithm", s.algorithm},
-                     {"parameter", s.parameter},
-                     {"h", s.h},
-                     {"rms_rgba", s.error},
-                     {"seconds", s.seconds},
-                     {"observed_order", s.fit.slope},
-                     {"r2", s.fit.r2},
-                     {"documented_order", checked ? nlohmann::json(s.documentedOrder) : nlohmann::json()},
-                     {"documented_in", s.documentedIn},
-                     {"within_tolerance", checked ? nlohmann::json(pass) : nlohmann::json()}});
+        j.push_back(
+            {{"algorithm", s.algorithm},
+             {"parameter", s.parameter},
+             {"h", s.h},
+             {"rms_rgba", s.error},
+             {"seconds", s.seconds},
+             {"observed_order", s.fit.slope},
+             {"r2", s.fit.r2},
+             {"documented_order", checked ? nlohmann::json(s.documentedOrder) : nlohmann::json()},
+             {"documented_in", s.documentedIn},
+             {"within_tolerance", checked ? nlohmann::json(pass) : nlohmann::json()}});
     }
     writeFile(dir / "convergence.csv", csv.str());
     writeFile(dir / "convergence.json", j.dump(2) + "\n");
 
     crossval::PlotSpec spec;
-    spec.title = "Convergence to ray-exact (" + (scene.name.empty() ? std::string("analytic") : scene.name) + ")";
+    spec.title = "Convergence to ray-exact (" +
+                 (scene.name.empty() ? std::string("analytic") : scene.name) + ")";
     spec.xLabel = "step or cell size h (world units)";
     spec.yLabel = "RMS error of RGBA against ray-exact";
     spec.logX = spec.logY = true;
@@ -388,10 +395,11 @@ int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
         md << "| algorithm | refined | h range | documented order | observed order | R² | points "
               "| documented in |\n|---|---|---|---|---|---|---|---|\n";
         for (const auto& s : series)
-            md << "| " << s.algorithm << " | " << s.parameter << " | " << fmtNum(s.h.front(), "%.3g")
-               << " … " << fmtNum(s.h.back(), "%.3g") << " | " << fmtNum(s.documentedOrder, "%.0f")
-               << " | " << fmtNum(s.fit.slope, "%.3f") << " | " << fmtNum(s.fit.r2, "%.4f") << " | "
-               << s.fit.points << " | " << s.documentedIn << " |\n";
+            md << "| " << s.algorithm << " | " << s.parameter << " | "
+               << fmtNum(s.h.front(), "%.3g") << " … " << fmtNum(s.h.back(), "%.3g") << " | "
+               << fmtNum(s.documentedOrder, "%.0f") << " | " << fmtNum(s.fit.slope, "%.3f") << " | "
+               << fmtNum(s.fit.r2, "%.4f") << " | " << s.fit.points << " | " << s.documentedIn
+               << " |\n";
         writeFile(dir / "convergence.md", md.str());
     }
 
@@ -540,10 +548,15 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
                 continue;
             BenchRecord r;
             r.source = p.value("name", std::string("peer"));
-            r.config = {p.value("mapper", r.source), p.value("sample_distance", 0.0), w, h,
-                        p.value("threads", 0), viewLabel};
+            r.config = {p.value("mapper", r.source),
+                        p.value("sample_distance", 0.0),
+                        w,
+                        h,
+                        p.value("threads", 0),
+                        viewLabel};
             r.time = crossval::summarizeTimes(p.value("seconds", std::vector<double>{}));
-            r.raysPerSecond = r.time.median > 0 ? double(w) * h / r.time.median : crossval::kNotMeasured;
+            r.raysPerSecond =
+                r.time.median > 0 ? double(w) * h / r.time.median : crossval::kNotMeasured;
             if (p.contains("setup_seconds") && p["setup_seconds"].is_number())
                 r.setupMs = 1000.0 * p["setup_seconds"].get<double>();
             fs::path img = p.value("image", std::string());
@@ -573,8 +586,9 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
     writeFile(dir / "bench.json", j.dump(2) + "\n");
     std::vector<std::string> plots;
     const std::string title = args.title.empty() ? base.name : args.title;
-    writeFile(dir / "bench.md", markdownTable(records, title + ", view " + viewLabel + ", warm-up + median of " +
-                                                   std::to_string(args.repeat) + " runs"));
+    writeFile(dir / "bench.md",
+              markdownTable(records, title + ", view " + viewLabel + ", warm-up + median of " +
+                                         std::to_string(args.repeat) + " runs"));
     for (const auto& [w, h] : sizes) {
         std::vector<BenchRecord> atSize;
         const int th = *std::max_element(threadList.begin(), threadList.end());
@@ -604,7 +618,8 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
                     base.name.c_str(), viewLabel.c_str(), args.repeat,
                     timedMetrics.toString().c_str());
         printTable(records);
-        std::printf("Wrote %s/bench.csv, %s/bench.json", dir.string().c_str(), dir.string().c_str());
+        std::printf("Wrote %s/bench.csv, %s/bench.json", dir.string().c_str(),
+                    dir.string().c_str());
         for (const auto& p : plots)
             std::printf(", %s", p.c_str());
         std::printf("\n");
@@ -619,27 +634,37 @@ Command addBenchCommand(CLI::App& app, const GlobalOptions& g) {
         "bench", "Run time against error: time algorithms, measure their error against ray-exact");
     auto a = std::make_shared<BenchArgs>();
     cmd->add_option("scene", a->scenePath, "Scene file (optional with --convergence)");
-    cmd->add_option("--algos", a->algos, "Algorithms, comma list, or all (default: every built one)");
-    cmd->add_option("--steps", a->steps,
-                    "Regular sampling steps in world units, comma list (ray-regular*, proj-texture)");
-    cmd->add_option("--sizes", a->sizes, "Image sizes, comma list: 512 or 512x256 (default: the scene's)");
+    cmd->add_option("--algos", a->algos,
+                    "Algorithms, comma list, or all (default: every built one)");
+    cmd->add_option(
+        "--steps", a->steps,
+        "Regular sampling steps in world units, comma list (ray-regular*, proj-texture)");
+    cmd->add_option("--sizes", a->sizes,
+                    "Image sizes, comma list: 512 or 512x256 (default: the scene's)");
     cmd->add_option("--threads", a->threads, "Thread counts, comma list (default 2)");
-    cmd->add_option("--repeat", a->repeat, "Timed runs per configuration after one warm-up (default 5)");
-    cmd->add_option("-o,--output", a->output, "Output folder (bench.csv, bench.json, *.svg)")->required();
+    cmd->add_option("--repeat", a->repeat,
+                    "Timed runs per configuration after one warm-up (default 5)");
+    cmd->add_option("-o,--output", a->output, "Output folder (bench.csv, bench.json, *.svg)")
+        ->required();
     cmd->add_option("--view", a->view, "Orbit view AZ,EL[,ROLL] in degrees (overrides the scene)");
     cmd->add_option("--projection", a->projection, "orthographic or perspective");
     cmd->add_option("--threshold", a->threshold, "Stopping condition A >= T for the metrics");
-    cmd->add_option("--metrics", a->metrics, "Metric layers computed in the timed runs (default none)");
+    cmd->add_option("--metrics", a->metrics,
+                    "Metric layers computed in the timed runs (default none)");
     cmd->add_option("--error-metrics", a->errorMetrics,
                     "Metrics compared with ray-exact in one extra untimed run (default "
                     "ncells,vdist,pdepth; none to skip)");
-    cmd->add_option("--peers", a->peers, "JSON of peer renderer runs from bench/peers (images, times)");
+    cmd->add_option("--peers", a->peers,
+                    "JSON of peer renderer runs from bench/peers (images, times)");
     cmd->add_option("--title", a->title, "Title of the plots (default: the scene name)");
     cmd->add_option("--max-voxels", a->maxVoxels, "Largest volume a run may allocate (samples)");
-    cmd->add_flag("--convergence", a->convergence,
-                  "Orders of convergence: refine step and grid, fit log-log, compare with the docs");
-    cmd->add_flag("--check", a->check, "With --convergence: exit 1 when a documented order is missed");
-    cmd->add_option("--tolerance", a->tolerance, "With --check: allowed |observed - documented| (0.15)");
+    cmd->add_flag(
+        "--convergence", a->convergence,
+        "Orders of convergence: refine step and grid, fit log-log, compare with the docs");
+    cmd->add_flag("--check", a->check,
+                  "With --convergence: exit 1 when a documented order is missed");
+    cmd->add_option("--tolerance", a->tolerance,
+                    "With --check: allowed |observed - documented| (0.15)");
     cmd->add_option("--conv-size", a->convSize, "With --convergence: image size (default 48x48)");
     cmd->add_flag("--json", a->json, "Print the results as JSON on stdout");
     cmd->add_flag("--quiet", a->quiet, "No progress or table");

@@ -57,8 +57,8 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
         throw InputError("", "--iso", std::to_string(*args.iso), "needs --contribution DIR");
     if (args.iso && !std::isfinite(*args.iso))
         throw InputError("", "--iso", std::to_string(*args.iso), "must be a finite number");
-    for (const auto& [name, dir] : {std::pair{"--contribution", args.contributionDir},
-                                    std::pair{"--report", args.reportDir}})
+    for (const auto& [name, dir] :
+         {std::pair{"--contribution", args.contributionDir}, std::pair{"--report", args.reportDir}})
         if (!dir.empty()) {
             std::error_code ec;
             std::filesystem::create_directories(dir, ec);
@@ -127,12 +127,10 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     for (const auto& d : summary)
         j["layers"].push_back(crossval::toJson(d));
     if (r.agreement)
-        j["agreement"] = {{"pixels", r.agreement->pixels},
-                          {"cells_agree", r.agreement->cellsAgree},
-                          {"ties", r.agreement->ties},
-                          {"max_rgba", r.agreement->maxRgba},
-                          {"max_depth", r.agreement->maxDepth},
-                          {"pass", r.agreement->pass()}};
+        j["agreement"] = {
+            {"pixels", r.agreement->pixels},      {"cells_agree", r.agreement->cellsAgree},
+            {"ties", r.agreement->ties},          {"max_rgba", r.agreement->maxRgba},
+            {"max_depth", r.agreement->maxDepth}, {"pass", r.agreement->pass()}};
     if (!agreeNote.empty())
         j["notes"].push_back(agreeNote);
     img.attributes()["dvrx:summary"] = j["layers"].dump();
@@ -156,7 +154,8 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
             const auto nrrd = base.string() + ".contribution.nrrd";
             crossval::writeContributionNrrd(
                 vol, nrrd,
-                {{"dvrx_algorithm", run->name}, {"dvrx_scene", scene.path.string()},
+                {{"dvrx_algorithm", run->name},
+                 {"dvrx_scene", scene.path.string()},
                  {"dvrx_field", "contribution factor w = T_before*alpha_k summed over pixels"}});
             wrote(nrrd);
             if (args.iso) {
@@ -207,7 +206,8 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
                     "at pixel", "PSNR", ">tol");
         for (const auto& d : summary) {
             const bool colour = d.channel.rfind("diff.", 0) == 0 || d.channel.rfind("err.", 0) == 0;
-            const std::string at = "(" + std::to_string(d.maxX) + "," + std::to_string(d.maxY) + ")";
+            const std::string at =
+                "(" + std::to_string(d.maxX) + "," + std::to_string(d.maxY) + ")";
             std::printf("  %-14s %11s %11s %11s %11s %9s %9lld\n", d.channel.c_str(),
                         fmt(d.rms).c_str(), fmt(d.meanAbs).c_str(), fmt(d.maxAbs).c_str(),
                         at.c_str(), colour ? fmt(d.psnr).c_str() : "-", d.overTolerance);

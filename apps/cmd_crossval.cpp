@@ -83,7 +83,8 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
     const SceneOverrides overrides = makeOverrides(c);
     const auto pairs = selectPairs(args);
     if (!(args.rgbaTolerance >= 0))
-        throw InputError("", "--rgba-tolerance", std::to_string(args.rgbaTolerance), "must be >= 0");
+        throw InputError("", "--rgba-tolerance", std::to_string(args.rgbaTolerance),
+                         "must be >= 0");
     if (!(args.depthTolerance >= 0))
         throw InputError("", "--depth-tolerance", std::to_string(args.depthTolerance),
                          "must be >= 0");
@@ -136,23 +137,23 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
                      " --pixel " + std::to_string(s.worstX) + "," + std::to_string(s.worstY) +
                      " --threads 1" + renderOptionsText(rc) + " --json";
         }
-        nlohmann::json pj = {{"a", a},
-                             {"b", b},
-                             {"reciprocal", crossval::isReciprocal(a, b)},
-                             {"compared", args.emptySkip ? "segments with alpha > 0"
-                                                         : "every segment"},
-                             {"pass", s.pass()},
-                             {"pixels", s.pixels},
-                             {"cells_agree", s.cellsAgree},
-                             {"ties", s.ties},
-                             {"failing_pixels", s.failing},
-                             {"max_rgba", s.maxRgba},
-                             {"max_depth", s.maxDepth},
-                             {"depth_tolerance", s.depthTolerance},
-                             {"segments_a", r.a.streams->rays().segmentCount()},
-                             {"segments_b", r.b.streams->rays().segmentCount()},
-                             {"seconds_a", r.a.result.seconds},
-                             {"seconds_b", r.b.result.seconds}};
+        nlohmann::json pj = {
+            {"a", a},
+            {"b", b},
+            {"reciprocal", crossval::isReciprocal(a, b)},
+            {"compared", args.emptySkip ? "segments with alpha > 0" : "every segment"},
+            {"pass", s.pass()},
+            {"pixels", s.pixels},
+            {"cells_agree", s.cellsAgree},
+            {"ties", s.ties},
+            {"failing_pixels", s.failing},
+            {"max_rgba", s.maxRgba},
+            {"max_depth", s.maxDepth},
+            {"depth_tolerance", s.depthTolerance},
+            {"segments_a", r.a.streams->rays().segmentCount()},
+            {"segments_b", r.b.streams->rays().segmentCount()},
+            {"seconds_a", r.a.result.seconds},
+            {"seconds_b", r.b.result.seconds}};
         if (r.footprints)
             pj["footprints"] = {{"cells", r.footprints->cells},
                                 {"cells_agree", r.footprints->cellsAgree}};

@@ -23,11 +23,11 @@ namespace {
 
 struct ProbeArgs {
     CommonOptions common;
-    std::string a, b;     ///< default: the scene's compare pair
-    std::string pixel;    ///< "x,y"
-    std::string cell;     ///< "i,j,k"
-    std::string output;   ///< .json (pixel) or .exr (cell)
-    std::string svg;      ///< pixel probe plot (default: beside -o)
+    std::string a, b;   ///< default: the scene's compare pair
+    std::string pixel;  ///< "x,y"
+    std::string cell;   ///< "i,j,k"
+    std::string output; ///< .json (pixel) or .exr (cell)
+    std::string svg;    ///< pixel probe plot (default: beside -o)
     double tolerance = 1e-9;
 };
 
@@ -196,8 +196,8 @@ int runCellProbe(const ProbeArgs& args, const GlobalOptions& g) {
                             {"outputs", written}};
         std::cout << j.dump(2) << "\n";
     } else if (!c.quiet) {
-        std::printf("cell %s (id %lld): sum of w over pixels %s %.6g, %s %.6g\n",
-                    args.cell.c_str(), (long long)cell, a.c_str(), sumA, b.c_str(), sumB);
+        std::printf("cell %s (id %lld): sum of w over pixels %s %.6g, %s %.6g\n", args.cell.c_str(),
+                    (long long)cell, a.c_str(), sumA, b.c_str(), sumB);
         for (const auto& w : written)
             std::printf("Wrote %s\n", w.c_str());
     }
@@ -206,7 +206,8 @@ int runCellProbe(const ProbeArgs& args, const GlobalOptions& g) {
 
 int runProbe(const ProbeArgs& args, const GlobalOptions& g) {
     if (args.pixel.empty() == args.cell.empty())
-        throw InputError("", "--pixel/--cell", "", "give exactly one of --pixel x,y or --cell i,j,k");
+        throw InputError("", "--pixel/--cell", "",
+                         "give exactly one of --pixel x,y or --cell i,j,k");
     return args.pixel.empty() ? runCellProbe(args, g) : runPixelProbe(args, g);
 }
 

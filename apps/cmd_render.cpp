@@ -129,7 +129,8 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
 } // namespace
 
 Command addRenderCommand(CLI::App& app, const GlobalOptions& g) {
-    auto* cmd = app.add_subcommand("render", "Render a scene with one algorithm into a layered EXR");
+    auto* cmd =
+        app.add_subcommand("render", "Render a scene with one algorithm into a layered EXR");
     auto args = std::make_shared<RenderArgs>();
     addCommonOptions(*cmd, args->common);
     cmd->add_option("--algo", args->algo, "Algorithm (see `dvrx list`)");

@@ -63,9 +63,9 @@ TransferFunction rampTf(double lo, double hi, double from, double sigmaMax) {
 }
 
 void benchScene(const char* name, Scene& scene, int size, int runs) {
-    const Camera cam = Camera::fromOrbit(Projection::Orthographic, OrbitView{30, 20, 0, 1},
-                                         scene.grid.boundsLower(), scene.grid.boundsUpper(),
-                                         size, size);
+    const Camera cam =
+        Camera::fromOrbit(Projection::Orthographic, OrbitView{30, 20, 0, 1},
+                          scene.grid.boundsLower(), scene.grid.boundsUpper(), size, size);
     double t[2][2] = {};
     for (int threads : {1, 2}) {
         RenderOptions o;
@@ -108,7 +108,8 @@ int main(int argc, char** argv) {
     }
     if (quick)
         return 0;
-    for (const char* file : {"engine_256x256x128_uint8.raw.gz", "bonsai_256x256x256_uint8.raw.gz"}) {
+    for (const char* file :
+         {"engine_256x256x128_uint8.raw.gz", "bonsai_256x256x256_uint8.raw.gz"}) {
         const auto path = data / file;
         if (!std::filesystem::exists(path)) {
             std::printf("%s: not found, skipped\n", file);

@@ -21,15 +21,15 @@ struct Scene;
 class Progress;
 
 struct RenderOptions {
-    int threads = 0;                       ///< 0: all hardware threads
-    MetricSet metrics = MetricSet::all();  ///< metric channels to compute and write
-    double threshold = 0.06;               ///< stopping condition A ≥ T (SPEC §6)
-    double step = 0.0;                     ///< regular sampling step (world units); 0: default
-    bool earlyExit = true;                 ///< stop rays once A ≥ 1 − ε and no metric needs more
-    bool emptySpaceSkipping = true;        ///< skip bricks that are transparent under the TF
-    std::string traversal;                 ///< ray traversal: "" (default) or "embree-faces"
-    bool backToFront = false;              ///< cell projection compositing order (same image)
-    Progress* progress = nullptr;          ///< add(pixels) as tiles finish (may be null)
+    int threads = 0;                      ///< 0: all hardware threads
+    MetricSet metrics = MetricSet::all(); ///< metric channels to compute and write
+    double threshold = 0.06;              ///< stopping condition A ≥ T (SPEC §6)
+    double step = 0.0;                    ///< regular sampling step (world units); 0: default
+    bool earlyExit = true;          ///< stop rays once A ≥ 1 − ε and no metric needs more
+    bool emptySpaceSkipping = true; ///< skip bricks that are transparent under the TF
+    std::string traversal;          ///< ray traversal: "" (default) or "embree-faces"
+    bool backToFront = false;       ///< cell projection compositing order (same image)
+    Progress* progress = nullptr;   ///< add(pixels) as tiles finish (may be null)
     /// When set, every composited segment (α may be 0) is passed here, from the worker threads:
     /// it must be safe to call concurrently for different pixels. The segments of one pixel
     /// come from one thread. Off by default: rendering then keeps no lists (SPEC §5 Memory).
@@ -37,9 +37,9 @@ struct RenderOptions {
 };
 
 struct RenderResult {
-    LayeredImage image;                    ///< R,G,B,A and the requested metric channels
-    double seconds = 0.0;                  ///< wall time of the render itself
-    std::map<std::string, double> stats;   ///< counters: "segments", "rays_hit", ...
+    LayeredImage image;                  ///< R,G,B,A and the requested metric channels
+    double seconds = 0.0;                ///< wall time of the render itself
+    std::map<std::string, double> stats; ///< counters: "segments", "rays_hit", ...
 };
 
 using RenderFunction =

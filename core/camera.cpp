@@ -17,7 +17,9 @@ std::string num(double v) {
     os << v;
     return os.str();
 }
-std::string vec(glm::dvec3 v) { return "[" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + "]"; }
+std::string vec(glm::dvec3 v) {
+    return "[" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + "]";
+}
 
 /// Rotate v about the unit axis k by `deg` degrees, right-hand rule (Rodrigues).
 glm::dvec3 rotate(glm::dvec3 v, glm::dvec3 k, double deg) {
@@ -90,8 +92,8 @@ Camera Camera::fromExplicit(Projection proj, const ExplicitView& view, int width
     return c;
 }
 
-Camera Camera::fromOrbit(Projection proj, const OrbitView& view, glm::dvec3 lower,
-                         glm::dvec3 upper, int width, int height) {
+Camera Camera::fromOrbit(Projection proj, const OrbitView& view, glm::dvec3 lower, glm::dvec3 upper,
+                         int width, int height) {
     if (!(view.zoom > 0) || !std::isfinite(view.zoom))
         throw InputError("", "camera.zoom", num(view.zoom), "zoom must be a finite number > 0");
     for (double a : {view.azimuth, view.elevation, view.roll})
@@ -152,6 +154,8 @@ nlohmann::json Camera::toJson() const {
     return j;
 }
 
-std::string Camera::describe() const { return toJson().dump(); }
+std::string Camera::describe() const {
+    return toJson().dump();
+}
 
 } // namespace dvrx

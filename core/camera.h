@@ -62,7 +62,7 @@ public:
     glm::dvec3 forward() const { return m_f; }
     glm::dvec3 right() const { return m_r; }
     glm::dvec3 up() const { return m_u; }
-    double viewWidth() const { return m_viewW; }   ///< orthographic w
+    double viewWidth() const { return m_viewW; }              ///< orthographic w
     double viewHeight() const { return m_viewW * m_h / m_w; } ///< orthographic h = w·H/W
     double fovYDeg() const { return m_fovY; }
 

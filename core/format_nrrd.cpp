@@ -175,12 +175,16 @@ DecodedVolume readNrrdVolume(const VolumeFileRequest& request) {
     const fs::path& path = request.file;
     const std::string file = path.string();
     const int64_t fileSize = regularFileSize(path, request.fieldPrefix);
-    // The whole magic: with anything else after "NRRD" teem would try its other formats
-    // (plain text, PNM, VTK) on the file, and leaks memory when those fail (found by fuzzing).
-    const std::string magic = readFilePrefix(path, 8);
-    if (magic.size() != 8 || magic.compare(0, 7, "NRRD000") != 0 || magic[7] < '1' ||
-        magic[7] > '9')
-        fail({file, "", ""}, "not a NRRD file: it does not start with the NRRD000x magic");
+    // The whole first line is the magic: with anything else teem tries its other formats
+    // (plain text, PNM, VTK) on the file, and leaks memory when those fail (found by fuzzing:
+    // "NRRD0004nan" followed by a "type:" line). So the line must be exactly NRRD000x.
+    const std::string magic = readFilePrefix(path, 10);
+    const bool lineEnds =
+        magic.size() >= 9 &&
+        (magic[8] == '\n' || (magic.size() == 10 && magic.compare(8, 2, "\r\n") == 0));
+    if (magic.size() < 9 || magic.compare(0, 7, "NRRD000") != 0 || magic[7] < '1' ||
+        magic[7] > '9' || !lineEnds)
+        fail({file, "", ""}, "not a NRRD file: its first line is not the NRRD000x magic");
     checkHeaderSize(path, fileSize);
 
     std::lock_guard<std::mutex> lock(g_teemMutex);

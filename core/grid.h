@@ -64,9 +64,7 @@ public:
     void setOrigin(glm::dvec3 o) { m_origin = o; }
 
     int64_t vertexCount() const { return int64_t(m_dims.x) * m_dims.y * m_dims.z; }
-    int64_t cellCount() const {
-        return int64_t(m_dims.x - 1) * (m_dims.y - 1) * (m_dims.z - 1);
-    }
+    int64_t cellCount() const { return int64_t(m_dims.x - 1) * (m_dims.y - 1) * (m_dims.z - 1); }
     const std::vector<float>& values() const { return m_values; }
 
     size_t vertexIndex(int i, int j, int k) const {

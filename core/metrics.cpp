@@ -9,28 +9,45 @@ namespace dvrx {
 
 std::string_view metricName(Metric m) {
     switch (m) {
-    case Metric::NCells: return "ncells";
-    case Metric::VDist: return "vdist";
-    case Metric::PDepth: return "pdepth";
-    case Metric::NSamples: return "nsamples";
-    case Metric::Reached: return "reached";
-    case Metric::VMax: return "vmax";
-    case Metric::VMin: return "vmin";
-    case Metric::First: return "first";
+    case Metric::NCells:
+        return "ncells";
+    case Metric::VDist:
+        return "vdist";
+    case Metric::PDepth:
+        return "pdepth";
+    case Metric::NSamples:
+        return "nsamples";
+    case Metric::Reached:
+        return "reached";
+    case Metric::VMax:
+        return "vmax";
+    case Metric::VMin:
+        return "vmin";
+    case Metric::First:
+        return "first";
     }
     return "?";
 }
 
 std::string_view metricDescription(Metric m) {
     switch (m) {
-    case Metric::NCells: return "cells traversed from volume entry up to and including the cell where the condition holds";
-    case Metric::VDist: return "distance from volume entry to the midpoint of that final cell's segment";
-    case Metric::PDepth: return "distance from volume entry to the exact point where A reaches T";
-    case Metric::NSamples: return "distinct sample points used until the condition";
-    case Metric::Reached: return "1 if the condition held on this ray, else 0";
-    case Metric::VMax: return "largest data value met until the condition";
-    case Metric::VMin: return "smallest data value met until the condition";
-    case Metric::First: return "distance from entry to the first segment with alpha > 0 (-1 if none)";
+    case Metric::NCells:
+        return "cells traversed from volume entry up to and including the cell where the condition "
+               "holds";
+    case Metric::VDist:
+        return "distance from volume entry to the midpoint of that final cell's segment";
+    case Metric::PDepth:
+        return "distance from volume entry to the exact point where A reaches T";
+    case Metric::NSamples:
+        return "distinct sample points used until the condition";
+    case Metric::Reached:
+        return "1 if the condition held on this ray, else 0";
+    case Metric::VMax:
+        return "largest data value met until the condition";
+    case Metric::VMin:
+        return "smallest data value met until the condition";
+    case Metric::First:
+        return "distance from entry to the first segment with alpha > 0 (-1 if none)";
     }
     return "?";
 }
@@ -104,8 +121,7 @@ void MetricAccumulator::countSegment(const SegmentMetricInput& s) {
 }
 
 void MetricAccumulator::addSegment(const SegmentMetricInput& s, double aBefore) {
-    addSegment(s, aBefore,
-               [&](double x) { return constantSigmaDepth(s.tIn, s.tOut, s.alpha, x); });
+    addSegment(s, aBefore, [&](double x) { return constantSigmaDepth(s.tIn, s.tOut, s.alpha, x); });
 }
 
 PixelMetrics MetricAccumulator::finish(double tExit) const {

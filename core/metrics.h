@@ -23,8 +23,8 @@ std::string_view metricName(Metric m);
 /// One-line description for `dvrx list`.
 std::string_view metricDescription(Metric m);
 inline constexpr std::array<Metric, kMetricCount> kAllMetrics = {
-    Metric::NCells, Metric::VDist, Metric::PDepth, Metric::NSamples,
-    Metric::Reached, Metric::VMax, Metric::VMin, Metric::First};
+    Metric::NCells,  Metric::VDist, Metric::PDepth, Metric::NSamples,
+    Metric::Reached, Metric::VMax,  Metric::VMin,   Metric::First};
 
 /// A set of requested metrics (only requested layers are computed and written).
 class MetricSet {
@@ -59,10 +59,10 @@ struct PixelMetrics {
 
 /// What the accumulator needs of one segment.
 struct SegmentMetricInput {
-    double tIn = 0, tOut = 0;   ///< world distance along the ray
-    double alpha = 0;           ///< segment opacity
-    double vMin = 0, vMax = 0;  ///< smallest / largest data value the algorithm met in it
-    int samples = 0;            ///< distinct new sample points this segment used
+    double tIn = 0, tOut = 0;  ///< world distance along the ray
+    double alpha = 0;          ///< segment opacity
+    double vMin = 0, vMax = 0; ///< smallest / largest data value the algorithm met in it
+    int samples = 0;           ///< distinct new sample points this segment used
 };
 
 /// Accumulates the §6 metrics of one ray as its segments stream by. Stack object, no allocation.

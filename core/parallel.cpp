@@ -4,22 +4,50 @@
 #include <thread>
 
 #include <tbb/blocked_range.h>
-#include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-// Debian's TBB is not built for ThreadSanitizer, so TSan cannot see TBB hand work to its
-// threads and collect it back: mark those two edges by hand (docs/testing.md).
+// Debian's TBB is not built for ThreadSanitizer, so TSan cannot see how TBB hands work to its
+// threads and collects it back, and reports TBB's own task pool as racing. Under TSan the same
+// contract runs on plain std::threads instead (every synchronisation visible to TSan), so the
+// TSan build checks dvrx's own code, which is what it is for (docs/testing.md).
 #if defined(__SANITIZE_THREAD__)
-#include <sanitizer/tsan_interface.h>
-#define DVRX_TSAN_RELEASE(p) __tsan_release(p)
-#define DVRX_TSAN_ACQUIRE(p) __tsan_acquire(p)
-#else
-#define DVRX_TSAN_RELEASE(p) ((void)(p))
-#define DVRX_TSAN_ACQUIRE(p) ((void)(p))
+#define DVRX_PARALLEL_STD_THREADS 1
+#include <atomic>
+#include <vector>
 #endif
 
 namespace dvrx {
+
+namespace {
+
+/// Run fn(i) for i in [0, n) on `threads` threads; the caller's thread is one of them.
+void runIndexed(int64_t n, int threads, const std::function<void(int64_t)>& fn) {
+#if defined(DVRX_PARALLEL_STD_THREADS)
+    std::atomic<int64_t> next{0};
+    auto worker = [&] {
+        for (int64_t i = next.fetch_add(1); i < n; i = next.fetch_add(1))
+            fn(i);
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads && t < n; ++t)
+        pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool)
+        t.join();
+#else
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int64_t>(0, n),
+                          [&](const tbb::blocked_range<int64_t>& r) {
+                              for (int64_t i = r.begin(); i < r.end(); ++i)
+                                  fn(i);
+                          });
+    });
+#endif
+}
+
+} // namespace
 
 int resolveThreads(int threads) {
     if (threads > 0)
@@ -47,20 +75,9 @@ void parallelFor2D(int width, int height, int tileSize, int threads,
                 runTile(tx, ty);
         return;
     }
-    tbb::task_arena arena(n);
-    int handOver = 0, collect = 0; // addresses that carry the TSan happens-before edges
-    DVRX_TSAN_RELEASE(&handOver);
-    arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range2d<int>(0, tilesY, 1, 0, tilesX, 1),
-                          [&](const tbb::blocked_range2d<int>& r) {
-                              DVRX_TSAN_ACQUIRE(&handOver);
-                              for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
-                                  for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
-                                      runTile(tx, ty);
-                              DVRX_TSAN_RELEASE(&collect);
-                          });
-    });
-    DVRX_TSAN_ACQUIRE(&collect);
+    // Tiles are handed out in row-major order; each tile is one unit of work.
+    runIndexed(int64_t(tilesX) * tilesY, n,
+               [&](int64_t i) { runTile(int(i % tilesX), int(i / tilesX)); });
 }
 
 void parallelFor(int64_t n, int threads, const std::function<void(int64_t)>& fn) {
@@ -70,18 +87,7 @@ void parallelFor(int64_t n, int threads, const std::function<void(int64_t)>& fn)
             fn(i);
         return;
     }
-    tbb::task_arena arena(nt);
-    int handOver = 0, collect = 0;
-    DVRX_TSAN_RELEASE(&handOver);
-    arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<int64_t>(0, n), [&](const tbb::blocked_range<int64_t>& r) {
-            DVRX_TSAN_ACQUIRE(&handOver);
-            for (int64_t i = r.begin(); i < r.end(); ++i)
-                fn(i);
-            DVRX_TSAN_RELEASE(&collect);
-        });
-    });
-    DVRX_TSAN_ACQUIRE(&collect);
+    runIndexed(n, nt, fn);
 }
 
 } // namespace dvrx

@@ -10,7 +10,9 @@ Progress::Progress(std::string label, int64_t total, bool enabled)
       m_active(enabled && ::isatty(STDERR_FILENO) == 1), m_start(std::chrono::steady_clock::now()),
       m_lastDraw(m_start) {}
 
-Progress::~Progress() { done(); }
+Progress::~Progress() {
+    done();
+}
 
 Progress& Progress::silent() {
     static Progress p("", 1, false);

@@ -9,11 +9,15 @@
 namespace dvrx {
 namespace {
 
-std::string vec3(glm::dvec3 v) { return nlohmann::json({v.x, v.y, v.z}).dump(); }
+std::string vec3(glm::dvec3 v) {
+    return nlohmann::json({v.x, v.y, v.z}).dump();
+}
 
 } // namespace
 
-const char* dvrxVersion() { return DVRX_VERSION; }
+const char* dvrxVersion() {
+    return DVRX_VERSION;
+}
 
 void addSceneAttributes(LayeredImage& image, const Scene& scene, const Camera& camera) {
     auto& a = image.attributes();

@@ -17,8 +17,8 @@ struct Segment {
     int64_t cell = -1;
     double tIn = 0, tOut = 0;
     double sIn = 0, sOut = 0;
-    double alpha = 0;        ///< opacity of the segment, 1 − exp(−∫σ)
-    glm::dvec3 color{0.0};   ///< premultiplied colour of the segment alone
+    double alpha = 0;      ///< opacity of the segment, 1 − exp(−∫σ)
+    glm::dvec3 color{0.0}; ///< premultiplied colour of the segment alone
 };
 
 /// A segment as an algorithm streams it to a visitor: the pixel it belongs to and the segment

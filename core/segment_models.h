@@ -41,8 +41,8 @@ SegmentColor sampleSegment(double length, const TfSample& s);
 
 /// Depth d ∈ [0, L] inside a data segment where its own opacity reaches x ∈ (0, α]
 /// (for the pdepth metric under the data model).
-double dataSegmentDepthAtOpacity(const TransferFunction& tf, double length, double sIn,
-                                 double sOut, double x);
+double dataSegmentDepthAtOpacity(const TransferFunction& tf, double length, double sIn, double sOut,
+                                 double x);
 
 /// The same for a linear-σ piece (colour model).
 double linearSigmaDepthAtOpacity(double length, double sigma0, double sigma1, double x);

@@ -55,7 +55,8 @@ TransferFunction TransferFunction::fromSigma(std::vector<TfPoint> points) {
     return TransferFunction(std::move(points));
 }
 
-TransferFunction TransferFunction::fromAlpha(std::vector<TfPoint> alphaPoints, double unitDistance) {
+TransferFunction TransferFunction::fromAlpha(std::vector<TfPoint> alphaPoints,
+                                             double unitDistance) {
     if (!(unitDistance > 0) || !std::isfinite(unitDistance))
         throw InputError("", "unit_distance", fmt(unitDistance), "must be a finite number > 0");
     validate(alphaPoints, "alpha_points");

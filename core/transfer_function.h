@@ -33,8 +33,7 @@ public:
     static TransferFunction fromAlpha(std::vector<TfPoint> alphaPoints, double unitDistance);
     /// A named preset spread over [lo, hi]: "grey-ramp", "hot", "cool-warm", "bone". Throws
     /// InputError for an unknown name.
-    static TransferFunction preset(const std::string& name, double lo, double hi,
-                                   double sigmaMax);
+    static TransferFunction preset(const std::string& name, double lo, double hi, double sigmaMax);
     static std::vector<std::string> presetNames();
 
     /// Evaluate at v (the later point of a step holds at the step value itself).

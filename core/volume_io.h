@@ -36,13 +36,13 @@ struct SubVolume {
 /// What the scene (or the command line) says about a volume file.
 struct VolumeFileRequest {
     std::filesystem::path file;
-    std::optional<glm::ivec3> dims;      ///< raw only: required unless a sidecar gives them
-    std::optional<std::string> dtype;    ///< raw only
-    std::optional<glm::dvec3> spacing;   ///< overrides the file's
-    std::optional<glm::dvec3> origin;    ///< overrides the file's
-    std::optional<SubVolume> subvolume;  ///< applied after reading
-    std::optional<double> nanAs;         ///< map NaN/±Inf samples to this value instead of failing
-    std::string fieldPrefix = "volume";  ///< for messages: "volume.dims"
+    std::optional<glm::ivec3> dims;     ///< raw only: required unless a sidecar gives them
+    std::optional<std::string> dtype;   ///< raw only
+    std::optional<glm::dvec3> spacing;  ///< overrides the file's
+    std::optional<glm::dvec3> origin;   ///< overrides the file's
+    std::optional<SubVolume> subvolume; ///< applied after reading
+    std::optional<double> nanAs;        ///< map NaN/±Inf samples to this value instead of failing
+    std::string fieldPrefix = "volume"; ///< for messages: "volume.dims"
     ResourceLimits limits;
 };
 

@@ -93,8 +93,12 @@ bool ResidentMemory::resetPeak() {
     return bool(f);
 }
 
-double ResidentMemory::peakMiB() { return procStatusMiB("VmHWM"); }
-double ResidentMemory::currentMiB() { return procStatusMiB("VmRSS"); }
+double ResidentMemory::peakMiB() {
+    return procStatusMiB("VmHWM");
+}
+double ResidentMemory::currentMiB() {
+    return procStatusMiB("VmRSS");
+}
 
 bool usesStep(const std::string& algorithm) {
     return algorithm == "ray-regular" || algorithm == "ray-regular-color" ||
@@ -217,7 +221,7 @@ std::vector<size_t> paretoFront(const std::vector<double>& time, const std::vect
 
 namespace {
 
-std::string num(double v) {
+std::string csvNum(double v) {
     if (std::isnan(v))
         return "";
     char buf[32];
@@ -225,10 +229,12 @@ std::string num(double v) {
     return buf;
 }
 
-nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json jnum(double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
-const char* kMetricNames[] = {"ncells", "vdist", "pdepth", "nsamples", "reached",
-                              "vmax",   "vmin",  "first"};
+const char* kMetricNames[] = {"ncells",  "vdist", "pdepth", "nsamples",
+                              "reached", "vmax",  "vmin",   "first"};
 
 } // namespace
 
@@ -243,16 +249,19 @@ std::string benchCsv(const std::vector<BenchRecord>& records) {
     for (const BenchRecord& r : records) {
         const auto err = [&](const std::string& ch) {
             const auto it = r.error.maxAbs.find(ch);
-            return (r.hasError && it != r.error.maxAbs.end()) ? num(it->second) : std::string();
+            return (r.hasError && it != r.error.maxAbs.end()) ? csvNum(it->second) : std::string();
         };
-        const double step = !std::isnan(r.stepUsed) ? r.stepUsed : (r.config.step > 0 ? r.config.step : kNotMeasured);
+        const double step = !std::isnan(r.stepUsed)
+                                ? r.stepUsed
+                                : (r.config.step > 0 ? r.config.step : kNotMeasured);
         s << r.source << "," << r.config.algorithm << ",\"" << r.config.view << "\","
           << r.config.width << "," << r.config.height << "," << r.config.threads << ","
-          << num(step) << "," << num(r.time.median) << "," << num(r.time.min) << ","
-          << num(r.time.max) << "," << r.time.runs.size() << "," << num(r.raysPerSecond) << ","
-          << num(r.segmentsPerSecond) << "," << num(r.setupMs) << "," << num(r.peakMiB) << ","
-          << num(r.peakDeltaMiB) << "," << (r.hasError ? num(r.error.rmsRgba) : "") << ","
-          << (r.hasError ? num(r.error.maxRgba) : "");
+          << csvNum(step) << "," << csvNum(r.time.median) << "," << csvNum(r.time.min) << ","
+          << csvNum(r.time.max) << "," << r.time.runs.size() << "," << csvNum(r.raysPerSecond)
+          << "," << csvNum(r.segmentsPerSecond) << "," << csvNum(r.setupMs) << ","
+          << csvNum(r.peakMiB) << "," << csvNum(r.peakDeltaMiB) << ","
+          << (r.hasError ? csvNum(r.error.rmsRgba) : "") << ","
+          << (r.hasError ? csvNum(r.error.maxRgba) : "");
         for (const char* ch : {"R", "G", "B", "A"})
             s << "," << err(ch);
         for (const char* m : kMetricNames)
@@ -270,9 +279,10 @@ nlohmann::json benchJson(const BenchRecord& r) {
     j["width"] = r.config.width;
     j["height"] = r.config.height;
     j["threads"] = r.config.threads;
-    j["step"] = jnum(!std::isnan(r.stepUsed) ? r.stepUsed : (r.config.step > 0 ? r.config.step : kNotMeasured));
-    j["seconds"] = {{"median", r.time.median}, {"min", r.time.min}, {"max", r.time.max},
-                    {"runs", r.time.runs}};
+    j["step"] = jnum(!std::isnan(r.stepUsed) ? r.stepUsed
+                                             : (r.config.step > 0 ? r.config.step : kNotMeasured));
+    j["seconds"] = {
+        {"median", r.time.median}, {"min", r.time.min}, {"max", r.time.max}, {"runs", r.time.runs}};
     j["rays_per_second"] = jnum(r.raysPerSecond);
     j["segments_per_second"] = jnum(r.segmentsPerSecond);
     j["setup_ms"] = jnum(r.setupMs);

@@ -30,9 +30,10 @@ TimingStats summarizeTimes(std::vector<double> seconds);
 
 /// The error of an image against a reference of the same size.
 struct ImageError {
-    double rmsRgba = 0;   ///< RMS over the 4 channels R, G, B, A of every pixel, pooled
-    double maxRgba = 0;   ///< largest |Δ| over R, G, B, A
-    std::map<std::string, double> maxAbs; ///< per channel (R, G, B, A and each metric present in both)
+    double rmsRgba = 0; ///< RMS over the 4 channels R, G, B, A of every pixel, pooled
+    double maxRgba = 0; ///< largest |Δ| over R, G, B, A
+    std::map<std::string, double>
+        maxAbs; ///< per channel (R, G, B, A and each metric present in both)
 };
 /// Compares every channel the two images share; R, G, B, A must be in both.
 ImageError imageError(const LayeredImage& reference, const LayeredImage& image);
@@ -49,7 +50,7 @@ struct ResidentMemory {
 /// One configuration of `dvrx bench`.
 struct BenchConfig {
     std::string algorithm;
-    double step = 0;  ///< regular sampling step in world units; 0: the algorithm's default / none
+    double step = 0; ///< regular sampling step in world units; 0: the algorithm's default / none
     int width = 0, height = 0;
     int threads = 1;
     std::string view; ///< free label of the view ("30,20")
@@ -66,9 +67,9 @@ struct BenchRecord {
     double peakMiB = kNotMeasured;           ///< VmHWM over the configuration's runs
     double peakDeltaMiB = kNotMeasured;      ///< that peak minus VmRSS before the warm-up
     bool hasError = false;
-    ImageError error;                        ///< against the reference (ray-exact)
-    std::map<std::string, double> stats;     ///< the last run's counters
-    double stepUsed = kNotMeasured;          ///< stats "step" when the algorithm reports it
+    ImageError error;                    ///< against the reference (ray-exact)
+    std::map<std::string, double> stats; ///< the last run's counters
+    double stepUsed = kNotMeasured;      ///< stats "step" when the algorithm reports it
 };
 
 /// Algorithms whose result depends on RenderOptions::step.
@@ -103,20 +104,20 @@ nlohmann::json benchJson(const BenchRecord& record);
 /// (the grid of an analytic generator resampled at finer dims over the same box).
 struct ConvergenceSeries {
     std::string algorithm;
-    std::string parameter;                ///< "step" or "cell"
-    std::vector<double> h;                ///< step or cell size, world units
-    std::vector<double> error;            ///< RMS of RGBA against ray-exact
-    std::vector<double> seconds;          ///< render time of each point
+    std::string parameter;       ///< "step" or "cell"
+    std::vector<double> h;       ///< step or cell size, world units
+    std::vector<double> error;   ///< RMS of RGBA against ray-exact
+    std::vector<double> seconds; ///< render time of each point
     LineFit fit;
     double documentedOrder = kNotMeasured; ///< NaN where the docs derive none
-    std::string documentedIn;             ///< where the documented order is derived
+    std::string documentedIn;              ///< where the documented order is derived
 };
 
 struct ConvergenceOptions {
     int width = 32, height = 32;
     int threads = 0;
-    std::vector<double> steps = {0.8, 0.4, 0.2, 0.1, 0.05};   ///< in units of the smallest spacing
-    std::vector<int> cells = {8, 16, 32, 64};                 ///< cells per axis (grid refinement)
+    std::vector<double> steps = {0.8, 0.4, 0.2, 0.1, 0.05}; ///< in units of the smallest spacing
+    std::vector<int> cells = {8, 16, 32, 64};               ///< cells per axis (grid refinement)
     std::vector<std::string> stepAlgorithms = {"ray-regular", "ray-regular-color", "proj-texture"};
     std::vector<std::string> gridAlgorithms = {"ray-face-data", "ray-face-color", "proj-face-data",
                                                "proj-face-color", "proj-gouraud"};

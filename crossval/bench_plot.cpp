@@ -29,7 +29,7 @@ std::string escape(const std::string& s) {
     return o;
 }
 
-std::string fmt(double v) {
+std::string fmtTenths(double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.1f", v);
     return b;
@@ -62,7 +62,8 @@ struct Axis {
     std::vector<double> ticks() const {
         std::vector<double> t;
         if (log) {
-            for (int e = int(std::floor(std::log10(lo) + 1e-9)); e <= int(std::ceil(std::log10(hi) - 1e-9)); ++e)
+            for (int e = int(std::floor(std::log10(lo) + 1e-9));
+                 e <= int(std::ceil(std::log10(hi) - 1e-9)); ++e)
                 t.push_back(std::pow(10.0, e));
         } else {
             const double span = hi - lo;
@@ -132,7 +133,8 @@ std::string renderSvgPlot(const PlotSpec& spec) {
       << spec.height << "\" viewBox=\"0 0 " << spec.width << " " << spec.height
       << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
     o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-    o << "<text x=\"" << fmt(spec.width / 2.0 - right / 2 + left / 2) << "\" y=\"24\" text-anchor=\"middle\" "
+    o << "<text x=\"" << fmtTenths(spec.width / 2.0 - right / 2 + left / 2)
+      << "\" y=\"24\" text-anchor=\"middle\" "
          "font-size=\"15\" font-weight=\"bold\">"
       << escape(spec.title) << "</text>\n";
 
@@ -141,26 +143,27 @@ std::string renderSvgPlot(const PlotSpec& spec) {
         if (t < ax.lo * (1 - 1e-9) || t > ax.hi * (1 + 1e-9))
             continue;
         const double x = ax.map(t);
-        o << "<line x1=\"" << fmt(x) << "\" y1=\"" << fmt(ay.pixHi) << "\" x2=\"" << fmt(x)
-          << "\" y2=\"" << fmt(ay.pixLo) << "\" stroke=\"#e4e4e4\"/>\n";
-        o << "<text x=\"" << fmt(x) << "\" y=\"" << fmt(ay.pixLo + 18)
+        o << "<line x1=\"" << fmtTenths(x) << "\" y1=\"" << fmtTenths(ay.pixHi) << "\" x2=\""
+          << fmtTenths(x) << "\" y2=\"" << fmtTenths(ay.pixLo) << "\" stroke=\"#e4e4e4\"/>\n";
+        o << "<text x=\"" << fmtTenths(x) << "\" y=\"" << fmtTenths(ay.pixLo + 18)
           << "\" text-anchor=\"middle\">" << tickLabel(t, ax.log) << "</text>\n";
     }
     for (double t : ay.ticks()) {
         if (t < ay.lo * (1 - 1e-9) || t > ay.hi * (1 + 1e-9))
             continue;
         const double y = ay.map(t);
-        o << "<line x1=\"" << fmt(ax.pixLo) << "\" y1=\"" << fmt(y) << "\" x2=\"" << fmt(ax.pixHi)
-          << "\" y2=\"" << fmt(y) << "\" stroke=\"#e4e4e4\"/>\n";
-        o << "<text x=\"" << fmt(ax.pixLo - 6) << "\" y=\"" << fmt(y + 4)
+        o << "<line x1=\"" << fmtTenths(ax.pixLo) << "\" y1=\"" << fmtTenths(y) << "\" x2=\""
+          << fmtTenths(ax.pixHi) << "\" y2=\"" << fmtTenths(y) << "\" stroke=\"#e4e4e4\"/>\n";
+        o << "<text x=\"" << fmtTenths(ax.pixLo - 6) << "\" y=\"" << fmtTenths(y + 4)
           << "\" text-anchor=\"end\">" << tickLabel(t, ay.log) << "</text>\n";
     }
-    o << "<rect x=\"" << fmt(ax.pixLo) << "\" y=\"" << fmt(ay.pixHi) << "\" width=\""
-      << fmt(ax.pixHi - ax.pixLo) << "\" height=\"" << fmt(ay.pixLo - ay.pixHi)
+    o << "<rect x=\"" << fmtTenths(ax.pixLo) << "\" y=\"" << fmtTenths(ay.pixHi) << "\" width=\""
+      << fmtTenths(ax.pixHi - ax.pixLo) << "\" height=\"" << fmtTenths(ay.pixLo - ay.pixHi)
       << "\" fill=\"none\" stroke=\"black\"/>\n";
-    o << "<text x=\"" << fmt((ax.pixLo + ax.pixHi) / 2) << "\" y=\"" << fmt(spec.height - 16)
-      << "\" text-anchor=\"middle\">" << escape(spec.xLabel) << "</text>\n";
-    o << "<text transform=\"translate(20," << fmt((ay.pixLo + ay.pixHi) / 2)
+    o << "<text x=\"" << fmtTenths((ax.pixLo + ax.pixHi) / 2) << "\" y=\""
+      << fmtTenths(spec.height - 16) << "\" text-anchor=\"middle\">" << escape(spec.xLabel)
+      << "</text>\n";
+    o << "<text transform=\"translate(20," << fmtTenths((ay.pixLo + ay.pixHi) / 2)
       << ") rotate(-90)\" text-anchor=\"middle\">" << escape(spec.yLabel) << "</text>\n";
 
     // The Pareto front: a staircase through its points (time ascending), drawn under the series.
@@ -168,18 +171,20 @@ std::string renderSvgPlot(const PlotSpec& spec) {
     for (const auto& p : spec.front)
         if (usable(p, ax.log, ay.log))
             front.push_back(p);
-    std::sort(front.begin(), front.end(), [](const PlotPoint& a, const PlotPoint& b) { return a.x < b.x; });
+    std::sort(front.begin(), front.end(),
+              [](const PlotPoint& a, const PlotPoint& b) { return a.x < b.x; });
     if (!front.empty()) {
         o << "<polyline fill=\"none\" stroke=\"#999\" stroke-width=\"6\" stroke-opacity=\"0.35\" "
              "stroke-linejoin=\"round\" points=\"";
         for (size_t i = 0; i < front.size(); ++i) {
             if (i > 0)
-                o << fmt(ax.map(front[i].x)) << "," << fmt(ay.map(front[i - 1].y)) << " ";
-            o << fmt(ax.map(front[i].x)) << "," << fmt(ay.map(front[i].y)) << " ";
+                o << fmtTenths(ax.map(front[i].x)) << "," << fmtTenths(ay.map(front[i - 1].y))
+                  << " ";
+            o << fmtTenths(ax.map(front[i].x)) << "," << fmtTenths(ay.map(front[i].y)) << " ";
         }
         o << "\"/>\n";
         for (const auto& p : front)
-            o << "<circle cx=\"" << fmt(ax.map(p.x)) << "\" cy=\"" << fmt(ay.map(p.y))
+            o << "<circle cx=\"" << fmtTenths(ax.map(p.x)) << "\" cy=\"" << fmtTenths(ay.map(p.y))
               << "\" r=\"8\" fill=\"none\" stroke=\"#555\" stroke-width=\"1.2\"/>\n";
     }
 
@@ -195,19 +200,20 @@ std::string renderSvgPlot(const PlotSpec& spec) {
             o << "<polyline fill=\"none\" stroke=\"" << color << "\" stroke-width=\"1.5\""
               << (s.dashed ? " stroke-dasharray=\"5,4\"" : "") << " points=\"";
             for (const PlotPoint* p : pts)
-                o << fmt(ax.map(p->x)) << "," << fmt(ay.map(p->y)) << " ";
+                o << fmtTenths(ax.map(p->x)) << "," << fmtTenths(ay.map(p->y)) << " ";
             o << "\"/>\n";
         }
         if (s.markers)
             for (const PlotPoint* p : pts) {
-                o << "<circle cx=\"" << fmt(ax.map(p->x)) << "\" cy=\"" << fmt(ay.map(p->y))
-                  << "\" r=\"4\" fill=\"" << (s.hollow ? "white" : color) << "\" stroke=\"" << color
-                  << "\" stroke-width=\"" << (s.hollow ? 2 : 1) << "\"><title>" << escape(s.name)
+                o << "<circle cx=\"" << fmtTenths(ax.map(p->x)) << "\" cy=\""
+                  << fmtTenths(ay.map(p->y)) << "\" r=\"4\" fill=\"" << (s.hollow ? "white" : color)
+                  << "\" stroke=\"" << color << "\" stroke-width=\"" << (s.hollow ? 2 : 1)
+                  << "\"><title>" << escape(s.name)
                   << (p->label.empty() ? "" : ": " + escape(p->label)) << "</title></circle>\n";
                 if (s.annotate && !p->label.empty())
-                    o << "<text x=\"" << fmt(ax.map(p->x) + 6) << "\" y=\"" << fmt(ay.map(p->y) - 6)
-                      << "\" font-size=\"10\" fill=\"" << color << "\">" << escape(p->label)
-                      << "</text>\n";
+                    o << "<text x=\"" << fmtTenths(ax.map(p->x) + 6) << "\" y=\""
+                      << fmtTenths(ay.map(p->y) - 6) << "\" font-size=\"10\" fill=\"" << color
+                      << "\">" << escape(p->label) << "</text>\n";
             }
     }
 
@@ -217,14 +223,14 @@ std::string renderSvgPlot(const PlotSpec& spec) {
     auto legendRow = [&](const std::string& color, const std::string& name, bool hollow, bool line,
                          bool dashed) {
         if (line)
-            o << "<line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly) << "\" x2=\"" << fmt(lx + 18)
-              << "\" y2=\"" << fmt(ly) << "\" stroke=\"" << color << "\" stroke-width=\"1.5\""
-              << (dashed ? " stroke-dasharray=\"5,4\"" : "") << "/>\n";
-        o << "<circle cx=\"" << fmt(lx + 9) << "\" cy=\"" << fmt(ly) << "\" r=\"4\" fill=\""
-          << (hollow ? "white" : color) << "\" stroke=\"" << color << "\" stroke-width=\""
-          << (hollow ? 2 : 1) << "\"/>\n";
-        o << "<text x=\"" << fmt(lx + 24) << "\" y=\"" << fmt(ly + 4) << "\">" << escape(name)
-          << "</text>\n";
+            o << "<line x1=\"" << fmtTenths(lx) << "\" y1=\"" << fmtTenths(ly) << "\" x2=\""
+              << fmtTenths(lx + 18) << "\" y2=\"" << fmtTenths(ly) << "\" stroke=\"" << color
+              << "\" stroke-width=\"1.5\"" << (dashed ? " stroke-dasharray=\"5,4\"" : "") << "/>\n";
+        o << "<circle cx=\"" << fmtTenths(lx + 9) << "\" cy=\"" << fmtTenths(ly)
+          << "\" r=\"4\" fill=\"" << (hollow ? "white" : color) << "\" stroke=\"" << color
+          << "\" stroke-width=\"" << (hollow ? 2 : 1) << "\"/>\n";
+        o << "<text x=\"" << fmtTenths(lx + 24) << "\" y=\"" << fmtTenths(ly + 4) << "\">"
+          << escape(name) << "</text>\n";
         ly += 18;
     };
     for (size_t si = 0; si < spec.series.size(); ++si) {
@@ -233,11 +239,12 @@ std::string renderSvgPlot(const PlotSpec& spec) {
         legendRow(color, s.name, s.hollow, s.connect, s.dashed);
     }
     if (!front.empty()) {
-        o << "<line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly) << "\" x2=\"" << fmt(lx + 18)
-          << "\" y2=\"" << fmt(ly) << "\" stroke=\"#999\" stroke-width=\"6\" stroke-opacity=\"0.35\"/>\n";
-        o << "<circle cx=\"" << fmt(lx + 9) << "\" cy=\"" << fmt(ly)
+        o << "<line x1=\"" << fmtTenths(lx) << "\" y1=\"" << fmtTenths(ly) << "\" x2=\""
+          << fmtTenths(lx + 18) << "\" y2=\"" << fmtTenths(ly)
+          << "\" stroke=\"#999\" stroke-width=\"6\" stroke-opacity=\"0.35\"/>\n";
+        o << "<circle cx=\"" << fmtTenths(lx + 9) << "\" cy=\"" << fmtTenths(ly)
           << "\" r=\"8\" fill=\"none\" stroke=\"#555\" stroke-width=\"1.2\"/>\n";
-        o << "<text x=\"" << fmt(lx + 24) << "\" y=\"" << fmt(ly + 4) << "\">"
+        o << "<text x=\"" << fmtTenths(lx + 24) << "\" y=\"" << fmtTenths(ly + 4) << "\">"
           << escape(spec.frontName) << "</text>\n";
     }
     o << "</svg>\n";

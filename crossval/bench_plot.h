@@ -15,14 +15,14 @@ struct PlotPoint {
 };
 
 struct PlotSeries {
-    std::string name;             ///< legend entry
+    std::string name; ///< legend entry
     std::vector<PlotPoint> points;
-    bool connect = false;         ///< draw a polyline through the points in order
-    bool dashed = false;          ///< dashed polyline (fits, ideal lines)
+    bool connect = false; ///< draw a polyline through the points in order
+    bool dashed = false;  ///< dashed polyline (fits, ideal lines)
     bool markers = true;
-    bool hollow = false;          ///< hollow markers (peers)
-    bool annotate = false;        ///< write each point's label beside it
-    std::string color;            ///< "" → from the palette by series index
+    bool hollow = false;   ///< hollow markers (peers)
+    bool annotate = false; ///< write each point's label beside it
+    std::string color;     ///< "" → from the palette by series index
 };
 
 struct PlotSpec {

@@ -96,9 +96,9 @@ CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scen
         out.agreement =
             addAgreementLayers(out.layers, *ra, *rb, diagonal, request.agreementTolerances);
         if (request.footprints)
-            out.footprints = compareFootprints(toFootprints(*ra), toFootprints(*rb),
-                                               out.agreement->depthTolerance,
-                                               request.agreementTolerances.rgba);
+            out.footprints =
+                compareFootprints(toFootprints(*ra), toFootprints(*rb),
+                                  out.agreement->depthTolerance, request.agreementTolerances.rgba);
     }
 
     if (request.reference) {

@@ -21,9 +21,9 @@
 namespace dvrx::crossval {
 
 struct CompareRequest {
-    std::string a, b;              ///< algorithm names (SPEC §4)
-    RenderOptions options;         ///< shared by both runs (metrics, threshold, threads, ...)
-    bool similarity = true;        ///< sim.jaccard, sim.corr, sim.std
+    std::string a, b;       ///< algorithm names (SPEC §4)
+    RenderOptions options;  ///< shared by both runs (metrics, threshold, threads, ...)
+    bool similarity = true; ///< sim.jaccard, sim.corr, sim.std
     /// agree.* (reciprocal pairs): keeps both ray bases in memory, and renders both without
     /// early ray termination and without empty-space skipping so that the whole cell sequence
     /// of every ray is compared.
@@ -32,9 +32,9 @@ struct CompareRequest {
     /// bricks) and compare only the segments with α_k > 0 — much faster on large volumes, but
     /// the geometry of transparent cells is then not checked.
     bool agreementSkipping = false;
-    bool footprints = false;       ///< also compare in the projection basis (needs agreement)
+    bool footprints = false;         ///< also compare in the projection basis (needs agreement)
     bool contributionVolume = false; ///< Σw per cell per algorithm
-    bool reference = false;        ///< err.a, err.b: max |ΔRGBA| against ray-exact
+    bool reference = false;          ///< err.a, err.b: max |ΔRGBA| against ray-exact
     AgreementTolerances agreementTolerances;
     /// The most segments a kept ray basis may hold (per algorithm); above it the comparison is
     /// refused with InputError (field "--size") before rendering.
@@ -50,7 +50,7 @@ struct AlgorithmRun {
 };
 
 struct CompareResult {
-    LayeredImage layers;   ///< a.*, b.*, diff.*, <metric>.a/.b/.diff, sim.*, agree.*, err.*
+    LayeredImage layers; ///< a.*, b.*, diff.*, <metric>.a/.b/.diff, sim.*, agree.*, err.*
     AlgorithmRun a, b;
     std::optional<RenderResult> reference;     ///< ray-exact, with CompareRequest::reference
     std::optional<AgreementSummary> agreement; ///< with CompareRequest::agreement

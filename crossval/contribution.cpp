@@ -31,7 +31,7 @@ ContributionVolume makeContributionVolume(const Grid& grid, const std::vector<do
 }
 
 namespace {
-std::string num(double x) {
+std::string exactNum(double x) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.17g", x);
     return buf;
@@ -49,10 +49,10 @@ void writeContributionNrrd(const ContributionVolume& volume, const fs::path& pat
       << "dimension: 3\n"
       << "space: 3D-right-handed\n"
       << "sizes: " << volume.dims.x << " " << volume.dims.y << " " << volume.dims.z << "\n"
-      << "space directions: (" << num(volume.spacing.x) << ",0,0) (0," << num(volume.spacing.y)
-      << ",0) (0,0," << num(volume.spacing.z) << ")\n"
-      << "space origin: (" << num(volume.origin.x) << "," << num(volume.origin.y) << ","
-      << num(volume.origin.z) << ")\n"
+      << "space directions: (" << exactNum(volume.spacing.x) << ",0,0) (0,"
+      << exactNum(volume.spacing.y) << ",0) (0,0," << exactNum(volume.spacing.z) << ")\n"
+      << "space origin: (" << exactNum(volume.origin.x) << "," << exactNum(volume.origin.y) << ","
+      << exactNum(volume.origin.z) << ")\n"
       << "kinds: space space space\n"
       << "endian: little\n"
       << "encoding: raw\n";
@@ -92,10 +92,12 @@ struct Builder {
     std::unordered_map<uint64_t, uint32_t> edgeVertex;
 
     double value(glm::ivec3 p) const {
-        return vol.w[size_t(p.x) + size_t(vol.dims.x) * (size_t(p.y) + size_t(vol.dims.y) * size_t(p.z))];
+        return vol
+            .w[size_t(p.x) + size_t(vol.dims.x) * (size_t(p.y) + size_t(vol.dims.y) * size_t(p.z))];
     }
     uint64_t index(glm::ivec3 p) const {
-        return uint64_t(p.x) + uint64_t(vol.dims.x) * (uint64_t(p.y) + uint64_t(vol.dims.y) * uint64_t(p.z));
+        return uint64_t(p.x) +
+               uint64_t(vol.dims.x) * (uint64_t(p.y) + uint64_t(vol.dims.y) * uint64_t(p.z));
     }
     /// Central-difference gradient at a sample (one-sided at the border), world units.
     glm::dvec3 gradient(glm::ivec3 p) const {
@@ -196,7 +198,8 @@ TriangleMesh isosurface(const ContributionVolume& volume, double iso) {
                     std::array<glm::ivec3, 4> p;
                     for (int k = 0; k < 4; ++k) {
                         const int c = tet[k];
-                        p[size_t(k)] = glm::ivec3(x + (c & 1), y + ((c >> 1) & 1), z + ((c >> 2) & 1));
+                        p[size_t(k)] =
+                            glm::ivec3(x + (c & 1), y + ((c >> 1) & 1), z + ((c >> 2) & 1));
                     }
                     b.tetrahedron(p);
                 }

@@ -20,7 +20,7 @@
 namespace dvrx::crossval {
 
 struct ContributionVolume {
-    glm::ivec3 dims{0};     ///< the grid's cell dims
+    glm::ivec3 dims{0}; ///< the grid's cell dims
     glm::dvec3 spacing{1.0};
     glm::dvec3 origin{0.0}; ///< world position of cell (0,0,0)'s centre
     std::vector<float> w;   ///< x fastest, one per cell id (SPEC §1 order)
@@ -38,8 +38,8 @@ void writeContributionNrrd(const ContributionVolume& volume, const std::filesyst
 /// A triangle mesh in world coordinates.
 struct TriangleMesh {
     std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;   ///< unit, pointing towards lower values
-    std::vector<uint32_t> indices;    ///< three per triangle, counter-clockwise seen from outside
+    std::vector<glm::vec3> normals; ///< unit, pointing towards lower values
+    std::vector<uint32_t> indices;  ///< three per triangle, counter-clockwise seen from outside
 };
 
 /// The isosurface {w = iso} of the trilinear-free (piecewise linear) field by marching

@@ -40,7 +40,8 @@ ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
                 d.maxY = int(i / size_t(width));
             }
         }
-        const double rel = t.failRelative * std::max(std::abs(double(a[i])), std::abs(double(b[i])));
+        const double rel =
+            t.failRelative * std::max(std::abs(double(a[i])), std::abs(double(b[i])));
         if (ad > failTolerance && (t.failRelative <= 0 || ad > rel))
             ++d.overTolerance;
     }

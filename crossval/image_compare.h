@@ -24,7 +24,7 @@ struct ChannelDiff {
     double psnr = 0;             ///< 20·log10(peak/RMS) with peak 1 (infinite when equal)
     long long overTolerance = 0; ///< pixels with |Δ| > fail
     long long pixels = 0;
-    long long nonFinite = 0;     ///< pixels where either side is NaN or Inf
+    long long nonFinite = 0; ///< pixels where either side is NaN or Inf
 };
 
 enum class Verdict { Pass = 0, Fail = 1 };

@@ -137,11 +137,16 @@ void addSimilarityLayers(LayeredImage& out, const SegmentStreams& a, const Segme
 
 const char* disagreementName(Disagreement d) {
     switch (d) {
-    case Disagreement::None: return "none";
-    case Disagreement::Cell: return "cell";
-    case Disagreement::Count: return "count";
-    case Disagreement::Depth: return "depth";
-    case Disagreement::Value: return "value";
+    case Disagreement::None:
+        return "none";
+    case Disagreement::Cell:
+        return "cell";
+    case Disagreement::Count:
+        return "count";
+    case Disagreement::Depth:
+        return "depth";
+    case Disagreement::Value:
+        return "value";
     }
     return "?";
 }

@@ -53,13 +53,13 @@ const char* disagreementName(Disagreement d);
 
 /// Agreement of one pixel's two segment lists.
 struct PixelAgreement {
-    bool cells = true;     ///< the cell sequences match (ties counted as matching)
-    bool tie = false;      ///< matched only through a tie: other ids with the same values,
-                           ///< or a segment shorter than the depth tolerance on one side only
-    double depth = 0;      ///< largest |Δt_in|, |Δt_out| over matched segments
+    bool cells = true; ///< the cell sequences match (ties counted as matching)
+    bool tie = false;  ///< matched only through a tie: other ids with the same values,
+                       ///< or a segment shorter than the depth tolerance on one side only
+    double depth = 0;  ///< largest |Δt_in|, |Δt_out| over matched segments
     Disagreement first = Disagreement::None; ///< the first thing that differs
-    int index = -1;        ///< its segment index in a's list (−1: none)
-    int64_t cellA = -1, cellB = -1; ///< the cells there (−1: the list had ended)
+    int index = -1;                          ///< its segment index in a's list (−1: none)
+    int64_t cellA = -1, cellB = -1;          ///< the cells there (−1: the list had ended)
 };
 /// Compare front-to-back lists. `depthTolerance` is absolute (world units).
 PixelAgreement compareSegmentLists(const std::vector<Segment>& a, const std::vector<Segment>& b,
@@ -68,14 +68,14 @@ PixelAgreement compareSegmentLists(const std::vector<Segment>& a, const std::vec
 /// Per-pair agreement over a whole image, with the agree.* layers.
 struct AgreementSummary {
     int64_t pixels = 0;
-    int64_t cellsAgree = 0;   ///< pixels with agree.cells = 1 (ties included)
-    int64_t ties = 0;         ///< pixels with agree.tie = 1
-    int64_t failing = 0;      ///< pixels that fail any tolerance
-    double maxDepth = 0;      ///< largest agree.depth
-    double maxRgba = 0;       ///< largest agree.rgba
-    double depthTolerance = 0; ///< absolute, as used
+    int64_t cellsAgree = 0;       ///< pixels with agree.cells = 1 (ties included)
+    int64_t ties = 0;             ///< pixels with agree.tie = 1
+    int64_t failing = 0;          ///< pixels that fail any tolerance
+    double maxDepth = 0;          ///< largest agree.depth
+    double maxRgba = 0;           ///< largest agree.rgba
+    double depthTolerance = 0;    ///< absolute, as used
     int worstX = -1, worstY = -1; ///< the failing pixel with the largest disagreement
-    PixelAgreement worst;     ///< what happened there
+    PixelAgreement worst;         ///< what happened there
     bool pass() const { return failing == 0; }
 };
 

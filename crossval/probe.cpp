@@ -43,8 +43,8 @@ PixelProbe makePixelProbe(const Grid& grid, const std::string& algorithm, int x,
 }
 
 PixelProbe probePixel(const AlgorithmRegistry& registry, const std::string& algorithm,
-                      const Scene& scene, const Camera& camera, const RenderOptions& options,
-                      int x, int y) {
+                      const Scene& scene, const Camera& camera, const RenderOptions& options, int x,
+                      int y) {
     const AlgorithmInfo& info = requireBuilt(registry, algorithm);
     // Only this pixel's records are kept; they all come from one thread.
     std::vector<Segment> kept;
@@ -61,7 +61,8 @@ PixelProbe probePixel(const AlgorithmRegistry& registry, const std::string& algo
 
 nlohmann::json pixelProbeJson(const std::vector<PixelProbe>& probes, double tolerance) {
     nlohmann::json j;
-    j["pixel"] = probes.empty() ? nlohmann::json::array() : nlohmann::json{probes[0].x, probes[0].y};
+    j["pixel"] =
+        probes.empty() ? nlohmann::json::array() : nlohmann::json{probes[0].x, probes[0].y};
     j["algorithms"] = nlohmann::json::array();
     for (const PixelProbe& p : probes) {
         nlohmann::json segs = nlohmann::json::array();
@@ -109,7 +110,7 @@ nlohmann::json pixelProbeJson(const std::vector<PixelProbe>& probes, double tole
 
 namespace {
 
-std::string fmt(double v) {
+std::string fmtShort(double v) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.4g", v);
     return buf;
@@ -119,11 +120,20 @@ std::string escapeXml(const std::string& s) {
     std::string o;
     for (char c : s) {
         switch (c) {
-        case '<': o += "&lt;"; break;
-        case '>': o += "&gt;"; break;
-        case '&': o += "&amp;"; break;
-        case '"': o += "&quot;"; break;
-        default: o += c;
+        case '<':
+            o += "&lt;";
+            break;
+        case '>':
+            o += "&gt;";
+            break;
+        case '&':
+            o += "&amp;";
+            break;
+        case '"':
+            o += "&quot;";
+            break;
+        default:
+            o += c;
         }
     }
     return o;
@@ -163,23 +173,23 @@ void writePixelProbeSvg(const std::vector<PixelProbe>& probes, const std::string
       << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">"
       << escapeXml(title) << "</text>\n";
     // Axes, ticks and labels.
-    o << "<g stroke=\"black\" fill=\"none\"><rect x=\"" << left << "\" y=\"" << top
-      << "\" width=\"" << pw << "\" height=\"" << ph << "\"/></g>\n";
+    o << "<g stroke=\"black\" fill=\"none\"><rect x=\"" << left << "\" y=\"" << top << "\" width=\""
+      << pw << "\" height=\"" << ph << "\"/></g>\n";
     for (int k = 0; k <= 5; ++k) {
         const double f = k / 5.0;
         const double tx = X(t0 + f * (t1 - t0));
         o << "<line x1=\"" << tx << "\" y1=\"" << top + ph << "\" x2=\"" << tx << "\" y2=\""
           << top + ph + 5 << "\" stroke=\"black\"/>"
           << "<text x=\"" << tx << "\" y=\"" << top + ph + 18 << "\" text-anchor=\"middle\">"
-          << fmt(t0 + f * (t1 - t0)) << "</text>\n";
+          << fmtShort(t0 + f * (t1 - t0)) << "</text>\n";
         o << "<line x1=\"" << left - 5 << "\" y1=\"" << YA(f) << "\" x2=\"" << left << "\" y2=\""
           << YA(f) << "\" stroke=\"black\"/>"
           << "<text x=\"" << left - 8 << "\" y=\"" << YA(f) + 4 << "\" text-anchor=\"end\">"
-          << fmt(f) << "</text>\n";
+          << fmtShort(f) << "</text>\n";
         const double v = v0 + f * (v1 - v0);
         o << "<line x1=\"" << left + pw << "\" y1=\"" << YV(v) << "\" x2=\"" << left + pw + 5
           << "\" y2=\"" << YV(v) << "\" stroke=\"black\"/>"
-          << "<text x=\"" << left + pw + 8 << "\" y=\"" << YV(v) + 4 << "\">" << fmt(v)
+          << "<text x=\"" << left + pw + 8 << "\" y=\"" << YV(v) + 4 << "\">" << fmtShort(v)
           << "</text>\n";
     }
     o << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 18
@@ -198,8 +208,8 @@ void writePixelProbeSvg(const std::vector<PixelProbe>& probes, const std::string
         double aPrev = 0;
         for (const auto& r : rows) {
             const Segment& s = r.segment;
-            value << "<line x1=\"" << X(s.tIn) << "\" y1=\"" << YV(s.sIn) << "\" x2=\""
-                  << X(s.tOut) << "\" y2=\"" << YV(s.sOut) << "\"/>";
+            value << "<line x1=\"" << X(s.tIn) << "\" y1=\"" << YV(s.sIn) << "\" x2=\"" << X(s.tOut)
+                  << "\" y2=\"" << YV(s.sOut) << "\"/>";
             alpha << X(s.tIn) << "," << YA(s.alpha) << " " << X(s.tOut) << "," << YA(s.alpha)
                   << " ";
             acc << X(s.tIn) << "," << YA(aPrev) << " " << X(s.tOut) << "," << YA(r.alphaAfter)
@@ -243,8 +253,8 @@ void writePixelProbeSvg(const std::vector<PixelProbe>& probes, const std::string
 }
 
 std::vector<float> probeCell(const AlgorithmRegistry& registry, const std::string& algorithm,
-                             const Scene& scene, const Camera& camera,
-                             const RenderOptions& options, int64_t cell) {
+                             const Scene& scene, const Camera& camera, const RenderOptions& options,
+                             int64_t cell) {
     const AlgorithmInfo& info = requireBuilt(registry, algorithm);
     StreamRequest sr;
     sr.probeCell = cell;

@@ -24,10 +24,10 @@ namespace dvrx::crossval {
 /// One row of a pixel probe.
 struct ProbeRow {
     Segment segment;
-    glm::ivec3 ijk{-1};          ///< cell (i, j, k)
-    double w = 0;                ///< T_before·α_k
-    double alphaAfter = 0;       ///< accumulated A after this segment
-    glm::dvec3 colorAfter{0.0};  ///< accumulated premultiplied C after it
+    glm::ivec3 ijk{-1};         ///< cell (i, j, k)
+    double w = 0;               ///< T_before·α_k
+    double alphaAfter = 0;      ///< accumulated A after this segment
+    glm::dvec3 colorAfter{0.0}; ///< accumulated premultiplied C after it
 };
 
 /// One algorithm's segment list for one pixel.
@@ -40,8 +40,8 @@ struct PixelProbe {
 /// Render with `algorithm` and keep the segments of pixel (x, y) only (front to back). The
 /// whole image is rendered; the options' thread count applies (1 for a replay).
 PixelProbe probePixel(const AlgorithmRegistry& registry, const std::string& algorithm,
-                      const Scene& scene, const Camera& camera, const RenderOptions& options,
-                      int x, int y);
+                      const Scene& scene, const Camera& camera, const RenderOptions& options, int x,
+                      int y);
 
 /// Fill ijk, w, accumulated A and C from a front-to-back list.
 PixelProbe makePixelProbe(const Grid& grid, const std::string& algorithm, int x, int y,
@@ -59,7 +59,7 @@ void writePixelProbeSvg(const std::vector<PixelProbe>& probes, const std::string
 
 /// The data probe: w of cell `cell` to every pixel for `algorithm` (row-major).
 std::vector<float> probeCell(const AlgorithmRegistry& registry, const std::string& algorithm,
-                             const Scene& scene, const Camera& camera,
-                             const RenderOptions& options, int64_t cell);
+                             const Scene& scene, const Camera& camera, const RenderOptions& options,
+                             int64_t cell);
 
 } // namespace dvrx::crossval

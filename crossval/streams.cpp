@@ -69,8 +69,8 @@ SegmentStreams::SegmentStreams(int width, int height, const StreamRequest& reque
                                bool frontToBack)
     : m_width(width), m_height(height), m_request(request), m_frontToBack(frontToBack) {
     const size_t n = size_t(width) * size_t(height);
-    const bool reducing = request.contributions || request.contributionVolume ||
-                          request.probeCell >= 0;
+    const bool reducing =
+        request.contributions || request.contributionVolume || request.probeCell >= 0;
     m_buffer = request.keepSegments || (reducing && !frontToBack);
     if (m_buffer) {
         m_rays.width = width;

@@ -12,6 +12,10 @@ seconds=${2:-60}
 jobs=${3:-2}
 shift 3 || true
 targets=("$@")
+# FUZZ_RUNS=N (the short pass of `make test`): seed 1 and N inputs per target, so that the run is
+# the same on every machine; SECONDS still bounds it. Unset: run for SECONDS with a random seed.
+fixed=()
+[ -n "${FUZZ_RUNS:-}" ] && fixed=(-seed=1 -runs="$FUZZ_RUNS")
 [ ${#targets[@]} -gt 0 ] || targets=(scene tf raw nrrd metaimage nifti vtk)
 
 rm -rf "$build/corpus"
@@ -21,11 +25,16 @@ mkdir -p "$build/artifacts" "$build/logs"
 run_one() {
     local t=$1 build=$2 seconds=$3
     local found="$build/corpus-found/$t" seeds="$build/corpus/$t" log="$build/logs/$t.log"
+    # The fixed pass starts from the seeds alone, as on a clean clone.
+    if [ -n "$FUZZ_FIXED" ]; then
+        found="$build/corpus-fixed/$t"
+        rm -rf "$found"
+    fi
     mkdir -p "$found" "$seeds"
     local start=$SECONDS
     # -timeout: one input taking over 10 s is a hang; -rss_limit_mb: the targets load with
     # maxVoxels 2^20, so 2 GiB means a limit was bypassed. stdin is closed: nothing may read it.
-    "$build/fuzz/${t}_fuzz" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    "$build/fuzz/${t}_fuzz" ${FUZZ_FIXED:-} -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
         -print_final_stats=1 -artifact_prefix="$build/artifacts/$t-" "$found" "$seeds" \
         </dev/null >"$log" 2>&1
     local rc=$?
@@ -44,6 +53,7 @@ run_one() {
     return $rc
 }
 export -f run_one
+export FUZZ_FIXED="${fixed[*]:-}"
 
 printf '%s\n' "${targets[@]}" |
     xargs -P "$jobs" -I{} bash -c 'run_one "$@"' _ {} "$build" "$seconds"

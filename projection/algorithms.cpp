@@ -7,24 +7,22 @@ namespace dvrx::projection {
 void registerAlgorithms(AlgorithmRegistry& registry) {
     for (SegmentModel m : {SegmentModel::Gouraud, SegmentModel::FaceData, SegmentModel::FaceColor,
                            SegmentModel::Texture}) {
-        registry.provide(modelName(m),
-                         [m](const Scene& scene, const Camera& camera,
-                                    const RenderOptions& opt) {
-                             ProjectionOptions p;
-                             p.model = m;
-                             p.order = opt.backToFront ? Order::BackToFront : Order::FrontToBack;
-                             if (!opt.segmentVisitor)
-                                 return renderProjection(scene, camera, opt, p);
-                             // The projection basis streamed as SegmentRecords (SPEC §5): one
-                             // per fragment, cell by cell in visibility order.
-                             const auto& visit = opt.segmentVisitor;
-                             const FragmentVisitor forward = [&visit](const Fragment& f) {
-                                 visit(SegmentRecord{f.x, f.y,
-                                                     Segment{f.cell, f.tIn, f.tOut, f.sIn, f.sOut,
-                                                             f.alpha, f.color}});
-                             };
-                             return renderProjection(scene, camera, opt, p, forward);
-                         });
+        registry.provide(
+            modelName(m), [m](const Scene& scene, const Camera& camera, const RenderOptions& opt) {
+                ProjectionOptions p;
+                p.model = m;
+                p.order = opt.backToFront ? Order::BackToFront : Order::FrontToBack;
+                if (!opt.segmentVisitor)
+                    return renderProjection(scene, camera, opt, p);
+                // The projection basis streamed as SegmentRecords (SPEC §5): one
+                // per fragment, cell by cell in visibility order.
+                const auto& visit = opt.segmentVisitor;
+                const FragmentVisitor forward = [&visit](const Fragment& f) {
+                    visit(SegmentRecord{
+                        f.x, f.y, Segment{f.cell, f.tIn, f.tOut, f.sIn, f.sOut, f.alpha, f.color}});
+                };
+                return renderProjection(scene, camera, opt, p, forward);
+            });
     }
 }
 

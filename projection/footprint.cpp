@@ -6,7 +6,9 @@
 namespace dvrx::projection {
 namespace {
 
-double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
+double cross2(glm::dvec2 a, glm::dvec2 b) {
+    return a.x * b.y - a.y * b.x;
+}
 
 double signedArea(const glm::dvec2* p, int n) {
     double a = 0.0;

@@ -37,11 +37,11 @@ inline int faceCorner(int axis, int side, int iu, int iv) {
 
 struct FaceQuad {
     int face = -1;
-    std::array<int, 4> corner{};      ///< cyclic: (0,0) (1,0) (1,1) (0,1) in (u, v)
+    std::array<int, 4> corner{};             ///< cyclic: (0,0) (1,0) (1,1) (0,1) in (u, v)
     std::array<int, 4> edgeFrom{}, edgeTo{}; ///< canonical endpoints (corner ids) of each edge
-    std::array<double, 4> inside{};   ///< +1 / −1: the sign of E on the inside of the edge
-    std::array<bool, 4> owned{};      ///< whether E = 0 counts as inside
-    bool valid = false;               ///< false when the projection is degenerate
+    std::array<double, 4> inside{};          ///< +1 / −1: the sign of E on the inside of the edge
+    std::array<bool, 4> owned{};             ///< whether E = 0 counts as inside
+    bool valid = false;                      ///< false when the projection is degenerate
 };
 
 struct FootprintPolygon {

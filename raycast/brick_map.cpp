@@ -1,4 +1,5 @@
 #include "raycast/brick_map.h"
+#include "raycast/infinity.h"
 
 #include <algorithm>
 #include <chrono>
@@ -14,8 +15,6 @@
 
 namespace dvrx::raycast {
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// What the user-geometry callbacks need: Embree passes our context pointer through, so the
 /// exact float64 ray travels with the float32 one (Embree's float ray only drives the BVH).

@@ -1,4 +1,5 @@
 #include "raycast/cell_walk.h"
+#include "raycast/infinity.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +9,7 @@
 #include "core/ray_box.h"
 
 namespace dvrx::raycast {
-namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
-}
+namespace {}
 
 CellWalk::CellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir, const BrickMap* bricks)
     : m_grid(grid), m_bricks(bricks), m_o(originRel), m_d(dir), m_invSpacing(1.0 / grid.spacing()) {

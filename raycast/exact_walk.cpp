@@ -1,4 +1,5 @@
 #include "raycast/exact_walk.h"
+#include "raycast/infinity.h"
 
 #include "core/ray_box.h"
 
@@ -7,9 +8,7 @@
 #include <limits>
 
 namespace dvrx::raycast {
-namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
-}
+namespace {}
 
 ExactCellWalk::ExactCellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir)
     : m_grid(grid), m_o(originRel), m_d(dir) {

@@ -1,4 +1,5 @@
 #include "raycast/ray_caster.h"
+#include "raycast/infinity.h"
 
 #include <algorithm>
 #include <atomic>
@@ -16,8 +17,6 @@
 
 namespace dvrx::raycast {
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// Trilinear interpolation of classified corner samples (colour and σ separately).
 TfSample trilinearSample(const CellCorners<TfSample>& c, glm::dvec3 p) {

@@ -65,7 +65,7 @@ TEST_CASE("imageError pools RMS over RGBA and keeps the max per channel", "[apps
         a.addChannel(c, 0.5f);
         b.addChannel(c, 0.5f);
     }
-    (*b.find("R"))[1] = 0.75f;  // one of 8 values off by 0.25
+    (*b.find("R"))[1] = 0.75f; // one of 8 values off by 0.25
     a.addChannel("ncells", 3.0f);
     b.addChannel("ncells", 3.0f);
     (*b.find("ncells"))[0] = 5.0f;
@@ -106,15 +106,13 @@ TEST_CASE("observed orders of convergence match the documented ones", "[apps][be
     opt.threads = 2;
     opt.cells = {8, 16, 32};
     const Scene scene = convergenceScene(16, opt.width, opt.height);
-    const auto series = runConvergence(testRegistry(), scene,
-                                       [&](int cells) {
-                                           return convergenceScene(cells, opt.width, opt.height);
-                                       },
-                                       opt);
+    const auto series = runConvergence(
+        testRegistry(), scene,
+        [&](int cells) { return convergenceScene(cells, opt.width, opt.height); }, opt);
     int checked = 0;
     for (const ConvergenceSeries& s : series) {
-        INFO(s.algorithm << " refined in " << s.parameter << ": observed " << s.fit.slope
-                         << " (R² " << s.fit.r2 << "), documented " << s.documentedOrder << " ("
+        INFO(s.algorithm << " refined in " << s.parameter << ": observed " << s.fit.slope << " (R² "
+                         << s.fit.r2 << "), documented " << s.documentedOrder << " ("
                          << s.documentedIn << ")");
         std::string points;
         for (size_t i = 0; i < s.error.size(); ++i)
@@ -131,7 +129,7 @@ TEST_CASE("observed orders of convergence match the documented ones", "[apps][be
     CHECK(checked >= 3);
 }
 
-TEST_CASE("dvrx bench writes CSV, JSON and plots; bad input exits 2", "[apps][bench][cli]") {
+TEST_CASE("dvrx bench writes CSV, JSON and plots, and bad input exits 2", "[apps][bench][cli]") {
     using namespace dvrx::test;
     const auto dir = scratchDir("bench");
     writeText(dir / "s.json", R"({
@@ -144,7 +142,8 @@ TEST_CASE("dvrx bench writes CSV, JSON and plots; bad input exits 2", "[apps][be
     const auto out = dir / "out";
     const CommandResult r = runDvrx("bench " + (dir / "s.json").string() +
                                     " --algos ray-regular,ray-face-data --steps 0.5,0.25 "
-                                    "--threads 1,2 --repeat 2 --quiet -o " + out.string());
+                                    "--threads 1,2 --repeat 2 --quiet -o " +
+                                    out.string());
     INFO(r.err);
     REQUIRE(r.exitCode == 0);
     for (const char* f : {"bench.csv", "bench.json", "error_vs_time.svg", "speedup.svg"})
@@ -160,8 +159,13 @@ TEST_CASE("dvrx bench writes CSV, JSON and plots; bad input exits 2", "[apps][be
     const std::string csv = readText(out / "bench.csv");
     CHECK(csv.rfind("source,algorithm,", 0) == 0);
 
-    CHECK(runDvrx("bench " + (dir / "s.json").string() + " --algos nope -o " + out.string()).exitCode == 2);
-    CHECK(runDvrx("bench " + (dir / "s.json").string() + " --repeat 0 -o " + out.string()).exitCode == 2);
-    CHECK(runDvrx("bench " + (dir / "s.json").string() + " --threads 1.5 -o " + out.string()).exitCode == 2);
-    CHECK(runDvrx("bench " + (dir / "s.json").string() + " -o " + (dir / "no" / "such").string()).exitCode == 2);
+    CHECK(runDvrx("bench " + (dir / "s.json").string() + " --algos nope -o " + out.string())
+              .exitCode == 2);
+    CHECK(
+        runDvrx("bench " + (dir / "s.json").string() + " --repeat 0 -o " + out.string()).exitCode ==
+        2);
+    CHECK(runDvrx("bench " + (dir / "s.json").string() + " --threads 1.5 -o " + out.string())
+              .exitCode == 2);
+    CHECK(runDvrx("bench " + (dir / "s.json").string() + " -o " + (dir / "no" / "such").string())
+              .exitCode == 2);
 }

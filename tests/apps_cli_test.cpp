@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kGoodTf = R"("transfer_function": {"points": [[0, 1, 1, 1, 0.0], [1, 1, 0.5, 0.2, 2.0]]})";
+const char* kGoodTf =
+    R"("transfer_function": {"points": [[0, 1, 1, 1, 0.0], [1, 1, 0.5, 0.2, 2.0]]})";
 
 std::string sceneText(const std::string& volume, const std::string& extra = "",
                       const std::string& tf = kGoodTf) {
@@ -31,9 +32,9 @@ const std::string kRampVolume =
 
 struct BadCase {
     std::string name;
-    std::string scene;                   ///< scene text ("" → use args only)
-    std::string extraArgs;               ///< added to the command line
-    std::vector<std::string> mustMention;///< substrings the message must contain
+    std::string scene;                    ///< scene text ("" → use args only)
+    std::string extraArgs;                ///< added to the command line
+    std::vector<std::string> mustMention; ///< substrings the message must contain
 };
 
 void writeBytes(const fs::path& p, size_t n) {
@@ -47,56 +48,72 @@ void writeBytes(const fs::path& p, size_t n) {
 TEST_CASE("every bad-input class gives exit 2, a message with file/field/value, no output",
           "[apps][badinput]") {
     const fs::path dir = scratchDir("badinput");
-    writeBytes(dir / "vol.raw", 4 * 4 * 4);     // 64 bytes: right for 4³ uint8
-    writeBytes(dir / "short.raw", 4 * 4 * 3);   // truncated for 4³
+    writeBytes(dir / "vol.raw", 4 * 4 * 4);   // 64 bytes: right for 4³ uint8
+    writeBytes(dir / "short.raw", 4 * 4 * 3); // truncated for 4³
     const std::vector<BadCase> cases = {
         {"missing scene file", "", "", {"nope.json"}},
         {"malformed JSON", "{\"volume\": [1, 2,", "", {"scene.json", "JSON"}},
         {"unknown key", sceneText(kRampVolume, ",\n  \"colour\": 1"), "", {"scene.json", "colour"}},
         {"nested unknown key",
-         sceneText(R"({"generator": "ramp", "dims": [4,4,4], "parms": {}})"), "",
+         sceneText(R"({"generator": "ramp", "dims": [4,4,4], "parms": {}})"),
+         "",
          {"scene.json", "parms"}},
         {"missing volume file",
-         sceneText(R"({"file": "absent.raw", "dims": [4,4,4], "dtype": "uint8"})"), "",
+         sceneText(R"({"file": "absent.raw", "dims": [4,4,4], "dtype": "uint8"})"),
+         "",
          {"absent.raw"}},
         {"truncated file",
-         sceneText(R"({"file": "short.raw", "dims": [4,4,4], "dtype": "uint8"})"), "",
+         sceneText(R"({"file": "short.raw", "dims": [4,4,4], "dtype": "uint8"})"),
+         "",
          {"short.raw"}},
         {"dims do not match the byte size",
-         sceneText(R"({"file": "vol.raw", "dims": [4,4,2], "dtype": "uint8"})"), "",
+         sceneText(R"({"file": "vol.raw", "dims": [4,4,2], "dtype": "uint8"})"),
+         "",
          {"vol.raw", "dims"}},
         {"overflowing dims",
-         sceneText(R"({"file": "vol.raw", "dims": [4294967295, 4294967295, 4294967295], "dtype": "uint8"})"),
-         "", {"dims"}},
+         sceneText(
+             R"({"file": "vol.raw", "dims": [4294967295, 4294967295, 4294967295], "dtype": "uint8"})"),
+         "",
+         {"dims"}},
         {"unknown dtype",
-         sceneText(R"({"file": "vol.raw", "dims": [4,4,4], "dtype": "uint7"})"), "",
+         sceneText(R"({"file": "vol.raw", "dims": [4,4,4], "dtype": "uint7"})"),
+         "",
          {"dtype", "uint7"}},
         {"unsorted TF points",
          sceneText(kRampVolume, "",
                    R"("transfer_function": {"points": [[1, 1, 1, 1, 0.5], [0, 1, 1, 1, 0.5]]})"),
-         "", {"scene.json", "transfer_function.points[1]"}},
+         "",
+         {"scene.json", "transfer_function.points[1]"}},
         {"negative TF point",
          sceneText(kRampVolume, "",
                    R"("transfer_function": {"points": [[0, 1, 1, 1, -0.5], [1, 1, 1, 1, 0.5]]})"),
-         "", {"scene.json", "transfer_function.points[0]", "-0.5"}},
+         "",
+         {"scene.json", "transfer_function.points[0]", "-0.5"}},
         {"degenerate camera",
          "{\"volume\": " + kRampVolume + ", " + kGoodTf +
              R"(, "camera": {"eye": [0,0,10], "center": [0,0,0], "up": [0,0,1], "width": 4},
                 "image": {"width": 8, "height": 8}, "threshold": 0.1})",
-         "", {"scene.json", "camera.up"}},
+         "",
+         {"scene.json", "camera.up"}},
         {"zero image size",
          "{\"volume\": " + kRampVolume + ", " + kGoodTf +
              R"(, "camera": {"azimuth": 0}, "image": {"width": 0, "height": 8}, "threshold": 0.1})",
-         "", {"scene.json", "image.width", "0"}},
+         "",
+         {"scene.json", "image.width", "0"}},
         {"threshold above 1 in the scene",
          "{\"volume\": " + kRampVolume + ", " + kGoodTf +
              R"(, "camera": {"azimuth": 0}, "image": {"width": 8, "height": 8}, "threshold": 1.5})",
-         "", {"scene.json", "threshold", "1.5"}},
-        {"threshold 0 on the command line", sceneText(kRampVolume), "--threshold 0",
+         "",
+         {"scene.json", "threshold", "1.5"}},
+        {"threshold 0 on the command line",
+         sceneText(kRampVolume),
+         "--threshold 0",
          {"--threshold", "0"}},
         {"zero size on the command line", sceneText(kRampVolume), "--size 0x8", {"--size", "0x8"}},
         {"unknown algorithm", sceneText(kRampVolume), "--algo ray-magic", {"--algo", "ray-magic"}},
-        {"output folder missing", sceneText(kRampVolume), "-o " + (dir / "no/such/out.exr").string(),
+        {"output folder missing",
+         sceneText(kRampVolume),
+         "-o " + (dir / "no/such/out.exr").string(),
          {"-o", "does not exist"}},
     };
     for (const auto& c : cases) {
@@ -106,11 +123,13 @@ TEST_CASE("every bad-input class gives exit 2, a message with file/field/value, 
         if (!c.scene.empty())
             writeText(scene, c.scene);
         const fs::path out = dir / "out.exr";
-        const std::string sceneArg = c.scene.empty() ? (dir / "nope.json").string() : scene.string();
+        const std::string sceneArg =
+            c.scene.empty() ? (dir / "nope.json").string() : scene.string();
         std::string args = "render '" + sceneArg + "' ";
         if (c.extraArgs.find("--algo") == std::string::npos)
             args += "--algo ray-exact ";
-        args += c.extraArgs.find("-o ") == 0 ? c.extraArgs : "-o '" + out.string() + "' " + c.extraArgs;
+        args +=
+            c.extraArgs.find("-o ") == 0 ? c.extraArgs : "-o '" + out.string() + "' " + c.extraArgs;
         const CommandResult r = runDvrx(args);
         INFO("stderr: " << r.err);
         CHECK(r.exitCode == 2);
@@ -133,9 +152,9 @@ TEST_CASE("dvrx list names all nine algorithms and marks the unbuilt ones", "[ap
     const auto j = nlohmann::json::parse(js.out);
     REQUIRE(j["algorithms"].size() == 9);
     size_t i = 0;
-    for (const char* name : {"ray-exact", "ray-face-data", "ray-face-color", "ray-regular",
-                             "ray-regular-color", "proj-gouraud", "proj-face-data",
-                             "proj-face-color", "proj-texture"}) {
+    for (const char* name :
+         {"ray-exact", "ray-face-data", "ray-face-color", "ray-regular", "ray-regular-color",
+          "proj-gouraud", "proj-face-data", "proj-face-color", "proj-texture"}) {
         INFO(name);
         CHECK(j["algorithms"][i]["name"] == name);
         // The text line of this algorithm carries the mark exactly when it is not built.
@@ -147,10 +166,11 @@ TEST_CASE("dvrx list names all nine algorithms and marks the unbuilt ones", "[ap
         ++i;
     }
     CHECK(j["algorithms"][0]["built"] == true); // ray-exact, the reference, is always built
-    for (const char* gen : {"corners3", "constant", "ramp", "sphere", "marschner-lobb", "orbital",
-                            "phantom"})
+    for (const char* gen :
+         {"corners3", "constant", "ramp", "sphere", "marschner-lobb", "orbital", "phantom"})
         CHECK(r.out.find(gen) != std::string::npos);
-    for (const char* m : {"ncells", "vdist", "pdepth", "nsamples", "reached", "vmax", "vmin", "first"})
+    for (const char* m :
+         {"ncells", "vdist", "pdepth", "nsamples", "reached", "vmax", "vmin", "first"})
         CHECK(r.out.find(m) != std::string::npos);
     CHECK(js.out.find("\"generators\"") != std::string::npos);
     const CommandResult v = runDvrx("--version");
@@ -177,13 +197,32 @@ TEST_CASE("render writes an EXR whose header shows channels and reproduction att
         return;
     }
     const fs::path headerTxt = dir / "header.txt";
-    REQUIRE(std::system(("exrheader '" + out.string() + "' > '" + headerTxt.string() + "'").c_str()) == 0);
+    REQUIRE(std::system(
+                ("exrheader '" + out.string() + "' > '" + headerTxt.string() + "'").c_str()) == 0);
     const std::string h = readText(headerTxt);
-    for (const char* s : {"R, 32-bit floating-point", "A, 32-bit floating-point", "ncells, 32-bit",
-                          "vdist", "pdepth", "nsamples", "reached", "vmax", "vmin", "first",
-                          "zip", "dvrx:version", "dvrx:algorithm", "ray-exact", "dvrx:volumeSha256",
-                          "dvrx:dims", "dvrx:spacing", "dvrx:transferFunction", "dvrx:camera",
-                          "dvrx:threshold", "dvrx:threads", "dvrx:timeRenderSeconds", "dvrx:command"})
+    for (const char* s : {"R, 32-bit floating-point",
+                          "A, 32-bit floating-point",
+                          "ncells, 32-bit",
+                          "vdist",
+                          "pdepth",
+                          "nsamples",
+                          "reached",
+                          "vmax",
+                          "vmin",
+                          "first",
+                          "zip",
+                          "dvrx:version",
+                          "dvrx:algorithm",
+                          "ray-exact",
+                          "dvrx:volumeSha256",
+                          "dvrx:dims",
+                          "dvrx:spacing",
+                          "dvrx:transferFunction",
+                          "dvrx:camera",
+                          "dvrx:threshold",
+                          "dvrx:threads",
+                          "dvrx:timeRenderSeconds",
+                          "dvrx:command"})
         CHECK(h.find(s) != std::string::npos);
     fs::remove_all(dir);
 }
@@ -196,7 +235,8 @@ TEST_CASE("metrics none writes the image alone", "[apps]") {
                                     "' --metrics none --quiet -o '" + out.string() + "'");
     REQUIRE(r.exitCode == 0);
     if (std::system("command -v exrheader >/dev/null 2>&1") == 0) {
-        std::system(("exrheader '" + out.string() + "' > '" + (dir / "h.txt").string() + "'").c_str());
+        std::system(
+            ("exrheader '" + out.string() + "' > '" + (dir / "h.txt").string() + "'").c_str());
         const std::string h = readText(dir / "h.txt");
         CHECK(h.find("R, 32-bit") != std::string::npos);
         CHECK(h.find("ncells") == std::string::npos);

@@ -25,7 +25,8 @@ fs::path writeTinyScene(const fs::path& dir) {
     const nlohmann::json j = {
         {"volume", {{"generator", "marschner-lobb"}, {"dims", {10, 9, 8}}}},
         {"transfer_function",
-         {{"points", {{0.0, 0.2, 0.4, 1.0, 0.0}, {0.5, 1.0, 0.6, 0.2, 1.5}, {1.0, 1.0, 1.0, 1.0, 3.0}}}}},
+         {{"points",
+           {{0.0, 0.2, 0.4, 1.0, 0.0}, {0.5, 1.0, 0.6, 0.2, 1.5}, {1.0, 1.0, 1.0, 1.0, 3.0}}}}},
         {"camera", {{"azimuth", 30}, {"elevation", 20}}},
         {"image", {{"width", 24}, {"height", 20}}},
         {"threshold", 0.2},
@@ -35,7 +36,9 @@ fs::path writeTinyScene(const fs::path& dir) {
     return p;
 }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) {
+    return "'" + p.string() + "'";
+}
 
 bool sceneNeedsSharedData(const fs::path& scene) {
     const auto j = nlohmann::json::parse(test::readText(scene));
@@ -45,7 +48,8 @@ bool sceneNeedsSharedData(const fs::path& scene) {
 /// Cells of a scene's volume as its file says (0 when it does not say).
 int64_t sceneCells(const fs::path& scene) {
     const auto v = nlohmann::json::parse(test::readText(scene)).at("volume");
-    const auto& dims = v.contains("subvolume") ? v["subvolume"].at("dims") : v.value("dims", nlohmann::json());
+    const auto& dims =
+        v.contains("subvolume") ? v["subvolume"].at("dims") : v.value("dims", nlohmann::json());
     if (!dims.is_array() || dims.size() != 3)
         return 0;
     int64_t n = 1;
@@ -167,7 +171,8 @@ TEST_CASE("compare writes every layer of SPEC 7 and diff = a - b", "[apps][cross
     for (const char* c : {"R", "G", "B", "A"})
         for (const char* l : {"a.", "b.", "diff."})
             CHECK(img.find(std::string(l) + c) != nullptr);
-    for (const char* m : {"ncells", "vdist", "pdepth", "nsamples", "reached", "vmax", "vmin", "first"}) {
+    for (const char* m :
+         {"ncells", "vdist", "pdepth", "nsamples", "reached", "vmax", "vmin", "first"}) {
         const std::string name = m;
         REQUIRE(img.find(name + ".a"));
         REQUIRE(img.find(name + ".b"));
@@ -240,9 +245,11 @@ TEST_CASE("probe: identical segment lists for ray-face-data / proj-face-data, SV
           "[apps][crossval]") {
     const auto dir = test::scratchDir("probe");
     const fs::path scene = writeTinyScene(dir);
-    const test::CommandResult r = test::runDvrx(
-        "probe " + q(scene) + " --a ray-face-data --b proj-face-data --pixel 12,10 --threads 1 "
-        "--no-empty-skip --no-early-exit --json -o " + q(dir / "p.json"));
+    const test::CommandResult r =
+        test::runDvrx("probe " + q(scene) +
+                      " --a ray-face-data --b proj-face-data --pixel 12,10 --threads 1 "
+                      "--no-empty-skip --no-early-exit --json -o " +
+                      q(dir / "p.json"));
     INFO(r.out << r.err);
     REQUIRE(r.exitCode == 0);
     const auto j = nlohmann::json::parse(r.out);
@@ -279,6 +286,7 @@ TEST_CASE("probe: identical segment lists for ray-face-data / proj-face-data, SV
 
     CHECK(test::runDvrx("probe " + q(scene) + " --pixel 99,0").exitCode == 2);
     CHECK(test::runDvrx("probe " + q(scene) + " --pixel 1").exitCode == 2);
-    CHECK(test::runDvrx("probe " + q(scene) + " --cell 100,0,0 -o " + q(dir / "c.exr")).exitCode == 2);
+    CHECK(test::runDvrx("probe " + q(scene) + " --cell 100,0,0 -o " + q(dir / "c.exr")).exitCode ==
+          2);
     CHECK(test::runDvrx("probe " + q(scene)).exitCode == 2);
 }

@@ -38,7 +38,7 @@ dvrx::InputError loadError(const std::string& name, const std::string& bytes) {
 
 } // namespace
 
-TEST_CASE("fuzz nrrd: \"NRRD\" without the NRRD000x magic is refused before teem reads it",
+TEST_CASE("fuzz nrrd: a header of NRRD without the NRRD000x magic is refused before teem reads it",
           "[core][io][fuzz]") {
     // nrrd_fuzz, leak-967ead02 minimized: teem took the file for another of its formats and
     // leaked an airArray (88 + 8192 bytes) when that failed.
@@ -51,6 +51,20 @@ TEST_CASE("fuzz nrrd: \"NRRD\" without the NRRD000x magic is refused before teem
     // A plain-text table of numbers is one of teem's formats, not NRRD.
     CHECK_THAT(loadError("table.nrrd", "NRRD 1 2 3\n4 5 6\n").reason(),
                Catch::Matchers::Contains("NRRD000x magic"));
+}
+
+TEST_CASE("fuzz nrrd: a first line longer than the NRRD000x magic is refused before teem reads it",
+          "[core][io][fuzz]") {
+    // nrrd_fuzz in CI (leak-3e9aaf9d): "NRRD0004nan" and a "type:" line; teem read it as one
+    // of its other formats and leaked an airArray (88 + 4096 bytes) when that failed.
+    const std::string input("NRRD0004nan\ntype: s@gned@NRRD0004\ntype: ucahdri\nmensioY");
+    CHECK_THAT(loadError("input.nrrd", input).reason(),
+               Catch::Matchers::Contains("NRRD000x magic"));
+    CHECK_THAT(loadError("short.nrrd", "NRRD0004").reason(),
+               Catch::Matchers::Contains("NRRD000x magic"));
+    // CRLF after the magic is a NRRD header (teem reads it); the error is then about its fields.
+    CHECK_THAT(loadError("crlf.nrrd", "NRRD0004\r\ntype: float\r\n").reason(),
+               !Catch::Matchers::Contains("NRRD000x magic"));
 }
 
 TEST_CASE("fuzz tf: control values beyond the float32 range are refused", "[core][tf][fuzz]") {

@@ -141,7 +141,7 @@ TEST_CASE("marschner-lobb matches the closed form at known points", "[core][gene
     CHECK(h.value(0, 0, 2) == Approx(0.0).margin(1e-7));
 }
 
-TEST_CASE("orbital spans [0, 255]; phantom is CT-like in [0, 1]", "[core][generators]") {
+TEST_CASE("orbital spans 0 to 255, phantom is CT-like in 0 to 1", "[core][generators]") {
     const Grid o = generateVolume("orbital", std::nullopt, json(), {}, {});
     REQUIRE(o.dims() == glm::ivec3(64));
     auto [olo, ohi] = o.valueRange();

@@ -101,7 +101,7 @@ TEST_CASE("metrics: a ray that never reaches the threshold counts the whole chor
     CHECK(m[Metric::First] == 0.0);
 }
 
-TEST_CASE("metrics: a miss gives 0 everywhere and first = -1; no NaN", "[core][metrics]") {
+TEST_CASE("metrics: a miss gives 0 everywhere and first = -1, no NaN", "[core][metrics]") {
     MetricAccumulator acc(0.06);
     acc.beginRay(0.0);
     const PixelMetrics m = acc.finish(0.0);

@@ -63,7 +63,7 @@ std::vector<double> cuts(const RegularSamples& s, std::mt19937_64& rng) {
 
 } // namespace
 
-TEST_CASE("the parts of the samples tile [tEntry, tExit]", "[core][regular]") {
+TEST_CASE("the parts of the samples tile the chord from tEntry to tExit", "[core][regular]") {
     for (const Case& c : cases()) {
         const RegularSamples s = make(c);
         INFO("h " << c.h << " q " << c.q << " d·f " << c.df << " chord " << c.t0 << " " << c.t1);

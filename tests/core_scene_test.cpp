@@ -247,7 +247,7 @@ TEST_CASE("zero or too large image sizes are rejected", "[core][scene]") {
     CHECK(e.value() == "32x24");
 }
 
-TEST_CASE("threshold must lie in (0, 1]", "[core][scene]") {
+TEST_CASE("threshold must lie in the interval from 0 (open) to 1 (closed)", "[core][scene]") {
     for (double t : {0.0, 1.5, -0.1}) {
         json s = baseScene();
         s["threshold"] = t;

@@ -10,7 +10,8 @@
 using namespace dvrx;
 
 TEST_CASE("piecewise linear evaluation and constant ends", "[core][tf]") {
-    const auto tf = TransferFunction::fromSigma({{0, 0, 0, 0, 0}, {10, 1, 0.5, 0, 2}, {20, 0, 1, 1, 0}});
+    const auto tf =
+        TransferFunction::fromSigma({{0, 0, 0, 0, 0}, {10, 1, 0.5, 0, 2}, {20, 0, 1, 1, 0}});
     CHECK(tf(-5).sigma == 0.0);
     CHECK(tf(5).sigma == Approx(1.0));
     CHECK(tf(5).g == Approx(0.25));
@@ -50,16 +51,19 @@ TEST_CASE("bad transfer functions name the point", "[core][tf]") {
         }
         return std::string("<no error>");
     };
-    CHECK(fieldOf([] { TransferFunction::fromSigma({{1, 0, 0, 0, 0}, {0, 0, 0, 0, 0}}); }) ==
-          "points[1]");
+    CHECK(fieldOf([] {
+              TransferFunction::fromSigma({{1, 0, 0, 0, 0}, {0, 0, 0, 0, 0}});
+          }) == "points[1]");
     CHECK(fieldOf([] { TransferFunction::fromSigma({{0, 0, 0, 0, -1}}); }) == "points[0]");
     CHECK(fieldOf([] { TransferFunction::fromSigma({{0, -1, 0, 0, 0}}); }) == "points[0]");
     CHECK(fieldOf([] { TransferFunction::fromSigma({{0, NAN, 0, 0, 0}}); }) == "points[0]");
     CHECK(fieldOf([] { TransferFunction::fromSigma({}); }) == "points");
-    CHECK(fieldOf([] { TransferFunction::fromAlpha({{0, 0, 0, 0, 1.5}}, 1.0); }) ==
-          "alpha_points[0]");
-    CHECK(fieldOf([] { TransferFunction::fromAlpha({{0, 0, 0, 0, 0.5}}, 0.0); }) ==
-          "unit_distance");
+    CHECK(fieldOf([] {
+              TransferFunction::fromAlpha({{0, 0, 0, 0, 1.5}}, 1.0);
+          }) == "alpha_points[0]");
+    CHECK(fieldOf([] {
+              TransferFunction::fromAlpha({{0, 0, 0, 0, 0.5}}, 0.0);
+          }) == "unit_distance");
     CHECK(fieldOf([] { TransferFunction::preset("nope", 0, 1, 1); }) == "preset");
 }
 

@@ -55,8 +55,7 @@ TEST_CASE("the contribution volume reads back with loadVolumeFile", "[crossval]"
     CHECK(back.value(ijk.x, ijk.y, ijk.z) == float(perCell[123]));
 }
 
-TEST_CASE("the isosurface of a distance field is a closed surface at that distance",
-          "[crossval]") {
+TEST_CASE("the isosurface of a distance field is a closed surface at that distance", "[crossval]") {
     ContributionVolume vol;
     vol.dims = glm::ivec3(17, 17, 17);
     vol.spacing = glm::dvec3(1.0);

@@ -30,7 +30,7 @@ TEST_CASE("channel statistics against hand-computed values", "[crossval]") {
     CHECK(judge(d, t) == Verdict::Fail);
 }
 
-TEST_CASE("identical channels: PSNR infinite, no failures; NaN fails", "[crossval]") {
+TEST_CASE("identical channels: PSNR infinite, no failures, and NaN fails", "[crossval]") {
     std::vector<float> a = {0.25f, 0.5f};
     const ChannelDiff d = compareChannel("A", a, a, 2, 0.0);
     CHECK(d.rms == 0.0);

@@ -37,7 +37,8 @@ Scene tinyScene(double az, double el, bool perspective = false) {
     nlohmann::json j = {
         {"volume", {{"generator", "marschner-lobb"}, {"dims", {9, 9, 9}}}},
         {"transfer_function",
-         {{"points", {{0.0, 0.2, 0.4, 1.0, 0.0}, {0.5, 1.0, 0.6, 0.2, 1.5}, {1.0, 1.0, 1.0, 1.0, 3.0}}}}},
+         {{"points",
+           {{0.0, 0.2, 0.4, 1.0, 0.0}, {0.5, 1.0, 0.6, 0.2, 1.5}, {1.0, 1.0, 1.0, 1.0, 3.0}}}}},
         {"camera",
          {{"projection", perspective ? "perspective" : "orthographic"},
           {"azimuth", az},
@@ -64,8 +65,8 @@ CompareRequest request(const std::string& a, const std::string& b) {
 TEST_CASE("the two bases map into each other without loss", "[crossval]") {
     const Scene scene = tinyScene(30, 20);
     const Camera camera = scene.makeCamera();
-    CompareResult r = runComparison(testRegistry(), scene, camera,
-                                    request("ray-face-data", "proj-face-data"));
+    CompareResult r =
+        runComparison(testRegistry(), scene, camera, request("ray-face-data", "proj-face-data"));
     for (const AlgorithmRun* run : {&r.a, &r.b}) {
         INFO(run->name);
         const RayBasis& rays = run->streams->rays();
@@ -160,8 +161,8 @@ TEST_CASE("every <metric>.diff is <metric>.a - <metric>.b per pixel", "[crossval
 TEST_CASE("sim.jaccard is 1 where the cell sequences are identical", "[crossval]") {
     const Scene scene = tinyScene(30, 20);
     const Camera camera = scene.makeCamera();
-    CompareResult r = runComparison(testRegistry(), scene, camera,
-                                    request("ray-face-data", "proj-face-data"));
+    CompareResult r =
+        runComparison(testRegistry(), scene, camera, request("ray-face-data", "proj-face-data"));
     const auto& jac = r.layers.channel("sim.jaccard");
     const auto& corr = r.layers.channel("sim.corr");
     const auto& cells = r.layers.channel("agree.cells");

@@ -21,20 +21,15 @@
 #include "projection/screen_mapping.h"
 #include "projection/visibility_order.h"
 #include "raycast/exact_walk.h"
+#include "tests/test_support.h"
 
 using namespace dvrx;
 using namespace dvrx::projection;
 
 namespace {
 
-Scene makeScene(Grid grid, TransferFunction tf, int w, int h) {
-    Scene s;
-    s.grid = std::move(grid);
-    s.tf = std::move(tf);
-    s.width = w;
-    s.height = h;
-    return s;
-}
+using test::makeGrid;
+using test::makeScene;
 
 Grid constantGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin, float v) {
     return Grid(dims, spacing, origin, std::vector<float>(size_t(dims.x) * dims.y * dims.z, v));
@@ -192,11 +187,15 @@ TEST_CASE("a constant field gives C = c(1 - exp(-sigma L)) with every model",
 
 TEST_CASE("front-to-back and back-to-front give the same image and metrics",
           "[projection][order]") {
-    const Grid grid = generateVolume("marschner-lobb", glm::ivec3(9, 8, 10), nlohmann::json::object(),
-                                     glm::dvec3(1.0, 1.2, 0.8), glm::dvec3(0.0));
-    const Scene scene = makeScene(
-        grid, TransferFunction::fromSigma({{0.0, 0, 0, 0, 0}, {0.4, 0.2, 0.5, 1.0, 0.0}, {0.6, 1, 0.8, 0.2, 2.0}, {1.0, 1, 1, 1, 4.0}}),
-        0, 0);
+    const Grid grid =
+        generateVolume("marschner-lobb", glm::ivec3(9, 8, 10), nlohmann::json::object(),
+                       glm::dvec3(1.0, 1.2, 0.8), glm::dvec3(0.0));
+    const Scene scene = makeScene(grid,
+                                  TransferFunction::fromSigma({{0.0, 0, 0, 0, 0},
+                                                               {0.4, 0.2, 0.5, 1.0, 0.0},
+                                                               {0.6, 1, 0.8, 0.2, 2.0},
+                                                               {1.0, 1, 1, 1, 4.0}}),
+                                  0, 0);
     RenderOptions o = plainOptions(2);
     o.metrics = MetricSet::all();
     o.threshold = 0.3;
@@ -223,10 +222,13 @@ TEST_CASE("front-to-back and back-to-front give the same image and metrics",
 }
 
 TEST_CASE("one thread and several threads give bit-identical output", "[projection][threads]") {
-    const Grid grid = generateVolume("marschner-lobb", glm::ivec3(12, 12, 12), nlohmann::json::object(),
-                                     std::nullopt, std::nullopt);
-    const Scene scene = makeScene(
-        grid, TransferFunction::fromSigma({{0.0, 0, 0, 0, 0}, {0.5, 1, 0.5, 0.2, 1.5}, {1.0, 1, 1, 1, 3.0}}), 0, 0);
+    const Grid grid = generateVolume("marschner-lobb", glm::ivec3(12, 12, 12),
+                                     nlohmann::json::object(), std::nullopt, std::nullopt);
+    const Scene scene =
+        makeScene(grid,
+                  TransferFunction::fromSigma(
+                      {{0.0, 0, 0, 0, 0}, {0.5, 1, 0.5, 0.2, 1.5}, {1.0, 1, 1, 1, 3.0}}),
+                  0, 0);
     RenderOptions o1 = plainOptions(1), o4 = plainOptions(4);
     o1.metrics = o4.metrics = MetricSet::all();
     for (SegmentModel m : {SegmentModel::FaceData, SegmentModel::FaceColor, SegmentModel::Texture,
@@ -250,9 +252,11 @@ TEST_CASE("skipping transparent cells keeps ncells, vdist, pdepth and colour exa
                                      std::nullopt, std::nullopt);
     const auto [lo, hi] = grid.valueRange();
     const double mid = 0.5 * (lo + hi);
-    const Scene scene = makeScene(
-        grid, TransferFunction::fromSigma({{lo, 1, 1, 1, 0.8}, {mid, 1, 0.5, 0, 0.0}, {hi, 0, 0, 0, 0.0}}),
-        0, 0);
+    const Scene scene =
+        makeScene(grid,
+                  TransferFunction::fromSigma(
+                      {{lo, 1, 1, 1, 0.8}, {mid, 1, 0.5, 0, 0.0}, {hi, 0, 0, 0, 0.0}}),
+                  0, 0);
     RenderOptions on = plainOptions(2), off = plainOptions(2);
     on.metrics = off.metrics = MetricSet::parse("ncells,vdist,pdepth,nsamples,reached,first");
     on.threshold = off.threshold = 0.2;
@@ -285,8 +289,8 @@ TEST_CASE("perspective visibility order holds with the eye inside one or two sla
           "[projection][order]") {
     const Grid grid = constantGrid({7, 6, 5}, {1, 1, 1}, {0, 0, 0}, 0.f);
     // Eyes level with the volume on zero, one and two axes.
-    for (const glm::dvec3 eye : {glm::dvec3(-3, -2, -4), glm::dvec3(2.5, -3, 9), glm::dvec3(3.0, 2.5, -6),
-                                 glm::dvec3(9, 4.0, 2.0)}) {
+    for (const glm::dvec3 eye : {glm::dvec3(-3, -2, -4), glm::dvec3(2.5, -3, 9),
+                                 glm::dvec3(3.0, 2.5, -6), glm::dvec3(9, 4.0, 2.0)}) {
         INFO("eye " << eye.x << "," << eye.y << "," << eye.z);
         for (Order order : {Order::FrontToBack, Order::BackToFront}) {
             const VisibilityOrder vo = VisibilityOrder::perspective(grid, eye, order);
@@ -372,13 +376,15 @@ TEST_CASE("fill rule: a ray along a shared face belongs to the higher cell", "[p
                 std::vector<int64_t> got;
                 for (const Fragment& f : log.perPixel[size_t(y) * size + size_t(x)])
                     got.push_back(f.cell);
-                INFO("pixel " << x << "," << y << " origin " << ray.origin.x << "," << ray.origin.y);
+                INFO("pixel " << x << "," << y << " origin " << ray.origin.x << ","
+                              << ray.origin.y);
                 CHECK(got == expected);
             }
     }
 }
 
-TEST_CASE("the silhouette splits into at most 7 polygons of positive area", "[projection][footprint]") {
+TEST_CASE("the silhouette splits into at most 7 polygons of positive area",
+          "[projection][footprint]") {
     const Grid grid = constantGrid({2, 2, 2}, {1, 1, 1}, {0, 0, 0}, 1.f);
     const Scene scene = makeScene(grid, TransferFunction::fromSigma({{0, 1, 1, 1, 1}}), 16, 16);
     for (const View& v : testViews()) {
@@ -399,11 +405,19 @@ TEST_CASE("the silhouette splits into at most 7 polygons of positive area", "[pr
         const glm::dvec3 eye = map.eyeRel(), f = map.forward();
         for (int a = 0; a < 3; ++a) {
             if (v.proj == Projection::Orthographic) {
-                facing.f[size_t(2 * a)] = f[a] > 0 ? Facing::Front : f[a] < 0 ? Facing::Back : Facing::EdgeOn;
-                facing.f[size_t(2 * a + 1)] = f[a] < 0 ? Facing::Front : f[a] > 0 ? Facing::Back : Facing::EdgeOn;
+                facing.f[size_t(2 * a)] = f[a] > 0   ? Facing::Front
+                                          : f[a] < 0 ? Facing::Back
+                                                     : Facing::EdgeOn;
+                facing.f[size_t(2 * a + 1)] = f[a] < 0   ? Facing::Front
+                                              : f[a] > 0 ? Facing::Back
+                                                         : Facing::EdgeOn;
             } else {
-                facing.f[size_t(2 * a)] = eye[a] < 0 ? Facing::Front : eye[a] > 0 ? Facing::Back : Facing::EdgeOn;
-                facing.f[size_t(2 * a + 1)] = eye[a] > 1 ? Facing::Front : eye[a] < 1 ? Facing::Back : Facing::EdgeOn;
+                facing.f[size_t(2 * a)] = eye[a] < 0   ? Facing::Front
+                                          : eye[a] > 0 ? Facing::Back
+                                                       : Facing::EdgeOn;
+                facing.f[size_t(2 * a + 1)] = eye[a] > 1   ? Facing::Front
+                                              : eye[a] < 1 ? Facing::Back
+                                                           : Facing::EdgeOn;
             }
         }
         CellFootprint fp;

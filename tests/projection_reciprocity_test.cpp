@@ -44,9 +44,9 @@ struct NamedView {
 };
 
 const NamedView kViews[] = {
-    {"oblique", Projection::Orthographic, 30, 20},   {"az0", Projection::Orthographic, 0, 0},
-    {"az90", Projection::Orthographic, 90, 0},       {"el90", Projection::Orthographic, 0, 90},
-    {"persp", Projection::Perspective, 30, 20},      {"persp-az0", Projection::Perspective, 0, 0},
+    {"oblique", Projection::Orthographic, 30, 20}, {"az0", Projection::Orthographic, 0, 0},
+    {"az90", Projection::Orthographic, 90, 0},     {"el90", Projection::Orthographic, 0, 90},
+    {"persp", Projection::Perspective, 30, 20},    {"persp-az0", Projection::Perspective, 0, 0},
 };
 
 Scene sceneOf(Grid g, TransferFunction tf) {
@@ -68,8 +68,9 @@ struct PairResult {
 PairResult comparePair(const Scene& scene, const NamedView& v, const std::string& a,
                        const std::string& b, int size,
                        const MetricSet& metrics = MetricSet::all()) {
-    const Camera cam = Camera::fromOrbit(v.proj, OrbitView{v.az, v.el, 0, 1}, scene.grid.boundsLower(),
-                                         scene.grid.boundsUpper(), size, size);
+    const Camera cam =
+        Camera::fromOrbit(v.proj, OrbitView{v.az, v.el, 0, 1}, scene.grid.boundsLower(),
+                          scene.grid.boundsUpper(), size, size);
     RenderOptions o;
     o.threads = 2;
     o.metrics = metrics;
@@ -126,8 +127,9 @@ void checkPairs(const Scene& scene, const char* sceneName, int size) {
             CHECK(r.ncellsMismatch == 0);
             CHECK(r.maxOther <= 1e-4);
             // Without vmin/vmax both skip transparent space: the counts must stay exact.
-            const PairResult k = comparePair(scene, v, a, b, size,
-                                             MetricSet::parse("ncells,vdist,pdepth,nsamples,reached,first"));
+            const PairResult k =
+                comparePair(scene, v, a, b, size,
+                            MetricSet::parse("ncells,vdist,pdepth,nsamples,reached,first"));
             CHECK(k.maxRgba <= 1e-5);
             CHECK(k.ncellsMismatch == 0);
             CHECK(k.maxOther <= 1e-4);
@@ -150,9 +152,11 @@ TEST_CASE("reciprocal pairs agree on corners3", "[projection][reciprocity]") {
 }
 
 TEST_CASE("reciprocal pairs agree on a Marschner-Lobb field", "[projection][reciprocity]") {
-    const Scene s = sceneOf(marschnerLobb(),
-                            TransferFunction::fromSigma({{0.0, 0, 0, 0, 0}, {0.45, 0.2, 0.5, 1.0, 0.2},
-                                                         {0.6, 1, 0.7, 0.2, 4.0}, {1.0, 1, 1, 1, 8.0}}));
+    const Scene s =
+        sceneOf(marschnerLobb(), TransferFunction::fromSigma({{0.0, 0, 0, 0, 0},
+                                                              {0.45, 0.2, 0.5, 1.0, 0.2},
+                                                              {0.6, 1, 0.7, 0.2, 4.0},
+                                                              {1.0, 1, 1, 1, 8.0}}));
     checkPairs(s, "ml", 32);
 }
 
@@ -163,18 +167,22 @@ TEST_CASE("reciprocal pairs agree on neghip", "[projection][reciprocity][data]")
     }
     VolumeFileRequest req;
     req.file = test::sharedData() / "neghip_64x64x64_uint8.raw";
-    const Scene s = sceneOf(loadVolumeFile(req),
-                            TransferFunction::fromSigma({{0, 0, 0, 0, 0}, {40, 0.1, 0.3, 1.0, 0.0},
-                                                         {90, 1.0, 0.6, 0.2, 0.08}, {255, 1, 1, 1, 0.3}}));
+    const Scene s =
+        sceneOf(loadVolumeFile(req), TransferFunction::fromSigma({{0, 0, 0, 0, 0},
+                                                                  {40, 0.1, 0.3, 1.0, 0.0},
+                                                                  {90, 1.0, 0.6, 0.2, 0.08},
+                                                                  {255, 1, 1, 1, 0.3}}));
     checkPairs(s, "neghip", 32);
 }
 
 TEST_CASE("proj-face-data equals ray-exact where the data model is exact",
           "[projection][reciprocity]") {
     // A ramp: the trilinear field is linear along every ray, so face-data integration is exact.
-    const Scene s = sceneOf(generateVolume("ramp", glm::ivec3(6, 5, 7), {{"axis", "x"}, {"v0", 0.0}, {"slope", 0.2}},
+    const Scene s = sceneOf(generateVolume("ramp", glm::ivec3(6, 5, 7),
+                                           {{"axis", "x"}, {"v0", 0.0}, {"slope", 0.2}},
                                            glm::dvec3(1.0, 1.3, 0.7), glm::dvec3(-5e5, 3.0, 0.0)),
-                            TransferFunction::fromSigma({{0.0, 0, 0, 1, 0.0}, {0.5, 1, 0.5, 0, 1.5}, {1.0, 1, 1, 1, 0.2}}));
+                            TransferFunction::fromSigma(
+                                {{0.0, 0, 0, 1, 0.0}, {0.5, 1, 0.5, 0, 1.5}, {1.0, 1, 1, 1, 0.2}}));
     for (const NamedView& v : kViews) {
         INFO("view " << v.name);
         const PairResult r = comparePair(s, v, "proj-face-data", "ray-exact", 24);

@@ -13,31 +13,15 @@
 #include "core/scene.h"
 #include "raycast/ray_caster.h"
 #include "raycast/ray_exact.h"
+#include "tests/test_support.h"
 
 using namespace dvrx;
 using namespace dvrx::raycast;
 
 namespace {
 
-Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,
-              const std::function<double(int, int, int)>& fn) {
-    std::vector<float> v(size_t(dims.x) * dims.y * dims.z);
-    for (int k = 0; k < dims.z; ++k)
-        for (int j = 0; j < dims.y; ++j)
-            for (int i = 0; i < dims.x; ++i)
-                v[size_t(i) + size_t(dims.x) * (size_t(j) + size_t(dims.y) * k)] =
-                    float(fn(i, j, k));
-    return Grid(dims, spacing, origin, std::move(v));
-}
-
-Scene makeScene(Grid g, TransferFunction tf, int w, int h) {
-    Scene s;
-    s.grid = std::move(g);
-    s.tf = std::move(tf);
-    s.width = w;
-    s.height = h;
-    return s;
-}
+using test::makeGrid;
+using test::makeScene;
 
 /// ramp in x over a 9×7×6 grid (values 0…1, exact in float32), linear TF in one piece.
 Scene rampScene(int size) {

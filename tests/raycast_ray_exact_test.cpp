@@ -19,34 +19,17 @@
 #include "raycast/exact_trace.h"
 #include "raycast/exact_walk.h"
 #include "raycast/ray_exact.h"
+#include "tests/test_support.h"
 
 using namespace dvrx;
 using namespace dvrx::raycast;
 
 namespace {
 
+using test::makeGrid;
+using test::makeScene;
+
 constexpr double kTol = 1e-9; // SPEC §4: ray-exact is a reference to ≤ 1e-9 per channel
-
-/// A grid whose vertex (i,j,k) holds fn(i, j, k).
-Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,
-              const std::function<double(int, int, int)>& fn) {
-    std::vector<float> v(size_t(dims.x) * dims.y * dims.z);
-    for (int k = 0; k < dims.z; ++k)
-        for (int j = 0; j < dims.y; ++j)
-            for (int i = 0; i < dims.x; ++i)
-                v[size_t(i) + size_t(dims.x) * (size_t(j) + size_t(dims.y) * k)] =
-                    float(fn(i, j, k));
-    return Grid(dims, spacing, origin, std::move(v));
-}
-
-Scene makeScene(Grid g, TransferFunction tf, int w, int h) {
-    Scene s;
-    s.grid = std::move(g);
-    s.tf = std::move(tf);
-    s.width = w;
-    s.height = h;
-    return s;
-}
 
 /// The ray's parameter interval inside the closed box [lo, hi] (t ≥ 0), written independently
 /// of the renderer: per axis the t of both planes, or for a ray parallel to the slab all t or

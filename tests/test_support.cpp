@@ -9,22 +9,28 @@
 
 namespace dvrx::test {
 
-std::filesystem::path sourceDir() { return DVRX_SOURCE_DIR; }
+std::filesystem::path sourceDir() {
+    return DVRX_SOURCE_DIR;
+}
 
 std::filesystem::path sharedData() {
     const char* env = std::getenv("DVRX_SHARED_DATA");
     std::filesystem::path p = env ? env : DVRX_SHARED_DATA;
     return std::filesystem::exists(p / "neghip_64x64x64_uint8.json") ? p : std::filesystem::path();
 }
-bool haveSharedData() { return !sharedData().empty(); }
+bool haveSharedData() {
+    return !sharedData().empty();
+}
 
-std::filesystem::path dvrxBinary() { return DVRX_BINARY; }
+std::filesystem::path dvrxBinary() {
+    return DVRX_BINARY;
+}
 
 std::filesystem::path scratchDir(const std::string& tag) {
     static std::atomic<int> counter{0};
-    auto p = std::filesystem::temp_directory_path() /
-             ("dvrx-test-" + tag + "-" + std::to_string(::getpid()) + "-" +
-              std::to_string(counter++));
+    auto p =
+        std::filesystem::temp_directory_path() /
+        ("dvrx-test-" + tag + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
     std::filesystem::remove_all(p);
     std::filesystem::create_directories(p);
     return p;
@@ -54,6 +60,26 @@ CommandResult runDvrx(const std::string& args) {
     r.err = readText(errFile);
     std::filesystem::remove_all(dir);
     return r;
+}
+
+Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,
+              const std::function<double(int, int, int)>& fn) {
+    std::vector<float> v(size_t(dims.x) * dims.y * dims.z);
+    for (int k = 0; k < dims.z; ++k)
+        for (int j = 0; j < dims.y; ++j)
+            for (int i = 0; i < dims.x; ++i)
+                v[size_t(i) + size_t(dims.x) * (size_t(j) + size_t(dims.y) * k)] =
+                    float(fn(i, j, k));
+    return Grid(dims, spacing, origin, std::move(v));
+}
+
+Scene makeScene(Grid grid, TransferFunction tf, int w, int h) {
+    Scene s;
+    s.grid = std::move(grid);
+    s.tf = std::move(tf);
+    s.width = w;
+    s.height = h;
+    return s;
 }
 
 } // namespace dvrx::test

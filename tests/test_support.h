@@ -3,7 +3,12 @@
 // scratch folder, and running the dvrx binary.
 
 #include <filesystem>
+#include <functional>
 #include <string>
+
+#include "core/grid.h"
+#include "core/scene.h"
+#include "core/transfer_function.h"
 
 namespace dvrx::test {
 
@@ -25,5 +30,11 @@ CommandResult runDvrx(const std::string& args);
 
 void writeText(const std::filesystem::path& p, const std::string& text);
 std::string readText(const std::filesystem::path& p);
+
+/// A grid whose vertex (i,j,k) holds fn(i, j, k).
+Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,
+              const std::function<double(int, int, int)>& fn);
+/// A scene of grid, TF and a w×h image, everything else at its default.
+Scene makeScene(Grid grid, TransferFunction tf, int w, int h);
 
 } // namespace dvrx::test
