@@ -209,4 +209,30 @@ PartialOutputs::~PartialOutputs() {
     }
 }
 
+std::vector<long long> parseInts(const std::string& text, size_t count, const std::string& option,
+                                 const std::string& what) {
+    static const std::regex re(R"(^\s*-?\d{1,12}\s*(,\s*-?\d{1,12}\s*)*$)");
+    if (!std::regex_match(text, re))
+        throw InputError("", option, text, "expected " + what);
+    std::vector<long long> v;
+    std::stringstream ss(text);
+    std::string part;
+    while (std::getline(ss, part, ','))
+        v.push_back(std::stoll(part));
+    if (v.size() != count)
+        throw InputError("", option, text, "expected " + what);
+    return v;
+}
+
+int64_t cellIdOption(const std::string& text, const Grid& grid) {
+    const auto ijk = parseInts(text, 3, "--cell", "i,j,k");
+    const glm::ivec3 cd = grid.cellDims();
+    for (int k = 0; k < 3; ++k)
+        if (ijk[size_t(k)] < 0 || ijk[size_t(k)] >= cd[k])
+            throw InputError("", "--cell", text,
+                             "outside the grid's cells (" + std::to_string(cd.x) + "x" +
+                                 std::to_string(cd.y) + "x" + std::to_string(cd.z) + ")");
+    return grid.cellId(int(ijk[0]), int(ijk[1]), int(ijk[2]));
+}
+
 } // namespace dvrx::app

@@ -78,4 +78,13 @@ private:
     std::vector<std::filesystem::path> m_paths;
 };
 
+/// `count` comma-separated integers ("3,4" for --pixel x,y); anything else is bad input naming
+/// `option` and `what` was expected.
+std::vector<long long> parseInts(const std::string& text, size_t count, const std::string& option,
+                                 const std::string& what);
+
+/// The id of the cell "i,j,k" given with --cell; bad input when it is not three integers or lies
+/// outside the grid's cells.
+int64_t cellIdOption(const std::string& text, const Grid& grid);
+
 } // namespace dvrx::app

@@ -5,6 +5,7 @@
 // algorithm's contribution-factor volume (NRRD) and, with --iso, its isosurface (glTF);
 // --report writes the HTML report and the sculpted surfaces.
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -14,10 +15,12 @@
 #include "apps/cli_common.h"
 #include "apps/commands.h"
 #include "core/error.h"
+#include "core/png_preview.h"
 #include "core/progress.h"
 #include "core/reproduction.h"
 #include "crossval/comparison.h"
 #include "crossval/contribution.h"
+#include "crossval/probe.h"
 #include "crossval/report.h"
 #include "crossval/surface.h"
 
@@ -32,6 +35,8 @@ struct CompareArgs {
     std::string contributionDir;
     std::optional<double> iso;
     std::string reportDir;
+    std::string pixel; ///< report: pixel probe at x,y (default: the pixel of the largest |ΔA|)
+    std::string cell;  ///< report: data probe of cell i,j,k
     bool noSim = false;
     bool noAgree = false;
     crossval::Tolerances tol;
@@ -65,11 +70,27 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
             if (!std::filesystem::is_directory(dir))
                 throw InputError("", name, dir, "cannot create this folder");
         }
+    for (const auto& [name, value] :
+         {std::pair{"--pixel", args.pixel}, std::pair{"--cell", args.cell}})
+        if (!value.empty() && args.reportDir.empty())
+            throw InputError("", name, value, "the probes go into the report: needs --report DIR");
     if (!(args.tol.fail >= 0) || !(args.tol.failPercent >= 0) || !(args.tol.hardFail >= 0) ||
         !(args.tol.failRelative >= 0))
         throw InputError("", "--fail", std::to_string(args.tol.fail), "tolerances must be >= 0");
 
     const Scene scene = loadScene(c.scenePath, overrides);
+    std::optional<std::array<int, 2>> probeXY;
+    if (!args.pixel.empty()) {
+        const auto xy = parseInts(args.pixel, 2, "--pixel", "x,y");
+        if (xy[0] < 0 || xy[0] >= scene.width || xy[1] < 0 || xy[1] >= scene.height)
+            throw InputError("", "--pixel", args.pixel,
+                             "outside the image (" + std::to_string(scene.width) + "x" +
+                                 std::to_string(scene.height) + ")");
+        probeXY = std::array<int, 2>{int(xy[0]), int(xy[1])};
+    }
+    std::optional<int64_t> probeCellId;
+    if (!args.cell.empty())
+        probeCellId = cellIdOption(args.cell, scene.grid);
     crossval::CompareRequest req;
     req.a = args.a.empty() ? scene.compareA : args.a;
     req.b = args.b.empty() ? scene.compareB : args.b;
@@ -184,7 +205,50 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
                 wrote(stem.string() + ".glb");
             }
         }
+        // The probes that explain the difference: the segment lists of one pixel (by default
+        // the one where |ΔA| is largest) and, when asked, one cell's contribution image.
         crossval::ReportInput in;
+        RenderOptions probeOptions = req.options;
+        probeOptions.progress = nullptr;
+        if (!probeXY)
+            for (const auto& d : summary)
+                if (d.channel == "diff.A" && d.maxAbs > 0 && d.maxX >= 0)
+                    probeXY = std::array<int, 2>{d.maxX, d.maxY};
+        if (!probeXY)
+            probeXY = std::array<int, 2>{scene.width / 2, scene.height / 2};
+        {
+            const auto [x, y] = *probeXY;
+            std::vector<crossval::PixelProbe> probes = {
+                crossval::probePixel(registry(), req.a, scene, camera, probeOptions, x, y),
+                crossval::probePixel(registry(), req.b, scene, camera, probeOptions, x, y)};
+            const auto svg = dir / "probe.pixel.svg";
+            const std::string where = "(" + std::to_string(x) + "," + std::to_string(y) + ")";
+            crossval::writePixelProbeSvg(probes, req.a + " vs " + req.b + " at pixel " + where,
+                                         svg);
+            wrote(svg);
+            in.extras.emplace_back(svg, "Pixel probe " + where +
+                                            (args.pixel.empty() ? " (largest |ΔA|)" : "") +
+                                            ": data value, α_k and accumulated A along the ray");
+            j["probe_pixel"] = crossval::pixelProbeJson(probes, 1e-9);
+        }
+        if (probeCellId) {
+            LayeredImage cellImg(scene.width, scene.height);
+            cellImg.addChannel("a.w") =
+                crossval::probeCell(registry(), req.a, scene, camera, probeOptions, *probeCellId);
+            cellImg.addChannel("b.w") =
+                crossval::probeCell(registry(), req.b, scene, camera, probeOptions, *probeCellId);
+            for (const char* role : {"a", "b"}) {
+                MetricPngOptions mo;
+                mo.map = ColorMapKind::Viridis;
+                mo.title = std::string(role == std::string("a") ? req.a : req.b) + " w of cell " +
+                           args.cell;
+                const auto png = dir / ("probe.cell." + std::string(role) + ".png");
+                writeMetricPng(cellImg, std::string(role) + ".w", png, mo);
+                wrote(png);
+                in.extras.emplace_back(png, "Data probe: the contribution w of cell " + args.cell +
+                                                " to every pixel, " + role);
+            }
+        }
         in.layers = &img;
         in.summary = j;
         in.title = req.a + " vs " + req.b + " on " + scene.name;
@@ -241,6 +305,9 @@ Command addCompareCommand(CLI::App& app, const GlobalOptions& g) {
                     "Folder for each algorithm's contribution-factor volume (NRRD)");
     cmd->add_option("--iso", args->iso, "Isosurface of the contribution volume at V (glTF .glb)");
     cmd->add_option("--report", args->reportDir, "Folder for the HTML report and surfaces");
+    cmd->add_option("--pixel", args->pixel,
+                    "Report: pixel probe at x,y (default: the pixel of the largest |dA|)");
+    cmd->add_option("--cell", args->cell, "Report: data probe of cell i,j,k");
     cmd->add_flag("--no-sim", args->noSim, "Do not compute sim.jaccard/corr/std");
     cmd->add_flag("--no-agree", args->noAgree, "Do not compute agree.* for a reciprocal pair");
     cmd->add_option("--fail", args->tol.fail, "A pixel fails when |d| exceeds this (default 1e-6)");

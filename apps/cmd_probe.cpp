@@ -31,21 +31,6 @@ struct ProbeArgs {
     double tolerance = 1e-9;
 };
 
-std::vector<long long> parseInts(const std::string& text, size_t count, const std::string& option,
-                                 const std::string& what) {
-    static const std::regex re(R"(^\s*-?\d{1,12}\s*(,\s*-?\d{1,12}\s*)*$)");
-    if (!std::regex_match(text, re))
-        throw InputError("", option, text, "expected " + what);
-    std::vector<long long> v;
-    std::stringstream ss(text);
-    std::string part;
-    while (std::getline(ss, part, ','))
-        v.push_back(std::stoll(part));
-    if (v.size() != count)
-        throw InputError("", option, text, "expected " + what);
-    return v;
-}
-
 void writeTextFile(const std::filesystem::path& path, const std::string& text) {
     writeFileAtomically(path, [&](const std::filesystem::path& tmp) {
         std::ofstream f(tmp, std::ios::binary);
@@ -142,13 +127,7 @@ int runCellProbe(const ProbeArgs& args, const GlobalOptions& g) {
     const std::string b = args.b.empty() ? scene.compareB : args.b;
     requireAlgorithm(a, "--a");
     requireAlgorithm(b, "--b");
-    const glm::ivec3 cd = scene.grid.cellDims();
-    for (int k = 0; k < 3; ++k)
-        if (ijk[size_t(k)] < 0 || ijk[size_t(k)] >= cd[k])
-            throw InputError("", "--cell", args.cell,
-                             "outside the grid's cells (" + std::to_string(cd.x) + "x" +
-                                 std::to_string(cd.y) + "x" + std::to_string(cd.z) + ")");
-    const int64_t cell = scene.grid.cellId(int(ijk[0]), int(ijk[1]), int(ijk[2]));
+    const int64_t cell = cellIdOption(args.cell, scene.grid);
     const Camera camera = scene.makeCamera();
     const RenderOptions ro = makeRenderOptions(c, scene);
 

@@ -21,5 +21,6 @@ Command addCompareCommand(CLI::App& app, const GlobalOptions& g);
 Command addCrossvalCommand(CLI::App& app, const GlobalOptions& g);
 Command addProbeCommand(CLI::App& app, const GlobalOptions& g);
 Command addBenchCommand(CLI::App& app, const GlobalOptions& g);
+Command addStressCommand(CLI::App& app, const GlobalOptions& g);
 
 } // namespace dvrx::app

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     add(addProbeCommand);
     add(addListCommand);
     add(addBenchCommand);
+    add(addStressCommand);
 
     try {
         app.parse(argc, argv);

@@ -20,6 +20,13 @@ namespace dvrx {
 struct Scene;
 class Progress;
 
+/// Early ray termination, the same for every algorithm: a ray (or a pixel's fragments, front to
+/// back) stops once A ≥ 1 − kOpaqueEpsilon and the metric condition has held. What is left
+/// changes A by < ε and each colour channel by < ε·max c (c ≤ 1 for the presets), below the
+/// reciprocity tolerance (1e-5) and near float32's resolution of values ≈ 1 (6e-8 … 1e-7).
+/// `--no-early-exit` turns it off (docs/raycast.md, docs/projection.md).
+inline constexpr double kOpaqueEpsilon = 1e-6;
+
 struct RenderOptions {
     int threads = 0;                      ///< 0: all hardware threads
     MetricSet metrics = MetricSet::all(); ///< metric channels to compute and write

@@ -91,14 +91,14 @@ std::vector<double> parseNumbers(const HeaderEntry& e, size_t count, const std::
 }
 
 std::optional<SampleType> fromMetType(const std::string& s) {
-    static const std::map<std::string, SampleType> kTypes = {
+    static const std::map<std::string, SampleType> kMetaTypes = {
         {"MET_UCHAR", SampleType::UInt8},   {"MET_CHAR", SampleType::Int8},
         {"MET_USHORT", SampleType::UInt16}, {"MET_SHORT", SampleType::Int16},
         {"MET_UINT", SampleType::UInt32},   {"MET_INT", SampleType::Int32},
         {"MET_FLOAT", SampleType::Float32}, {"MET_DOUBLE", SampleType::Float64},
     };
-    auto it = kTypes.find(s);
-    return it == kTypes.end() ? std::nullopt : std::optional<SampleType>(it->second);
+    auto it = kMetaTypes.find(s);
+    return it == kMetaTypes.end() ? std::nullopt : std::optional<SampleType>(it->second);
 }
 
 const HeaderEntry& required(const MetaHeader& h, const std::string& lowerKey,

@@ -16,14 +16,14 @@ namespace {
 constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
 
 std::optional<SampleType> fromVtkType(const std::string& lower) {
-    static const std::map<std::string, SampleType> kTypes = {
+    static const std::map<std::string, SampleType> kVtkTypes = {
         {"unsigned_char", SampleType::UInt8},   {"char", SampleType::Int8},
         {"unsigned_short", SampleType::UInt16}, {"short", SampleType::Int16},
         {"unsigned_int", SampleType::UInt32},   {"int", SampleType::Int32},
         {"float", SampleType::Float32},         {"double", SampleType::Float64},
     };
-    auto it = kTypes.find(lower);
-    return it == kTypes.end() ? std::nullopt : std::optional<SampleType>(it->second);
+    auto it = kVtkTypes.find(lower);
+    return it == kVtkTypes.end() ? std::nullopt : std::optional<SampleType>(it->second);
 }
 
 /// Lines of the header text with their byte offsets, so the data start is known exactly.

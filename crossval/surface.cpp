@@ -19,6 +19,36 @@
 
 namespace dvrx::crossval {
 
+double sculptedPixelSize(const LayeredImage& layers, const SurfaceOptions& options) {
+    if (options.pixelSize != 0.0) {
+        if (!(options.pixelSize > 0.0) || !std::isfinite(options.pixelSize))
+            throw InputError("", "pixelSize", std::to_string(options.pixelSize),
+                             "the sculpted surface's pixel size must be a positive number");
+        return options.pixelSize;
+    }
+    const auto it = layers.attributes().find("dvrx:camera");
+    if (it == layers.attributes().end() || layers.width() <= 0 || layers.height() <= 0)
+        return 1.0;
+    const nlohmann::json cam = nlohmann::json::parse(it->second, nullptr, false);
+    double size = 0.0;
+    if (cam.is_object() && cam.value("projection", "") == "orthographic" && cam.contains("width") &&
+        cam["width"].is_number())
+        size = cam["width"].get<double>() / layers.width();
+    else if (cam.is_object() && cam.contains("fov_y") && cam["fov_y"].is_number() &&
+             cam.contains("eye") && cam.contains("center") && cam["eye"].size() == 3 &&
+             cam["center"].size() == 3) {
+        double d2 = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            const double d = cam["center"][a].get<double>() - cam["eye"][a].get<double>();
+            d2 += d * d;
+        }
+        const double pi = 3.14159265358979323846;
+        size = 2.0 * std::sqrt(d2) * std::tan(0.5 * cam["fov_y"].get<double>() * pi / 180.0) /
+               layers.height();
+    }
+    return size > 0.0 && std::isfinite(size) ? size : 1.0;
+}
+
 namespace {
 
 // The mesh both writers share (docs/report.md, "The sculpted surface"):
@@ -53,9 +83,7 @@ SculptedMesh buildMesh(const LayeredImage& layers, const SurfaceOptions& options
     const std::vector<float>* mask = options.maskChannel.empty()
                                          ? nullptr
                                          : &requireChannel(layers, options.maskChannel, "mask");
-    if (!(options.pixelSize > 0.0) || !std::isfinite(options.pixelSize))
-        throw InputError("", "pixelSize", std::to_string(options.pixelSize),
-                         "the sculpted surface's pixel size must be a positive number");
+    const double pixelSize = sculptedPixelSize(layers, options);
 
     const int width = layers.width(), height = layers.height();
     const size_t pixels = layers.pixelCount();
@@ -71,8 +99,8 @@ SculptedMesh buildMesh(const LayeredImage& layers, const SurfaceOptions& options
             continue;
         vertexOf[i] = std::uint32_t(mesh.positions.size());
         const int x = int(i % size_t(width)), y = int(i / size_t(width));
-        mesh.positions.push_back({float((x - 0.5 * (width - 1)) * options.pixelSize),
-                                  float((0.5 * (height - 1) - y) * options.pixelSize), -depth[i]});
+        mesh.positions.push_back({float((x - 0.5 * (width - 1)) * pixelSize),
+                                  float((0.5 * (height - 1) - y) * pixelSize), -depth[i]});
         if (std::isfinite(color[i])) {
             lo = std::min(lo, double(color[i]));
             hi = std::max(hi, double(color[i]));
@@ -193,7 +221,8 @@ void writeSculptedVrml(const LayeredImage& layers, const SurfaceOptions& options
     out += "NavigationInfo { type [ \"EXAMINE\", \"ANY\" ] }\n";
 
     // A viewpoint on +Z looking along −Z at the image plane, far enough back to see it whole.
-    const double extent = std::max(layers.width(), layers.height()) * options.pixelSize;
+    const double extent =
+        std::max(layers.width(), layers.height()) * sculptedPixelSize(layers, options);
     out += "Viewpoint { position 0 0 " + formatFloat(1.2 * extent + 1.0) +
            " description \"front (the camera's view)\" }\n";
 
@@ -301,10 +330,12 @@ void writeSculptedGlb(const LayeredImage& layers, const SurfaceOptions& options,
                              {"mode", 4}}})}}}); // TRIANGLES
         gltf["nodes"] = json::array({{{"mesh", 0}, {"name", meshName(options)}}});
         gltf["scenes"] = json::array({{{"nodes", {0}}}});
-        gltf["extras"] = {
-            {"depthChannel", options.depthChannel},       {"colorChannel", options.colorChannel},
-            {"maskChannel", options.maskChannel},         {"colorMap", colorMapName(options.map)},
-            {"colorRange", {mesh.colorLo, mesh.colorHi}}, {"pixelSize", options.pixelSize}};
+        gltf["extras"] = {{"depthChannel", options.depthChannel},
+                          {"colorChannel", options.colorChannel},
+                          {"maskChannel", options.maskChannel},
+                          {"colorMap", colorMapName(options.map)},
+                          {"colorRange", {mesh.colorLo, mesh.colorHi}},
+                          {"pixelSize", sculptedPixelSize(layers, options)}};
     }
 
     // GLB container: 12-byte header, JSON chunk (padded with spaces), BIN chunk (padded with
@@ -346,8 +377,8 @@ void writeSculptedPreviewPng(const LayeredImage& layers, const SurfaceOptions& o
         zLo = std::min(zLo, p[2]);
         zHi = std::max(zHi, p[2]);
     }
-    const double planeHalf =
-        0.5 * std::max(1, std::max(layers.width(), layers.height()) - 1) * options.pixelSize;
+    const double planeHalf = 0.5 * std::max(1, std::max(layers.width(), layers.height()) - 1) *
+                             sculptedPixelSize(layers, options);
     const double zScale = zHi > zLo ? 2.0 * view.relief / double(zHi - zLo) : 0.0;
     for (auto& p : mesh.positions)
         p = {float(p[0] / planeHalf), float(p[1] / planeHalf),

@@ -19,8 +19,15 @@ struct SurfaceOptions {
     /// Pixels where this channel is 0 (e.g. "reached" or "a.A") are left out of the mesh;
     /// "" keeps every pixel.
     std::string maskChannel = "reached";
-    double pixelSize = 1.0; ///< world size of one pixel in the mesh plane
+    /// World size of one pixel in the mesh plane, so that the relief has the true proportions
+    /// of the scene. 0 (default): from the image's dvrx:camera attribute — the orthographic
+    /// view width over the image width, or for perspective the pixel size at the distance of
+    /// the view centre — else 1.
+    double pixelSize = 0.0;
 };
+
+/// The pixel size options.pixelSize resolves to for these layers (see SurfaceOptions).
+double sculptedPixelSize(const LayeredImage& layers, const SurfaceOptions& options);
 
 /// Write the sculpted surface as VRML97 (IndexedFaceSet with per-vertex colours).
 void writeSculptedVrml(const LayeredImage& layers, const SurfaceOptions& options,

@@ -46,6 +46,16 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
         // Edge k joins corner k and k+1; the adjacent face and whether the cyclic direction is
         // the canonical one (from the corner with the varying bit 0 to the one with bit 1).
         const int adjacent[4] = {2 * c + 0, 2 * b + 1, 2 * c + 1, 2 * b + 0};
+        // A point on an edge between two faces of the same facing goes to the face that one
+        // fixed perturbation of the point enters: the screen image of the world offset
+        // (ε1, ε2, ε3), ε1 ≫ ε2 ≫ ε3 > 0 (the cell's own projected axes, first non-zero term
+        // decides). One direction for every edge makes each point — vertices included — lie in
+        // exactly one front and one back face. (The face on the positive side of the canonical
+        // edge direction, the rule before, can be cyclic: where three front faces meet at a
+        // vertex each owned one of its two edges there, and a ray through that vertex got no
+        // fragment — found by `dvrx stress`, vertices/ortho-diagonal.)
+        const glm::dvec2 axisImage[3] = {screen[1] - screen[0], screen[2] - screen[0],
+                                         screen[4] - screen[0]};
         const bool canonical[4] = {true, true, false, false};
         for (int k = 0; k < 4; ++k) {
             const int from = q.corner[size_t(k)], to = q.corner[size_t((k + 1) % 4)];
@@ -54,9 +64,18 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
             q.inside[size_t(k)] = canonical[k] ? areaSign : -areaSign;
             const int g = adjacent[k];
             const Facing gf = facing.f[size_t(g)];
-            if (gf == fc)
-                q.owned[size_t(k)] = q.inside[size_t(k)] > 0.0;
-            else if (gf == Facing::EdgeOn)
+            if (gf == fc) {
+                const glm::dvec2 dir =
+                    screen[size_t(q.edgeTo[size_t(k)])] - screen[size_t(q.edgeFrom[size_t(k)])];
+                q.owned[size_t(k)] = false;
+                for (const glm::dvec2& p : axisImage) {
+                    const double e = q.inside[size_t(k)] * cross2(dir, p);
+                    if (e != 0.0) {
+                        q.owned[size_t(k)] = e > 0.0;
+                        break;
+                    }
+                }
+            } else if (gf == Facing::EdgeOn)
                 q.owned[size_t(k)] = (g % 2 == 0) || ownsUpper[size_t(g / 2)];
             else
                 q.owned[size_t(k)] = false;

@@ -25,8 +25,8 @@ namespace dvrx::projection {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-/// A ray stops once A ≥ 1 − ε (and the metric condition held): what is left adds ≤ ε.
-constexpr double kOpaqueEpsilon = 1e-12;
+// A pixel stops taking fragments once A ≥ 1 − kOpaqueEpsilon (core/algorithm.h, shared with
+// the ray caster) and the metric condition held.
 /// Conservative widening of scan bounds (pixels); the exact edge tests decide coverage.
 constexpr double kScanBand = 1e-7;
 

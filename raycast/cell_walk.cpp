@@ -79,10 +79,15 @@ bool CellWalk::next(WalkStep& step) {
     if (m_done)
         return false;
     const double tStart = m_tCur;
-    // Crossings that merge into the step's start (edge and vertex ties) are dropped.
+    // Crossings that merge into the step's start (edge and vertex ties) are dropped; the
+    // step then starts on those planes too.
+    int entered = m_enteredAxes;
+    m_enteredAxes = 0;
     for (int a = 0; a < 3; ++a)
-        while (m_nextT[a] <= tStart + m_eps)
+        while (m_nextT[a] <= tStart + m_eps) {
+            entered |= 1 << a;
             advance(a);
+        }
     int axis = 0;
     for (int a = 1; a < 3; ++a)
         if (m_nextT[a] < m_nextT[axis])
@@ -113,6 +118,8 @@ bool CellWalk::next(WalkStep& step) {
                 m_done = true;
             else
                 restartAt(tGap);
+            m_enteredAxes = 0;
+            m_boxEntry = false;
             return true;
         }
         // A non-empty brick begins inside this very cell (a tie along a brick face, or the
@@ -123,18 +130,51 @@ bool CellWalk::next(WalkStep& step) {
     } else {
         step.kind = WalkStep::Kind::Cell;
         step.cells = 1;
-        step.localIn = localAt(tStart, cell);
-        step.localOut = localAt(tEnd, cell);
+        // Face samples lie exactly on their faces: the coordinate across a crossed plane is
+        // set to 0 or 1 rather than computed, so a face sample is bilinear in that face's 4
+        // vertices alone, as the projector's (a vertex off the face, weighted 1e-17 by
+        // rounding, would otherwise make a transparent segment's α 1e-20 instead of 0).
+        int leaving = 0;
+        if (!last)
+            for (int a = 0; a < 3; ++a)
+                if (m_nextT[a] <= tEnd + m_eps)
+                    leaving |= 1 << a;
+        step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_boxEntry, false);
+        step.localOut = onFaces(localAt(tEnd, cell), cell, leaving, last, true);
     }
     step.cell = cell;
     step.tIn = tStart;
     step.tOut = tEnd;
+    m_boxEntry = false;
     if (last)
         m_done = true;
-    else
+    else {
         advance(axis);
+        m_enteredAxes = 1 << axis;
+    }
     m_tCur = tEnd;
     return true;
+}
+
+glm::dvec3 CellWalk::onFaces(glm::dvec3 local, glm::ivec3 cell, int planes, bool boxFace,
+                             bool exit) const {
+    for (int a = 0; a < 3; ++a) {
+        if (m_step[a] == 0 && m_d[a] == 0.0)
+            continue;
+        const bool forward = m_d[a] > 0.0;
+        // Entering a cell going +: its 0 face; leaving going +: its 1 face.
+        const double face = (forward == exit) ? 1.0 : 0.0;
+        if (planes & (1 << a)) {
+            local[a] = face;
+        } else if (boxFace) {
+            // On the bounding box: the face on the box boundary, when the point is on it to
+            // within rounding (the box entry/exit t is a float64 division).
+            const bool onBoundary = face == 0.0 ? cell[a] == 0 : cell[a] == m_grid.dims()[a] - 2;
+            if (onBoundary && std::abs(local[a] - face) <= 1e-9)
+                local[a] = face;
+        }
+    }
+    return local;
 }
 
 } // namespace dvrx::raycast

@@ -66,10 +66,17 @@ private:
     /// Put the walk at boundary t (a crossing or the exit): next planes strictly after it.
     void restartAt(double t);
     glm::dvec3 localAt(double t, glm::ivec3 cell) const;
+    /// `local` with the coordinates across the crossed `planes` (bit per axis) set exactly to
+    /// the cell's entry (exit = false) or exit face, and with `boxFace` also those within
+    /// rounding of the bounding box.
+    glm::dvec3 onFaces(glm::dvec3 local, glm::ivec3 cell, int planes, bool boxFace,
+                       bool exit) const;
 
     const Grid& m_grid;
     const BrickMap* m_bricks;
     glm::dvec3 m_o, m_d, m_invSpacing;
+    int m_enteredAxes = 0;  ///< planes (bit per axis) the next step starts on
+    bool m_boxEntry = true; ///< the next step starts where the ray enters the box
     bool m_hit = false, m_done = true, m_skip = false;
     double m_t0 = 0, m_t1 = 0, m_eps = 0, m_tCur = 0;
     glm::ivec3 m_nextPlane{0}, m_step{0};

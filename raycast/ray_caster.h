@@ -25,9 +25,7 @@ enum class SegmentModel : uint8_t { FaceData, FaceColor, Regular, RegularColor }
 /// The --algo name of a model ("ray-face-data", ...).
 std::string_view algorithmName(SegmentModel model);
 
-/// Early termination: a ray stops once A ≥ 1 − kOpaqueEpsilon (and the metric condition has
-/// held, when metrics are measured). What is left changes A by < ε and colour by < ε·max c.
-inline constexpr double kOpaqueEpsilon = 1e-6;
+// Early termination: dvrx::kOpaqueEpsilon (core/algorithm.h), shared with the projector.
 
 /// One sample of the regular models, kept for the pdepth query of its cell.
 struct RegularPiece {

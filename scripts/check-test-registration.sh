@@ -11,9 +11,8 @@ for bin in "$build"/dvrx_*_tests; do
     n=$({ "$bin" --list-test-names-only || true; } | grep -c .)
     listed=$((listed + n))
 done
-# ctest -N counts this guard too.
-registered=$(cd "$build" && ctest -N | sed -n 's/^Total Tests: //p')
-registered=$((registered - 1))
+# The Catch2 tests are those ctest names <part>:... (other tests, such as this guard, are not).
+registered=$(cd "$build" && ctest -N | grep -cE '^ *Test +#[0-9]+: (core|raycast|projection|crossval|apps):')
 if [ "$listed" -ne "$registered" ]; then
     echo "test binaries list $listed test cases but ctest registers $registered:" >&2
     echo "a test name holds [ ] ; or a quote that catch_discover_tests cannot carry" >&2

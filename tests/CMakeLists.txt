@@ -20,8 +20,18 @@ foreach(part core raycast projection crossval apps)
     elseif(DVRX_PCH)
         target_precompile_headers(dvrx_${part}_tests REUSE_FROM ${first_test_target})
     endif()
-    catch_discover_tests(dvrx_${part}_tests TEST_PREFIX "${part}:"
-        PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}")
+    if(part STREQUAL "apps")
+        # The stress suite's tests ([stress]: `dvrx stress --quick` and its options) carry the
+        # ctest label `stress` (ctest -L stress); every other apps test is discovered as usual.
+        # Each test is registered once, so the registration guard below still counts right.
+        catch_discover_tests(dvrx_${part}_tests TEST_SPEC "[stress]" TEST_PREFIX "${part}:"
+            PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}" LABELS stress)
+        catch_discover_tests(dvrx_${part}_tests TEST_SPEC "~[stress]" TEST_PREFIX "${part}:"
+            PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}")
+    else()
+        catch_discover_tests(dvrx_${part}_tests TEST_PREFIX "${part}:"
+            PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}")
+    endif()
 endforeach()
 
 # Guard: every Catch2 test case above is registered with ctest (scripts/check-test-registration.sh).

@@ -284,3 +284,29 @@ TEST_CASE("surface: the preview picture shows the shaded mesh", "[crossval][surf
     CHECK_THROWS_AS(writeSculptedPreviewPng(layers, SurfaceOptions(), view, dir / "q.png"),
                     InputError);
 }
+
+TEST_CASE("surface: pixel size from the recorded camera, so the relief keeps its proportions",
+          "[crossval][surface]") {
+    LayeredImage layers = knownLayers(); // 4 × 3 pixels
+    SurfaceOptions options;
+    CHECK(sculptedPixelSize(layers, options) == 1.0); // no camera recorded
+    layers.attributes()["dvrx:camera"] =
+        R"({"projection":"orthographic","width":10.0,"eye":[0,0,5],"center":[0,0,0]})";
+    CHECK(sculptedPixelSize(layers, options) == Approx(2.5)); // w / W
+    layers.attributes()["dvrx:camera"] =
+        R"({"projection":"perspective","fov_y":90.0,"eye":[0,0,6],"center":[0,0,0]})";
+    // The image plane at the centre's distance 6 is 2·6·tan(45°) = 12 high, over 3 rows.
+    CHECK(sculptedPixelSize(layers, options) == Approx(4.0));
+    options.pixelSize = 0.5; // an explicit size wins
+    CHECK(sculptedPixelSize(layers, options) == 0.5);
+    options.pixelSize = -1.0;
+    CHECK_THROWS_AS(sculptedPixelSize(layers, options), dvrx::InputError);
+
+    // The mesh spans the view: x from −(W−1)/2 to +(W−1)/2 pixels at 2.5 world units each.
+    options.pixelSize = 0.0;
+    layers.attributes()["dvrx:camera"] = R"({"projection":"orthographic","width":10.0})";
+    const fs::path dir = dvrx::test::scratchDir("surface-scale");
+    writeSculptedVrml(layers, options, dir / "s.wrl");
+    const std::string wrl = dvrx::test::readText(dir / "s.wrl");
+    CHECK(wrl.find("-3.75 2.5 -2") != std::string::npos); // pixel (0,0): x −1.5·2.5, y 1·2.5
+}

@@ -383,6 +383,43 @@ TEST_CASE("fill rule: a ray along a shared face belongs to the higher cell", "[p
     }
 }
 
+TEST_CASE("fill rule: a ray through vertices where three front faces meet gets every cell",
+          "[projection][ties]") {
+    // Orthographic along -(1,1,1) through the box centre, odd size: the centre pixel's ray runs
+    // along the main diagonal through the vertices (k,k,k), where each diagonal cell's three
+    // front faces (and three back faces) meet. The old rule (each edge owned by the face on the
+    // positive side of its canonical direction) was cyclic there: no face owned the point and
+    // the projector left the pixel empty (found by `dvrx stress`, vertices/ortho-diagonal).
+    const Grid grid = constantGrid({5, 5, 5}, {1, 1, 1}, {0, 0, 0}, 1.f);
+    const Scene scene = makeScene(grid, TransferFunction::fromSigma({{0, 1, 1, 1, 1}}), 9, 9);
+    for (const Projection proj : {Projection::Orthographic, Projection::Perspective}) {
+        ExplicitView ev;
+        ev.center = glm::dvec3(proj == Projection::Orthographic ? 2.0 : 1.0);
+        ev.eye = proj == Projection::Orthographic ? glm::dvec3(22.0) : glm::dvec3(-3.0);
+        ev.width = 6.75;
+        const Camera cam = Camera::fromExplicit(proj, ev, 9, 9);
+        FragmentLog log(9, 9);
+        renderProjection(scene, cam, plainOptions(), ProjectionOptions{}, log.visitor());
+        for (int y = 0; y < 9; ++y)
+            for (int x = 0; x < 9; ++x) {
+                const Ray ray = cam.pixelRay(x, y);
+                raycast::ExactCellWalk walk(grid, ray.origin - grid.origin(), ray.dir);
+                raycast::ExactCellStep st;
+                std::vector<int64_t> expected;
+                while (walk.next(st))
+                    expected.push_back(grid.cellId(st.cell));
+                std::vector<int64_t> got;
+                for (const Fragment& f : log.perPixel[size_t(y) * 9 + size_t(x)])
+                    got.push_back(f.cell);
+                INFO((proj == Projection::Orthographic ? "orthographic" : "perspective")
+                     << " pixel " << x << "," << y);
+                CHECK(got == expected);
+            }
+        // The centre ray crosses the diagonal cells (k,k,k).
+        CHECK(log.perPixel[4 * 9 + 4].size() == 4);
+    }
+}
+
 TEST_CASE("the silhouette splits into at most 7 polygons of positive area",
           "[projection][footprint]") {
     const Grid grid = constantGrid({2, 2, 2}, {1, 1, 1}, {0, 0, 0}, 1.f);

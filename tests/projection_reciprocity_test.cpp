@@ -175,6 +175,27 @@ TEST_CASE("reciprocal pairs agree on neghip", "[projection][reciprocity][data]")
     checkPairs(s, "neghip", 32);
 }
 
+TEST_CASE("reciprocal pairs agree on a measured CT", "[projection][reciprocity][data]") {
+    if (!test::haveSharedData()) {
+        WARN("../shared/data not found: CT skipped");
+        return;
+    }
+    // The engine CT of the paper's Figure 6.3 scene, a 40x40x40 block of its 64x128x56
+    // sub-volume where both cylinders' walls are (shifted origin, uint8 from .raw.gz), with
+    // that scene's TF (air transparent).
+    VolumeFileRequest req;
+    req.file = test::sharedData() / "engine_256x256x128_uint8.raw.gz";
+    req.subvolume = SubVolume{glm::ivec3(116, 100, 48), glm::ivec3(40, 40, 40)};
+    const Scene s =
+        sceneOf(loadVolumeFile(req), TransferFunction::fromSigma({{0, 0, 0, 0, 0},
+                                                                  {60, 0, 0, 0, 0},
+                                                                  {90, 0.3, 0.5, 0.9, 0.01},
+                                                                  {140, 0.5, 0.7, 1.0, 0.03},
+                                                                  {170, 1.0, 0.7, 0.3, 0.15},
+                                                                  {255, 1.0, 1.0, 0.9, 0.6}}));
+    checkPairs(s, "engine", 24);
+}
+
 TEST_CASE("proj-face-data equals ray-exact where the data model is exact",
           "[projection][reciprocity]") {
     // A ramp: the trilinear field is linear along every ray, so face-data integration is exact.

@@ -1,0 +1,95 @@
+// `dvrx compare --report DIR` end to end: the HTML page, the sculpted surfaces and the EXR
+// that the report describes, as a user gets them from the command line.
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <regex>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/layered_image.h"
+#include "tests/test_support.h"
+
+using namespace dvrx;
+namespace fs = std::filesystem;
+
+TEST_CASE("compare --report writes one offline page, the sculpted surfaces and the EXR",
+          "[apps][report]") {
+    const fs::path dir = test::scratchDir("compare-report");
+    const nlohmann::json scene = {
+        {"volume", {{"generator", "orbital"}, {"dims", {12, 12, 12}}}},
+        {"transfer_function",
+         {{"points",
+           {{0.0, 0.0, 0.0, 0.0, 0.0}, {60.0, 0.2, 0.5, 1.0, 0.05}, {255.0, 1.0, 0.8, 0.2, 0.4}}}}},
+        {"camera", {{"azimuth", 30}, {"elevation", 20}}},
+        {"image", {{"width", 20}, {"height", 16}}},
+        {"threshold", 0.1},
+        {"compare", {{"a", "proj-gouraud"}, {"b", "ray-face-data"}}}};
+    test::writeText(dir / "s.json", scene.dump());
+    const fs::path report = dir / "report";
+    const auto r =
+        test::runDvrx("compare '" + (dir / "s.json").string() + "' -o '" +
+                      (dir / "c.exr").string() + "' --report '" + report.string() + "' --quiet");
+    INFO(r.err);
+    REQUIRE((r.exitCode == 0 || r.exitCode == 1)); // 1: the pair differs beyond tolerance
+    REQUIRE(fs::exists(dir / "c.exr"));
+    REQUIRE(fs::exists(report / "index.html"));
+    const std::string html = test::readText(report / "index.html");
+
+    // Self-contained: every picture is inlined, nothing is fetched from a server.
+    CHECK(html.find("<img") != std::string::npos);
+    CHECK(html.find("data:image/png;base64,") != std::string::npos);
+    CHECK_FALSE(std::regex_search(html, std::regex(R"((src|href)=\"https?:)")));
+    // What the brief asks of a report: both images, the difference, metric maps, the summary
+    // table with its numbers, the scene and the command that reproduces the run, timings.
+    for (const char* text : {"proj-gouraud", "ray-face-data", "diff.A", "ncells", "pdepth",
+                             "<table", "rms", "psnr", "dvrx compare"})
+        CHECK(html.find(text) != std::string::npos);
+    CHECK(html.find("id=\"sculpted\"") != std::string::npos);
+    // The pixel probe of the largest |ΔA| explains the difference, inlined as SVG.
+    CHECK(html.find("id=\"probes\"") != std::string::npos);
+    CHECK(html.find("(largest |ΔA|)") != std::string::npos);
+    CHECK(html.find("data:image/svg+xml;base64,") != std::string::npos);
+    CHECK(fs::exists(report / "probe.pixel.svg"));
+    // The sculpted surfaces of both algorithms, linked from the page.
+    for (const char* f : {"sculpted.a.wrl", "sculpted.a.glb", "sculpted.b.wrl", "sculpted.b.glb"}) {
+        INFO(f);
+        CHECK(fs::exists(report / f));
+        CHECK(html.find(f) != std::string::npos);
+    }
+    CHECK(test::readText(report / "sculpted.a.wrl").rfind("#VRML V2.0 utf8", 0) == 0);
+    // The EXR the page describes holds the layers it shows.
+    const LayeredImage img = readExr(dir / "c.exr");
+    for (const char* ch : {"a.R", "b.A", "diff.A", "ncells.a", "ncells.diff", "pdepth.b"})
+        CHECK(img.find(ch) != nullptr);
+}
+
+TEST_CASE("compare --report --pixel --cell adds both probes, and without --report they are refused",
+          "[apps][report]") {
+    const fs::path dir = test::scratchDir("compare-probes");
+    const std::string scene = (test::sourceDir() / "scenes" / "demo.json").string();
+    const fs::path report = dir / "r";
+    const auto r = test::runDvrx("compare '" + scene + "' --size 16x12 --metrics none --report '" +
+                                 report.string() + "' --pixel 3,4 --cell 30,31,32 --quiet");
+    INFO(r.err);
+    REQUIRE((r.exitCode == 0 || r.exitCode == 1));
+    const std::string html = test::readText(report / "index.html");
+    CHECK(html.find("Pixel probe (3,4)") != std::string::npos);
+    CHECK(html.find("w of cell 30,31,32") != std::string::npos);
+    CHECK(fs::exists(report / "probe.cell.a.png"));
+    CHECK(fs::exists(report / "probe.cell.b.png"));
+
+    const auto noReport = test::runDvrx("compare '" + scene + "' --size 16x12 --pixel 3,4");
+    CHECK(noReport.exitCode == 2);
+    CHECK(noReport.err.find("--pixel") != std::string::npos);
+    const auto outside = test::runDvrx("compare '" + scene + "' --size 16x12 --report '" +
+                                       (dir / "r2").string() + "' --pixel 16,0");
+    CHECK(outside.exitCode == 2);
+    CHECK(outside.err.find("outside the image") != std::string::npos);
+    const auto badCell = test::runDvrx("compare '" + scene + "' --size 16x12 --report '" +
+                                       (dir / "r3").string() + "' --cell 1,2");
+    CHECK(badCell.exitCode == 2);
+    CHECK(badCell.err.find("--cell") != std::string::npos);
+}
