@@ -354,7 +354,7 @@ std::vector<StressCase> stressCases(bool quick) {
         const glm::dvec3 fx(std::sin(angle), 0, -std::cos(angle));
         auto& c =
             b.add("off-axis", tag + "-rad-x", "view " + tag + " rad off -z (about y), on edges",
-                  angle == 1e-4, stressScene("", rampGrid5(), tfLin(), 8, 8),
+                  true, stressScene("", rampGrid5(), tfLin(), 8, 8),
                   stressLatticeOrtho(g5, fx, {0, 1, 0}, 8, 8, 1.0, 0, 0));
         stressLinearCase(c, ramp5);
         const glm::dvec3 fxy(angle, angle, -1);

@@ -25,6 +25,9 @@ namespace dvrx::projection {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Relative distance of a projected vertex to a pixel-centre line that counts as on it (about
+/// 500 ULP: rounding of the float64 screen mapping, far below any real offset a ray resolves).
+constexpr double kCentreSnap = 1e-13;
 // A pixel stops taking fragments once A ≥ 1 − kOpaqueEpsilon (core/algorithm.h, shared with
 // the ray caster) and the metric condition held.
 /// Conservative widening of scan bounds (pixels); the exact edge tests decide coverage.
@@ -81,9 +84,21 @@ struct Context {
 
     Context(const Camera& cam, glm::dvec3 origin) : mapping(cam, origin) {}
 
+    /// A grid vertex on the screen. A coordinate within rounding of a pixel-centre line
+    /// (x + 0.5 or y + 0.5) is put exactly on it: toScreen is the float64 inverse of the
+    /// pixel → ray mapping and can land a vertex that the ray passes through a few ULP to
+    /// either side of the centre; on the line the fill rule decides, as the ray caster's tie
+    /// convention does (found by `dvrx stress`, off-axis/1e-7-rad-x: a box edge 4e-16 px below
+    /// a row of centres dropped the row).
     glm::dvec2 project(int i, int j, int k) const {
-        return mapping.toScreen(
+        glm::dvec2 s = mapping.toScreen(
             glm::dvec3(double(i) * spacing.x, double(j) * spacing.y, double(k) * spacing.z));
+        for (int a = 0; a < 2; ++a) {
+            const double line = std::floor(s[a]) + 0.5;
+            if (std::abs(s[a] - line) <= kCentreSnap * std::max(1.0, std::abs(s[a])))
+                s[a] = line;
+        }
+        return s;
     }
     bool dataModel() const {
         return popt.model == SegmentModel::FaceData || popt.model == SegmentModel::Gouraud;
