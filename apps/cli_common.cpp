@@ -235,4 +235,11 @@ int64_t cellIdOption(const std::string& text, const Grid& grid) {
     return grid.cellId(int(ijk[0]), int(ijk[1]), int(ijk[2]));
 }
 
+void prepareOutputFolder(const std::string& dir, const std::string& option) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (!std::filesystem::is_directory(dir))
+        throw InputError("", option, dir, "cannot create this folder");
+}
+
 } // namespace dvrx::app

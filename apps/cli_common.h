@@ -87,4 +87,8 @@ std::vector<long long> parseInts(const std::string& text, size_t count, const st
 /// outside the grid's cells.
 int64_t cellIdOption(const std::string& text, const Grid& grid);
 
+/// Create the folder given with `option` (e.g. --report) before any work; bad input when it
+/// cannot be created.
+void prepareOutputFolder(const std::string& dir, const std::string& option);
+
 } // namespace dvrx::app

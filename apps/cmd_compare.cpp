@@ -64,12 +64,8 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
         throw InputError("", "--iso", std::to_string(*args.iso), "must be a finite number");
     for (const auto& [name, dir] :
          {std::pair{"--contribution", args.contributionDir}, std::pair{"--report", args.reportDir}})
-        if (!dir.empty()) {
-            std::error_code ec;
-            std::filesystem::create_directories(dir, ec);
-            if (!std::filesystem::is_directory(dir))
-                throw InputError("", name, dir, "cannot create this folder");
-        }
+        if (!dir.empty())
+            prepareOutputFolder(dir, name);
     for (const auto& [name, value] :
          {std::pair{"--pixel", args.pixel}, std::pair{"--cell", args.cell}})
         if (!value.empty() && args.reportDir.empty())

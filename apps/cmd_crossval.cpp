@@ -5,6 +5,7 @@
 // validator fails on a pair that is not reciprocal.
 
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -12,18 +13,22 @@
 #include "apps/cli_common.h"
 #include "apps/commands.h"
 #include "core/error.h"
+#include "core/layered_image.h"
 #include "core/progress.h"
 #include "core/reproduction.h"
 #include "crossval/comparison.h"
+#include "crossval/probe.h"
+#include "crossval/report.h"
 
 namespace dvrx::app {
 namespace {
 
 struct CrossvalArgs {
     CommonOptions common;
-    std::string pair;   ///< "" (all), a pair name or a member's name
-    std::string a, b;   ///< an explicit pair
-    std::string output; ///< optional EXR
+    std::string pair;      ///< "" (all), a pair name or a member's name
+    std::string a, b;      ///< an explicit pair
+    std::string output;    ///< optional EXR
+    std::string reportDir; ///< optional: DIR/index.html and one report per pair under it
     double rgbaTolerance = 1e-5;
     double depthTolerance = 1e-6;
     int64_t maxSegments = int64_t(1) << 24;
@@ -32,6 +37,8 @@ struct CrossvalArgs {
 
 /// Short names of the reciprocal pairs for --pair and for per-pair output files.
 std::string pairName(const std::string& a, const std::string& b) {
+    if (!crossval::isReciprocal(a, b))
+        return a + "_vs_" + b; // an explicit --a/--b pair that is not one of the three
     if (a == "ray-face-data" || b == "ray-face-data")
         return "face-data";
     if (a == "ray-face-color" || b == "ray-face-color")
@@ -77,6 +84,41 @@ std::string cellText(const Grid& grid, int64_t cell) {
            std::to_string(c.z) + ")";
 }
 
+struct PairPage {
+    std::string folder, title;
+    bool pass = false;
+};
+
+/// DIR/index.html of `crossval --report`: one line per pair, its verdict and a link to its report.
+void writeCrossvalIndex(const std::filesystem::path& page, const std::string& sceneName,
+                        const std::vector<PairPage>& pairs) {
+    auto esc = [](const std::string& t) {
+        std::string o;
+        for (char ch : t)
+            o += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
+        return o;
+    };
+    std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+                       "<title>dvrx crossval: " +
+                       esc(sceneName) +
+                       "</title><style>body{font-family:sans-serif;margin:2em}td{padding:.3em "
+                       "1em}.pass{color:#1a7f37}.fail{color:#cf222e;font-weight:bold}</style>"
+                       "</head><body>\n<h1>dvrx crossval on " +
+                       esc(sceneName) + "</h1>\n<table>\n";
+    for (const PairPage& p : pairs)
+        html += "<tr><td><a href=\"" + esc(p.folder) + "/index.html\">" + esc(p.title) +
+                "</a></td><td class=\"" + (p.pass ? "pass\">agree" : "fail\">DISAGREE") +
+                "</td></tr>\n";
+    html += "</table>\n<p>Each pair's page: both images, their difference, the agree.* layers "
+            "and, for a disagreement, the segment lists of the worst pixel.</p>\n</body></html>\n";
+    writeFileAtomically(page, [&](const std::filesystem::path& tmp) {
+        std::ofstream f(tmp, std::ios::binary);
+        f << html;
+        if (!f)
+            throw InputError("", "--report", page.string(), "write failed");
+    });
+}
+
 int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
     const auto& c = args.common;
     // Validate everything before any work.
@@ -93,6 +135,9 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
     const std::filesystem::path out = args.output;
     if (!out.empty())
         checkOutputPath(out, "-o", ".exr");
+
+    if (!args.reportDir.empty())
+        prepareOutputFolder(args.reportDir, "--report");
 
     const Scene scene = loadScene(c.scenePath, overrides);
     const Camera camera = scene.makeCamera();
@@ -115,6 +160,7 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
     PartialOutputs partial;
     std::vector<std::string> written;
     bool allPass = true;
+    std::vector<PairPage> pairPages;
     for (const auto& [a, b] : pairs) {
         req.a = a;
         req.b = b;
@@ -189,6 +235,47 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
             }
         }
 
+        if (!args.reportDir.empty()) {
+            const std::string name = pairName(a, b);
+            const std::filesystem::path dir = std::filesystem::path(args.reportDir) / name;
+            LayeredImage& img = r.layers;
+            addSceneAttributes(img, scene, camera);
+            addRunAttributes(img, "a", a, r.a.options, r.a.result);
+            addRunAttributes(img, "b", b, r.b.options, r.b.result);
+            addCommandAttribute(img, g.argc, g.argv);
+            crossval::ReportInput in;
+            in.layers = &img;
+            in.summary = pj;
+            in.summary["layers"] = nlohmann::json::array();
+            for (const auto& d : crossval::summarize(img, req.options.metrics, {}))
+                in.summary["layers"].push_back(crossval::toJson(d));
+            in.title = a + " vs " + b + " on " + scene.name + (s.pass() ? "" : " (DISAGREE)");
+            in.command = img.attributes()["dvrx:command"];
+            in.scene = scene.json;
+            // Why it disagrees: both segment lists of the worst pixel (the pixel of the largest
+            // |ΔRGBA| when they agree), rendered as crossval renders.
+            const int px = s.pass() ? -1 : s.worstX, py = s.pass() ? -1 : s.worstY;
+            std::filesystem::create_directories(dir);
+            if (px >= 0) {
+                RenderOptions po = r.a.options;
+                po.progress = nullptr;
+                po.threads = req.options.threads;
+                std::vector<crossval::PixelProbe> probes = {
+                    crossval::probePixel(registry(), a, scene, camera, po, px, py),
+                    crossval::probePixel(registry(), b, scene, camera, po, px, py)};
+                const auto svg = dir / "probe.pixel.svg";
+                const std::string where = "(" + std::to_string(px) + "," + std::to_string(py) + ")";
+                crossval::writePixelProbeSvg(probes, a + " vs " + b + " at pixel " + where, svg);
+                in.extras.emplace_back(svg, "Pixel probe " + where +
+                                                ", the worst disagreement: data value, α_k and A "
+                                                "along the ray");
+                in.summary["probe_pixel"] = crossval::pixelProbeJson(probes, 1e-9);
+            }
+            crossval::writeReport(dir, in);
+            pairPages.push_back({name, a + " vs " + b, s.pass()});
+            written.push_back((dir / "index.html").string());
+        }
+
         if (!out.empty()) {
             std::filesystem::path file = out;
             if (pairs.size() > 1)
@@ -204,6 +291,11 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
             partial.add(file);
             written.push_back(file.string());
         }
+    }
+    if (!args.reportDir.empty()) {
+        const auto page = std::filesystem::path(args.reportDir) / "index.html";
+        writeCrossvalIndex(page, scene.name, pairPages);
+        written.push_back(page.string());
     }
     partial.release();
     report["pass"] = allPass;
@@ -229,6 +321,9 @@ Command addCrossvalCommand(CLI::App& app, const GlobalOptions& g) {
                     "One pair: face-data, face-color, regular-color (or a member's name)");
     cmd->add_option("--a", args->a, "First algorithm of an explicit pair (with --b)");
     cmd->add_option("--b", args->b, "Second algorithm of an explicit pair (with --a)");
+    cmd->add_option("--report", args->reportDir,
+                    "Folder for DIR/index.html and one HTML report per pair (with the worst "
+                    "pixel's probe when a pair disagrees)");
     cmd->add_option("-o,--output", args->output,
                     "EXR with a.*, b.*, diff.*, agree.* (several pairs: OUT.<pair>.exr)");
     cmd->add_option("--rgba-tolerance", args->rgbaTolerance,

@@ -15,6 +15,7 @@
 #include "core/png_preview.h"
 #include "core/progress.h"
 #include "core/reproduction.h"
+#include "crossval/report.h"
 
 namespace dvrx::app {
 namespace {
@@ -23,6 +24,7 @@ struct RenderArgs {
     CommonOptions common;
     std::string algo = "ray-exact";
     std::string output;
+    std::string reportDir;
     bool noPng = false;
     bool metricPngs = false;
     std::string colormap = "rainbow";
@@ -56,6 +58,9 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
     if (args.background.size() != 3)
         throw InputError("", "--background", std::to_string(args.background.size()) + " values",
                          "expected R,G,B");
+
+    if (!args.reportDir.empty())
+        prepareOutputFolder(args.reportDir, "--report");
 
     const auto t0 = std::chrono::steady_clock::now();
     const Scene scene = loadScene(c.scenePath, overrides);
@@ -98,19 +103,32 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
             guard.add(png);
             written.push_back(png);
         }
+    nlohmann::json j = {{"algorithm", algo.name},
+                        {"scene", scene.path.string()},
+                        {"width", img.width()},
+                        {"height", img.height()},
+                        {"seconds", result.seconds},
+                        {"load_seconds", loadSeconds},
+                        {"threads", img.attributes()["dvrx:threads"]},
+                        {"stats", result.stats},
+                        {"channels", img.channelNames()},
+                        {"outputs", written}};
+    if (!args.reportDir.empty()) {
+        // The report of one render: the image, every metric map, the run and its attributes.
+        crossval::ReportInput in;
+        in.layers = &img;
+        in.summary = j;
+        in.title = algo.name + " on " + scene.name;
+        in.command = img.attributes()["dvrx:command"];
+        in.scene = scene.json;
+        const auto page = std::filesystem::path(args.reportDir) / "index.html";
+        crossval::writeReport(args.reportDir, in);
+        written.push_back(page.string());
+        j["outputs"] = written;
+    }
     guard.release();
 
     if (c.json) {
-        nlohmann::json j = {{"algorithm", algo.name},
-                            {"scene", scene.path.string()},
-                            {"width", img.width()},
-                            {"height", img.height()},
-                            {"seconds", result.seconds},
-                            {"load_seconds", loadSeconds},
-                            {"threads", img.attributes()["dvrx:threads"]},
-                            {"stats", result.stats},
-                            {"channels", img.channelNames()},
-                            {"outputs", written}};
         std::cout << j.dump(2) << "\n";
     } else if (!c.quiet) {
         std::printf("%s on %s: %dx%d in %.3f s (%s threads)\n", algo.name.c_str(),
@@ -135,6 +153,8 @@ Command addRenderCommand(CLI::App& app, const GlobalOptions& g) {
     addCommonOptions(*cmd, args->common);
     cmd->add_option("--algo", args->algo, "Algorithm (see `dvrx list`)");
     cmd->add_option("-o,--output", args->output, "Output EXR file")->required();
+    cmd->add_option("--report", args->reportDir,
+                    "Folder for an HTML report of the render (image, metric maps, run)");
     cmd->add_flag("--no-png", args->noPng, "Do not write the PNG preview beside the EXR");
     cmd->add_flag("--metric-pngs", args->metricPngs,
                   "Also write one colour-mapped PNG per metric (OUT.<metric>.png)");

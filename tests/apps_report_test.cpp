@@ -93,3 +93,56 @@ TEST_CASE("compare --report --pixel --cell adds both probes, and without --repor
     CHECK(badCell.exitCode == 2);
     CHECK(badCell.err.find("--cell") != std::string::npos);
 }
+
+TEST_CASE("crossval --report: an index and one page per pair, the worst pixel probed when a "
+          "pair disagrees",
+          "[apps][report]") {
+    const fs::path dir = test::scratchDir("crossval-report");
+    const std::string scene = (test::sourceDir() / "scenes" / "demo.json").string();
+    const auto ok = test::runDvrx("crossval '" + scene + "' --size 16x16 --report '" +
+                                  (dir / "ok").string() + "' --quiet");
+    INFO(ok.err);
+    CHECK(ok.exitCode == 0);
+    const std::string index = test::readText(dir / "ok" / "index.html");
+    for (const char* pair : {"face-data", "face-color", "regular-color"}) {
+        INFO(pair);
+        CHECK(index.find(std::string("href=\"") + pair + "/index.html\"") != std::string::npos);
+        const std::string page = test::readText(dir / "ok" / pair / "index.html");
+        CHECK(page.find("agree.cells") != std::string::npos);
+        CHECK_FALSE(fs::exists(dir / "ok" / pair / "probe.pixel.svg")); // nothing to explain
+    }
+    CHECK(index.find("DISAGREE") == std::string::npos);
+
+    // A pair that is not reciprocal disagrees: its page holds the probe of the worst pixel.
+    const auto bad = test::runDvrx("crossval '" + scene +
+                                   "' --size 16x16 --a proj-gouraud --b ray-face-data --report '" +
+                                   (dir / "bad").string() + "' --quiet");
+    CHECK(bad.exitCode == 1);
+    const fs::path pairDir = dir / "bad" / "proj-gouraud_vs_ray-face-data";
+    CHECK(test::readText(dir / "bad" / "index.html").find("DISAGREE") != std::string::npos);
+    CHECK(fs::exists(pairDir / "probe.pixel.svg"));
+    CHECK(test::readText(pairDir / "index.html").find("the worst disagreement") !=
+          std::string::npos);
+}
+
+TEST_CASE("render --report writes the page of a single render", "[apps][report]") {
+    const fs::path dir = test::scratchDir("render-report");
+    const std::string scene = (test::sourceDir() / "scenes" / "demo.json").string();
+    const auto r = test::runDvrx("render '" + scene + "' --algo ray-face-data --size 16x12 -o '" +
+                                 (dir / "r.exr").string() + "' --report '" +
+                                 (dir / "rep").string() + "' --quiet");
+    INFO(r.err);
+    REQUIRE(r.exitCode == 0);
+    const std::string html = test::readText(dir / "rep" / "index.html");
+    CHECK(html.find("ray-face-data") != std::string::npos);
+    CHECK(html.find("data:image/png;base64,") != std::string::npos);
+    CHECK(fs::exists(dir / "rep" / "ncells.png"));
+    // A folder that cannot be made is bad input, before any work and with no output.
+    test::writeText(dir / "file", "x");
+    const auto bad =
+        test::runDvrx("render '" + scene + "' --size 8x8 -o '" + (dir / "r2.exr").string() +
+                      "' --report '" + (dir / "file" / "sub").string() + "'");
+    CHECK(bad.exitCode == 2);
+    CHECK(bad.err.find("--report") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "r2.exr"));
+}
