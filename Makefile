@@ -11,13 +11,16 @@ FUZZ_CI_SECONDS ?= 40
 # per target (FUZZ_CI_RUNS), with FUZZ_CI_SECONDS as the bound on each target's time.
 FUZZ_CI_RUNS ?= 6000
 
-.PHONY: all deps build asan test test-release test-asan test-tsan test-fuzz fuzz demo paper format \
+.PHONY: all deps deps-test build asan test test-release test-asan test-tsan test-fuzz fuzz demo paper format \
 	format-check clean bench bench-peers
 
 all: build
 
 deps:
 	@scripts/install-deps.sh
+
+deps-test:
+	@scripts/install-deps.sh test
 
 build: deps
 	@cmake --preset release >/dev/null
@@ -56,7 +59,7 @@ fuzz: deps
 	@cmake --build --preset fuzz -j $(JOBS)
 	@FUZZ_RUNS=$(FUZZ_RUNS) fuzz/run_fuzzers.sh build-fuzz $(FUZZ_SECONDS) $(JOBS)
 
-test-fuzz:
+test-fuzz: deps-test
 	@if fuzz/have_libfuzzer.sh; then \
 	    $(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_CI_SECONDS) FUZZ_RUNS=$(FUZZ_CI_RUNS); \
 	else \
@@ -95,7 +98,7 @@ paper: build
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.h')
 
-format-check:
+format-check: deps-test
 	clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.h')
 
 clean:

@@ -8,6 +8,11 @@ PACKAGES=(cmake g++ make pkg-config zlib1g-dev
           catch2 libcli11-dev nlohmann-json3-dev libstb-dev
           libnifti2-dev libteem-dev openexr
           libtinygltf-dev openimageio-tools)
+# `install-deps.sh test` (make test): also clang with its sanitizer and libFuzzer runtimes, for
+# the fuzz pass (fuzz/have_libfuzzer.sh). clang-format is on every machine of this kind.
+if [[ "${1:-}" == "test" ]]; then
+    PACKAGES+=(clang libclang-rt-14-dev clang-format)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
