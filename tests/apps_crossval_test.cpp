@@ -73,26 +73,29 @@ TEST_CASE("crossval exits 0 on every scene at oblique, axis-aligned and perspect
         }
         // Volumes of more than 2^21 cells: contributing segments only (--empty-skip), so that
         // the projectors need not project every transparent cell; the others: every segment.
-        // Under the sanitizers (10× slower) a large volume runs one pair at the oblique view.
         const bool large = sceneCells(entry.path()) > (int64_t(1) << 21);
+        // Under ASan (about 10× slower; this test was 385 s of a CI run) the release build has
+        // covered every scene and view: the sanitizer runs the same code paths on the small
+        // volumes only, the real ones at the oblique view.
 #if defined(__SANITIZE_ADDRESS__)
-        const bool reduced = large;
+        if (large)
+            continue;
+        const bool oneView = sceneNeedsSharedData(entry.path());
 #else
-        const bool reduced = false;
+        const bool oneView = false;
 #endif
         for (const char* view : views) {
-            if (reduced && view != views[0])
+            if (oneView && view != views[0])
                 continue;
             const std::string args = "crossval " + q(entry.path()) + " --size 24x24 --threads 2 " +
-                                     view + (large ? " --empty-skip" : "") +
-                                     (reduced ? " --pair face-data" : "") + " --json";
+                                     view + (large ? " --empty-skip" : "") + " --json";
             const test::CommandResult r = test::runDvrx(args);
             INFO("dvrx " << args << "\n" << r.out << r.err);
             CHECK(r.exitCode == 0);
             if (r.exitCode == 0) {
                 const auto j = nlohmann::json::parse(r.out);
                 CHECK(j["pass"].get<bool>());
-                CHECK(j["pairs"].size() == (reduced ? 1u : 3u));
+                CHECK(j["pairs"].size() == 3u);
             }
             ++ran;
         }
