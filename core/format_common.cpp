@@ -397,7 +397,8 @@ std::vector<uint8_t> inflateBuffer(const uint8_t* data, size_t size, int64_t max
     size_t pos = 0;
     auto source = [&](uint8_t* buf, size_t n) {
         const size_t take = std::min(n, size - pos);
-        std::memcpy(buf, data + pos, take);
+        if (take > 0) // an empty buffer may be a null pointer, which memcpy must not get
+            std::memcpy(buf, data + pos, take);
         pos += take;
         return take;
     };

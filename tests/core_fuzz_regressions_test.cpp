@@ -89,3 +89,16 @@ TEST_CASE("fuzz tf: control values beyond the float32 range are refused", "[core
     CHECK(tf(std::nextafter(m, 0.0)).sigma == Approx(2.0));
     CHECK(std::isfinite(tf(std::nextafter(m, 0.0)).r));
 }
+
+TEST_CASE("fuzz metaimage: compressed LOCAL data that is empty is refused without UB",
+          "[core][io][fuzz]") {
+    // metaimage_fuzz in CI (crash-ee63e978, UBSan): CompressedData = True and nothing after the
+    // header; inflating the empty buffer passed its null data() to memcpy.
+    const std::string header = "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\n"
+                               "ElementType = MET_FLOAT\nCompressedData = True\n"
+                               "CompressedDataSize = 53\nElementDataFile = LOCAL";
+    for (const std::string& input : {header, header + "\n"}) {
+        const dvrx::InputError e = loadError("input.mha", input);
+        CHECK(e.file().find("input.mha") != std::string::npos);
+    }
+}
