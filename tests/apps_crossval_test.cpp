@@ -74,19 +74,15 @@ TEST_CASE("crossval exits 0 on every scene at oblique, axis-aligned and perspect
         // Volumes of more than 2^21 cells: contributing segments only (--empty-skip), so that
         // the projectors need not project every transparent cell; the others: every segment.
         const bool large = sceneCells(entry.path()) > (int64_t(1) << 21);
-        // Under ASan (about 10× slower; this test was 385 s of a CI run) the release build has
-        // covered every scene and view: the sanitizer runs the same code paths on the small
-        // volumes only, the real ones at the oblique view.
+        // Under ASan (about 10× slower; this test was 385 s of a CI run, 192 s with the real
+        // volumes at one view) the release build has covered every scene and view: the
+        // sanitizer runs the same code paths on the generated volumes (the real ones are read
+        // and cross-validated under ASan by the core and projection tests).
 #if defined(__SANITIZE_ADDRESS__)
-        if (large)
+        if (large || sceneNeedsSharedData(entry.path()))
             continue;
-        const bool oneView = sceneNeedsSharedData(entry.path());
-#else
-        const bool oneView = false;
 #endif
         for (const char* view : views) {
-            if (oneView && view != views[0])
-                continue;
             const std::string args = "crossval " + q(entry.path()) + " --size 24x24 --threads 2 " +
                                      view + (large ? " --empty-skip" : "") + " --json";
             const test::CommandResult r = test::runDvrx(args);
