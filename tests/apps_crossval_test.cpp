@@ -76,10 +76,10 @@ TEST_CASE("crossval exits 0 on every scene at oblique, axis-aligned and perspect
         const bool large = sceneCells(entry.path()) > (int64_t(1) << 21);
         // Under ASan (about 10× slower; this test was 385 s of a CI run, 192 s with the real
         // volumes at one view) the release build has covered every scene and view: the
-        // sanitizer runs the same code paths on the generated volumes (the real ones are read
-        // and cross-validated under ASan by the core and projection tests).
+        // sanitizer runs the same code paths on the generated volumes up to 64³ (the real ones
+        // are read and cross-validated under ASan by the core and projection tests).
 #if defined(__SANITIZE_ADDRESS__)
-        if (large || sceneNeedsSharedData(entry.path()))
+        if (sceneCells(entry.path()) > (int64_t(1) << 18) || sceneNeedsSharedData(entry.path()))
             continue;
 #endif
         for (const char* view : views) {
