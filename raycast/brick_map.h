@@ -29,8 +29,8 @@ namespace dvrx::raycast {
 
 struct BrickGeometryData;
 
-/// Brick edge in cells. 8 measured fastest on the bench volumes (docs/raycast.md).
-inline constexpr int kBrickCells = 8;
+/// Brick edge in cells: 4 measured fastest on every bench volume (docs/raycast.md, "Brick size").
+inline constexpr int kBrickCells = 4;
 
 class BrickMap {
 public:

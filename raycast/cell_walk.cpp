@@ -118,7 +118,15 @@ bool CellWalk::next(WalkStep& step) {
                 m_done = true;
             else
                 restartAt(tGap);
+            // The gap ends on a cell boundary (a plane crossing, bit for bit): the next cell's
+            // entry sample lies on the planes through tGap, like any other entry.
             m_enteredAxes = 0;
+            for (int a = 0; a < 3; ++a) {
+                const int prev = m_nextPlane[a] - m_step[a];
+                if (m_step[a] != 0 && prev >= 1 && prev <= m_grid.dims()[a] - 2 &&
+                    std::abs(planeT(a, prev) - tGap) <= m_eps)
+                    m_enteredAxes |= 1 << a;
+            }
             m_boxEntry = false;
             return true;
         }
