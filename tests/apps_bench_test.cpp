@@ -20,15 +20,7 @@ using Catch::Matchers::WithinAbs;
 
 namespace {
 
-const AlgorithmRegistry& testRegistry() {
-    static const AlgorithmRegistry reg = [] {
-        AlgorithmRegistry r;
-        raycast::registerAlgorithms(r);
-        projection::registerAlgorithms(r);
-        return r;
-    }();
-    return reg;
-}
+using test::testRegistry;
 
 } // namespace
 

@@ -16,21 +16,14 @@
 #include "crossval/streams.h"
 #include "projection/algorithms.h"
 #include "raycast/algorithms.h"
+#include "tests/test_support.h"
 
 using namespace dvrx;
 using namespace dvrx::crossval;
 
 namespace {
 
-const AlgorithmRegistry& testRegistry() {
-    static const AlgorithmRegistry reg = [] {
-        AlgorithmRegistry r;
-        raycast::registerAlgorithms(r);
-        projection::registerAlgorithms(r);
-        return r;
-    }();
-    return reg;
-}
+using test::testRegistry;
 
 /// A Marschner–Lobb field on 9³ vertices with a smooth TF, 20×16 pixels.
 Scene tinyScene(double az, double el, bool perspective = false) {

@@ -27,15 +27,7 @@ using namespace dvrx;
 
 namespace {
 
-const AlgorithmRegistry& testRegistry() {
-    static const AlgorithmRegistry reg = [] {
-        AlgorithmRegistry r;
-        raycast::registerAlgorithms(r);
-        projection::registerAlgorithms(r);
-        return r;
-    }();
-    return reg;
-}
+using test::testRegistry;
 
 struct NamedView {
     const char* name;

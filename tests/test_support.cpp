@@ -1,5 +1,8 @@
 #include "tests/test_support.h"
 
+#include "projection/algorithms.h"
+#include "raycast/algorithms.h"
+
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
@@ -60,6 +63,16 @@ CommandResult runDvrx(const std::string& args) {
     r.err = readText(errFile);
     std::filesystem::remove_all(dir);
     return r;
+}
+
+const AlgorithmRegistry& testRegistry() {
+    static const AlgorithmRegistry reg = [] {
+        AlgorithmRegistry r;
+        raycast::registerAlgorithms(r);
+        projection::registerAlgorithms(r);
+        return r;
+    }();
+    return reg;
 }
 
 Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,

@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 
+#include "core/algorithm.h"
 #include "core/grid.h"
 #include "core/scene.h"
 #include "core/transfer_function.h"
@@ -30,6 +31,9 @@ CommandResult runDvrx(const std::string& args);
 
 void writeText(const std::filesystem::path& p, const std::string& text);
 std::string readText(const std::filesystem::path& p);
+
+/// Every built algorithm (the ray caster's and the projector's), registered once.
+const AlgorithmRegistry& testRegistry();
 
 /// A grid whose vertex (i,j,k) holds fn(i, j, k).
 Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,
