@@ -117,6 +117,7 @@ RenderOptions makeRenderOptions(const CommonOptions& o, const Scene& scene) {
     r.step = o.step ? *o.step : scene.step.value_or(0.0);
     r.earlyExit = !o.noEarlyExit;
     r.emptySpaceSkipping = !o.noSkip;
+    r.fullStats = o.stats;
     r.traversal = o.traversal == "cell-walk" ? "" : o.traversal;
     r.backToFront = o.order == "back-to-front";
     return r;

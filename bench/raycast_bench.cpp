@@ -5,6 +5,10 @@
 // sparse-TF (≈10 % of bricks non-empty) against the dense-TF time.
 //
 //   build/bench/dvrx_raycast_bench [--runs N] [--size S] [--data DIR] [--quick] [--sweep]
+//                                  [--profile face-data|face-color|regular|regular-color]
+//
+// --profile renders only the smooth field with one model, `--runs` times (step 1 for the
+// regular models), and prints nothing else: the loop to run under `perf record`.
 
 #include <algorithm>
 #include <chrono>
@@ -120,6 +124,7 @@ double sparseFrom(const Grid& grid, double lo, double hi, double fraction) {
 int main(int argc, char** argv) {
     int runs = 5, size = 512;
     bool quick = false, sweepOnly = false;
+    std::string profile;
     std::filesystem::path data = std::filesystem::path(DVRX_SOURCE_DIR) / ".." / "shared" / "data";
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--runs") && i + 1 < argc)
@@ -132,6 +137,38 @@ int main(int argc, char** argv) {
             quick = true;
         else if (!std::strcmp(argv[i], "--sweep"))
             sweepOnly = true;
+        else if (!std::strcmp(argv[i], "--profile") && i + 1 < argc)
+            profile = argv[++i];
+    }
+    if (!profile.empty()) {
+        const SegmentModel models[] = {SegmentModel::FaceData, SegmentModel::FaceColor,
+                                       SegmentModel::Regular, SegmentModel::RegularColor};
+        const char* names[] = {"face-data", "face-color", "regular", "regular-color"};
+        int m = 0;
+        while (m < 4 && profile != names[m])
+            ++m;
+        if (m == 4) {
+            std::fprintf(stderr, "--profile: unknown model %s\n", profile.c_str());
+            return 2;
+        }
+        Scene scene;
+        scene.grid = smoothField(64);
+        const auto [lo, hi] = scene.grid.valueRange();
+        const double extent = glm::length(scene.grid.boundsUpper() - scene.grid.boundsLower());
+        scene.tf = rampTf(lo, hi, 0.25, 16.0 / extent);
+        const Camera camera =
+            Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1}, scene.grid.boundsLower(),
+                              scene.grid.boundsUpper(), size, size);
+        RenderOptions opt;
+        opt.threads = 1;
+        opt.metrics = MetricSet::none();
+        opt.step = 1.0;
+        std::vector<double> t;
+        for (int r = 0; r < runs; ++r)
+            t.push_back(timeIt(1, [&] { renderRayCaster(scene, camera, opt, models[m]); }));
+        std::printf("ray-%s smooth 64^3 %dx%d 1 thread: median %.4f s, min %.4f s\n", names[m],
+                    size, size, median(t), *std::min_element(t.begin(), t.end()));
+        return 0;
     }
     const int threads = 2;
     std::printf("dvrx ray-caster benchmark: %dx%d, oblique view (az 30, el 20), %d threads, "

@@ -34,9 +34,12 @@ struct RenderOptions {
     double step = 0.0;                    ///< regular sampling step (world units); 0: default
     bool earlyExit = true;          ///< stop rays once A ≥ 1 − ε and no metric needs more
     bool emptySpaceSkipping = true; ///< skip bricks that are transparent under the TF
-    std::string traversal;          ///< ray traversal: "" (default) or "embree-faces"
-    bool backToFront = false;       ///< cell projection compositing order (same image)
-    Progress* progress = nullptr;   ///< add(pixels) as tiles finish (may be null)
+    /// Count every statistic, also those that cost time when no metric needs them (the ray
+    /// caster's cells_skipped under --metrics none); `--stats` sets it.
+    bool fullStats = false;
+    std::string traversal;        ///< ray traversal: "" (default) or "embree-faces"
+    bool backToFront = false;     ///< cell projection compositing order (same image)
+    Progress* progress = nullptr; ///< add(pixels) as tiles finish (may be null)
     /// When set, every composited segment (α may be 0) is passed here, from the worker threads:
     /// it must be safe to call concurrently for different pixels. The segments of one pixel
     /// come from one thread. Off by default: rendering then keeps no lists (SPEC §5 Memory).

@@ -20,16 +20,6 @@ glm::ivec3 Grid::cellCoords(int64_t id) const {
     return {int(id % cx), int((id / cx) % cy), int(id / (cx * cy))};
 }
 
-glm::ivec3 Grid::cellContaining(glm::dvec3 relative) const {
-    glm::ivec3 c;
-    for (int a = 0; a < 3; ++a) {
-        const double f = std::floor(relative[a] / m_spacing[a]);
-        const double hi = double(m_dims[a] - 2);
-        c[a] = int(std::clamp(f, 0.0, hi));
-    }
-    return c;
-}
-
 double Grid::sampleRelative(glm::dvec3 relative) const {
     const glm::ivec3 c = cellContaining(relative);
     const glm::dvec3 local = relative / m_spacing - glm::dvec3(c);

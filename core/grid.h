@@ -94,7 +94,12 @@ public:
     /// The cell containing a point given relative to the origin (world − origin), with the
     /// half-open tie convention of docs/conventions.md: a point exactly on the plane between
     /// cells i−1 and i belongs to cell i; points on the upper boundary belong to the last cell.
-    glm::ivec3 cellContaining(glm::dvec3 relative) const;
+    glm::ivec3 cellContaining(glm::dvec3 relative) const {
+        // Inline: the ray caster asks once per cell step.
+        const glm::dvec3 f = glm::floor(relative / m_spacing);
+        const glm::dvec3 hi = glm::dvec3(m_dims - 2);
+        return glm::ivec3(glm::clamp(f, glm::dvec3(0.0), hi));
+    }
 
     /// Trilinear value at a point relative to the origin (clamped to the box).
     double sampleRelative(glm::dvec3 relative) const;

@@ -35,37 +35,51 @@ const GaussRule& ruleFor(double dTau) {
 /// Below this optical depth a linear piece is integrated by its power series instead.
 constexpr double kSeriesTau = 0.5;
 
-/// (1/L)·∫₀ᴸ (1 − e^{−τ(d)}) dd for τ(d) = x·u + y·u², u = d/L, by the alternating series
-/// Σ_{k≥1} (−1)^{k+1}/k! · ∫₀¹ τ^k du, ∫₀¹ (x·u + y·u²)^k du = Σ_j C(k,j)·x^{k−j}·y^j/(k+j+1).
-/// Terms are bounded by τ(L)^k/k! (τ is monotone in [0, τ(L)]), so for τ(L) ≤ 0.5 twenty terms
-/// leave < 1e-25; the loop stops once a term is below 1e-17 of the sum.
-double seriesOneMinusTransmittance(double x, double y) {
-    constexpr int kMax = 20;
-    // Reciprocals 1/n, n ≤ 2·kMax + 1: no division in the loops.
-    static constexpr auto kRecip = [] {
-        std::array<double, 2 * kMax + 2> r{};
-        for (int n = 1; n < int(r.size()); ++n)
-            r[size_t(n)] = 1.0 / n;
+/// Mean of 1 − e^{−τ} over a linear piece, and 1 − e^{−τ} at its end, for
+/// τ(u) = x·u + y·u², u = d/L ∈ [0, 1].
+struct SeriesResult {
+    double mean = 0;  ///< (1/L)·∫₀ᴸ (1 − e^{−τ(d)}) dd
+    double alpha = 0; ///< 1 − e^{−τ(L)}
+};
+
+/// Both from the Taylor series of f(u) = e^{−x·u − y·u²} = Σ aₙ·uⁿ: f' = −(x + 2y·u)·f gives
+/// the recurrence (n+1)·aₙ₊₁ = −x·aₙ − 2y·aₙ₋₁, here for bₙ = n!·aₙ: b₀ = 1, b₁ = −x,
+/// bₙ₊₁ = −x·bₙ − 2y·n·bₙ₋₁ (no division on the dependency chain). Then
+/// mean = −Σ_{n≥1} bₙ/(n+1)! and alpha = −Σ_{n≥1} bₙ/n!: O(n) work, and the b₀ = 1 that cancels
+/// against the 1 is never added (no loss for tiny τ). With σ ≥ 0 and τ(1) ≤ 0.5, |x| ≤ 1 and
+/// |y| ≤ 1/2, so the terms fall like 1.5ⁿ/n! and thirty leave < 1e-25; the loop stops once two
+/// consecutive terms of the α sum (which bound the mean's) are below 1e-17·(x + y)/4, a lower
+/// bound of both sums (τ is monotone from 0 to x + y ≤ 0.5, and mean ≥ τ(1)/3·(1 − τ(1)/2)).
+SeriesResult seriesOneMinusTransmittance(double x, double y) {
+    constexpr int kMax = 30;
+    static constexpr auto kInvFact = [] {
+        std::array<double, kMax + 2> r{};
+        double f = 1.0;
+        r[0] = 1.0;
+        for (int n = 1; n < int(r.size()); ++n) {
+            f *= n;
+            r[size_t(n)] = 1.0 / f;
+        }
         return r;
     }();
-    double xp[kMax + 1], yp[kMax + 1];
-    xp[0] = yp[0] = 1.0;
-    double sum = 0.0, invFact = 1.0;
-    for (int k = 1; k <= kMax; ++k) {
-        xp[k] = xp[k - 1] * x;
-        yp[k] = yp[k - 1] * y;
-        invFact *= kRecip[size_t(k)];
-        double sk = 0.0, binom = 1.0;
-        for (int j = 0; j <= k; ++j) {
-            sk += binom * xp[k - j] * yp[j] * kRecip[size_t(k + j + 1)];
-            binom *= double(k - j) * kRecip[size_t(j + 1)];
-        }
-        const double term = (k % 2 ? 1.0 : -1.0) * invFact * sk;
-        sum += term;
-        if (std::abs(term) <= 1e-17 * std::abs(sum))
+    const double tiny = 1e-17 * 0.25 * std::abs(x + y);
+    const double minus2y = -2.0 * y;
+    double bPrev = 1.0, b = -x; // b₀, b₁
+    SeriesResult s{-b * kInvFact[2], -b};
+    double prev = std::abs(b);
+    for (int n = 1; n < kMax; ++n) {
+        const double next = -x * b + minus2y * double(n) * bPrev;
+        bPrev = b;
+        b = next;
+        const double term = b * kInvFact[size_t(n + 1)];
+        s.alpha -= term;
+        s.mean -= b * kInvFact[size_t(n + 2)];
+        const double mag = std::abs(term);
+        if (mag <= tiny && prev <= tiny)
             break;
+        prev = mag;
     }
-    return sum;
+    return s;
 }
 
 /// Beyond this optical depth what is left of a linear piece is below e^{−40} of its light.
@@ -111,18 +125,20 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
     if (!(length > 0.0) || (sigma0 <= 0.0 && sigma1 <= 0.0))
         return out;
     out.tau = 0.5 * (sigma0 + sigma1) * length;
+    if (c0 != c1 && out.tau <= kSeriesTau) {
+        // Small optical depth (the common cell): the power series gives α and I0, no
+        // transcendental calls. I1 = L·α − I0 does not cancel here: both are about L·τ/2.
+        const SeriesResult s =
+            seriesOneMinusTransmittance(sigma0 * length, 0.5 * (sigma1 - sigma0) * length);
+        out.alpha = s.alpha;
+        const double i0 = length * s.mean;
+        const double i1 = length * out.alpha - i0;
+        out.color = (c0 * i0 + c1 * i1) / length;
+        return out;
+    }
     out.alpha = -std::expm1(-out.tau);
     if (c0 == c1) {
         out.color = c0 * out.alpha; // ∫c·σ·e^{−τ} = c·(1 − e^{−τ}) exactly
-        return out;
-    }
-    if (out.tau <= kSeriesTau) {
-        // Small optical depth (the common cell): the power series, no transcendental calls.
-        // I1 = L·α − I0 does not cancel here: both are about L·τ/2.
-        const double i0 =
-            length * seriesOneMinusTransmittance(sigma0 * length, 0.5 * (sigma1 - sigma0) * length);
-        const double i1 = length * out.alpha - i0;
-        out.color = (c0 * i0 + c1 * i1) / length;
         return out;
     }
     // With c linear, integration by parts gives C = (c0·I0 + c1·I1)/L where
@@ -166,6 +182,15 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
         const TfSample s = tf(sIn);
         return integrateLinearPiece(length, rgb(s), s.sigma, rgb(s), s.sigma);
     }
+    // One linear piece holds the whole segment (the common case): no control value strictly
+    // between sIn and sOut (the general loop below would make one part of it).
+    const int n = int(p.size());
+    const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
+    const int first = tf.pieceIndex(lo);
+    if (first + 1 >= n || p[size_t(first) + 1].v >= hi) {
+        const TfSample a = evalPiece(p, first, sIn), b = evalPiece(p, first, sOut);
+        return integrateLinearPiece(length, rgb(a), a.sigma, rgb(b), b.sigma);
+    }
     // Cut [sIn, sOut] at every control value strictly inside; on each part the TF is one linear
     // piece, so σ and c are linear in d. Parts are composited front to back.
     SegmentColor out;
@@ -182,7 +207,6 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
         tauBefore += part.tau;
     };
     double v = sIn;
-    const int n = int(p.size());
     if (dv > 0.0) {
         for (int i = 0; i < n; ++i)
             if (p[size_t(i)].v > v && p[size_t(i)].v < sOut) {

@@ -2,6 +2,7 @@
 #include "raycast/infinity.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -106,7 +107,9 @@ bool CellWalk::next(WalkStep& step) {
             double tGap = std::min(tNext, m_t1);
             if (tGap >= m_t1 - m_eps)
                 tGap = m_t1;
-            const CellCrossing cc = countCellsBetween(m_grid, m_o, m_d, tStart, tGap, m_eps);
+            const CellCrossing cc = m_count
+                                        ? countCellsBetween(m_grid, m_o, m_d, tStart, tGap, m_eps)
+                                        : CellCrossing{0, tStart};
             step.kind = WalkStep::Kind::Gap;
             step.cell = cell;
             step.tIn = tStart;
@@ -128,6 +131,7 @@ bool CellWalk::next(WalkStep& step) {
                     m_enteredAxes |= 1 << a;
             }
             m_boxEntry = false;
+            m_havePrevOut = false;
             return true;
         }
         // A non-empty brick begins inside this very cell (a tie along a brick face, or the
@@ -135,6 +139,7 @@ bool CellWalk::next(WalkStep& step) {
         step.kind = WalkStep::Kind::Gap;
         step.cells = 1;
         step.tLastIn = tStart;
+        m_havePrevOut = false;
     } else {
         step.kind = WalkStep::Kind::Cell;
         step.cells = 1;
@@ -147,8 +152,24 @@ bool CellWalk::next(WalkStep& step) {
             for (int a = 0; a < 3; ++a)
                 if (m_nextT[a] <= tEnd + m_eps)
                     leaving |= 1 << a;
-        step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_boxEntry, false);
+        bool carried = m_havePrevOut && !m_boxEntry;
+        for (int a = 0; a < 3 && carried; ++a)
+            carried = cell[a] == m_prevCell[a] + ((entered >> a) & 1 ? m_step[a] : 0);
+        if (carried) {
+            // What onFaces(localAt(tStart, cell), ...) gives: the previous exit point, on the
+            // entry face of the crossed planes.
+            step.localIn = m_prevOut;
+            for (int a = 0; a < 3; ++a)
+                if ((entered >> a) & 1)
+                    step.localIn[a] = m_d[a] > 0.0 ? 0.0 : 1.0;
+            assert(step.localIn == onFaces(localAt(tStart, cell), cell, entered, false, false));
+        } else {
+            step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_boxEntry, false);
+        }
         step.localOut = onFaces(localAt(tEnd, cell), cell, leaving, last, true);
+        m_havePrevOut = true;
+        m_prevCell = cell;
+        m_prevOut = step.localOut;
     }
     step.cell = cell;
     step.tIn = tStart;

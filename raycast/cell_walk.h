@@ -54,6 +54,10 @@ public:
     /// until its condition holds).
     void setSkipping(bool on) { m_skip = on && m_bricks != nullptr; }
 
+    /// Whether a Gap step counts its cells (countCellsBetween; on by default). Off, a gap
+    /// reports cells = 0 and tLastIn = tIn: for renders that need neither metrics nor counts.
+    void setCounting(bool on) { m_count = on; }
+
     /// The next step; false when the path is exhausted.
     bool next(WalkStep& step);
 
@@ -77,9 +81,14 @@ private:
     glm::dvec3 m_o, m_d, m_invSpacing;
     int m_enteredAxes = 0;  ///< planes (bit per axis) the next step starts on
     bool m_boxEntry = true; ///< the next step starts where the ray enters the box
-    bool m_hit = false, m_done = true, m_skip = false;
+    bool m_hit = false, m_done = true, m_skip = false, m_count = true;
     double m_t0 = 0, m_t1 = 0, m_eps = 0, m_tCur = 0;
     glm::ivec3 m_nextPlane{0}, m_step{0};
+    /// The last Cell step's cell and exit sample: the next cell's entry sample is the same
+    /// point (bit for bit: the same t, the same cell index on the axes not crossed).
+    bool m_havePrevOut = false;
+    glm::ivec3 m_prevCell{0};
+    glm::dvec3 m_prevOut{0.0};
     glm::dvec3 m_nextT{0.0};
     int64_t m_queries = 0;
 };

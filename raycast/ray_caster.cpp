@@ -82,6 +82,7 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
         return traceWith(walk, ray, scratch, segments, steps);
     }
     CellWalk walk(m_scene.grid, o, ray.dir, m_bricks.get());
+    walk.setCounting(countsSkipped() || segments || steps);
     return traceWith(walk, ray, scratch, segments, steps);
 }
 
@@ -310,7 +311,8 @@ RenderResult RayCaster::render() const {
 
     auto& st = result.stats;
     st["cells_visited"] = double(visited.load());
-    st["cells_skipped"] = double(skipped.load());
+    if (countsSkipped())
+        st["cells_skipped"] = double(skipped.load());
     st["segments"] = double(visited.load());
     st["rays_hit"] = double(hits.load());
     st["rays_terminated_early"] = double(early.load());

@@ -75,6 +75,9 @@ public:
     double bvhBuildMs() const { return m_bvhMs; }
 
 private:
+    /// Gaps count their cells when a metric or RenderOptions::fullStats needs the count.
+    bool countsSkipped() const { return m_measure || m_opt.fullStats; }
+
     template <class Walk>
     CasterRayResult traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
                               std::vector<Segment>* segments, std::vector<WalkStep>* steps) const;
