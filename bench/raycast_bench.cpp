@@ -166,8 +166,14 @@ int main(int argc, char** argv) {
         std::vector<double> t;
         for (int r = 0; r < runs; ++r)
             t.push_back(timeIt(1, [&] { renderRayCaster(scene, camera, opt, models[m]); }));
-        std::printf("ray-%s smooth 64^3 %dx%d 1 thread: median %.4f s, min %.4f s\n", names[m],
-                    size, size, median(t), *std::min_element(t.begin(), t.end()));
+        RenderOptions counted = opt;
+        counted.fullStats = true;
+        const RenderResult r = renderRayCaster(scene, camera, counted, models[m]);
+        std::printf("ray-%s smooth 64^3 %dx%d 1 thread: median %.4f s, min %.4f s; %.0f rays hit, "
+                    "%.0f segments, %.0f cells skipped, %.0f Embree queries\n",
+                    names[m], size, size, median(t), *std::min_element(t.begin(), t.end()),
+                    r.stats.at("rays_hit"), r.stats.at("segments"), r.stats.at("cells_skipped"),
+                    r.stats.at("embree_queries"));
         return 0;
     }
     const int threads = 2;

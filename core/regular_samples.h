@@ -70,6 +70,31 @@ public:
         return pointIn(planeT(double(m)), lo, hi);
     }
 
+    /// Sample m's part and point, for walking the samples in order: advance() moves to m + 1
+    /// computing one new mid-plane and one sample plane (part() and point() compute three
+    /// and five); the values are the same bits as part() and point() give.
+    struct Cursor {
+        int64_t m = 0;
+        double lo = 0, hi = 0, point = 0;
+        double upperPlane = 0; ///< planeT(m + ½), unclamped
+    };
+    Cursor cursor(int64_t m) const {
+        Cursor c;
+        c.m = m;
+        c.upperPlane = planeT(double(m) + 0.5);
+        c.lo = std::max(m_t0, planeT(double(m) - 0.5));
+        c.hi = std::min(m_t1, c.upperPlane);
+        c.point = pointIn(planeT(double(m)), c.lo, c.hi);
+        return c;
+    }
+    void advance(Cursor& c) const {
+        ++c.m;
+        c.lo = std::max(m_t0, c.upperPlane); // double(m) − 0.5 == double(m − 1) + 0.5 exactly
+        c.upperPlane = planeT(double(c.m) + 0.5);
+        c.hi = std::min(m_t1, c.upperPlane);
+        c.point = pointIn(planeT(double(c.m)), c.lo, c.hi);
+    }
+
     /// The first sample index ≥ m whose point is ≥ t (last() + 1 when none).
     int64_t firstAtOrAfter(int64_t m, double t) const {
         int64_t k = std::max(m, std::min(m_last + 1, int64_t(std::ceil((t * m_df + m_q) / m_h))));

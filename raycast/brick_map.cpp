@@ -83,6 +83,9 @@ void brickIntersect(const RTCIntersectFunctionNArguments* args) {
 BrickMap::BrickMap(const Grid& grid, int brickCells, int threads)
     : m_grid(grid), m_brickCells(brickCells) {
     const auto start = std::chrono::steady_clock::now();
+    for (int s = 0; s < 31; ++s)
+        if ((1 << s) == brickCells)
+            m_brickShift = s;
     const glm::ivec3 cells = grid.cellDims();
     m_bricks = (cells + brickCells - 1) / brickCells;
     const size_t n = size_t(brickCount());

@@ -46,7 +46,9 @@ public:
 
     /// True when every cell of the brick holding `cell` is transparent under the TF.
     bool cellEmpty(glm::ivec3 cell) const {
-        const glm::ivec3 b = cell / m_brickCells;
+        // Asked once per cell step: a shift for power-of-two bricks (three integer divisions
+        // were a tenth of the walk).
+        const glm::ivec3 b = m_brickShift >= 0 ? cell >> m_brickShift : cell / m_brickCells;
         return m_nonEmpty[flatIndex(b)] == 0;
     }
 
@@ -74,6 +76,7 @@ public:
 private:
     const Grid& m_grid;
     int m_brickCells;
+    int m_brickShift = -1; ///< log2(m_brickCells) when a power of two, else −1
     glm::ivec3 m_bricks{0};
     std::vector<float> m_min, m_max;      ///< per brick value range
     std::vector<uint8_t> m_nonEmpty;      ///< per brick flag under the current TF

@@ -76,6 +76,33 @@ glm::dvec3 CellWalk::localAt(double t, glm::ivec3 cell) const {
     return glm::clamp(p, glm::dvec3(0.0), glm::dvec3(1.0));
 }
 
+inline void CellWalk::computeFaceSamples(WalkStep& step, glm::ivec3 cell, int entered,
+                                         double tStart, double tEnd, bool last) {
+    int leaving = 0;
+    if (!last)
+        for (int a = 0; a < 3; ++a)
+            if (m_nextT[a] <= tEnd + m_eps)
+                leaving |= 1 << a;
+    bool carried = m_havePrevOut && !m_boxEntry;
+    for (int a = 0; a < 3 && carried; ++a)
+        carried = cell[a] == m_prevCell[a] + ((entered >> a) & 1 ? m_step[a] : 0);
+    if (carried) {
+        // What onFaces(localAt(tStart, cell), ...) gives: the previous exit point, on the
+        // entry face of the crossed planes.
+        step.localIn = m_prevOut;
+        for (int a = 0; a < 3; ++a)
+            if ((entered >> a) & 1)
+                step.localIn[a] = m_d[a] > 0.0 ? 0.0 : 1.0;
+        assert(step.localIn == onFaces(localAt(tStart, cell), cell, entered, false, false));
+    } else {
+        step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_boxEntry, false);
+    }
+    step.localOut = onFaces(localAt(tEnd, cell), cell, leaving, last, true);
+    m_havePrevOut = true;
+    m_prevCell = cell;
+    m_prevOut = step.localOut;
+}
+
 bool CellWalk::next(WalkStep& step) {
     if (m_done)
         return false;
@@ -147,29 +174,8 @@ bool CellWalk::next(WalkStep& step) {
         // set to 0 or 1 rather than computed, so a face sample is bilinear in that face's 4
         // vertices alone, as the projector's (a vertex off the face, weighted 1e-17 by
         // rounding, would otherwise make a transparent segment's α 1e-20 instead of 0).
-        int leaving = 0;
-        if (!last)
-            for (int a = 0; a < 3; ++a)
-                if (m_nextT[a] <= tEnd + m_eps)
-                    leaving |= 1 << a;
-        bool carried = m_havePrevOut && !m_boxEntry;
-        for (int a = 0; a < 3 && carried; ++a)
-            carried = cell[a] == m_prevCell[a] + ((entered >> a) & 1 ? m_step[a] : 0);
-        if (carried) {
-            // What onFaces(localAt(tStart, cell), ...) gives: the previous exit point, on the
-            // entry face of the crossed planes.
-            step.localIn = m_prevOut;
-            for (int a = 0; a < 3; ++a)
-                if ((entered >> a) & 1)
-                    step.localIn[a] = m_d[a] > 0.0 ? 0.0 : 1.0;
-            assert(step.localIn == onFaces(localAt(tStart, cell), cell, entered, false, false));
-        } else {
-            step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_boxEntry, false);
-        }
-        step.localOut = onFaces(localAt(tEnd, cell), cell, leaving, last, true);
-        m_havePrevOut = true;
-        m_prevCell = cell;
-        m_prevOut = step.localOut;
+        if (m_faceSamples)
+            computeFaceSamples(step, cell, entered, tStart, tEnd, last);
     }
     step.cell = cell;
     step.tIn = tStart;

@@ -58,6 +58,10 @@ public:
     /// reports cells = 0 and tLastIn = tIn: for renders that need neither metrics nor counts.
     void setCounting(bool on) { m_count = on; }
 
+    /// Whether Cell steps carry their face samples localIn/localOut (on by default; the
+    /// regular-sampling models, which sample at their own planes, switch them off).
+    void setFaceSamples(bool on) { m_faceSamples = on; }
+
     /// The next step; false when the path is exhausted.
     bool next(WalkStep& step);
 
@@ -70,6 +74,9 @@ private:
     /// Put the walk at boundary t (a crossing or the exit): next planes strictly after it.
     void restartAt(double t);
     glm::dvec3 localAt(double t, glm::ivec3 cell) const;
+    /// The Cell step's localIn / localOut (entered / leaving: planes crossed, bit per axis).
+    inline void computeFaceSamples(WalkStep& step, glm::ivec3 cell, int entered, double tStart,
+                                   double tEnd, bool last);
     /// `local` with the coordinates across the crossed `planes` (bit per axis) set exactly to
     /// the cell's entry (exit = false) or exit face, and with `boxFace` also those within
     /// rounding of the bounding box.
@@ -82,6 +89,7 @@ private:
     int m_enteredAxes = 0;  ///< planes (bit per axis) the next step starts on
     bool m_boxEntry = true; ///< the next step starts where the ray enters the box
     bool m_hit = false, m_done = true, m_skip = false, m_count = true;
+    bool m_faceSamples = true;
     double m_t0 = 0, m_t1 = 0, m_eps = 0, m_tCur = 0;
     glm::ivec3 m_nextPlane{0}, m_step{0};
     /// The last Cell step's cell and exit sample: the next cell's entry sample is the same

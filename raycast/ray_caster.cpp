@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "core/error.h"
@@ -32,10 +33,8 @@ TfSample trilinearSample(const CellCorners<TfSample>& c, glm::dvec3 p) {
 }
 
 CellCorners<TfSample> classify(const TransferFunction& tf, const CellCorners<double>& v) {
-    CellCorners<TfSample> c;
-    for (size_t i = 0; i < 8; ++i)
-        c[i] = tf(v[i]);
-    return c;
+    // Built in place (a default-constructed array would first be zeroed, once per cell).
+    return {tf(v[0]), tf(v[1]), tf(v[2]), tf(v[3]), tf(v[4]), tf(v[5]), tf(v[6]), tf(v[7])};
 }
 
 } // namespace
@@ -83,6 +82,9 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
     }
     CellWalk walk(m_scene.grid, o, ray.dir, m_bricks.get());
     walk.setCounting(countsSkipped() || segments || steps);
+    // The regular models sample at their own planes; the face samples are only for probes.
+    walk.setFaceSamples(
+        !(m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) || steps);
     return traceWith(walk, ray, scratch, segments, steps);
 }
 
@@ -100,11 +102,11 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     acc.beginRay(walk.tEntry());
     const bool regular = m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor;
     RegularSamples planes;
-    int64_t nextSample = 0;
+    RegularSamples::Cursor sample;
     if (regular) {
         planes = RegularSamples(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
                                 glm::dot(ray.dir, m_camera.forward()), walk.tEntry(), walk.tExit());
-        nextSample = planes.first();
+        sample = planes.cursor(planes.first());
     }
     const glm::dvec3 o = ray.origin - grid.origin();
     const glm::dvec3 invSpacing = 1.0 / grid.spacing();
@@ -115,6 +117,8 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     double prevValue = 0;
     TfSample prevSample;
     WalkStep step;
+    // ray-regular-color's classified corners (an optional: nothing to zero for the other models).
+    std::optional<CellCorners<TfSample>> cc;
     for (;;) {
         walk.setSkipping(!m_needValues || !m_measure || acc.conditionHeld());
         if (!walk.next(step))
@@ -131,9 +135,9 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             if (regular) {
                 const int64_t k = step.tOut >= walk.tExit()
                                       ? planes.last() + 1
-                                      : planes.firstAtOrAfter(nextSample, step.tOut);
-                samples = k - nextSample;
-                nextSample = k;
+                                      : planes.firstAtOrAfter(sample.m, step.tOut);
+                samples = k - sample.m;
+                sample = planes.cursor(k);
             }
             if (feedMetrics) {
                 SegmentMetricInput in;
@@ -195,22 +199,20 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             in.vMin = kInf;
             in.vMax = -kInf;
             scratch.pieces.clear();
-            CellCorners<TfSample> cc;
             if (m_model == SegmentModel::RegularColor)
-                cc = classify(tf, corners);
+                cc.emplace(classify(tf, corners));
             int samples = 0;
-            for (; nextSample <= planes.last(); ++nextSample) {
-                const double tp = planes.point(nextSample);
+            for (; sample.m <= planes.last(); planes.advance(sample)) {
+                const double tp = sample.point;
                 if (!lastCell && tp >= step.tOut)
                     break;
-                double lo, hi;
-                planes.part(nextSample, lo, hi);
+                const double lo = sample.lo, hi = sample.hi;
                 const glm::dvec3 p =
                     glm::clamp((o + ray.dir * tp) * invSpacing - glm::dvec3(step.cell),
                                glm::dvec3(0.0), glm::dvec3(1.0));
                 const double v = trilinear(corners, p.x, p.y, p.z);
                 const TfSample s =
-                    m_model == SegmentModel::Regular ? tf(v) : trilinearSample(cc, p);
+                    m_model == SegmentModel::Regular ? tf(v) : trilinearSample(*cc, p);
                 const SegmentColor sc = sampleSegment(hi - lo, s);
                 compositeFrontToBack(cell, sc.alpha, sc.color);
                 seg.tau += sc.tau;
