@@ -23,11 +23,13 @@
 
 #include "core/camera.h"
 #include "core/error.h"
+#include "core/generators.h"
 #include "core/scene.h"
 #include "core/volume_io.h"
 #include "raycast/brick_map.h"
 #include "raycast/ray_caster.h"
 #include "raycast/ray_exact.h"
+#include <nlohmann/json.hpp>
 
 using namespace dvrx;
 using namespace dvrx::raycast;
@@ -51,19 +53,10 @@ double timeIt(int runs, const std::function<void()>& fn) {
 }
 
 Grid smoothField(int n) {
-    // Three Gaussian blobs in [0, 1]: smooth, with empty space around them.
-    std::vector<float> v(size_t(n) * n * n);
-    const glm::dvec3 c[3] = {{0.35, 0.4, 0.5}, {0.65, 0.55, 0.45}, {0.5, 0.7, 0.6}};
-    for (int k = 0; k < n; ++k)
-        for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i) {
-                const glm::dvec3 p = glm::dvec3(i, j, k) / double(n - 1);
-                double s = 0;
-                for (const auto& ci : c)
-                    s += std::exp(-glm::dot(p - ci, p - ci) / 0.02);
-                v[size_t(i) + size_t(n) * (size_t(j) + size_t(n) * k)] = float(std::min(1.0, s));
-            }
-    return Grid({n, n, n}, {1, 1, 1}, {0, 0, 0}, std::move(v));
+    // Three Gaussian blobs in [0, 1], smooth, with empty space around them: generator `blobs`
+    // (docs/generators.md), the volume of scenes/blobs.json.
+    return generateVolume("blobs", glm::ivec3(n), nlohmann::json::object(), std::nullopt,
+                          std::nullopt);
 }
 
 /// A TF over [lo, hi]: transparent below `from`, then a colour ramp with σ up to sigmaMax.

@@ -225,6 +225,18 @@ glm::ivec3 checkedDims(const std::string& name, std::optional<glm::ivec3> dims, 
     return d;
 }
 
+// --- blobs ------------------------------------------------------------------------------------
+
+/// min(1, Σ exp(−|p − c|²/0.02)) over three centres, p ∈ [0, 1]³ (docs/generators.md).
+double blobsValue(glm::dvec3 p) {
+    static constexpr glm::dvec3 kCentres[3] = {
+        {0.35, 0.4, 0.5}, {0.65, 0.55, 0.45}, {0.5, 0.7, 0.6}};
+    double s = 0;
+    for (const glm::dvec3& c : kCentres)
+        s += std::exp(-glm::dot(p - c, p - c) / 0.02);
+    return std::min(1.0, s);
+}
+
 } // namespace
 
 const std::vector<GeneratorInfo>& generatorList() {
@@ -253,6 +265,10 @@ const std::vector<GeneratorInfo>& generatorList() {
         {"phantom",
          "3D Shepp-Logan head phantom (10 ellipsoids), CT-like values in [0,1]",
          {128, 128, 128},
+         "none"},
+        {"blobs",
+         "three Gaussian blobs in empty space, in [0,1]: the benchmarks' smooth field",
+         {64, 64, 64},
          "none"},
     };
     return list;
@@ -342,6 +358,9 @@ Grid generateVolume(const std::string& name, std::optional<glm::ivec3> dims,
             const double psi = orbitalPsi(box.unit(i, j, k));
             return std::min(255.0, psi * psi * scale);
         };
+    } else if (name == "blobs") {
+        ParamReader p(params, fieldPrefix, name, {});
+        f = [=](int i, int j, int k) { return blobsValue(0.5 * (box.unit(i, j, k) + 1.0)); };
     } else { // phantom
         ParamReader p(params, fieldPrefix, name, {});
         f = [=](int i, int j, int k) { return phantomValue(box.unit(i, j, k)); };

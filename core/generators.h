@@ -10,6 +10,7 @@
 ///  - marschner-lobb {fm = 6, alpha = 0.25} on the box mapped to [−1, 1]³
 ///  - orbital: a smooth stand-in for the HiPIP one-electron orbital (docs/generators.md)
 ///  - phantom: a 3D Shepp–Logan-style CT phantom (docs/generators.md)
+///  - blobs: three Gaussian blobs, the benchmarks' smooth 64³ field (docs/generators.md)
 
 #include <optional>
 #include <string>

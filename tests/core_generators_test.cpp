@@ -166,6 +166,28 @@ TEST_CASE("orbital spans 0 to 255, phantom is CT-like in 0 to 1", "[core][genera
     CHECK(p.value(0, 0, 0) == 0.0f);                         // air in the corner
 }
 
+TEST_CASE("blobs is three Gaussians in empty space, clamped to 1", "[core][generators]") {
+    // 21³: vertex i sits at p = i/20, so (7, 8, 10) is the first centre (0.35, 0.4, 0.5).
+    const Grid b = generateVolume("blobs", glm::ivec3(21), json(), {}, {});
+    auto closedForm = [](glm::dvec3 p) {
+        const glm::dvec3 c[3] = {{0.35, 0.4, 0.5}, {0.65, 0.55, 0.45}, {0.5, 0.7, 0.6}};
+        double s = 0;
+        for (const auto& ci : c)
+            s += std::exp(-glm::dot(p - ci, p - ci) / 0.02);
+        return std::min(1.0, s);
+    };
+    for (const glm::ivec3 v : {glm::ivec3(7, 8, 10), glm::ivec3(13, 11, 9), glm::ivec3(0, 0, 0),
+                               glm::ivec3(20, 3, 17), glm::ivec3(10, 12, 11)})
+        CHECK(b.value(v.x, v.y, v.z) == Approx(closedForm(glm::dvec3(v) / 20.0)).margin(1e-7));
+    CHECK(b.value(7, 8, 10) == Approx(1.0).margin(1e-3)); // on a centre: about 1
+    CHECK(b.value(0, 0, 0) < 1e-6f);                      // the corners are empty
+    auto [lo, hi] = b.valueRange();
+    CHECK(lo >= 0.0f);
+    CHECK(hi <= 1.0f);
+    // The default is the benchmarks' 64³.
+    CHECK(generateVolume("blobs", std::nullopt, json(), {}, {}).dims() == glm::ivec3(64));
+}
+
 TEST_CASE("generators are deterministic and record their provenance", "[core][generators]") {
     for (const auto& info : dvrx::generatorList()) {
         INFO(info.name);
