@@ -8,11 +8,13 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "core/allocator.h"
 #include "core/error.h"
 #include "core/reproduction.h"
 
 int main(int argc, char** argv) {
     using namespace dvrx::app;
+    dvrx::configureAllocator(); // repeated renders reuse their buffers (core/allocator.h)
     CLI::App app{"dvrx — data-level comparison of direct volume rendering algorithms", "dvrx"};
     app.set_version_flag("--version", std::string("dvrx ") + dvrx::dvrxVersion());
     app.require_subcommand(1);

@@ -14,7 +14,11 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "core/allocator.h"
 #include "core/camera.h"
+#include "core/generators.h"
 #include "core/scene.h"
 #include "core/volume_io.h"
 #include "projection/projector.h"
@@ -40,18 +44,9 @@ double timeIt(int runs, const std::function<void()>& fn) {
 }
 
 Grid smoothField(int n) {
-    std::vector<float> v(size_t(n) * n * n);
-    const glm::dvec3 c[3] = {{0.35, 0.4, 0.5}, {0.65, 0.55, 0.45}, {0.5, 0.7, 0.6}};
-    for (int k = 0; k < n; ++k)
-        for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i) {
-                const glm::dvec3 p = glm::dvec3(i, j, k) / double(n - 1);
-                double s = 0;
-                for (const auto& ci : c)
-                    s += std::exp(-glm::dot(p - ci, p - ci) / 0.02);
-                v[size_t(i) + size_t(n) * (size_t(j) + size_t(n) * k)] = float(std::min(1.0, s));
-            }
-    return Grid({n, n, n}, {1, 1, 1}, {0, 0, 0}, std::move(v));
+    // Generator `blobs` (docs/generators.md): the ray-caster bench's smooth field.
+    return generateVolume("blobs", glm::ivec3(n), nlohmann::json::object(), std::nullopt,
+                          std::nullopt);
 }
 
 TransferFunction rampTf(double lo, double hi, double from, double sigmaMax) {
@@ -66,27 +61,38 @@ void benchScene(const char* name, Scene& scene, int size, int runs) {
     const Camera cam =
         Camera::fromOrbit(Projection::Orthographic, OrbitView{30, 20, 0, 1},
                           scene.grid.boundsLower(), scene.grid.boundsUpper(), size, size);
-    double t[2][2] = {};
-    for (int threads : {1, 2}) {
-        RenderOptions o;
-        o.threads = threads;
-        o.metrics = MetricSet::none();
-        projection::ProjectionOptions p;
-        p.model = projection::SegmentModel::FaceData;
-        t[0][threads - 1] = timeIt(runs, [&] { projection::renderProjection(scene, cam, o, p); });
-        t[1][threads - 1] = timeIt(runs, [&] {
-            raycast::renderRayCaster(scene, cam, o, raycast::SegmentModel::FaceData);
-        });
+    // Interleaved: every repetition times proj 1T, proj 2T, ray 1T, ray 2T one after the other,
+    // so a change of machine speed (shared, noisy hosts) falls on all four alike; the speed-up
+    // is the median of the per-repetition ratios.
+    RenderOptions o1;
+    o1.threads = 1;
+    o1.metrics = MetricSet::none();
+    RenderOptions o2 = o1;
+    o2.threads = 2;
+    projection::ProjectionOptions p;
+    p.model = projection::SegmentModel::FaceData;
+    std::vector<double> proj[2], ray[2], projUp, rayUp;
+    for (int r = 0; r < runs; ++r) {
+        for (int k = 0; k < 2; ++k)
+            proj[k].push_back(
+                timeIt(1, [&] { projection::renderProjection(scene, cam, k ? o2 : o1, p); }));
+        for (int k = 0; k < 2; ++k)
+            ray[k].push_back(timeIt(1, [&] {
+                raycast::renderRayCaster(scene, cam, k ? o2 : o1, raycast::SegmentModel::FaceData);
+            }));
+        projUp.push_back(proj[0].back() / proj[1].back());
+        rayUp.push_back(ray[0].back() / ray[1].back());
     }
     std::printf("%-10s %dx%d  proj-face-data 1T %.3f s 2T %.3f s (x%.2f) | ray-face-data 1T "
-                "%.3f s 2T %.3f s | proj/ray (2T) %.2f\n",
-                name, size, size, t[0][0], t[0][1], t[0][0] / t[0][1], t[1][0], t[1][1],
-                t[0][1] / t[1][1]);
+                "%.3f s 2T %.3f s (x%.2f) | proj/ray (2T) %.2f\n",
+                name, size, size, median(proj[0]), median(proj[1]), median(projUp), median(ray[0]),
+                median(ray[1]), median(rayUp), median(proj[1]) / median(ray[1]));
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
+    configureAllocator(); // as dvrx does: repeated renders reuse their buffers
     int runs = 3, size = 512;
     bool quick = false;
     std::filesystem::path data = std::filesystem::path(DVRX_SOURCE_DIR) / ".." / "shared" / "data";

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "core/allocator.h"
 #include "core/camera.h"
 #include "core/error.h"
 #include "core/generators.h"
@@ -115,6 +116,7 @@ double sparseFrom(const Grid& grid, double lo, double hi, double fraction) {
 } // namespace
 
 int main(int argc, char** argv) {
+    configureAllocator(); // as dvrx does: repeated renders reuse their buffers
     int runs = 5, size = 512;
     bool quick = false, sweepOnly = false;
     std::string profile;
@@ -248,12 +250,22 @@ int main(int argc, char** argv) {
                 RenderOptions o = opt;
                 o.emptySpaceSkipping = false;
                 const double tNoSkip = render(SegmentModel::FaceData, o);
+                // 1 and 2 threads interleaved, so that a change of machine speed falls on both;
+                // the speed-up is the median of the per-repetition ratios.
                 o = opt;
                 o.threads = 1;
-                const double t1 = render(SegmentModel::FaceData, o);
+                std::vector<double> one, two, up;
+                for (int r = 0; r < runs; ++r) {
+                    one.push_back(timeIt(
+                        1, [&] { renderRayCaster(scene, camera, o, SegmentModel::FaceData); }));
+                    two.push_back(timeIt(
+                        1, [&] { renderRayCaster(scene, camera, opt, SegmentModel::FaceData); }));
+                    up.push_back(one.back() / two.back());
+                }
                 std::printf("ray-face-data: no skipping %.4f s (skipping saves %.0f%%); 1 thread "
-                            "%.4f s -> 2 threads %.4f s = %.2fx\n",
-                            tNoSkip, 100.0 * (1.0 - tFace / tNoSkip), t1, tFace, t1 / tFace);
+                            "%.4f s -> 2 threads %.4f s = %.2fx (interleaved)\n",
+                            tNoSkip, 100.0 * (1.0 - tFace / tNoSkip), median(one), median(two),
+                            median(up));
             }
 
             // Sparse TF (≈10 % of bricks non-empty) against a TF that leaves every brick non-empty.

@@ -13,7 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
 constexpr size_t kMaxLineBytes = size_t(1) << 16;
 
 struct HeaderEntry {

@@ -13,8 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
-
 std::optional<SampleType> fromVtkType(const std::string& lower) {
     static const std::map<std::string, SampleType> kVtkTypes = {
         {"unsigned_char", SampleType::UInt8},   {"char", SampleType::Int8},
