@@ -2,6 +2,7 @@
 // requested metric channels, reproduction attributes), a PNG preview beside it and, with
 // --metric-pngs, one colour-mapped PNG per metric.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -25,6 +26,7 @@ struct RenderArgs {
     std::string algo = "ray-exact";
     std::string output;
     std::string reportDir;
+    int repeat = 0; ///< --repeat N: a warm-up render, then N timed ones (0: one render)
     bool noPng = false;
     bool metricPngs = false;
     std::string colormap = "rainbow";
@@ -59,6 +61,8 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
         throw InputError("", "--background", std::to_string(args.background.size()) + " values",
                          "expected R,G,B");
 
+    if (args.repeat < 0 || args.repeat > 1000)
+        throw InputError("", "--repeat", std::to_string(args.repeat), "expected 0 ... 1000");
     if (!args.reportDir.empty())
         prepareOutputFolder(args.reportDir, "--report");
 
@@ -73,6 +77,18 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
     ro.progress = &progress;
     RenderResult result = algo.render(scene, camera, ro);
     progress.done();
+    std::vector<double> timed;
+    if (args.repeat > 0) {
+        // The render above was the warm-up (first-touch page faults, TBB's worker threads):
+        // time N more in this process, as the peers are timed, and report their median.
+        ro.progress = nullptr;
+        for (int r = 0; r < args.repeat; ++r) {
+            result = algo.render(scene, camera, ro);
+            timed.push_back(result.seconds);
+        }
+        std::sort(timed.begin(), timed.end());
+        result.seconds = timed[timed.size() / 2];
+    }
 
     LayeredImage& img = result.image;
     addSceneAttributes(img, scene, camera);
@@ -103,15 +119,11 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
             guard.add(png);
             written.push_back(png);
         }
-    nlohmann::json j = {{"algorithm", algo.name},
-                        {"scene", scene.path.string()},
-                        {"width", img.width()},
-                        {"height", img.height()},
-                        {"seconds", result.seconds},
-                        {"load_seconds", loadSeconds},
-                        {"threads", img.attributes()["dvrx:threads"]},
-                        {"stats", result.stats},
-                        {"channels", img.channelNames()},
+    nlohmann::json j = {{"algorithm", algo.name},    {"scene", scene.path.string()},
+                        {"width", img.width()},      {"height", img.height()},
+                        {"seconds", result.seconds}, {"load_seconds", loadSeconds},
+                        {"timed_runs", timed},       {"threads", img.attributes()["dvrx:threads"]},
+                        {"stats", result.stats},     {"channels", img.channelNames()},
                         {"outputs", written}};
     if (!args.reportDir.empty()) {
         // The report of one render: the image, every metric map, the run and its attributes.
@@ -155,6 +167,9 @@ Command addRenderCommand(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("-o,--output", args->output, "Output EXR file")->required();
     cmd->add_option("--report", args->reportDir,
                     "Folder for an HTML report of the render (image, metric maps, run)");
+    cmd->add_option("--repeat", args->repeat,
+                    "Render once as a warm-up, then N timed times in this process; the JSON's "
+                    "`seconds` is their median (benchmarks; default 0: one render)");
     cmd->add_flag("--no-png", args->noPng, "Do not write the PNG preview beside the EXR");
     cmd->add_flag("--metric-pngs", args->metricPngs,
                   "Also write one colour-mapped PNG per metric (OUT.<metric>.png)");

@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -241,5 +242,33 @@ TEST_CASE("metrics none writes the image alone", "[apps]") {
         CHECK(h.find("R, 32-bit") != std::string::npos);
         CHECK(h.find("ncells") == std::string::npos);
     }
+    fs::remove_all(dir);
+}
+
+TEST_CASE("render --repeat times N renders after a warm-up and reports their median", "[apps]") {
+    const fs::path dir = scratchDir("repeat");
+    writeText(dir / "scene.json", sceneText(kRampVolume));
+    const fs::path out = dir / "img.exr";
+    const std::string base = "render '" + (dir / "scene.json").string() +
+                             "' --algo ray-face-data --metrics none --no-png -o '" + out.string() +
+                             "'";
+    const CommandResult r = runDvrx(base + " --repeat 3 --json");
+    REQUIRE(r.exitCode == 0);
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    const std::vector<double> runs = j.at("timed_runs").get<std::vector<double>>();
+    REQUIRE(runs.size() == 3);
+    CHECK(std::is_sorted(runs.begin(), runs.end()));
+    CHECK(j.at("seconds").get<double>() == runs[1]);
+    CHECK(fs::exists(out));
+    // Without --repeat: one render, no timed runs.
+    const CommandResult once = runDvrx(base + " --json");
+    REQUIRE(once.exitCode == 0);
+    CHECK(nlohmann::json::parse(once.out).at("timed_runs").empty());
+    // Out of range: exit 2 naming the option, and no output.
+    fs::remove(out);
+    const CommandResult bad = runDvrx(base + " --repeat -1");
+    CHECK(bad.exitCode == 2);
+    CHECK(bad.err.find("--repeat") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
     fs::remove_all(dir);
 }

@@ -41,8 +41,16 @@ def load_volume(scene_path, vol):
             axis = "xyz".index(params.get("axis", "x"))
             idx = np.indices((nz, ny, nx))[2 - axis].astype(float)
             data = (params.get("v0", 0.0) + params.get("slope", 1.0) * idx * spacing[axis]).astype(np.float32)
+        elif name == "blobs":
+            # docs/generators.md: min(1, sum of three Gaussians) on the box mapped to [0, 1]^3.
+            k, j, i = np.indices((nz, ny, nx)).astype(float)
+            p = [i / (nx - 1), j / (ny - 1), k / (nz - 1)]
+            s = np.zeros((nz, ny, nx))
+            for c in ((0.35, 0.4, 0.5), (0.65, 0.55, 0.45), (0.5, 0.7, 0.6)):
+                s += np.exp(-sum((p[a] - c[a]) ** 2 for a in range(3)) / 0.02)
+            data = np.minimum(1.0, s).astype(np.float32)
         else:
-            raise SystemExit("peers.py: generator %r not reproduced here (constant, ramp)" % name)
+            raise SystemExit("peers.py: generator %r not reproduced here (constant, ramp, blobs)" % name)
         return data, spacing, origin
     path = os.path.join(base, vol["file"])
     dims, dtype = vol.get("dims"), vol.get("dtype")
@@ -320,8 +328,11 @@ class YtPeer:
 # --- The run ----------------------------------------------------------------------------------
 
 def dvrx_seconds(dvrx, scene, algo, size, view, threads, step):
+    # --repeat 1: a warm-up render, then one timed render in the same process — as the peers
+    # are timed (their set-up and first frame are not in their medians either).
     cmd = [dvrx, "render", scene, "--algo", algo, "--size", "%dx%d" % size, "--metrics", "none",
-           "--threads", str(threads), "--json", "--no-png", "-o", os.devnull + ".exr"]
+           "--threads", str(threads), "--json", "--no-png", "--repeat", "1",
+           "-o", os.devnull + ".exr"]
     cmd[-1] = os.path.join(TMP, "dvrx_peer_run.exr")
     if view:
         cmd += ["--view", view]
