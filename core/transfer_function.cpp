@@ -103,31 +103,6 @@ TransferFunction TransferFunction::preset(const std::string& name, double lo, do
     return fromSigma(std::move(p));
 }
 
-int TransferFunction::pieceIndex(double v) const {
-    const auto it = std::upper_bound(m_points.begin(), m_points.end(), v,
-                                     [](double x, const TfPoint& p) { return x < p.v; });
-    return int(it - m_points.begin()) - 1;
-}
-
-TfSample TransferFunction::operator()(double v) const {
-    if (m_points.empty())
-        return {};
-    const int i = pieceIndex(v);
-    if (i < 0) {
-        const TfPoint& p = m_points.front();
-        return {p.r, p.g, p.b, p.sigma};
-    }
-    if (i >= int(m_points.size()) - 1) {
-        const TfPoint& p = m_points.back();
-        return {p.r, p.g, p.b, p.sigma};
-    }
-    const TfPoint& a = m_points[size_t(i)];
-    const TfPoint& b = m_points[size_t(i) + 1];
-    const double f = (v - a.v) / (b.v - a.v); // b.v > v >= a.v, so b.v > a.v
-    return {a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b),
-            a.sigma + f * (b.sigma - a.sigma)};
-}
-
 std::vector<double> TransferFunction::controlValues() const {
     std::vector<double> v;
     for (const auto& p : m_points)

@@ -36,11 +36,36 @@ public:
     static TransferFunction preset(const std::string& name, double lo, double hi, double sigmaMax);
     static std::vector<std::string> presetNames();
 
-    /// Evaluate at v (the later point of a step holds at the step value itself).
-    TfSample operator()(double v) const;
+    /// Evaluate at v (the later point of a step holds at the step value itself). Inline: the
+    /// regular-sampling models classify every sample.
+    TfSample operator()(double v) const {
+        const int n = int(m_points.size());
+        if (n == 0)
+            return {};
+        const int i = pieceIndex(v);
+        if (i < 0 || i >= n - 1) {
+            const TfPoint& p = i < 0 ? m_points.front() : m_points.back();
+            return {p.r, p.g, p.b, p.sigma};
+        }
+        const TfPoint& a = m_points[size_t(i)];
+        const TfPoint& b = m_points[size_t(i) + 1];
+        const double f = (v - a.v) / (b.v - a.v); // b.v > v >= a.v, so b.v > a.v
+        return {a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b),
+                a.sigma + f * (b.sigma - a.sigma)};
+    }
     /// Index i of the linear piece that holds v: v in [points[i].v, points[i+1].v), or −1 below
     /// the first point, or size()−1 at and above the last.
-    int pieceIndex(double v) const;
+    int pieceIndex(double v) const {
+        // std::upper_bound's answer − 1 (the first point with v < p.v), by a linear scan: TFs
+        // have a handful of points.
+        int i = -1;
+        for (const TfPoint& p : m_points) {
+            if (v < p.v)
+                break;
+            ++i;
+        }
+        return i;
+    }
 
     const std::vector<TfPoint>& points() const { return m_points; }
     /// Distinct control values, ascending: where the TF's derivative may jump.
