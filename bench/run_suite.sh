@@ -43,7 +43,9 @@ if have bonsai_256x256x256_uint8.raw.gz; then
     run bonsai-axis    scenes/bonsai.json 0,0   1 --threads 2 --error-metrics none
 fi
 
-# Built-in generators (the scenes of scenes/ with a generator volume).
+# Built-in generators (the scenes of scenes/ with a generator volume). blobs is the issues'
+# 64³ / 512² timing case (the peers run it too: make bench-peers).
+run blobs-oblique          scenes/blobs.json          30,20 5 --threads 1,2 --steps 1,0.5
 run marschner-lobb-oblique scenes/marschner-lobb.json 30,20 3 --threads 2
 run marschner-lobb-axis    scenes/marschner-lobb.json 0,0   3 --threads 2
 run phantom-oblique        scenes/phantom.json        30,20 2 --threads 2 --error-metrics none

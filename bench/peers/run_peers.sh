@@ -33,7 +33,12 @@ peers bench/peers/constant.json --dvrx "$BIN" --size 256x256 --repeat 1 -o "$OUT
 "$BIN" bench bench/peers/constant.json --algos ray-face-data,ray-regular,proj-texture --sizes 256 \
     --threads 2 --repeat 1 --quiet --peers "$OUT/peers-constant/peers/peers.json" -o "$OUT/peers-constant"
 
-# 2. neghip: every peer; engine: fixed-point and yt (the tetrahedral mappers would need 42 M tets).
+# 2. blobs (the issues' 64³ smooth field at 512²) and neghip: every peer; engine: fixed-point
+#    and yt (the tetrahedral mappers would need 42 M tets).
+peers scenes/blobs.json --dvrx "$BIN" --size 512x512 --repeat "$REPEAT" -o "$OUT/peers-blobs/peers"
+"$BIN" bench scenes/blobs.json --sizes 512 --threads 2 --repeat "$REPEAT" --steps 1,0.5 \
+    --error-metrics none --quiet --title "blobs 64^3 with peers" \
+    --peers "$OUT/peers-blobs/peers/peers.json" -o "$OUT/peers-blobs"
 peers scenes/neghip.json --dvrx "$BIN" --size 512x512 --repeat "$REPEAT" -o "$OUT/peers-neghip/peers"
 "$BIN" bench scenes/neghip.json --sizes 512 --threads 2 --repeat "$REPEAT" --steps 1,0.5,0.25 \
     --error-metrics none --quiet --title "neghip with peers" \
