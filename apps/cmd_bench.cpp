@@ -493,23 +493,24 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
     }
 
     // The configurations, then the progress bar over them.
+    // One job per algorithm, step and size; its thread counts are timed interleaved.
     struct Job {
         const AlgorithmInfo* algo;
         double step;
-        int w, h, threads;
+        int w, h;
     };
     std::vector<Job> jobs;
     for (const auto& [w, h] : sizes)
-        for (const AlgorithmInfo* a : algos)
-            for (int th : threadList) {
-                if (crossval::usesStep(a->name) && !steps.empty())
-                    for (double s : steps)
-                        jobs.push_back({a, s, w, h, th});
-                else
-                    jobs.push_back({a, 0.0, w, h, th});
-            }
+        for (const AlgorithmInfo* a : algos) {
+            if (crossval::usesStep(a->name) && !steps.empty())
+                for (double s : steps)
+                    jobs.push_back({a, s, w, h});
+            else
+                jobs.push_back({a, 0.0, w, h});
+        }
     const bool showProgress = !args.json && !args.quiet;
-    Progress progress("bench " + base.name, int64_t(jobs.size() + sizes.size()), showProgress);
+    Progress progress("bench " + base.name, int64_t(jobs.size() * threadList.size() + sizes.size()),
+                      showProgress);
 
     std::vector<BenchRecord> records;
     const AlgorithmInfo& exact = requireAlgorithm("ray-exact", "--algos");
@@ -528,20 +529,26 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
         for (const Job& job : jobs) {
             if (job.w != w || job.h != h)
                 continue;
-            RenderOptions ro;
-            ro.threads = job.threads;
-            ro.metrics = timedMetrics;
-            ro.threshold = scene.threshold;
-            ro.step = job.step > 0 ? job.step : scene.step.value_or(0.0);
-            BenchConfig cfg{job.algo->name, job.step, w, h, job.threads, viewLabel};
-            const bool isReference = job.algo->name == "ray-exact";
-            records.push_back(crossval::runBenchConfig(*job.algo, scene, camera, ro, args.repeat,
-                                                       isReference ? nullptr : &reference.image,
-                                                       errorMetrics, cfg));
-            if (isReference) {
-                records.back().hasError = true; // the reference itself: error 0 by definition
+            std::vector<RenderOptions> group;
+            std::vector<BenchConfig> labels;
+            for (int th : threadList) {
+                RenderOptions ro;
+                ro.threads = th;
+                ro.metrics = timedMetrics;
+                ro.threshold = scene.threshold;
+                ro.step = job.step > 0 ? job.step : scene.step.value_or(0.0);
+                group.push_back(ro);
+                labels.push_back({job.algo->name, job.step, w, h, th, viewLabel});
             }
-            progress.add(1);
+            const bool isReference = job.algo->name == "ray-exact";
+            for (BenchRecord& r : crossval::runBenchGroup(
+                     *job.algo, scene, camera, group, args.repeat,
+                     isReference ? nullptr : &reference.image, errorMetrics, labels)) {
+                if (isReference)
+                    r.hasError = true; // the reference itself: error 0 by definition
+                records.push_back(std::move(r));
+            }
+            progress.add(int64_t(threadList.size()));
         }
         for (const auto& p : peers) {
             if (!p.is_object() || p.value("width", 0) != w || p.value("height", 0) != h)
@@ -571,16 +578,18 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
 
     // Outputs.
     writeFile(dir / "bench.csv", crossval::benchCsv(records));
-    nlohmann::json j = {{"scene", base.path.string()},
-                        {"scene_name", base.name},
-                        {"view", viewLabel},
-                        {"repeat", args.repeat},
-                        {"timed_metrics", timedMetrics.toString()},
-                        {"error_metrics", errorMetrics.toString()},
-                        {"peak_memory", "VmHWM over one configuration's warm-up and timed runs "
-                                        "(reset through /proc/self/clear_refs), MiB"},
-                        {"dvrx_version", dvrxVersion()},
-                        {"records", nlohmann::json::array()}};
+    nlohmann::json j = {
+        {"scene", base.path.string()},
+        {"scene_name", base.name},
+        {"view", viewLabel},
+        {"repeat", args.repeat},
+        {"timed_metrics", timedMetrics.toString()},
+        {"error_metrics", errorMetrics.toString()},
+        {"peak_memory",
+         "VmHWM over one configuration group's (its thread counts') warm-ups and timed runs "
+         "(reset through /proc/self/clear_refs), MiB"},
+        {"dvrx_version", dvrxVersion()},
+        {"records", nlohmann::json::array()}};
     for (const BenchRecord& r : records)
         j["records"].push_back(crossval::benchJson(r));
     writeFile(dir / "bench.json", j.dump(2) + "\n");

@@ -105,65 +105,82 @@ bool usesStep(const std::string& algorithm) {
            algorithm == "proj-texture";
 }
 
-BenchRecord runBenchConfig(const AlgorithmInfo& algo, const Scene& scene, const Camera& camera,
-                           const RenderOptions& options, int repeat, const LayeredImage* reference,
-                           const MetricSet& metricRun, const BenchConfig& label) {
-    BenchRecord rec;
-    rec.config = label;
-    rec.config.algorithm = algo.name;
-    // Peak memory covers the warm-up and the timed runs of this configuration only.
+std::vector<BenchRecord> runBenchGroup(const AlgorithmInfo& algo, const Scene& scene,
+                                       const Camera& camera,
+                                       const std::vector<RenderOptions>& options, int repeat,
+                                       const LayeredImage* reference, const MetricSet& metricRun,
+                                       const std::vector<BenchConfig>& labels) {
+    const size_t n = options.size();
+    std::vector<BenchRecord> recs(n);
+    // Peak memory covers the warm-ups and the timed runs of this group only.
     const double before = ResidentMemory::currentMiB();
     ResidentMemory::resetPeak();
 
     // Warm-up: caches, page faults of the output buffers, TBB's thread pool.
-    (void)algo.render(scene, camera, options);
+    for (const RenderOptions& o : options)
+        (void)algo.render(scene, camera, o);
 
-    std::vector<double> seconds;
-    RenderResult last;
-    std::vector<double> setup;
-    for (int r = 0; r < std::max(1, repeat); ++r) {
-        const auto t0 = std::chrono::steady_clock::now();
-        last = algo.render(scene, camera, options);
-        seconds.push_back(secondsSince(t0));
-        double s = 0;
-        bool any = false;
-        for (const char* key : {"bvh_build_ms", "brick_ranges_ms", "face_mesh_build_ms"})
-            if (last.stats.count(key)) {
-                s += last.stats.at(key);
-                any = true;
-            }
-        if (any)
-            setup.push_back(s);
-    }
-    rec.peakMiB = ResidentMemory::peakMiB();
-    rec.peakDeltaMiB = rec.peakMiB - before;
-    rec.time = summarizeTimes(seconds);
-    rec.stats = last.stats;
-    if (!setup.empty())
-        rec.setupMs = summarizeTimes(setup).median;
+    // Interleaved: repetition r times every configuration once, so that a drift of the machine's
+    // speed (shared hosts) falls on all of them alike — 1 → N thread ratios stay meaningful.
+    std::vector<std::vector<double>> seconds(n), setup(n);
+    std::vector<RenderResult> last(n);
+    for (int r = 0; r < std::max(1, repeat); ++r)
+        for (size_t i = 0; i < n; ++i) {
+            const auto t0 = std::chrono::steady_clock::now();
+            last[i] = algo.render(scene, camera, options[i]);
+            seconds[i].push_back(secondsSince(t0));
+            double s = 0;
+            bool any = false;
+            for (const char* key : {"bvh_build_ms", "brick_ranges_ms", "face_mesh_build_ms"})
+                if (last[i].stats.count(key)) {
+                    s += last[i].stats.at(key);
+                    any = true;
+                }
+            if (any)
+                setup[i].push_back(s);
+        }
+    const double peak = ResidentMemory::peakMiB();
     const double pixels = double(camera.imageWidth()) * double(camera.imageHeight());
-    if (rec.time.median > 0) {
-        rec.raysPerSecond = pixels / rec.time.median;
-        const double segs =
-            statOr(last.stats, "segments", statOr(last.stats, "fragments", kNotMeasured));
-        if (!std::isnan(segs))
-            rec.segmentsPerSecond = segs / rec.time.median;
-    }
-    rec.stepUsed = statOr(last.stats, "step", kNotMeasured);
+    for (size_t i = 0; i < n; ++i) {
+        BenchRecord& rec = recs[i];
+        rec.config = labels[i];
+        rec.config.algorithm = algo.name;
+        rec.peakMiB = peak;
+        rec.peakDeltaMiB = peak - before;
+        rec.time = summarizeTimes(seconds[i]);
+        rec.stats = last[i].stats;
+        if (!setup[i].empty())
+            rec.setupMs = summarizeTimes(setup[i]).median;
+        if (rec.time.median > 0) {
+            rec.raysPerSecond = pixels / rec.time.median;
+            const double segs =
+                statOr(last[i].stats, "segments", statOr(last[i].stats, "fragments", kNotMeasured));
+            if (!std::isnan(segs))
+                rec.segmentsPerSecond = segs / rec.time.median;
+        }
+        rec.stepUsed = statOr(last[i].stats, "step", kNotMeasured);
 
-    if (reference) {
-        rec.error = imageError(*reference, last.image);
-        rec.hasError = true;
-        if (!metricRun.empty()) {
-            RenderOptions mo = options;
-            mo.metrics = metricRun;
-            const RenderResult m = algo.render(scene, camera, mo);
-            for (const auto& [name, v] : imageError(*reference, m.image).maxAbs)
-                if (!rec.error.maxAbs.count(name))
-                    rec.error.maxAbs[name] = v;
+        if (reference) {
+            rec.error = imageError(*reference, last[i].image);
+            rec.hasError = true;
+            if (!metricRun.empty()) {
+                RenderOptions mo = options[i];
+                mo.metrics = metricRun;
+                const RenderResult m = algo.render(scene, camera, mo);
+                for (const auto& [name, v] : imageError(*reference, m.image).maxAbs)
+                    if (!rec.error.maxAbs.count(name))
+                        rec.error.maxAbs[name] = v;
+            }
         }
     }
-    return rec;
+    return recs;
+}
+
+BenchRecord runBenchConfig(const AlgorithmInfo& algo, const Scene& scene, const Camera& camera,
+                           const RenderOptions& options, int repeat, const LayeredImage* reference,
+                           const MetricSet& metricRun, const BenchConfig& label) {
+    return runBenchGroup(algo, scene, camera, {options}, repeat, reference, metricRun, {label})
+        .front();
 }
 
 LineFit fitLogLog(const std::vector<double>& x, const std::vector<double>& y) {

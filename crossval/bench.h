@@ -75,6 +75,16 @@ struct BenchRecord {
 /// Algorithms whose result depends on RenderOptions::step.
 bool usesStep(const std::string& algorithm);
 
+/// As runBenchConfig for several option sets of one algorithm (e.g. thread counts): a warm-up of
+/// each, then `repeat` rounds that time each configuration once, interleaved, so that a change
+/// of machine speed falls on all alike. One record per option set, labelled by `labels`; the
+/// peak memory is the group's.
+std::vector<BenchRecord> runBenchGroup(const AlgorithmInfo& algo, const Scene& scene,
+                                       const Camera& camera,
+                                       const std::vector<RenderOptions>& options, int repeat,
+                                       const LayeredImage* reference, const MetricSet& metricRun,
+                                       const std::vector<BenchConfig>& labels);
+
 /// Warm-up run, then `repeat` timed runs of `algo` on `scene` (its width/height and camera as
 /// given). `reference` (may be null) gives the error of the last timed run's image.
 /// `metricRun` (may be empty) is a metric set for one extra, untimed run whose metric channels
