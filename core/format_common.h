@@ -98,8 +98,10 @@ int64_t regularFileSize(const std::filesystem::path& path, const std::string& fi
 std::vector<uint8_t> readFileRange(const std::filesystem::path& path, int64_t offset,
                                    int64_t count);
 
-/// The most header text the text-header parsers (NRRD, MetaImage, VTK) read: 1 MiB.
+/// The most header text the text-header parsers (NRRD, MetaImage, VTK) read: 1 MiB, and the
+/// longest header line NRRD and MetaImage accept: 64 KiB.
 inline constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
+inline constexpr size_t kMaxLineBytes = size_t(1) << 16;
 
 /// The first min(file size, maxBytes) bytes: header text for the parsers.
 std::string readFilePrefix(const std::filesystem::path& path, size_t maxBytes);

@@ -13,8 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr size_t kMaxLineBytes = size_t(1) << 16;
-
 struct HeaderEntry {
     std::string key; ///< as written (for messages)
     std::string value;

@@ -147,7 +147,6 @@ std::string directionText(const Nrrd* n) {
 /// bytes, so bound it (1 MiB) and every line (64 KiB) before teem sees the file; the header ends
 /// at the first empty line (attached data) or at the end of the file (a detached header).
 void checkHeaderSize(const fs::path& path, int64_t fileSize) {
-    constexpr size_t kMaxLineBytes = size_t(1) << 16;
     const std::string file = path.string();
     const std::string text = readFilePrefix(path, kMaxHeaderBytes + 1);
     size_t pos = 0;

@@ -68,8 +68,8 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
                 const glm::dvec2 dir =
                     screen[size_t(q.edgeTo[size_t(k)])] - screen[size_t(q.edgeFrom[size_t(k)])];
                 q.owned[size_t(k)] = false;
-                for (const glm::dvec2& p : axisImage) {
-                    const double e = q.inside[size_t(k)] * cross2(dir, p);
+                for (const glm::dvec2& axis : axisImage) {
+                    const double e = q.inside[size_t(k)] * cross2(dir, axis);
                     if (e != 0.0) {
                         q.owned[size_t(k)] = e > 0.0;
                         break;
