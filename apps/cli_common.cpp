@@ -236,6 +236,20 @@ int64_t cellIdOption(const std::string& text, const Grid& grid) {
     return grid.cellId(int(ijk[0]), int(ijk[1]), int(ijk[2]));
 }
 
+void checkOutputFolder(const std::string& dir, const std::string& option) {
+    // The nearest part of the path that exists must be a folder (it, or one of its parents).
+    std::error_code ec;
+    std::filesystem::path p = std::filesystem::absolute(dir, ec);
+    while (!p.empty() && !std::filesystem::exists(p, ec) && p.has_parent_path() &&
+           p.parent_path() != p)
+        p = p.parent_path();
+    if (std::filesystem::exists(p, ec) && !std::filesystem::is_directory(p, ec))
+        throw InputError("", option, dir,
+                         p == std::filesystem::absolute(dir, ec)
+                             ? "exists and is not a folder"
+                             : "cannot create this folder: " + p.string() + " is not a folder");
+}
+
 void prepareOutputFolder(const std::string& dir, const std::string& option) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);

@@ -90,5 +90,9 @@ int64_t cellIdOption(const std::string& text, const Grid& grid);
 /// Create the folder given with `option` (e.g. --report) before any work; bad input when it
 /// cannot be created.
 void prepareOutputFolder(const std::string& dir, const std::string& option);
+/// Before any work: an output folder that exists must be a folder (InputError naming `option`).
+/// The folder itself is created by prepareOutputFolder only once the inputs have loaded, so
+/// that bad input leaves no empty folder behind (SPEC §10).
+void checkOutputFolder(const std::string& dir, const std::string& option);
 
 } // namespace dvrx::app

@@ -65,7 +65,7 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     for (const auto& [name, dir] :
          {std::pair{"--contribution", args.contributionDir}, std::pair{"--report", args.reportDir}})
         if (!dir.empty())
-            prepareOutputFolder(dir, name);
+            checkOutputFolder(dir, name);
     for (const auto& [name, value] :
          {std::pair{"--pixel", args.pixel}, std::pair{"--cell", args.cell}})
         if (!value.empty() && args.reportDir.empty())
@@ -94,6 +94,11 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     requireAlgorithm(req.b, "--b");
     const Camera camera = scene.makeCamera();
     req.options = makeRenderOptions(c, scene);
+    // The inputs are good: now create the output folders.
+    for (const auto& [name, dir] :
+         {std::pair{"--contribution", args.contributionDir}, std::pair{"--report", args.reportDir}})
+        if (!dir.empty())
+            prepareOutputFolder(dir, name);
     req.similarity = !args.noSim;
     req.reference = args.reference;
     req.contributionVolume = !args.contributionDir.empty();

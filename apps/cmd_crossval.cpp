@@ -137,10 +137,12 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
         checkOutputPath(out, "-o", ".exr");
 
     if (!args.reportDir.empty())
-        prepareOutputFolder(args.reportDir, "--report");
+        checkOutputFolder(args.reportDir, "--report");
 
     const Scene scene = loadScene(c.scenePath, overrides);
     const Camera camera = scene.makeCamera();
+    if (!args.reportDir.empty())
+        prepareOutputFolder(args.reportDir, "--report"); // the inputs are good: now create it
     crossval::CompareRequest req;
     req.options = makeRenderOptions(c, scene);
     req.similarity = false;

@@ -64,7 +64,7 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
     if (args.repeat < 0 || args.repeat > 1000)
         throw InputError("", "--repeat", std::to_string(args.repeat), "expected 0 ... 1000");
     if (!args.reportDir.empty())
-        prepareOutputFolder(args.reportDir, "--report");
+        checkOutputFolder(args.reportDir, "--report");
 
     const auto t0 = std::chrono::steady_clock::now();
     const Scene scene = loadScene(c.scenePath, overrides);
@@ -72,6 +72,8 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Camera camera = scene.makeCamera();
     RenderOptions ro = makeRenderOptions(c, scene);
+    if (!args.reportDir.empty())
+        prepareOutputFolder(args.reportDir, "--report"); // the inputs are good: now create it
 
     Progress progress(algo.name, int64_t(scene.width) * scene.height, progressWanted(c));
     ro.progress = &progress;

@@ -146,3 +146,20 @@ TEST_CASE("render --report writes the page of a single render", "[apps][report]"
     CHECK(bad.err.find("--report") != std::string::npos);
     CHECK_FALSE(fs::exists(dir / "r2.exr"));
 }
+
+TEST_CASE("bad input leaves no empty --report folder behind", "[apps][report]") {
+    const fs::path dir = test::scratchDir("report-bad-input");
+    // A scene with an unknown key: rejected when it loads, after the options were checked.
+    test::writeText(dir / "bad.json", R"({"volume": {"generator": "constant", "dims": [4, 4, 4]},
+      "transfer_function": {"points": [[0, 1, 1, 1, 0.1]]}, "colour": 1})");
+    const std::string scene = "'" + (dir / "bad.json").string() + "'";
+    for (const std::string cmd : {"render " + scene + " -o '" + (dir / "r.exr").string() + "'",
+                                  "compare " + scene, "crossval " + scene}) {
+        INFO(cmd);
+        const fs::path report = dir / ("rep-" + cmd.substr(0, cmd.find(' ')));
+        const auto r = test::runDvrx(cmd + " --report '" + report.string() + "'");
+        CHECK(r.exitCode == 2);
+        CHECK(r.err.find("colour") != std::string::npos);
+        CHECK_FALSE(fs::exists(report));
+    }
+}
