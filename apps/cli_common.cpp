@@ -5,9 +5,8 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "apps/built_algorithms.h"
 #include "core/error.h"
-#include "projection/algorithms.h"
-#include "raycast/algorithms.h"
 
 namespace dvrx::app {
 
@@ -124,13 +123,7 @@ RenderOptions makeRenderOptions(const CommonOptions& o, const Scene& scene) {
 }
 
 const AlgorithmRegistry& registry() {
-    static const AlgorithmRegistry reg = [] {
-        AlgorithmRegistry r;
-        raycast::registerAlgorithms(r);
-        projection::registerAlgorithms(r);
-        return r;
-    }();
-    return reg;
+    return builtAlgorithms();
 }
 
 const AlgorithmInfo& requireAlgorithm(const std::string& name, const std::string& option) {

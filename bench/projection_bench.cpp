@@ -14,48 +14,18 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "bench/bench_support.h"
 #include "core/allocator.h"
 #include "core/camera.h"
-#include "core/generators.h"
 #include "core/scene.h"
 #include "core/volume_io.h"
 #include "projection/projector.h"
 #include "raycast/ray_caster.h"
 
 using namespace dvrx;
+using namespace dvrx::bench;
 
 namespace {
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
-double timeIt(int runs, const std::function<void()>& fn) {
-    std::vector<double> t;
-    for (int i = 0; i < runs; ++i) {
-        const auto a = std::chrono::steady_clock::now();
-        fn();
-        t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-    }
-    return median(t);
-}
-
-Grid smoothField(int n) {
-    // Generator `blobs` (docs/generators.md): the ray-caster bench's smooth field.
-    return generateVolume("blobs", glm::ivec3(n), nlohmann::json::object(), std::nullopt,
-                          std::nullopt);
-}
-
-TransferFunction rampTf(double lo, double hi, double from, double sigmaMax) {
-    const double a = lo + from * (hi - lo);
-    return TransferFunction::fromSigma({{lo, 0.1, 0.1, 0.3, 0.0},
-                                        {a, 0.2, 0.3, 0.9, 0.0},
-                                        {0.5 * (a + hi), 0.9, 0.6, 0.2, 0.5 * sigmaMax},
-                                        {hi, 1.0, 1.0, 0.9, sigmaMax}});
-}
 
 void benchScene(const char* name, Scene& scene, int size, int runs) {
     const Camera cam =

@@ -21,53 +21,21 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_support.h"
 #include "core/allocator.h"
 #include "core/camera.h"
 #include "core/error.h"
-#include "core/generators.h"
 #include "core/scene.h"
 #include "core/volume_io.h"
 #include "raycast/brick_map.h"
 #include "raycast/ray_caster.h"
 #include "raycast/ray_exact.h"
-#include <nlohmann/json.hpp>
 
 using namespace dvrx;
+using namespace dvrx::bench;
 using namespace dvrx::raycast;
 
 namespace {
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
-/// Median wall time of `runs` calls.
-double timeIt(int runs, const std::function<void()>& fn) {
-    std::vector<double> t;
-    for (int i = 0; i < runs; ++i) {
-        const auto a = std::chrono::steady_clock::now();
-        fn();
-        t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-    }
-    return median(t);
-}
-
-Grid smoothField(int n) {
-    // Three Gaussian blobs in [0, 1], smooth, with empty space around them: generator `blobs`
-    // (docs/generators.md), the volume of scenes/blobs.json.
-    return generateVolume("blobs", glm::ivec3(n), nlohmann::json::object(), std::nullopt,
-                          std::nullopt);
-}
-
-/// A TF over [lo, hi]: transparent below `from`, then a colour ramp with σ up to sigmaMax.
-TransferFunction rampTf(double lo, double hi, double from, double sigmaMax) {
-    const double a = lo + from * (hi - lo);
-    return TransferFunction::fromSigma({{lo, 0.1, 0.1, 0.3, 0.0},
-                                        {a, 0.2, 0.3, 0.9, 0.0},
-                                        {0.5 * (a + hi), 0.9, 0.6, 0.2, 0.5 * sigmaMax},
-                                        {hi, 1.0, 1.0, 0.9, sigmaMax}});
-}
 
 /// A TF visible everywhere (every brick non-empty).
 TransferFunction denseTf(double lo, double hi, double sigmaMax) {

@@ -5,6 +5,7 @@
 /// Two points may share a v (a step): the later point holds from that value on. Below the first
 /// and above the last point the TF is constant.
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -56,8 +57,13 @@ public:
     /// Index i of the linear piece that holds v: v in [points[i].v, points[i+1].v), or −1 below
     /// the first point, or size()−1 at and above the last.
     int pieceIndex(double v) const {
-        // std::upper_bound's answer − 1 (the first point with v < p.v), by a linear scan: TFs
-        // have a handful of points.
+        // std::upper_bound's answer − 1 (the first point with v < p.v): a linear scan for the
+        // usual handful of points, a binary search for long (lookup-table-like) TFs.
+        if (m_points.size() > 16) {
+            const auto it = std::upper_bound(m_points.begin(), m_points.end(), v,
+                                             [](double x, const TfPoint& p) { return x < p.v; });
+            return int(it - m_points.begin()) - 1;
+        }
         int i = -1;
         for (const TfPoint& p : m_points) {
             if (v < p.v)

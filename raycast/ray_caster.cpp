@@ -118,7 +118,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     TfSample prevSample;
     WalkStep step;
     // ray-regular-color's classified corners (an optional: nothing to zero for the other models).
-    std::optional<CellCorners<TfSample>> cc;
+    std::optional<CellCorners<TfSample>> regularCorners;
     for (;;) {
         walk.setSkipping(!m_needValues || !m_measure || acc.conditionHeld());
         if (!walk.next(step))
@@ -200,7 +200,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             in.vMax = -kInf;
             scratch.pieces.clear();
             if (m_model == SegmentModel::RegularColor)
-                cc.emplace(classify(tf, corners));
+                regularCorners.emplace(classify(tf, corners));
             int samples = 0;
             for (; sample.m <= planes.last(); planes.advance(sample)) {
                 const double tp = sample.point;
@@ -212,7 +212,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
                                glm::dvec3(0.0), glm::dvec3(1.0));
                 const double v = trilinear(corners, p.x, p.y, p.z);
                 const TfSample s =
-                    m_model == SegmentModel::Regular ? tf(v) : trilinearSample(*cc, p);
+                    m_model == SegmentModel::Regular ? tf(v) : trilinearSample(*regularCorners, p);
                 const SegmentColor sc = sampleSegment(hi - lo, s);
                 compositeFrontToBack(cell, sc.alpha, sc.color);
                 seg.tau += sc.tau;

@@ -153,8 +153,8 @@ TEST_CASE("bad input leaves no empty --report folder behind", "[apps][report]") 
     test::writeText(dir / "bad.json", R"({"volume": {"generator": "constant", "dims": [4, 4, 4]},
       "transfer_function": {"points": [[0, 1, 1, 1, 0.1]]}, "colour": 1})");
     const std::string scene = "'" + (dir / "bad.json").string() + "'";
-    for (const std::string cmd : {"render " + scene + " -o '" + (dir / "r.exr").string() + "'",
-                                  "compare " + scene, "crossval " + scene}) {
+    for (const std::string& cmd : {"render " + scene + " -o '" + (dir / "r.exr").string() + "'",
+                                   "compare " + scene, "crossval " + scene}) {
         INFO(cmd);
         const fs::path report = dir / ("rep-" + cmd.substr(0, cmd.find(' ')));
         const auto r = test::runDvrx(cmd + " --report '" + report.string() + "'");

@@ -2,7 +2,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/error.h"
 #include "core/transfer_function.h"
@@ -33,6 +35,24 @@ TEST_CASE("a step: the later point holds from its value on", "[core][tf]") {
     CHECK(tf.maxSigma(0.0, 0.49) == 0.0);
     CHECK(tf.maxSigma(0.0, 0.5) == 3.0);
     CHECK(tf.transparentOver(-1.0, 0.3));
+}
+
+TEST_CASE("pieceIndex is upper_bound - 1 for short and long TFs, steps included", "[core][tf]") {
+    // 5 points take the linear scan, 41 the binary search (TransferFunction::pieceIndex).
+    for (int n : {5, 41}) {
+        std::vector<TfPoint> p;
+        for (int i = 0; i < n; ++i) {
+            const double v = i / 2; // every value twice: a step at each
+            p.push_back({double(v), 1, 1, 1, double(i % 3)});
+        }
+        const auto tf = TransferFunction::fromSigma(p);
+        INFO("points " << n);
+        for (double v = -1.0; v <= n / 2 + 1.0; v += 0.25) {
+            const auto it = std::upper_bound(tf.points().begin(), tf.points().end(), v,
+                                             [](double x, const TfPoint& q) { return x < q.v; });
+            CHECK(tf.pieceIndex(v) == int(it - tf.points().begin()) - 1);
+        }
+    }
 }
 
 TEST_CASE("alpha form converts each control point to sigma", "[core][tf]") {

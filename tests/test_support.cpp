@@ -1,7 +1,6 @@
 #include "tests/test_support.h"
 
-#include "projection/algorithms.h"
-#include "raycast/algorithms.h"
+#include "apps/built_algorithms.h"
 
 #include <atomic>
 #include <cstdlib>
@@ -66,13 +65,7 @@ CommandResult runDvrx(const std::string& args) {
 }
 
 const AlgorithmRegistry& testRegistry() {
-    static const AlgorithmRegistry reg = [] {
-        AlgorithmRegistry r;
-        raycast::registerAlgorithms(r);
-        projection::registerAlgorithms(r);
-        return r;
-    }();
-    return reg;
+    return app::builtAlgorithms(); // the dvrx command's registry
 }
 
 Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,

@@ -1,0 +1,52 @@
+#pragma once
+/// \file bench_support.h
+/// What the two C++ benches (raycast_bench.cpp, projection_bench.cpp) share: timing helpers,
+/// the smooth field and the ramp TF they render with. Header-only; benches only.
+
+#include <algorithm>
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/generators.h"
+#include "core/grid.h"
+#include "core/transfer_function.h"
+
+namespace dvrx::bench {
+
+inline double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+/// Median wall time of `runs` calls.
+inline double timeIt(int runs, const std::function<void()>& fn) {
+    std::vector<double> t;
+    for (int i = 0; i < runs; ++i) {
+        const auto a = std::chrono::steady_clock::now();
+        fn();
+        t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+    }
+    return median(t);
+}
+
+/// Three Gaussian blobs in [0, 1], smooth, with empty space around them: generator `blobs`
+/// (docs/generators.md), the volume of scenes/blobs.json.
+inline Grid smoothField(int n) {
+    return generateVolume("blobs", glm::ivec3(n), nlohmann::json::object(), std::nullopt,
+                          std::nullopt);
+}
+
+/// A TF over [lo, hi]: transparent below `from`, then a colour ramp with σ up to sigmaMax.
+inline TransferFunction rampTf(double lo, double hi, double from, double sigmaMax) {
+    const double a = lo + from * (hi - lo);
+    return TransferFunction::fromSigma({{lo, 0.1, 0.1, 0.3, 0.0},
+                                        {a, 0.2, 0.3, 0.9, 0.0},
+                                        {0.5 * (a + hi), 0.9, 0.6, 0.2, 0.5 * sigmaMax},
+                                        {hi, 1.0, 1.0, 0.9, sigmaMax}});
+}
+
+} // namespace dvrx::bench
