@@ -81,10 +81,11 @@ public:
 
     /// Corner values of cell (i,j,k), c[ix + 2·iy + 4·iz].
     template <class T = double> CellCorners<T> corners(glm::ivec3 cell) const {
-        CellCorners<T> c;
-        for (int n = 0; n < 8; ++n)
-            c[n] = T(value(cell.x + (n & 1), cell.y + ((n >> 1) & 1), cell.z + ((n >> 2) & 1)));
-        return c;
+        // One index and three strides (asked once per cell or sample by the ray caster).
+        const float* v = m_values.data() + vertexIndex(cell.x, cell.y, cell.z);
+        const size_t sy = size_t(m_dims.x), sz = size_t(m_dims.x) * size_t(m_dims.y);
+        return {T(v[0]),  T(v[1]),      T(v[sy]),      T(v[sy + 1]),
+                T(v[sz]), T(v[sz + 1]), T(v[sz + sy]), T(v[sz + sy + 1])};
     }
 
     /// World-space bounds of the vertex bounding box.

@@ -51,7 +51,7 @@ struct SeriesResult {
 /// consecutive terms of the α sum (which bound the mean's) are below 1e-17·(x + y)/4, a lower
 /// bound of both sums (τ is monotone from 0 to x + y ≤ 0.5, and mean ≥ τ(1)/3·(1 − τ(1)/2)).
 SeriesResult seriesOneMinusTransmittance(double x, double y) {
-    constexpr int kMax = 30;
+    constexpr int kMax = 29; // 1 + 4·7 terms at most
     static constexpr auto kInvFact = [] {
         std::array<double, kMax + 2> r{};
         double f = 1.0;
@@ -66,18 +66,20 @@ SeriesResult seriesOneMinusTransmittance(double x, double y) {
     const double minus2y = -2.0 * y;
     double bPrev = 1.0, b = -x; // b₀, b₁
     SeriesResult s{-b * kInvFact[2], -b};
-    double prev = std::abs(b);
-    for (int n = 1; n < kMax; ++n) {
-        const double next = -x * b + minus2y * double(n) * bPrev;
-        bPrev = b;
-        b = next;
-        const double term = b * kInvFact[size_t(n + 1)];
-        s.alpha -= term;
-        s.mean -= b * kInvFact[size_t(n + 2)];
-        const double mag = std::abs(term);
-        if (mag <= tiny && prev <= tiny)
+    for (int n = 1; n < kMax; n += 4) {
+        double term = 0, prev = 0;
+#pragma GCC unroll 4
+        for (int k = 0; k < 4; ++k) {
+            const double next = -x * b + minus2y * double(n + k) * bPrev;
+            bPrev = b;
+            b = next;
+            prev = term;
+            term = b * kInvFact[size_t(n + k + 1)];
+            s.alpha -= term;
+            s.mean -= b * kInvFact[size_t(n + k + 2)];
+        }
+        if (std::abs(term) <= tiny && std::abs(prev) <= tiny)
             break;
-        prev = mag;
     }
     return s;
 }
@@ -130,10 +132,10 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
         // transcendental calls. I1 = L·α − I0 does not cancel here: both are about L·τ/2.
         const SeriesResult s =
             seriesOneMinusTransmittance(sigma0 * length, 0.5 * (sigma1 - sigma0) * length);
+        // C = (c0·I0 + c1·I1)/L with I0 = L·mean and I1 = L·α − I0 (no cancellation: both
+        // are about L·τ/2), so L drops out.
         out.alpha = s.alpha;
-        const double i0 = length * s.mean;
-        const double i1 = length * out.alpha - i0;
-        out.color = (c0 * i0 + c1 * i1) / length;
+        out.color = c0 * s.mean + c1 * (s.alpha - s.mean);
         return out;
     }
     out.alpha = -std::expm1(-out.tau);
@@ -178,6 +180,10 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
     const std::vector<TfPoint>& p = tf.points();
     if (!(length > 0.0) || p.empty())
         return {};
+    const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
+    // Values where σ = 0 (the TF's transparent ends): the integral below gives exactly {} too.
+    if (tf.clearOver(lo, hi))
+        return {};
     if (sIn == sOut) {
         const TfSample s = tf(sIn);
         return integrateLinearPiece(length, rgb(s), s.sigma, rgb(s), s.sigma);
@@ -185,7 +191,6 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
     // One linear piece holds the whole segment (the common case): no control value strictly
     // between sIn and sOut (the general loop below would make one part of it).
     const int n = int(p.size());
-    const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
     const int first = tf.pieceIndex(lo);
     if (first + 1 >= n || p[size_t(first) + 1].v >= hi) {
         const TfSample a = evalPiece(p, first, sIn), b = evalPiece(p, first, sOut);

@@ -50,6 +50,25 @@ void validate(const std::vector<TfPoint>& p, const char* key) {
 
 } // namespace
 
+TransferFunction::TransferFunction(std::vector<TfPoint> p) : m_points(std::move(p)) {
+    // The transparent ends: below the first point with σ > 0 the TF rises from 0 only after
+    // the point before it (or is 0 up to it, at a step); above the last one likewise.
+    const size_t n = m_points.size();
+    size_t first = 0;
+    while (first < n && m_points[first].sigma <= 0.0)
+        ++first;
+    if (first == n) {
+        m_clearBelow = std::numeric_limits<double>::infinity(); // transparent everywhere
+        m_clearAbove = -std::numeric_limits<double>::infinity();
+        return;
+    }
+    size_t last = n - 1;
+    while (m_points[last].sigma <= 0.0)
+        --last;
+    m_clearBelow = first > 0 ? m_points[first - 1].v : -std::numeric_limits<double>::infinity();
+    m_clearAbove = last + 1 < n ? m_points[last + 1].v : std::numeric_limits<double>::infinity();
+}
+
 TransferFunction TransferFunction::fromSigma(std::vector<TfPoint> points) {
     validate(points, "points");
     return TransferFunction(std::move(points));

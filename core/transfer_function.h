@@ -6,6 +6,7 @@
 /// and above the last point the TF is constant.
 
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -80,12 +81,19 @@ public:
     double maxSigma(double lo, double hi) const;
     /// True when σ = 0 for every value in [lo, hi]: a cell whose values stay there is empty.
     bool transparentOver(double lo, double hi) const { return maxSigma(lo, hi) <= 0.0; }
+    /// A constant-time sufficient test for transparentOver: [lo, hi] lies strictly below every
+    /// value with σ > 0 or strictly above all of them (the transparent ends of the TF, where
+    /// most empty cells' values fall). Asked once per segment by the face models.
+    bool clearOver(double lo, double hi) const { return hi < m_clearBelow || lo > m_clearAbove; }
 
     nlohmann::json toJson() const;
 
 private:
-    explicit TransferFunction(std::vector<TfPoint> p) : m_points(std::move(p)) {}
+    explicit TransferFunction(std::vector<TfPoint> p);
     std::vector<TfPoint> m_points;
+    /// σ = 0 at every v < m_clearBelow and every v > m_clearAbove (see clearOver).
+    double m_clearBelow = -std::numeric_limits<double>::infinity();
+    double m_clearAbove = std::numeric_limits<double>::infinity();
 };
 
 } // namespace dvrx

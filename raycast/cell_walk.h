@@ -24,6 +24,13 @@
 
 #include "core/grid.h"
 #include "raycast/brick_map.h"
+#include "raycast/infinity.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "core/cell_count.h"
 
 namespace dvrx::raycast {
 
@@ -71,6 +78,12 @@ public:
 private:
     double planeT(int axis, int index) const;
     void advance(int axis);
+    /// Emit the Gap step [tStart, tNext] (snapped to the exit) and restart after it.
+    inline void gapTo(WalkStep& step, glm::ivec3 firstCell, double tStart, double tNext);
+    /// First call of next(): sets up the plane crossings, unless the ray starts in empty space
+    /// and the first step is a gap (then the crossings are set up where the gap ends). True
+    /// when it emitted that gap.
+    inline bool startInEmptySpace(WalkStep& step);
     /// Put the walk at boundary t (a crossing or the exit): next planes strictly after it.
     void restartAt(double t);
     glm::dvec3 localAt(double t, glm::ivec3 cell) const;
@@ -90,6 +103,7 @@ private:
     bool m_boxEntry = true; ///< the next step starts where the ray enters the box
     bool m_hit = false, m_done = true, m_skip = false, m_count = true;
     bool m_faceSamples = true;
+    bool m_needsStart = false; ///< the crossings are not set up yet (see startInEmptySpace)
     double m_t0 = 0, m_t1 = 0, m_eps = 0, m_tCur = 0;
     glm::ivec3 m_nextPlane{0}, m_step{0};
     /// The last Cell step's cell and exit sample: the next cell's entry sample is the same
@@ -100,5 +114,192 @@ private:
     glm::dvec3 m_nextT{0.0};
     int64_t m_queries = 0;
 };
+
+// Inline: the ray caster's inner loop calls next() once per cell.
+
+inline double CellWalk::planeT(int axis, int index) const {
+    return planeCrossingT(m_grid, m_o, m_d, axis, index);
+}
+
+inline void CellWalk::advance(int axis) {
+    const int i = m_nextPlane[axis] + m_step[axis];
+    m_nextPlane[axis] = i;
+    m_nextT[axis] = (i >= 1 && i <= m_grid.dims()[axis] - 2) ? planeT(axis, i) : kInf;
+}
+
+inline glm::dvec3 CellWalk::localAt(double t, glm::ivec3 cell) const {
+    const glm::dvec3 p = (m_o + m_d * t) * m_invSpacing - glm::dvec3(cell);
+    return glm::clamp(p, glm::dvec3(0.0), glm::dvec3(1.0));
+}
+
+inline void CellWalk::computeFaceSamples(WalkStep& step, glm::ivec3 cell, int entered,
+                                         double tStart, double tEnd, bool last) {
+    int leaving = 0;
+    if (!last)
+        for (int a = 0; a < 3; ++a)
+            if (m_nextT[a] <= tEnd + m_eps)
+                leaving |= 1 << a;
+    bool carried = m_havePrevOut && !m_boxEntry;
+    for (int a = 0; a < 3 && carried; ++a)
+        carried = cell[a] == m_prevCell[a] + ((entered >> a) & 1 ? m_step[a] : 0);
+    if (carried) {
+        // What onFaces(localAt(tStart, cell), ...) gives: the previous exit point, on the
+        // entry face of the crossed planes.
+        step.localIn = m_prevOut;
+        for (int a = 0; a < 3; ++a)
+            if ((entered >> a) & 1)
+                step.localIn[a] = m_d[a] > 0.0 ? 0.0 : 1.0;
+        assert(step.localIn == onFaces(localAt(tStart, cell), cell, entered, false, false));
+    } else {
+        step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_boxEntry, false);
+    }
+    step.localOut = onFaces(localAt(tEnd, cell), cell, leaving, last, true);
+    m_havePrevOut = true;
+    m_prevCell = cell;
+    m_prevOut = step.localOut;
+}
+
+inline bool CellWalk::next(WalkStep& step) {
+    if (m_done)
+        return false;
+    if (m_needsStart && startInEmptySpace(step))
+        return true;
+    const double tStart = m_tCur;
+    // Crossings that merge into the step's start (edge and vertex ties) are dropped; the
+    // step then starts on those planes too.
+    int entered = m_enteredAxes;
+    m_enteredAxes = 0;
+    for (int a = 0; a < 3; ++a)
+        while (m_nextT[a] <= tStart + m_eps) {
+            entered |= 1 << a;
+            advance(a);
+        }
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+        if (m_nextT[a] < m_nextT[axis])
+            axis = a;
+    double tEnd = m_nextT[axis];
+    const bool last = tEnd >= m_t1 - m_eps;
+    if (last)
+        tEnd = m_t1;
+    const glm::ivec3 cell = m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd)));
+
+    if (m_skip && m_bricks->cellEmpty(cell)) {
+        // Transparent brick: ask Embree where the next non-empty brick begins.
+        ++m_queries;
+        const double tNext = m_bricks->nextNonEmpty(m_o, m_d, tStart, m_t1, m_eps);
+        if (tNext > tEnd + m_eps) {
+            gapTo(step, cell, tStart, tNext);
+            return true;
+        }
+        // A non-empty brick begins inside this very cell (a tie along a brick face, or the
+        // next brick is adjacent): skip just this cell.
+        step.kind = WalkStep::Kind::Gap;
+        step.cells = 1;
+        step.tLastIn = tStart;
+        m_havePrevOut = false;
+    } else {
+        step.kind = WalkStep::Kind::Cell;
+        step.cells = 1;
+        // Face samples lie exactly on their faces: the coordinate across a crossed plane is
+        // set to 0 or 1 rather than computed, so a face sample is bilinear in that face's 4
+        // vertices alone, as the projector's (a vertex off the face, weighted 1e-17 by
+        // rounding, would otherwise make a transparent segment's α 1e-20 instead of 0).
+        if (m_faceSamples)
+            computeFaceSamples(step, cell, entered, tStart, tEnd, last);
+    }
+    step.cell = cell;
+    step.tIn = tStart;
+    step.tOut = tEnd;
+    m_boxEntry = false;
+    if (last)
+        m_done = true;
+    else {
+        advance(axis);
+        m_enteredAxes = 1 << axis;
+    }
+    m_tCur = tEnd;
+    return true;
+}
+
+inline void CellWalk::gapTo(WalkStep& step, glm::ivec3 firstCell, double tStart, double tNext) {
+    double tGap = std::min(tNext, m_t1);
+    if (tGap >= m_t1 - m_eps)
+        tGap = m_t1;
+    const CellCrossing cc = m_count ? countCellsBetween(m_grid, m_o, m_d, tStart, tGap, m_eps)
+                                    : CellCrossing{0, tStart};
+    step.kind = WalkStep::Kind::Gap;
+    step.cell = firstCell;
+    step.tIn = tStart;
+    step.tOut = tGap;
+    step.cells = cc.cells;
+    step.tLastIn = cc.tLastIn;
+    m_tCur = tGap;
+    m_boxEntry = false;
+    m_havePrevOut = false;
+    m_enteredAxes = 0;
+    if (tGap == m_t1) {
+        m_done = true;
+        return;
+    }
+    restartAt(tGap);
+    // The gap ends on a cell boundary (a plane crossing, bit for bit): the next cell's entry
+    // sample lies on the planes through tGap, like any other entry.
+    for (int a = 0; a < 3; ++a) {
+        const int prev = m_nextPlane[a] - m_step[a];
+        if (m_step[a] != 0 && prev >= 1 && prev <= m_grid.dims()[a] - 2 &&
+            std::abs(planeT(a, prev) - tGap) <= m_eps)
+            m_enteredAxes |= 1 << a;
+    }
+}
+
+inline bool CellWalk::startInEmptySpace(WalkStep& step) {
+    m_needsStart = false;
+    if (m_skip && !m_count) {
+        // The cell the ray enters (floor going +, ceil − 1 going −, per axis): when its brick is
+        // empty and Embree finds no non-empty brick before a later boundary, the path
+        // [tEntry, that boundary] is one gap, and the first cell's own crossings are never
+        // computed. (The first cell of the path lies in that gap, so the step is the one
+        // next() would give; with counting on — metrics, probes — next() decides as always.)
+        const glm::dvec3 g = (m_o + m_d * m_t0) * m_invSpacing;
+        glm::ivec3 cell;
+        for (int a = 0; a < 3; ++a) {
+            const double f = std::floor(g[a]);
+            const int i = int(f) - (m_d[a] < 0.0 && f == g[a] ? 1 : 0);
+            cell[a] = std::clamp(i, 0, m_grid.dims()[a] - 2);
+        }
+        if (m_bricks->cellEmpty(cell)) {
+            ++m_queries;
+            const double tNext = m_bricks->nextNonEmpty(m_o, m_d, m_t0, m_t1, m_eps);
+            if (tNext > m_t0 + m_eps) {
+                gapTo(step, cell, m_t0, tNext);
+                return true;
+            }
+        }
+    }
+    restartAt(m_t0);
+    return false;
+}
+
+inline glm::dvec3 CellWalk::onFaces(glm::dvec3 local, glm::ivec3 cell, int planes, bool boxFace,
+                                    bool exit) const {
+    for (int a = 0; a < 3; ++a) {
+        if (m_step[a] == 0 && m_d[a] == 0.0)
+            continue;
+        const bool forward = m_d[a] > 0.0;
+        // Entering a cell going +: its 0 face; leaving going +: its 1 face.
+        const double face = (forward == exit) ? 1.0 : 0.0;
+        if (planes & (1 << a)) {
+            local[a] = face;
+        } else if (boxFace) {
+            // On the bounding box: the face on the box boundary, when the point is on it to
+            // within rounding (the box entry/exit t is a float64 division).
+            const bool onBoundary = face == 0.0 ? cell[a] == 0 : cell[a] == m_grid.dims()[a] - 2;
+            if (onBoundary && std::abs(local[a] - face) <= 1e-9)
+                local[a] = face;
+        }
+    }
+    return local;
+}
 
 } // namespace dvrx::raycast

@@ -3,15 +3,18 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
 
+#include "core/cell_count.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "core/ray_box.h"
 #include "core/regular_samples.h"
 #include "core/render_image.h"
 #include "core/segment_models.h"
@@ -75,23 +78,107 @@ RayCaster::~RayCaster() = default;
 CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
                                  std::vector<Segment>* segments,
                                  std::vector<WalkStep>* steps) const {
+    if (samplesDirectly() && !segments && !steps)
+        return traceSamples(ray);
     const glm::dvec3 o = ray.origin - m_scene.grid.origin();
+    const bool measured = m_measure || segments || steps;
     if (m_faces) {
         FaceMeshWalk walk(*m_faces, m_scene.grid, o, ray.dir, scratch.faces);
-        return traceWith(walk, ray, scratch, segments, steps);
+        return measured ? traceWith<true>(walk, ray, scratch, segments, steps)
+                        : traceWith<false>(walk, ray, scratch, nullptr, nullptr);
     }
     CellWalk walk(m_scene.grid, o, ray.dir, m_bricks.get());
     walk.setCounting(countsSkipped() || segments || steps);
     // The regular models sample at their own planes; the face samples are only for probes.
     walk.setFaceSamples(
         !(m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) || steps);
-    return traceWith(walk, ray, scratch, segments, steps);
+    return measured ? traceWith<true>(walk, ray, scratch, segments, steps)
+                    : traceWith<false>(walk, ray, scratch, nullptr, nullptr);
 }
 
-template <class Walk>
+CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
+    CasterRayResult out;
+    const Grid& grid = m_scene.grid;
+    const TransferFunction& tf = m_scene.tf;
+    const glm::dvec3 o = ray.origin - grid.origin();
+    const glm::dvec3 d = ray.dir;
+    // The walk's clip and tie tolerance, so that the same rays hit.
+    double t0 = 0, t1 = 0;
+    if (!clipRayToBox(o, d, glm::dvec3(grid.dims() - 1) * grid.spacing(), t0, t1))
+        return out;
+    const double eps = cellTieTolerance(grid, t1);
+    if (!(t1 - t0 > eps))
+        return out;
+    out.hit = true;
+    const RegularSamples planes(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
+                                glm::dot(d, m_camera.forward()), t0, t1);
+    const glm::dvec3 invSpacing = 1.0 / grid.spacing();
+    const glm::ivec3 hiCell = grid.dims() - 2;
+    const bool color = m_model == SegmentModel::RegularColor;
+    // A sample's cell is the one the walk would give it: the cell its point lies in, and on a
+    // face the cell the ray enters there (floor going +, ceil − 1 going −; docs/conventions.md).
+    const glm::bvec3 backward = glm::lessThan(d, glm::dvec3(0.0));
+    glm::ivec3 current(-1);
+    CellCorners<double> corners{};
+    CellCorners<TfSample> classified{};
+    RegularSamples::Cursor s = planes.cursor(planes.first());
+    while (s.m <= planes.last()) {
+        const double tp = s.point;
+        const glm::dvec3 g = (o + d * tp) * invSpacing;
+        glm::ivec3 cell;
+        for (int a = 0; a < 3; ++a) {
+            // g ≥ 0 up to rounding inside the box: truncation is floor there, and clamping
+            // takes care of the rest.
+            int i = int(g[a]);
+            if (backward[a] && double(i) == g[a])
+                --i;
+            cell[a] = std::clamp(i, 0, hiCell[a]);
+        }
+        if (m_bricks && m_bricks->cellEmpty(cell)) {
+            // Empty space: σ = 0 at every point of the brick. Jump to the first sample at or
+            // after the next non-empty brick (Embree), or just past this one when that brick
+            // begins at this very point.
+            ++out.queries;
+            const double tNext = m_bricks->nextNonEmpty(o, d, tp, t1, eps);
+            if (!(tNext <= t1))
+                break;
+            const int64_t k = tNext > tp ? planes.firstAtOrAfter(s.m, tNext) : s.m + 1;
+            if (k > planes.last())
+                break;
+            s = planes.cursor(k);
+            continue;
+        }
+        if (cell != current) {
+            current = cell;
+            corners = grid.corners<double>(cell);
+            if (color)
+                classified = classify(tf, corners);
+            ++out.cellsVisited;
+        }
+        const glm::dvec3 p = glm::clamp(g - glm::dvec3(cell), glm::dvec3(0.0), glm::dvec3(1.0));
+        const TfSample ts =
+            color ? trilinearSample(classified, p) : tf(trilinear(corners, p.x, p.y, p.z));
+        ++out.samples;
+        if (ts.sigma > 0.0) {
+            const SegmentColor sc = sampleSegment(s.hi - s.lo, ts);
+            compositeFrontToBack(out.rgba, sc.alpha, sc.color);
+            if (m_opt.earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon) {
+                out.terminatedEarly = s.m < planes.last();
+                break;
+            }
+        }
+        planes.advance(s);
+    }
+    return out;
+}
+
+template <bool kMeasured, class Walk>
 CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
                                      std::vector<Segment>* segments,
                                      std::vector<WalkStep>* steps) const {
+    // kMeasured = false: no metric, no segment list, no step list (the image alone); the
+    // metric code is then compiled out of the loop.
+    assert(kMeasured || (!m_measure && !segments && !steps));
     CasterRayResult out;
     if (!walk.hit())
         return out;
@@ -120,13 +207,14 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     // ray-regular-color's classified corners (an optional: nothing to zero for the other models).
     std::optional<CellCorners<TfSample>> regularCorners;
     for (;;) {
-        walk.setSkipping(!m_needValues || !m_measure || acc.conditionHeld());
+        if constexpr (kMeasured)
+            walk.setSkipping(!m_needValues || !m_measure || acc.conditionHeld());
         if (!walk.next(step))
             break;
-        if (steps)
+        if (kMeasured && steps)
             steps->push_back(step);
         const double aBefore = out.rgba.alpha;
-        const bool feedMetrics = m_measure && !acc.conditionHeld();
+        const bool feedMetrics = kMeasured && m_measure && !acc.conditionHeld();
 
         if (step.kind == WalkStep::Kind::Gap) {
             // Skipped empty space: α = 0, so only the counting metrics move.
@@ -221,6 +309,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
                 in.vMin = std::min(in.vMin, v);
                 in.vMax = std::max(in.vMax, v);
                 ++samples;
+                ++out.samples;
             }
             seg.alpha = cell.alpha;
             seg.color = cell.color;
@@ -236,7 +325,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
         havePrev = !regular;
         firstStep = false;
 
-        if (feedMetrics) {
+        if (kMeasured && feedMetrics) {
             in.alpha = seg.alpha;
             acc.addSegment(in, aBefore, [&](double x) {
                 if (m_model == SegmentModel::FaceData)
@@ -257,7 +346,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             });
         }
         compositeFrontToBack(out.rgba, seg.alpha, seg.color);
-        if (segments)
+        if (kMeasured && segments)
             segments->push_back(Segment{grid.cellId(step.cell), step.tIn, step.tOut, sIn, sOut,
                                         seg.alpha, seg.color});
 
@@ -269,7 +358,8 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
         }
     }
     out.queries = walk.queries();
-    out.metrics = acc.finish(walk.tExit());
+    if constexpr (kMeasured)
+        out.metrics = acc.finish(walk.tExit());
     return out;
 }
 
@@ -280,13 +370,13 @@ RenderResult RayCaster::render() const {
     result.image = LayeredImage(width, height);
     const RenderImageWriter output(result.image, m_opt.metrics);
 
-    std::atomic<int64_t> visited{0}, skipped{0}, early{0}, hits{0}, queries{0};
+    std::atomic<int64_t> visited{0}, skipped{0}, early{0}, hits{0}, queries{0}, samples{0};
     parallelFor2D(width, height, 16, m_opt.threads, [&](const Tile& tile) {
         CasterScratch scratch;
         scratch.pieces.reserve(256);
         scratch.faces.hits.reserve(1024);
         scratch.faces.bounds.reserve(1024);
-        int64_t tVisited = 0, tSkipped = 0, tEarly = 0, tHits = 0, tQueries = 0;
+        int64_t tVisited = 0, tSkipped = 0, tEarly = 0, tHits = 0, tQueries = 0, tSamples = 0;
         for (int y = tile.y0; y < tile.y1; ++y)
             for (int x = tile.x0; x < tile.x1; ++x) {
                 // Segment lists only when a visitor asks for them (SPEC §5 Memory).
@@ -301,12 +391,14 @@ RenderResult RayCaster::render() const {
                 tEarly += r.terminatedEarly ? 1 : 0;
                 tHits += r.hit ? 1 : 0;
                 tQueries += r.queries;
+                tSamples += r.samples;
             }
         visited += tVisited;
         skipped += tSkipped;
         early += tEarly;
         hits += tHits;
         queries += tQueries;
+        samples += tSamples;
         if (m_opt.progress)
             m_opt.progress->add(int64_t(tile.x1 - tile.x0) * (tile.y1 - tile.y0));
     });
@@ -330,8 +422,10 @@ RenderResult RayCaster::render() const {
         st["face_quads"] = double(m_faces->quadCount());
         st["face_mesh_build_ms"] = m_faceMs;
     }
-    if (m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor)
+    if (m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) {
         st["step"] = m_step;
+        st["samples"] = double(samples.load());
+    }
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;

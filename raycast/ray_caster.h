@@ -46,6 +46,7 @@ struct CasterRayResult {
     int64_t cellsVisited = 0; ///< cells whose segment was integrated
     int64_t cellsSkipped = 0; ///< cells inside reported gaps
     int64_t queries = 0;      ///< Embree queries
+    int64_t samples = 0;      ///< regular models: samples classified
 };
 
 class RayCaster {
@@ -78,7 +79,17 @@ private:
     /// Gaps count their cells when a metric or RenderOptions::fullStats needs the count.
     bool countsSkipped() const { return m_measure || m_opt.fullStats; }
 
-    template <class Walk>
+    /// ray-regular / ray-regular-color when neither a metric, a segment list nor the exact
+    /// counters are asked for: the samples are taken straight from their points (each sample's
+    /// cell from its coordinates, the bricks' flags and Embree for empty space), no cell walk.
+    /// The image equals the walked one to rounding (docs/raycast.md, "Direct sampling").
+    bool samplesDirectly() const {
+        return (m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) &&
+               !m_measure && !m_opt.fullStats && !m_faces && !m_opt.segmentVisitor;
+    }
+    CasterRayResult traceSamples(const Ray& ray) const;
+
+    template <bool kMeasured, class Walk>
     CasterRayResult traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
                               std::vector<Segment>* segments, std::vector<WalkStep>* steps) const;
 

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -95,4 +97,45 @@ TEST_CASE("presets cover the requested range", "[core][tf]") {
         CHECK(tf.points().back().v == 20);
         CHECK(tf.maxSigma(10, 20) == 4.0);
     }
+}
+
+TEST_CASE("clearOver is a sufficient test for transparentOver and finds the transparent ends",
+          "[core][tf]") {
+    // Transparent below 0.25 (a ramp from there), a step to σ = 0 at 0.8 and after.
+    const TransferFunction tf = TransferFunction::fromSigma({{0.0, 1, 1, 1, 0.0},
+                                                             {0.25, 1, 1, 1, 0.0},
+                                                             {0.5, 1, 1, 1, 2.0},
+                                                             {0.8, 1, 1, 1, 1.0},
+                                                             {0.8, 1, 1, 1, 0.0},
+                                                             {1.0, 1, 1, 1, 0.0}});
+    CHECK(tf.clearOver(-5.0, 0.2499));
+    CHECK_FALSE(tf.clearOver(-5.0, 0.25)); // strict: σ rises right after 0.25
+    CHECK_FALSE(tf.clearOver(0.3, 0.4));
+    CHECK(tf.clearOver(0.8001, 7.0));
+    CHECK_FALSE(tf.clearOver(0.8, 7.0)); // the step's value itself
+    // Random intervals: whenever clearOver holds, σ is 0 over the whole interval.
+    uint32_t state = 12345;
+    auto next = [&] {
+        state = state * 1664525u + 1013904223u;
+        return double(state >> 8) / double(1u << 24) * 1.4 - 0.2;
+    };
+    int clear = 0;
+    for (int i = 0; i < 20000; ++i) {
+        double a = next(), b = next();
+        if (a > b)
+            std::swap(a, b);
+        if (tf.clearOver(a, b)) {
+            ++clear;
+            CHECK(tf.transparentOver(a, b));
+        }
+    }
+    CHECK(clear > 1000);
+    // A TF with σ > 0 at both ends has no clear end; one transparent everywhere is all clear.
+    const TransferFunction dense =
+        TransferFunction::fromSigma({{0.0, 1, 1, 1, 0.5}, {1.0, 1, 1, 1, 0.1}});
+    CHECK_FALSE(dense.clearOver(-10.0, -9.0));
+    CHECK_FALSE(dense.clearOver(9.0, 10.0));
+    const TransferFunction none =
+        TransferFunction::fromSigma({{0.0, 1, 1, 1, 0.0}, {1.0, 1, 1, 1, 0.0}});
+    CHECK(none.clearOver(-1.0, 2.0));
 }

@@ -32,6 +32,19 @@ Scene rampScene(int size) {
         size);
 }
 
+/// A ball of σ > 0 in empty space: distance from the centre of a 41³ grid, opaque inside
+/// radius 7 (most bricks empty).
+Scene ballScene(int size) {
+    return makeScene(
+        makeGrid({41, 41, 41}, {1, 1, 1}, {0, 0, 0},
+                 [](int i, int j, int k) {
+                     const double x = i - 20, y = j - 20, z = k - 20;
+                     return std::sqrt(x * x + y * y + z * z) / 20.0;
+                 }),
+        TransferFunction::fromSigma({{0.0, 1, 0.5, 0.2, 0.4}, {0.35, 0.2, 0.5, 1, 0.0}}), size,
+        size);
+}
+
 double maxRgbaDiff(const RenderResult& a, const RenderResult& b) {
     double m = 0;
     for (const char* c : {"R", "G", "B", "A"}) {
@@ -174,14 +187,7 @@ TEST_CASE("ray-regular converges to ray-exact at order 2", "[raycast][models][or
 
 TEST_CASE("empty-space skipping changes neither colour nor metrics, and visits fewer cells",
           "[raycast][models][skip]") {
-    const glm::ivec3 dims(41, 41, 41);
-    const Scene scene = makeScene(
-        makeGrid(dims, {1, 1, 1}, {0, 0, 0},
-                 [](int i, int j, int k) {
-                     const double x = i - 20, y = j - 20, z = k - 20;
-                     return std::sqrt(x * x + y * y + z * z) / 20.0;
-                 }),
-        TransferFunction::fromSigma({{0.0, 1, 0.5, 0.2, 0.4}, {0.35, 0.2, 0.5, 1, 0.0}}), 32, 32);
+    const Scene scene = ballScene(32);
     const Camera camera =
         Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1}, scene.grid.boundsLower(),
                           scene.grid.boundsUpper(), 32, 32);
@@ -259,4 +265,62 @@ TEST_CASE("one thread and several threads give bit-identical images", "[raycast]
         const RenderResult b = renderRayCaster(scene, camera, many, model);
         requireSameChannels(a, b, renderChannelNames(one.metrics));
     }
+}
+
+TEST_CASE("image-only renders (direct sampling, empty starts skipped) equal the measured ones",
+          "[raycast][models][skip]") {
+    // With no metric requested the regular models sample straight from their points and the
+    // walk skips a ray's empty start without setting up its crossings (docs/raycast.md,
+    // "Direct sampling"); with metrics every model walks cell by cell. The images must agree
+    // (to float32 rounding) for oblique, perspective and axis-aligned views, including one whose
+    // rays run along cell edges and whose samples fall exactly on cell faces (ties).
+    const Scene scene = ballScene(40);
+    const glm::dvec3 lo = scene.grid.boundsLower(), hi = scene.grid.boundsUpper();
+    struct View {
+        const char* name;
+        Camera camera;
+    };
+    const glm::dvec3 c(20.5, 20.5, 20);
+    const std::vector<View> views = {
+        {"oblique", Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1}, lo, hi, 40, 40)},
+        {"perspective",
+         Camera::fromOrbit(Projection::Perspective, {-40, 25, 10, 1}, lo, hi, 40, 40)},
+        {"axis-aligned",
+         Camera::fromOrbit(Projection::Orthographic, {90, 0, 0, 1}, lo, hi, 40, 40)},
+        // Pixel centres on x = 1 … 40 and y = 1 … 40 planes, eye on z = 60: along −z every ray
+        // runs along cell edges, and with h = 1 every sample lies on a z face.
+        {"edges",
+         Camera::fromExplicit(Projection::Orthographic,
+                              {c + glm::dvec3(0, 0, 40), c, {0, 1, 0}, 40.0, 30.0}, 40, 40)},
+    };
+    for (const View& v : views)
+        for (SegmentModel model : {SegmentModel::FaceData, SegmentModel::FaceColor,
+                                   SegmentModel::Regular, SegmentModel::RegularColor})
+            for (double step : {1.0, 0.37}) {
+                if (step != 1.0 &&
+                    (model == SegmentModel::FaceData || model == SegmentModel::FaceColor))
+                    continue;
+                INFO(v.name << " " << algorithmName(model) << " step " << step);
+                RenderOptions measured;
+                measured.threads = 2;
+                measured.step = step;
+                measured.metrics = MetricSet::parse("all");
+                RenderOptions imageOnly = measured;
+                imageOnly.metrics = MetricSet::none();
+                RenderOptions walked = imageOnly;
+                walked.fullStats = true; // --stats: the walk with its exact counters
+                const RenderResult a = renderRayCaster(scene, v.camera, measured, model);
+                const RenderResult b = renderRayCaster(scene, v.camera, imageOnly, model);
+                const RenderResult w = renderRayCaster(scene, v.camera, walked, model);
+                CHECK(maxRgbaDiff(a, b) <= 1e-6);
+                CHECK(maxRgbaDiff(w, b) <= 1e-6);
+                CHECK(b.stats.at("rays_hit") == a.stats.at("rays_hit"));
+                if (model == SegmentModel::Regular || model == SegmentModel::RegularColor) {
+                    // The same samples are classified, apart from those a tie puts in an
+                    // empty brick on one side and a non-empty one on the other.
+                    CHECK(std::abs(b.stats.at("samples") - w.stats.at("samples")) <=
+                          0.01 * w.stats.at("samples"));
+                    CHECK(b.stats.at("samples") > 0);
+                }
+            }
 }
