@@ -81,15 +81,30 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
     progress.done();
     std::vector<double> timed;
     if (args.repeat > 0) {
-        // The render above was the warm-up (first-touch page faults, TBB's worker threads):
-        // time N more in this process, as the peers are timed, and report their median.
+        // The render above began the warm-up (first-touch page faults, TBB's worker threads);
+        // it goes on until the process has rendered for kWarmUpSeconds, because on a virtual
+        // machine a CPU that was idle runs the first ~0.5 s of work up to 40 % slower (measured:
+        // docs/benchmarks.md), while a peer timed in a long-lived process runs warm. Then N
+        // timed renders in this process, as the peers are timed, and report their median.
         ro.progress = nullptr;
+        constexpr double kWarmUpSeconds = 0.5;
+        constexpr int kMaxWarmUps = 20;
+        double warm = result.seconds;
+        for (int w = 1; w < kMaxWarmUps && warm < kWarmUpSeconds; ++w) {
+            result = RenderResult{};
+            result = algo.render(scene, camera, ro);
+            warm += result.seconds;
+        }
         for (int r = 0; r < args.repeat; ++r) {
+            // The previous image is released first, so that each render finds the freed memory
+            // (core/allocator.h) as a renderer in a loop would, rather than two live images.
+            result = RenderResult{};
             result = algo.render(scene, camera, ro);
             timed.push_back(result.seconds);
         }
-        std::sort(timed.begin(), timed.end());
-        result.seconds = timed[timed.size() / 2];
+        std::vector<double> sorted = timed; // timed_runs keep their order in --json
+        std::sort(sorted.begin(), sorted.end());
+        result.seconds = sorted[sorted.size() / 2];
     }
 
     LayeredImage& img = result.image;
@@ -170,8 +185,9 @@ Command addRenderCommand(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--report", args->reportDir,
                     "Folder for an HTML report of the render (image, metric maps, run)");
     cmd->add_option("--repeat", args->repeat,
-                    "Render once as a warm-up, then N timed times in this process; the JSON's "
-                    "`seconds` is their median (benchmarks; default 0: one render)");
+                    "Warm up (render for at least 0.5 s), then render N timed times in this "
+                    "process; the JSON's `seconds` is their median, `timed_runs` lists them "
+                    "(benchmarks; default 0: one render)");
     cmd->add_flag("--no-png", args->noPng, "Do not write the PNG preview beside the EXR");
     cmd->add_flag("--metric-pngs", args->metricPngs,
                   "Also write one colour-mapped PNG per metric (OUT.<metric>.png)");
