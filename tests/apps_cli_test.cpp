@@ -257,8 +257,10 @@ TEST_CASE("render --repeat times N renders after a warm-up and reports their med
     const nlohmann::json j = nlohmann::json::parse(r.out);
     const std::vector<double> runs = j.at("timed_runs").get<std::vector<double>>();
     REQUIRE(runs.size() == 3);
-    CHECK(std::is_sorted(runs.begin(), runs.end()));
-    CHECK(j.at("seconds").get<double>() == runs[1]);
+    // timed_runs in run order; seconds is their median.
+    std::vector<double> sorted = runs;
+    std::sort(sorted.begin(), sorted.end());
+    CHECK(j.at("seconds").get<double>() == sorted[1]);
     CHECK(fs::exists(out));
     // Without --repeat: one render, no timed runs.
     const CommandResult once = runDvrx(base + " --json");
