@@ -1,7 +1,7 @@
 #pragma once
 /// \file bench_support.h
 /// What the two C++ benches (raycast_bench.cpp, projection_bench.cpp) share: timing helpers,
-/// the smooth field and the ramp TF they render with. Header-only; benches only.
+/// the smooth field, the ramp TF and the oblique view they render with. Header-only; benches only.
 
 #include <algorithm>
 #include <chrono>
@@ -11,8 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/camera.h"
 #include "core/generators.h"
 #include "core/grid.h"
+#include "core/scene.h"
 #include "core/transfer_function.h"
 
 namespace dvrx::bench {
@@ -47,6 +49,23 @@ inline TransferFunction rampTf(double lo, double hi, double from, double sigmaMa
                                         {a, 0.2, 0.3, 0.9, 0.0},
                                         {0.5 * (a + hi), 0.9, 0.6, 0.2, 0.5 * sigmaMax},
                                         {hi, 1.0, 1.0, 0.9, sigmaMax}});
+}
+
+/// The issues' timing case: the blobs field (n³) with the TF of scenes/blobs.json's bench
+/// (transparent below a quarter of the range, σ up to 16 per box diagonal).
+inline Scene blobsScene(int n = 64) {
+    Scene scene;
+    scene.grid = smoothField(n);
+    const auto [lo, hi] = scene.grid.valueRange();
+    const double extent = glm::length(scene.grid.boundsUpper() - scene.grid.boundsLower());
+    scene.tf = rampTf(lo, hi, 0.25, 16.0 / extent);
+    return scene;
+}
+
+/// The benches' oblique orthographic view (azimuth 30, elevation 20), size × size pixels.
+inline Camera obliqueCamera(const Grid& grid, int size) {
+    return Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1}, grid.boundsLower(),
+                             grid.boundsUpper(), size, size);
 }
 
 } // namespace dvrx::bench

@@ -114,14 +114,8 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "--profile: unknown model %s\n", profile.c_str());
             return 2;
         }
-        Scene scene;
-        scene.grid = smoothField(64);
-        const auto [lo, hi] = scene.grid.valueRange();
-        const double extent = glm::length(scene.grid.boundsUpper() - scene.grid.boundsLower());
-        scene.tf = rampTf(lo, hi, 0.25, 16.0 / extent);
-        const Camera camera =
-            Camera::fromOrbit(Projection::Orthographic, {30, 20, 0, 1}, scene.grid.boundsLower(),
-                              scene.grid.boundsUpper(), size, size);
+        const Scene scene = blobsScene();
+        const Camera camera = obliqueCamera(scene.grid, size);
         RenderOptions opt;
         opt.threads = 1;
         opt.metrics = MetricSet::none();

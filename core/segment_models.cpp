@@ -42,18 +42,27 @@ struct SeriesResult {
     double alpha = 0; ///< 1 − e^{−τ(L)}
 };
 
-/// Both from the Taylor series of f(u) = e^{−x·u − y·u²} = Σ aₙ·uⁿ: f' = −(x + 2y·u)·f gives
-/// the recurrence (n+1)·aₙ₊₁ = −x·aₙ − 2y·aₙ₋₁, here for bₙ = n!·aₙ: b₀ = 1, b₁ = −x,
-/// bₙ₊₁ = −x·bₙ − 2y·n·bₙ₋₁ (no division on the dependency chain). Then
-/// mean = −Σ_{n≥1} bₙ/(n+1)! and alpha = −Σ_{n≥1} bₙ/n!: O(n) work, and the b₀ = 1 that cancels
-/// against the 1 is never added (no loss for tiny τ). With σ ≥ 0 and τ(1) ≤ 0.5, |x| ≤ 1 and
-/// |y| ≤ 1/2, so the terms fall like 1.5ⁿ/n! and thirty leave < 1e-25; the loop stops once two
-/// consecutive terms of the α sum (which bound the mean's) are below 1e-17·(x + y)/4, a lower
-/// bound of both sums (τ is monotone from 0 to x + y ≤ 0.5, and mean ≥ τ(1)/3·(1 − τ(1)/2)).
+/// Both from the Taylor series about the piece's midpoint. With w = u − ½ ∈ [−½, ½],
+/// τ(u) = τ½ + p·w + y·w², τ½ = x/2 + y/4, p = x + y, and e^{−p·w − y·w²} = Σ cₙ·(2w)ⁿ, where
+/// the cₙ follow from f' = −(p' + 2y'·v)·f in v = 2w (p' = p/2, y' = y/4):
+/// c₀ = 1, c₁ = −p', (n+1)·cₙ₊₁ = −p'·cₙ − 2y'·cₙ₋₁. Three sums of the same cₙ give
+///   F₊ − 1 = Σ_{n≥1} cₙ          (the factor at u = 1: e^{−τ(1)} = e^{−τ½}·F₊),
+///   F₋ − 1 = Σ_{n≥1} (−1)ⁿ·cₙ    (at u = 0: e^{−τ(0)} = 1 = e^{−τ½}·F₋, so e^{−τ½} = 1/F₋),
+///   J = Σ_{even n≥2} cₙ/(n+1)     (∫₀¹ e^{−τ} du = e^{−τ½}·(1 + J)),
+/// with e^{−τ½} − 1 = E = −(F₋ − 1)/F₋, α = −E − (F₊ − 1) − E·(F₊ − 1) and
+/// mean = −E − J − E·J: no transcendental call, and the ones that cancel against 1 are never
+/// added. Every part is ≥ 0 or bounded by the others for σ ≥ 0 (docs/segment_models.md), so
+/// nothing cancels. About the midpoint the terms fall like (τ/2)ⁿ/n! rather than τⁿ/n!, so a
+/// typical cell needs a third fewer terms than the series from u = 0 (used before). With
+/// τ(1) ≤ 0.5, |p'| ≤ 1/4 and |y'| ≤ 1/8: thirty-two terms leave < 1e-30; the loop stops once
+/// a pair of consecutive terms is below 1e-17·(x + y)/4, a lower bound of both results
+/// (mean ≥ τ(1)/3·(1 − τ(1)/2)).
 SeriesResult seriesOneMinusTransmittance(double x, double y) {
-    constexpr int kMax = 29; // 1 + 4·7 terms at most
+    // dₙ = n!·cₙ: d₀ = 1, d₁ = −p', dₙ₊₁ = −p'·dₙ − 2y'·n·dₙ₋₁ (no division on the chain);
+    // cₙ = dₙ/n! and cₙ/(n+1) = dₙ/(n+1)! from a table.
+    constexpr int kRounds = 16;
     static constexpr auto kInvFact = [] {
-        std::array<double, kMax + 2> r{};
+        std::array<double, 2 * kRounds + 4> r{};
         double f = 1.0;
         r[0] = 1.0;
         for (int n = 1; n < int(r.size()); ++n) {
@@ -63,25 +72,32 @@ SeriesResult seriesOneMinusTransmittance(double x, double y) {
         return r;
     }();
     const double tiny = 1e-17 * 0.25 * std::abs(x + y);
-    const double minus2y = -2.0 * y;
-    double bPrev = 1.0, b = -x; // b₀, b₁
-    SeriesResult s{-b * kInvFact[2], -b};
-    for (int n = 1; n < kMax; n += 4) {
-        double term = 0, prev = 0;
-#pragma GCC unroll 4
-        for (int k = 0; k < 4; ++k) {
-            const double next = -x * b + minus2y * double(n + k) * bPrev;
-            bPrev = b;
-            b = next;
-            prev = term;
-            term = b * kInvFact[size_t(n + k + 1)];
-            s.alpha -= term;
-            s.mean -= b * kInvFact[size_t(n + k + 2)];
-        }
-        if (std::abs(term) <= tiny && std::abs(prev) <= tiny)
+    const double p = 0.5 * (x + y), minus2y = -0.5 * y; // p', −2y'
+    double dPrev = 1.0, d = -p;                         // d₀, d₁
+    double sOdd = d, sEven = 0.0, j = 0.0;
+    // Two terms (an even and an odd one) per round; k (odd) counts in double, exactly.
+    // The odd term is computed from d and dPrev too (the recurrence applied twice:
+    // dₖ₊₂ = (p'² − 2y'·(k+1))·dₖ + 2y'·p'·k·dₖ₋₁), so a round's two terms are one
+    // multiply-add deep on the dependency chain, not two.
+    const double pp = p * p, pm = p * minus2y;
+    double k = 1.0;
+    for (size_t r = 0; r < size_t(kRounds); ++r) {
+        const size_t i = 2 * r + 1; // == k
+        const double even = -p * d + minus2y * k * dPrev;
+        const double odd = (pp + minus2y * (k + 1.0)) * d - pm * k * dPrev;
+        const double cEven = even * kInvFact[i + 1], cOdd = odd * kInvFact[i + 2];
+        sEven += cEven;
+        j += even * kInvFact[i + 2];
+        sOdd += cOdd;
+        dPrev = even;
+        d = odd;
+        k += 2.0;
+        if (std::abs(cEven) <= tiny && std::abs(cOdd) <= tiny)
             break;
     }
-    return s;
+    const double fPlus = sEven + sOdd, fMinus = sEven - sOdd; // F₊ − 1, F₋ − 1
+    const double e = -fMinus / (1.0 + fMinus);                // e^{−τ½} − 1
+    return {-e - j - e * j, -e - fPlus - e * fPlus};
 }
 
 /// Beyond this optical depth what is left of a linear piece is below e^{−40} of its light.
@@ -197,7 +213,8 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
         return integrateLinearPiece(length, rgb(a), a.sigma, rgb(b), b.sigma);
     }
     // Cut [sIn, sOut] at every control value strictly inside; on each part the TF is one linear
-    // piece, so σ and c are linear in d. Parts are composited front to back.
+    // piece, so σ and c are linear in d. Parts are composited front to back (the transmittance
+    // before a part is the product of the earlier parts' 1 − α: no exp call).
     SegmentColor out;
     const double dv = sOut - sIn;
     double tauBefore = 0.0;
@@ -208,7 +225,9 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
         const int piece = tf.pieceIndex(0.5 * (va + vb));
         const TfSample a = evalPiece(p, piece, va), b = evalPiece(p, piece, vb);
         const SegmentColor part = integrateLinearPiece(db - da, rgb(a), a.sigma, rgb(b), b.sigma);
-        out.color += (tauBefore > 0.0 ? std::exp(-tauBefore) : 1.0) * part.color;
+        const double transmittance = 1.0 - out.alpha;
+        out.color += transmittance * part.color;
+        out.alpha += transmittance * part.alpha;
         tauBefore += part.tau;
     };
     double v = sIn;
@@ -227,7 +246,6 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
     }
     addPart(v, sOut);
     out.tau = tauBefore;
-    out.alpha = -std::expm1(-tauBefore);
     return out;
 }
 

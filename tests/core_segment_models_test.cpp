@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -148,4 +149,52 @@ TEST_CASE("integrateLinearPiece is accurate to 1e-12 relative for constant σ an
             CHECK(got.color[c] == Approx(ref).epsilon(1e-12));
         }
     }
+}
+
+TEST_CASE("integrateLinearPiece's series for small optical depth is accurate to 1e-13 relative",
+          "[core][segment_models]") {
+    // The series branch (τ ≤ 0.5, colour not constant): 4000 random linear pieces, from
+    // τ = 1e-12 to 0.5, σ rising, falling, from 0 and to 0, against composite Simpson in long
+    // double. With c0 = (1,0,0) and c1 = (0,1,0), C = (I0, I1)/L: the two weighted integrals.
+    uint64_t state = 0x9e3779b97f4a7c15ull;
+    auto uniform = [&] {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        return double(state >> 11) * 0x1p-53;
+    };
+    double worst = 0;
+    for (int i = 0; i < 4000; ++i) {
+        const double length = 1e-3 + 2.0 * uniform();
+        const double tau = std::pow(10.0, -12.0 + 11.7 * uniform()); // up to ≈ 0.5
+        // σ0 : σ1 split of 2τ/L: from 0, to 0, or anywhere between.
+        const int kind = i % 4;
+        const double w = kind == 0 ? 0.0 : kind == 1 ? 1.0 : uniform();
+        const double sigma0 = 2.0 * tau / length * w, sigma1 = 2.0 * tau / length * (1.0 - w);
+        const SegmentColor got = integrateLinearPiece(length, {1, 0, 0}, sigma0, {0, 1, 0}, sigma1);
+        // Reference: I0 = ∫(1−d/L)·σ·T dd, I1 = ∫(d/L)·σ·T dd with T = e^{−τ(d)}, Simpson.
+        const int n = 3000;
+        long double i0 = 0, i1 = 0;
+        const long double h = (long double)length / n;
+        for (int k = 0; k <= n; ++k) {
+            const long double d = k * h, u = d / length;
+            const long double s = sigma0 + (sigma1 - sigma0) * u;
+            const long double t = std::exp(-(sigma0 * d + 0.5L * (sigma1 - sigma0) * d * u));
+            const long double wk = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+            i0 += wk * (1 - u) * s * t;
+            i1 += wk * u * s * t;
+        }
+        i0 *= h / 3;
+        i1 *= h / 3;
+        const long double alpha = -std::expm1(-(long double)(0.5 * (sigma0 + sigma1) * length));
+        INFO("L " << length << " sigma " << sigma0 << " .. " << sigma1);
+        const double eA = double(std::abs(got.alpha - alpha) / alpha);
+        const double e0 = i0 > 0 ? double(std::abs(got.color.x - i0) / i0) : 0.0;
+        const double e1 = i1 > 0 ? double(std::abs(got.color.y - i1) / i1) : 0.0;
+        CHECK(eA <= 1e-13);
+        CHECK((i0 == 0 ? got.color.x == 0 : e0 <= 1e-13));
+        CHECK((i1 == 0 ? got.color.y == 0 : e1 <= 1e-13));
+        worst = std::max({worst, eA, e0, e1});
+    }
+    WARN("series: worst relative error " << worst);
 }
