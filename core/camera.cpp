@@ -140,6 +140,23 @@ Ray Camera::rayAt(double sx, double sy) const {
     return ray;
 }
 
+bool Camera::screenPosition(glm::dvec3 world, double& sx, double& sy) const {
+    const glm::dvec3 q = world - m_eye;
+    if (m_proj == Projection::Orthographic) {
+        const double h = m_viewW * double(m_h) / double(m_w);
+        sx = (glm::dot(q, m_r) / m_viewW + 0.5) * m_w;
+        sy = (0.5 - glm::dot(q, m_u) / h) * m_h;
+        return true;
+    }
+    const double z = glm::dot(q, m_f);
+    if (!(z > 0.0))
+        return false;
+    const double aspect = double(m_w) / double(m_h);
+    sx = (glm::dot(q, m_r) / z / (m_tanHalf * aspect) + 1.0) * 0.5 * m_w;
+    sy = (1.0 - glm::dot(q, m_u) / z / m_tanHalf) * 0.5 * m_h;
+    return true;
+}
+
 nlohmann::json Camera::toJson() const {
     nlohmann::json j;
     j["projection"] = m_proj == Projection::Orthographic ? "orthographic" : "perspective";

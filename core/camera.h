@@ -53,6 +53,10 @@ public:
     Ray pixelRay(int x, int y) const { return rayAt(x + 0.5, y + 0.5); }
     /// Ray through an arbitrary screen position in pixel units (for supersampling).
     Ray rayAt(double sx, double sy) const;
+    /// The inverse: the screen position (pixel units, as rayAt takes them) whose ray passes
+    /// through `world`. False for perspective when the point is not in front of the eye
+    /// ((world − eye)·f ≤ 0), where no ray of the camera reaches it.
+    bool screenPosition(glm::dvec3 world, double& sx, double& sy) const;
 
     Projection projection() const { return m_proj; }
     int imageWidth() const { return m_w; }

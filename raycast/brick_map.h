@@ -63,6 +63,13 @@ public:
     }
     int64_t brickCount() const { return int64_t(m_bricks.x) * m_bricks.y * m_bricks.z; }
     int64_t nonEmptyCount() const { return int64_t(m_nonEmptyList.size()); }
+    /// Flat indices of the non-empty bricks, ascending.
+    const std::vector<uint32_t>& nonEmptyBricks() const { return m_nonEmptyList; }
+    /// Brick coordinates of a flat index.
+    glm::ivec3 brickCoords(int64_t flat) const {
+        return {int(flat % m_bricks.x), int((flat / m_bricks.x) % m_bricks.y),
+                int(flat / (int64_t(m_bricks.x) * m_bricks.y))};
+    }
     glm::ivec3 bricks() const { return m_bricks; }
     int brickCells() const { return m_brickCells; }
     /// Milliseconds spent on the value ranges in the constructor.

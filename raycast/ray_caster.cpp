@@ -103,11 +103,8 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     const glm::dvec3 o = ray.origin - grid.origin();
     const glm::dvec3 d = ray.dir;
     // The walk's clip and tie tolerance, so that the same rays hit.
-    double t0 = 0, t1 = 0;
-    if (!clipRayToBox(o, d, glm::dvec3(grid.dims() - 1) * grid.spacing(), t0, t1))
-        return out;
-    const double eps = cellTieTolerance(grid, t1);
-    if (!(t1 - t0 > eps))
+    double t0 = 0, t1 = 0, eps = 0;
+    if (!clipToVolume(ray, t0, t1, eps))
         return out;
     out.hit = true;
     const RegularSamples planes(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
@@ -170,6 +167,54 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
         planes.advance(s);
     }
     return out;
+}
+
+bool RayCaster::clipToVolume(const Ray& ray, double& t0, double& t1, double& eps) const {
+    const Grid& grid = m_scene.grid;
+    if (!clipRayToBox(ray.origin - grid.origin(), ray.dir,
+                      glm::dvec3(grid.dims() - 1) * grid.spacing(), t0, t1))
+        return false;
+    eps = cellTieTolerance(grid, t1);
+    return t1 - t0 > eps;
+}
+
+std::vector<uint8_t> RayCaster::coverage() const {
+    if (!m_bricks || countsSkipped() || m_faces || m_opt.segmentVisitor)
+        return {};
+    const Grid& grid = m_scene.grid;
+    const int width = m_camera.imageWidth(), height = m_camera.imageHeight();
+    std::vector<uint8_t> mask(size_t(width) * size_t(height), 0);
+    const glm::ivec3 cells = grid.cellDims();
+    for (const uint32_t flat : m_bricks->nonEmptyBricks()) {
+        const glm::ivec3 lo = m_bricks->brickCoords(flat) * m_bricks->brickCells();
+        const glm::ivec3 hi = glm::min(lo + m_bricks->brickCells(), cells);
+        double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
+        for (int c = 0; c < 8; ++c) {
+            const glm::ivec3 v((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+            double sx = 0, sy = 0;
+            if (!m_camera.screenPosition(grid.origin() + glm::dvec3(v) * grid.spacing(), sx, sy))
+                return {}; // a brick at or behind a perspective eye: trace every pixel
+            x0 = std::min(x0, sx);
+            x1 = std::max(x1, sx);
+            y0 = std::min(y0, sy);
+            y1 = std::max(y1, sy);
+        }
+        // Pixel centres x + 0.5 within [x0 − 1, x1 + 1] (one pixel of slack for rounding).
+        auto first = [](double a, int n) {
+            return int(std::clamp(std::floor(a - 1.5), 0.0, double(n)));
+        };
+        auto last = [](double b, int n) {
+            return int(std::clamp(std::ceil(b + 0.5), -1.0, double(n - 1)));
+        };
+        const int xa = first(x0, width), xb = last(x1, width);
+        const int ya = first(y0, height), yb = last(y1, height);
+        if (xa > xb || ya > yb)
+            continue; // projects outside the image
+        for (int y = ya; y <= yb; ++y)
+            std::fill(mask.begin() + ptrdiff_t(size_t(y) * size_t(width) + size_t(xa)),
+                      mask.begin() + ptrdiff_t(size_t(y) * size_t(width) + size_t(xb) + 1), 1);
+    }
+    return mask;
 }
 
 template <bool kMeasured, class Walk>
@@ -371,6 +416,10 @@ RenderResult RayCaster::render() const {
     const RenderImageWriter output(result.image, m_opt.metrics);
 
     std::atomic<int64_t> visited{0}, skipped{0}, early{0}, hits{0}, queries{0}, samples{0};
+    const std::vector<uint8_t> mask = coverage();
+    int64_t culled = 0;
+    for (const uint8_t m : mask)
+        culled += m ? 0 : 1;
     parallelFor2D(width, height, 16, m_opt.threads, [&](const Tile& tile) {
         CasterScratch scratch;
         scratch.pieces.reserve(256);
@@ -381,8 +430,15 @@ RenderResult RayCaster::render() const {
             for (int x = tile.x0; x < tile.x1; ++x) {
                 // Segment lists only when a visitor asks for them (SPEC §5 Memory).
                 std::vector<Segment> raySegments;
-                const CasterRayResult r = trace(m_camera.pixelRay(x, y), scratch,
-                                                m_opt.segmentVisitor ? &raySegments : nullptr);
+                const Ray ray = m_camera.pixelRay(x, y);
+                CasterRayResult r;
+                if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x)]) {
+                    // Meets no non-empty brick: transparent, only the hit is counted.
+                    double t0 = 0, t1 = 0, eps = 0;
+                    r.hit = clipToVolume(ray, t0, t1, eps);
+                } else {
+                    r = trace(ray, scratch, m_opt.segmentVisitor ? &raySegments : nullptr);
+                }
                 for (const Segment& s : raySegments)
                     m_opt.segmentVisitor(SegmentRecord{x, y, s});
                 output.store(x, y, r.rgba, r.metrics);
@@ -411,6 +467,8 @@ RenderResult RayCaster::render() const {
     st["rays_hit"] = double(hits.load());
     st["rays_terminated_early"] = double(early.load());
     st["embree_queries"] = double(queries.load());
+    if (!mask.empty())
+        st["pixels_culled"] = double(culled); // rays no non-empty brick projects onto
     if (m_bricks) {
         st["bricks_total"] = double(m_bricks->brickCount());
         st["bricks_nonempty"] = double(m_bricks->nonEmptyCount());

@@ -89,6 +89,16 @@ private:
     }
     CasterRayResult traceSamples(const Ray& ray) const;
 
+    /// Image renders with skipping and no counted gaps: which pixels' rays can meet a
+    /// non-empty brick (row-major, 1 = trace). A pixel is dropped when its centre lies more
+    /// than one pixel outside the bounding rectangle of every non-empty brick's projected
+    /// corners, so its ray, which would be one gap, is never walked. Empty (trace every
+    /// pixel) otherwise, and when a brick corner is not in front of a perspective eye.
+    std::vector<uint8_t> coverage() const;
+    /// The walk's clip of the ray to the volume (same hit rule: chord longer than the tie
+    /// tolerance).
+    bool clipToVolume(const Ray& ray, double& t0, double& t1, double& eps) const;
+
     template <bool kMeasured, class Walk>
     CasterRayResult traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
                               std::vector<Segment>* segments, std::vector<WalkStep>* steps) const;

@@ -194,3 +194,33 @@ TEST_CASE("camera: degenerate input throws InputError naming the field", "[core]
                                 glm::dvec3(1), 4, 4);
           }) == "camera.zoom");
 }
+
+TEST_CASE("camera: screenPosition inverts rayAt", "[core][camera]") {
+    // For both projections: the ray through screenPosition(p) passes through p, and points on
+    // a pixel's ray map back to that pixel's centre.
+    const glm::dvec3 lower(-3, 1, 2), upper(5, 4, 9);
+    for (Projection proj : {Projection::Orthographic, Projection::Perspective}) {
+        const Camera cam = Camera::fromOrbit(proj, {35, -20, 10, 1.3}, lower, upper, 64, 48);
+        for (int i = 0; i < 50; ++i) {
+            const glm::dvec3 p = lower + (upper - lower) * glm::dvec3(std::fmod(i * 0.37, 1.0),
+                                                                      std::fmod(i * 0.61, 1.0),
+                                                                      std::fmod(i * 0.83, 1.0));
+            double sx = 0, sy = 0;
+            REQUIRE(cam.screenPosition(p, sx, sy));
+            const Ray r = cam.rayAt(sx, sy);
+            const glm::dvec3 q = p - r.origin;
+            const double along = glm::dot(q, r.dir);
+            CHECK(glm::length(q - along * r.dir) <= 1e-9 * glm::length(upper - lower));
+        }
+        const Ray r = cam.pixelRay(17, 30);
+        double sx = 0, sy = 0;
+        REQUIRE(cam.screenPosition(r.origin + 7.5 * r.dir, sx, sy));
+        CHECK(sx == Approx(17.5).margin(1e-9));
+        CHECK(sy == Approx(30.5).margin(1e-9));
+    }
+    // Behind a perspective eye there is no screen position.
+    const Camera persp =
+        Camera::fromOrbit(Projection::Perspective, {0, 0, 0, 1}, lower, upper, 64, 48);
+    double sx = 0, sy = 0;
+    CHECK_FALSE(persp.screenPosition(persp.eye() - persp.forward(), sx, sy));
+}

@@ -315,6 +315,11 @@ TEST_CASE("image-only renders (direct sampling, empty starts skipped) equal the 
                 CHECK(maxRgbaDiff(a, b) <= 1e-6);
                 CHECK(maxRgbaDiff(w, b) <= 1e-6);
                 CHECK(b.stats.at("rays_hit") == a.stats.at("rays_hit"));
+                // The image render skips the pixels no non-empty brick projects onto (the ball
+                // covers a small part of every view here); the measured ones trace them all.
+                CHECK(b.stats.at("pixels_culled") > 0);
+                CHECK(a.stats.count("pixels_culled") == 0);
+                CHECK(b.stats.at("embree_queries") < w.stats.at("embree_queries"));
                 if (model == SegmentModel::Regular || model == SegmentModel::RegularColor) {
                     // The same samples are classified, apart from those a tie puts in an
                     // empty brick on one side and a non-empty one on the other.
