@@ -183,17 +183,26 @@ std::vector<uint8_t> RayCaster::coverage() const {
         return {};
     const Grid& grid = m_scene.grid;
     const int width = m_camera.imageWidth(), height = m_camera.imageHeight();
-    std::vector<uint8_t> mask(size_t(width) * size_t(height), 0);
     const glm::ivec3 cells = grid.cellDims();
-    for (const uint32_t flat : m_bricks->nonEmptyBricks()) {
-        const glm::ivec3 lo = m_bricks->brickCoords(flat) * m_bricks->brickCells();
+    const std::vector<uint32_t>& bricks = m_bricks->nonEmptyBricks();
+    // Each brick's pixel rectangle (in parallel), then the mask filled by bands of rows (in
+    // parallel): the render's serial part stays small.
+    struct Rect {
+        int x0, x1, y0, y1; // inclusive; x0 > x1 when off screen
+    };
+    std::vector<Rect> rects(bricks.size());
+    std::atomic<bool> behindEye{false};
+    parallelFor(int64_t(bricks.size()), m_opt.threads, [&](int64_t b) {
+        const glm::ivec3 lo = m_bricks->brickCoords(bricks[size_t(b)]) * m_bricks->brickCells();
         const glm::ivec3 hi = glm::min(lo + m_bricks->brickCells(), cells);
         double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
         for (int c = 0; c < 8; ++c) {
             const glm::ivec3 v((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
             double sx = 0, sy = 0;
-            if (!m_camera.screenPosition(grid.origin() + glm::dvec3(v) * grid.spacing(), sx, sy))
-                return {}; // a brick at or behind a perspective eye: trace every pixel
+            if (!m_camera.screenPosition(grid.origin() + glm::dvec3(v) * grid.spacing(), sx, sy)) {
+                behindEye = true;
+                return;
+            }
             x0 = std::min(x0, sx);
             x1 = std::max(x1, sx);
             y0 = std::min(y0, sy);
@@ -203,17 +212,26 @@ std::vector<uint8_t> RayCaster::coverage() const {
         auto first = [](double a, int n) {
             return int(std::clamp(std::floor(a - 1.5), 0.0, double(n)));
         };
-        auto last = [](double b, int n) {
-            return int(std::clamp(std::ceil(b + 0.5), -1.0, double(n - 1)));
+        auto last = [](double e, int n) {
+            return int(std::clamp(std::ceil(e + 0.5), -1.0, double(n - 1)));
         };
-        const int xa = first(x0, width), xb = last(x1, width);
-        const int ya = first(y0, height), yb = last(y1, height);
-        if (xa > xb || ya > yb)
-            continue; // projects outside the image
-        for (int y = ya; y <= yb; ++y)
-            std::fill(mask.begin() + ptrdiff_t(size_t(y) * size_t(width) + size_t(xa)),
-                      mask.begin() + ptrdiff_t(size_t(y) * size_t(width) + size_t(xb) + 1), 1);
-    }
+        rects[size_t(b)] = {first(x0, width), last(x1, width), first(y0, height), last(y1, height)};
+    });
+    if (behindEye)
+        return {}; // a brick at or behind a perspective eye: trace every pixel
+    std::vector<uint8_t> mask(size_t(width) * size_t(height), 0);
+    constexpr int kBand = 16;
+    parallelFor((height + kBand - 1) / kBand, m_opt.threads, [&](int64_t band) {
+        const int r0 = int(band) * kBand, r1 = std::min(height, r0 + kBand) - 1;
+        for (const Rect& r : rects) {
+            if (r.x0 > r.x1 || r.y0 > r.y1 || r.y1 < r0 || r.y0 > r1)
+                continue; // off screen or outside this band
+            for (int y = std::max(r.y0, r0); y <= std::min(r.y1, r1); ++y)
+                std::fill(mask.begin() + ptrdiff_t(size_t(y) * size_t(width) + size_t(r.x0)),
+                          mask.begin() + ptrdiff_t(size_t(y) * size_t(width) + size_t(r.x1) + 1),
+                          1);
+        }
+    });
     return mask;
 }
 
