@@ -7,7 +7,9 @@
 /// are (u, v, w) in [0, 1]³ measured from its lowest vertex. Renderers that use float32 geometry
 /// work relative to `origin` (SPEC §4 Precision), never in world coordinates.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -100,6 +102,19 @@ public:
         const glm::dvec3 f = glm::floor(relative / m_spacing);
         const glm::dvec3 hi = glm::dvec3(m_dims - 2);
         return glm::ivec3(glm::clamp(f, glm::dvec3(0.0), hi));
+    }
+
+    /// The cell a ray with direction `dir` is in just after the point with index coordinates `g`
+    /// ((world − origin) / spacing): floor going +, ceil − 1 going − on each axis, so that on a
+    /// face it is the cell the ray enters there (the walk's half-open convention); clamped.
+    glm::ivec3 cellEntered(glm::dvec3 g, glm::dvec3 dir) const {
+        glm::ivec3 cell;
+        for (int a = 0; a < 3; ++a) {
+            const double f = std::floor(g[a]);
+            const int i = int(f) - (dir[a] < 0.0 && f == g[a] ? 1 : 0);
+            cell[a] = std::clamp(i, 0, m_dims[a] - 2);
+        }
+        return cell;
     }
 
     /// Trilinear value at a point relative to the origin (clamped to the box).

@@ -261,13 +261,7 @@ inline bool CellWalk::startInEmptySpace(WalkStep& step) {
         // [tEntry, that boundary] is one gap, and the first cell's own crossings are never
         // computed. (The first cell of the path lies in that gap, so the step is the one
         // next() would give; with counting on — metrics, probes — next() decides as always.)
-        const glm::dvec3 g = (m_o + m_d * m_t0) * m_invSpacing;
-        glm::ivec3 cell;
-        for (int a = 0; a < 3; ++a) {
-            const double f = std::floor(g[a]);
-            const int i = int(f) - (m_d[a] < 0.0 && f == g[a] ? 1 : 0);
-            cell[a] = std::clamp(i, 0, m_grid.dims()[a] - 2);
-        }
+        const glm::ivec3 cell = m_grid.cellEntered((m_o + m_d * m_t0) * m_invSpacing, m_d);
         if (m_bricks->cellEmpty(cell)) {
             ++m_queries;
             const double tNext = m_bricks->nextNonEmpty(m_o, m_d, m_t0, m_t1, m_eps);

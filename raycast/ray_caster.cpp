@@ -110,11 +110,7 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     const RegularSamples planes(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
                                 glm::dot(d, m_camera.forward()), t0, t1);
     const glm::dvec3 invSpacing = 1.0 / grid.spacing();
-    const glm::ivec3 hiCell = grid.dims() - 2;
     const bool color = m_model == SegmentModel::RegularColor;
-    // A sample's cell is the one the walk would give it: the cell its point lies in, and on a
-    // face the cell the ray enters there (floor going +, ceil − 1 going −; docs/conventions.md).
-    const glm::bvec3 backward = glm::lessThan(d, glm::dvec3(0.0));
     glm::ivec3 current(-1);
     CellCorners<double> corners{};
     CellCorners<TfSample> classified{};
@@ -122,15 +118,9 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     while (s.m <= planes.last()) {
         const double tp = s.point;
         const glm::dvec3 g = (o + d * tp) * invSpacing;
-        glm::ivec3 cell;
-        for (int a = 0; a < 3; ++a) {
-            // g ≥ 0 up to rounding inside the box: truncation is floor there, and clamping
-            // takes care of the rest.
-            int i = int(g[a]);
-            if (backward[a] && double(i) == g[a])
-                --i;
-            cell[a] = std::clamp(i, 0, hiCell[a]);
-        }
+        // The cell the walk would give the sample: the one its point lies in, and on a face
+        // the one the ray enters there.
+        const glm::ivec3 cell = grid.cellEntered(g, d);
         if (m_bricks && m_bricks->cellEmpty(cell)) {
             // Empty space: σ = 0 at every point of the brick. Jump to the first sample at or
             // after the next non-empty brick (Embree), or just past this one when that brick
