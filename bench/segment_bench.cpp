@@ -77,6 +77,37 @@ int main() {
     std::printf("  all %zu segments: %.1f ns each\n", all.size(), integrate(all));
     std::printf("  %zu with sigma > 0 (%zu span two or more TF pieces): %.1f ns each\n",
                 visible.size(), multi, integrate(visible));
+    // The same segments in batches of DataSegmentBatch::kCapacity (as the ray caster's image
+    // renders integrate them); every result must equal the one-at-a-time one bit for bit.
+    // forEachBatch(v, fn): fn(batch, first, n) after each batch's finish().
+    auto forEachBatch = [&](const std::vector<Input>& v, auto&& fn) {
+        DataSegmentBatch batch(tf);
+        for (size_t i = 0; i < v.size(); i += DataSegmentBatch::kCapacity) {
+            batch.clear();
+            const size_t n = std::min(v.size() - i, size_t(DataSegmentBatch::kCapacity));
+            for (size_t k = 0; k < n; ++k)
+                batch.add(v[i + k].length, v[i + k].sIn, v[i + k].sOut);
+            batch.finish();
+            fn(batch, i, n);
+        }
+    };
+    const double nsBatched = bestNsPer(visible.size(), [&] {
+        forEachBatch(visible, [&](const DataSegmentBatch& batch, size_t, size_t n) {
+            for (size_t k = 0; k < n; ++k)
+                sink += batch[int(k)].alpha + batch[int(k)].color.x;
+        });
+    });
+    size_t mismatches = 0;
+    forEachBatch(visible, [&](const DataSegmentBatch& batch, size_t first, size_t n) {
+        for (size_t k = 0; k < n; ++k) {
+            const Input& s = visible[first + k];
+            const SegmentColor one = integrateDataSegment(tf, s.length, s.sIn, s.sOut);
+            const SegmentColor& b = batch[int(k)];
+            mismatches += (one.alpha != b.alpha || one.color != b.color || one.tau != b.tau);
+        }
+    });
+    std::printf("  the same %zu in batches of %d: %.1f ns each (%zu differ from one at a time)\n",
+                visible.size(), DataSegmentBatch::kCapacity, nsBatched, mismatches);
     struct Piece {
         double length;
         glm::dvec3 c0;

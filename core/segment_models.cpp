@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 
 namespace dvrx {
@@ -57,20 +58,21 @@ struct SeriesResult {
 /// τ(1) ≤ 0.5, |p'| ≤ 1/4 and |y'| ≤ 1/8: thirty-two terms leave < 1e-30; the loop stops once
 /// a pair of consecutive terms is below 1e-17·(x + y)/4, a lower bound of both results
 /// (mean ≥ τ(1)/3·(1 − τ(1)/2)).
+constexpr int kRounds = 16;
+constexpr auto kInvFact = [] {
+    std::array<double, 2 * kRounds + 4> r{};
+    double f = 1.0;
+    r[0] = 1.0;
+    for (int n = 1; n < int(r.size()); ++n) {
+        f *= n;
+        r[size_t(n)] = 1.0 / f;
+    }
+    return r;
+}();
+
 SeriesResult seriesOneMinusTransmittance(double x, double y) {
     // dₙ = n!·cₙ: d₀ = 1, d₁ = −p', dₙ₊₁ = −p'·dₙ − 2y'·n·dₙ₋₁ (no division on the chain);
     // cₙ = dₙ/n! and cₙ/(n+1) = dₙ/(n+1)! from a table.
-    constexpr int kRounds = 16;
-    static constexpr auto kInvFact = [] {
-        std::array<double, 2 * kRounds + 4> r{};
-        double f = 1.0;
-        r[0] = 1.0;
-        for (int n = 1; n < int(r.size()); ++n) {
-            f *= n;
-            r[size_t(n)] = 1.0 / f;
-        }
-        return r;
-    }();
     const double tiny = 1e-17 * 0.25 * std::abs(x + y);
     const double p = 0.5 * (x + y), minus2y = -0.5 * y; // p', −2y'
     double dPrev = 1.0, d = -p;                         // d₀, d₁
@@ -98,6 +100,74 @@ SeriesResult seriesOneMinusTransmittance(double x, double y) {
     const double fPlus = sEven + sOdd, fMinus = sEven - sOdd; // F₊ − 1, F₋ − 1
     const double e = -fMinus / (1.0 + fMinus);                // e^{−τ½} − 1
     return {-e - j - e * j, -e - fPlus - e * fPlus};
+}
+
+/// seriesOneMinusTransmittance for four pieces at once, in two pairs of vector lanes (SSE2
+/// width, the build's baseline) whose rounds interleave: the scalar series is one long chain
+/// of dependent multiply-adds, four of them side by side keep the FP units busy. Each lane
+/// runs the very operations of the scalar code in the same order; a lane whose terms have
+/// fallen below its bound adds +0 from then on (it waits for the others), so every result is
+/// the scalar one bit for bit (tests/test_segment_models.cpp).
+using Pair = double __attribute__((vector_size(2 * sizeof(double))));
+using PairMask = int64_t __attribute__((vector_size(2 * sizeof(int64_t))));
+
+/// v where the mask is set, +0 elsewhere.
+inline Pair keep(Pair v, PairMask m) {
+    return reinterpret_cast<Pair>(reinterpret_cast<PairMask>(v) & m);
+}
+
+void seriesFour(const double* x, const double* y, double* mean, double* alpha) {
+    constexpr int kPairs = 2;
+    Pair p[kPairs], minus2y[kPairs], tiny[kPairs], pp[kPairs], pm[kPairs];
+    Pair dPrev[kPairs], d[kPairs], sOdd[kPairs], sEven[kPairs], j[kPairs];
+    PairMask active[kPairs];
+    for (int g = 0; g < kPairs; ++g) {
+        const Pair xg = {x[2 * g], x[2 * g + 1]}, yg = {y[2 * g], y[2 * g + 1]};
+        const Pair sum = xg + yg;
+        tiny[g] = 1e-17 * 0.25 *
+                  (reinterpret_cast<Pair>(reinterpret_cast<PairMask>(sum) &
+                                          (PairMask{} + INT64_MAX))); // |x + y|
+        p[g] = 0.5 * sum;
+        minus2y[g] = -0.5 * yg;
+        dPrev[g] = Pair{1.0, 1.0};
+        d[g] = -p[g];
+        sOdd[g] = d[g];
+        sEven[g] = j[g] = Pair{};
+        pp[g] = p[g] * p[g];
+        pm[g] = p[g] * minus2y[g];
+        active[g] = PairMask{} - 1;
+    }
+    double k = 1.0;
+    for (size_t r = 0; r < size_t(kRounds); ++r) {
+        const size_t i = 2 * r + 1; // == k
+        int64_t any = 0;
+        for (int g = 0; g < kPairs; ++g) {
+            const Pair even = -p[g] * d[g] + minus2y[g] * k * dPrev[g];
+            const Pair odd = (pp[g] + minus2y[g] * (k + 1.0)) * d[g] - pm[g] * k * dPrev[g];
+            const Pair cEven = even * kInvFact[i + 1], cOdd = odd * kInvFact[i + 2];
+            sEven[g] += keep(cEven, active[g]);
+            j[g] += keep(even * kInvFact[i + 2], active[g]);
+            sOdd[g] += keep(cOdd, active[g]);
+            dPrev[g] = even;
+            d[g] = odd;
+            // The scalar loop stops after a round whose two terms are both within ±tiny.
+            active[g] &=
+                (cEven > tiny[g]) | (-cEven > tiny[g]) | (cOdd > tiny[g]) | (-cOdd > tiny[g]);
+            any |= active[g][0] | active[g][1];
+        }
+        k += 2.0;
+        if (any == 0)
+            break;
+    }
+    for (int g = 0; g < kPairs; ++g) {
+        const Pair fPlus = sEven[g] + sOdd[g], fMinus = sEven[g] - sOdd[g];
+        const Pair e = -fMinus / (1.0 + fMinus);
+        const Pair m = -e - j[g] - e * j[g], a = -e - fPlus - e * fPlus;
+        for (int l = 0; l < 2; ++l) {
+            mean[2 * g + l] = m[l];
+            alpha[2 * g + l] = a[l];
+        }
+    }
 }
 
 /// Beyond this optical depth what is left of a linear piece is below e^{−40} of its light.
@@ -137,22 +207,66 @@ glm::dvec3 rgb(const TfSample& s) {
 
 } // namespace
 
+namespace {
+
+/// Whether integrateLinearPiece takes the series for a piece with σ > 0 somewhere.
+bool usesSeries(glm::dvec3 c0, glm::dvec3 c1, double tau) {
+    return c0 != c1 && tau <= kSeriesTau;
+}
+
+/// The series case's result from the series' mean and α: C = (c0·I0 + c1·I1)/L with
+/// I0 = L·mean and I1 = L·α − I0 (no cancellation: both are about L·τ/2), so L drops out.
+SegmentColor fromSeries(double tau, glm::dvec3 c0, glm::dvec3 c1, double mean, double alpha) {
+    SegmentColor out;
+    out.tau = tau;
+    out.alpha = alpha;
+    out.color = c0 * mean + c1 * (alpha - mean);
+    return out;
+}
+
+enum class DataShape { Clear, OnePiece, Pieces };
+
+/// integrateDataSegment's first decision: Clear (the result is {}), OnePiece (the TF is one
+/// linear piece over the segment's values; the result is integrateLinearPiece between the
+/// samples `a` and `b` at its ends), or Pieces (control values lie strictly inside).
+DataShape dataSegmentShape(const TransferFunction& tf, double length, double sIn, double sOut,
+                           TfSample& a, TfSample& b) {
+    const std::vector<TfPoint>& p = tf.points();
+    if (!(length > 0.0) || p.empty())
+        return DataShape::Clear;
+    const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
+    // Values where σ = 0 (the TF's transparent ends): the general integral gives exactly {}.
+    if (tf.clearOver(lo, hi))
+        return DataShape::Clear;
+    if (sIn == sOut) {
+        a = b = tf(sIn);
+        return DataShape::OnePiece;
+    }
+    // One linear piece holds the whole segment (the common case): no control value strictly
+    // between sIn and sOut (the general loop would make one part of it).
+    const int first = tf.pieceIndex(lo);
+    if (first + 1 >= int(p.size()) || p[size_t(first) + 1].v >= hi) {
+        a = evalPiece(p, first, sIn);
+        b = evalPiece(p, first, sOut);
+        return DataShape::OnePiece;
+    }
+    return DataShape::Pieces;
+}
+
+} // namespace
+
 SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, glm::dvec3 c1,
                                   double sigma1) {
     SegmentColor out;
     if (!(length > 0.0) || (sigma0 <= 0.0 && sigma1 <= 0.0))
         return out;
     out.tau = 0.5 * (sigma0 + sigma1) * length;
-    if (c0 != c1 && out.tau <= kSeriesTau) {
+    if (usesSeries(c0, c1, out.tau)) {
         // Small optical depth (the common cell): the power series gives α and I0, no
-        // transcendental calls. I1 = L·α − I0 does not cancel here: both are about L·τ/2.
+        // transcendental calls.
         const SeriesResult s =
             seriesOneMinusTransmittance(sigma0 * length, 0.5 * (sigma1 - sigma0) * length);
-        // C = (c0·I0 + c1·I1)/L with I0 = L·mean and I1 = L·α − I0 (no cancellation: both
-        // are about L·τ/2), so L drops out.
-        out.alpha = s.alpha;
-        out.color = c0 * s.mean + c1 * (s.alpha - s.mean);
-        return out;
+        return fromSeries(out.tau, c0, c1, s.mean, s.alpha);
     }
     out.alpha = -std::expm1(-out.tau);
     if (c0 == c1) {
@@ -193,25 +307,17 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
 
 SegmentColor integrateDataSegment(const TransferFunction& tf, double length, double sIn,
                                   double sOut) {
+    TfSample atIn, atOut;
+    switch (dataSegmentShape(tf, length, sIn, sOut, atIn, atOut)) {
+    case DataShape::Clear:
+        return {};
+    case DataShape::OnePiece:
+        return integrateLinearPiece(length, rgb(atIn), atIn.sigma, rgb(atOut), atOut.sigma);
+    case DataShape::Pieces:
+        break;
+    }
     const std::vector<TfPoint>& p = tf.points();
-    if (!(length > 0.0) || p.empty())
-        return {};
-    const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
-    // Values where σ = 0 (the TF's transparent ends): the integral below gives exactly {} too.
-    if (tf.clearOver(lo, hi))
-        return {};
-    if (sIn == sOut) {
-        const TfSample s = tf(sIn);
-        return integrateLinearPiece(length, rgb(s), s.sigma, rgb(s), s.sigma);
-    }
-    // One linear piece holds the whole segment (the common case): no control value strictly
-    // between sIn and sOut (the general loop below would make one part of it).
     const int n = int(p.size());
-    const int first = tf.pieceIndex(lo);
-    if (first + 1 >= n || p[size_t(first) + 1].v >= hi) {
-        const TfSample a = evalPiece(p, first, sIn), b = evalPiece(p, first, sOut);
-        return integrateLinearPiece(length, rgb(a), a.sigma, rgb(b), b.sigma);
-    }
     // Cut [sIn, sOut] at every control value strictly inside; on each part the TF is one linear
     // piece, so σ and c are linear in d. Parts are composited front to back (the transmittance
     // before a part is the product of the earlier parts' 1 − α: no exp call).
@@ -247,6 +353,43 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
     addPart(v, sOut);
     out.tau = tauBefore;
     return out;
+}
+
+void DataSegmentBatch::add(double length, double sIn, double sOut) {
+    assert(!full());
+    const int slot = m_size++;
+    TfSample a, b;
+    const DataShape shape = dataSegmentShape(*m_tf, length, sIn, sOut, a, b);
+    if (shape == DataShape::OnePiece && (a.sigma > 0.0 || b.sigma > 0.0)) {
+        // integrateLinearPiece's own steps, with the series deferred to finish().
+        const double tau = 0.5 * (a.sigma + b.sigma) * length;
+        if (usesSeries(rgb(a), rgb(b), tau)) {
+            Deferred& q = m_deferred[size_t(m_deferredCount++)];
+            q = {slot, tau, rgb(a), rgb(b)};
+            m_x[size_t(m_deferredCount - 1)] = a.sigma * length;
+            m_y[size_t(m_deferredCount - 1)] = 0.5 * (b.sigma - a.sigma) * length;
+            return;
+        }
+    }
+    m_result[size_t(slot)] = shape == DataShape::Clear ? SegmentColor{}
+                             : shape == DataShape::OnePiece
+                                 ? integrateLinearPiece(length, rgb(a), a.sigma, rgb(b), b.sigma)
+                                 : integrateDataSegment(*m_tf, length, sIn, sOut);
+}
+
+void DataSegmentBatch::finish() {
+    // Groups of four; the unused lanes of the last group get x = y = 0 (they stop at once).
+    for (int g = 0; g < m_deferredCount; g += 4) {
+        for (int l = m_deferredCount; l < g + 4; ++l)
+            m_x[size_t(l)] = m_y[size_t(l)] = 0.0;
+        double mean[4], alpha[4];
+        seriesFour(&m_x[size_t(g)], &m_y[size_t(g)], mean, alpha);
+        for (int l = 0; l < 4 && g + l < m_deferredCount; ++l) {
+            const Deferred& q = m_deferred[size_t(g + l)];
+            m_result[size_t(q.slot)] = fromSeries(q.tau, q.c0, q.c1, mean[l], alpha[l]);
+        }
+    }
+    m_deferredCount = 0;
 }
 
 SegmentColor integrateColorSegment(double length, const TfSample& in, const TfSample& out) {

@@ -6,6 +6,8 @@
 ///
 /// A segment of world length L is parametrised by its distance d ∈ [0, L] from the entry face.
 
+#include <array>
+
 #include <glm/glm.hpp>
 
 #include "core/transfer_function.h"
@@ -30,6 +32,40 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
 /// piecewise-linear TF is integrated exactly along it (split at every control value crossed).
 SegmentColor integrateDataSegment(const TransferFunction& tf, double length, double sIn,
                                   double sOut);
+
+/// Data segments integrated several at a time: after finish(), (*this)[i] is
+/// integrateDataSegment(tf, length, sIn, sOut) of the i-th add(), bit for bit. The segments
+/// that take the small-optical-depth series (most of them) are deferred and their series run
+/// four at a time in vector lanes, where one alone is a chain of dependent multiply-adds
+/// (docs/segment_models.md, "Batches"). For a caller holding many independent segments: the
+/// ray caster's image renders. No allocation.
+class DataSegmentBatch {
+public:
+    static constexpr int kCapacity = 8;
+    explicit DataSegmentBatch(const TransferFunction& tf) : m_tf(&tf) {}
+
+    int size() const { return m_size; }
+    bool full() const { return m_size == kCapacity; }
+    void add(double length, double sIn, double sOut);
+    /// Integrate what add() deferred; then every result is in place.
+    void finish();
+    const SegmentColor& operator[](int i) const { return m_result[size_t(i)]; }
+    /// Empty again (results are gone).
+    void clear() { m_size = m_deferredCount = 0; }
+
+private:
+    struct Deferred {
+        int slot;
+        double tau;
+        glm::dvec3 c0, c1;
+    };
+    const TransferFunction* m_tf;
+    int m_size = 0, m_deferredCount = 0;
+    std::array<SegmentColor, kCapacity> m_result{};
+    std::array<Deferred, kCapacity> m_deferred{};
+    // The deferred pieces' series arguments, padded to whole groups of four.
+    std::array<double, kCapacity + 4> m_x{}, m_y{};
+};
 
 /// ray-face-color / proj-face-color: colour and σ classified at the vertices and interpolated
 /// (bilinear on faces), linear between entry and exit: one linear piece.

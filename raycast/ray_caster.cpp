@@ -2,6 +2,7 @@
 #include "raycast/infinity.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cassert>
 #include <chrono>
@@ -88,6 +89,10 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
                         : traceWith<false>(walk, ray, scratch, nullptr, nullptr);
     }
     CellWalk walk(m_scene.grid, o, ray.dir, m_bricks.get());
+    if (m_model == SegmentModel::FaceData && !measured && !countsSkipped()) {
+        walk.setCounting(false);
+        return traceDataImage(walk);
+    }
     walk.setCounting(countsSkipped() || segments || steps);
     // The regular models sample at their own planes; the face samples are only for probes.
     walk.setFaceSamples(
@@ -156,6 +161,59 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
         }
         planes.advance(s);
     }
+    return out;
+}
+
+CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
+    CasterRayResult out;
+    if (!walk.hit())
+        return out;
+    out.hit = true;
+    const Grid& grid = m_scene.grid;
+    // The segments go to a DataSegmentBatch and are composited in order once it is full: the
+    // same results as traceWith's one at a time (bit for bit), with their series interleaved.
+    // The walk may run up to kCapacity − 1 cells past an early exit; those are not composited.
+    DataSegmentBatch batch(m_scene.tf);
+    std::array<double, DataSegmentBatch::kCapacity> tOut{};
+    auto composite = [&] {
+        batch.finish();
+        for (int i = 0; i < batch.size(); ++i) {
+            compositeFrontToBack(out.rgba, batch[i].alpha, batch[i].color);
+            if (m_opt.earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon) {
+                out.terminatedEarly = tOut[size_t(i)] < walk.tExit();
+                return true;
+            }
+        }
+        batch.clear();
+        return false;
+    };
+    bool havePrev = false, opaque = false;
+    double prevValue = 0;
+    WalkStep step;
+    while (walk.next(step)) {
+        if (step.kind == WalkStep::Kind::Gap) {
+            havePrev = false;
+            continue;
+        }
+        ++out.cellsVisited;
+        const CellCorners<double> corners = grid.corners<double>(step.cell);
+        const double sIn = havePrev
+                               ? prevValue
+                               : trilinear(corners, step.localIn.x, step.localIn.y, step.localIn.z);
+        const double sOut = trilinear(corners, step.localOut.x, step.localOut.y, step.localOut.z);
+        prevValue = sOut;
+        havePrev = true;
+        // A segment in the TF's transparent ends is {}: compositing it changes nothing.
+        if (m_scene.tf.clearOver(std::min(sIn, sOut), std::max(sIn, sOut)))
+            continue;
+        tOut[size_t(batch.size())] = step.tOut;
+        batch.add(step.tOut - step.tIn, sIn, sOut);
+        if (batch.full() && (opaque = composite()))
+            break;
+    }
+    if (!opaque && batch.size() > 0)
+        composite();
+    out.queries = walk.queries();
     return out;
 }
 

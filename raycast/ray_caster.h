@@ -88,6 +88,10 @@ private:
                !m_measure && !m_opt.fullStats && !m_faces && !m_opt.segmentVisitor;
     }
     CasterRayResult traceSamples(const Ray& ray) const;
+    /// ray-face-data when only the image is asked for (no metric, segment list or exact
+    /// counters): the walk's segments are integrated in batches (core DataSegmentBatch), the
+    /// image bit for bit traceWith's (docs/raycast.md, "Batched segments").
+    CasterRayResult traceDataImage(CellWalk& walk) const;
 
     /// Image renders with skipping and no counted gaps: which pixels' rays can meet a
     /// non-empty brick (row-major, 1 = trace). A pixel is dropped when its centre lies more

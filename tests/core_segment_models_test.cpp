@@ -47,6 +47,21 @@ SegmentColor bruteForce(double length, const std::function<TfSample(double)>& f,
     return out;
 }
 
+/// Uniform doubles in [0, 1) from a xorshift64 generator (reproducible everywhere).
+class Uniform {
+public:
+    explicit Uniform(uint64_t seed) : m_state(seed) {}
+    double operator()() {
+        m_state ^= m_state << 13;
+        m_state ^= m_state >> 7;
+        m_state ^= m_state << 17;
+        return double(m_state >> 11) * 0x1p-53;
+    }
+
+private:
+    uint64_t m_state;
+};
+
 TfSample lerp(const TfSample& a, const TfSample& b, double w) {
     return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,
             a.sigma + (b.sigma - a.sigma) * w};
@@ -156,13 +171,7 @@ TEST_CASE("integrateLinearPiece's series for small optical depth is accurate to 
     // The series branch (τ ≤ 0.5, colour not constant): 4000 random linear pieces, from
     // τ = 1e-12 to 0.5, σ rising, falling, from 0 and to 0, against composite Simpson in long
     // double. With c0 = (1,0,0) and c1 = (0,1,0), C = (I0, I1)/L: the two weighted integrals.
-    uint64_t state = 0x9e3779b97f4a7c15ull;
-    auto uniform = [&] {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        return double(state >> 11) * 0x1p-53;
-    };
+    Uniform uniform(0x9e3779b97f4a7c15ull);
     double worst = 0;
     for (int i = 0; i < 4000; ++i) {
         const double length = 1e-3 + 2.0 * uniform();
@@ -197,4 +206,59 @@ TEST_CASE("integrateLinearPiece's series for small optical depth is accurate to 
         worst = std::max({worst, eA, e0, e1});
     }
     WARN("series: worst relative error " << worst);
+}
+
+TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
+          "[core][segment_models]") {
+    // Random data segments of every kind the batch sorts (transparent ends, one piece with the
+    // series, one piece with constant colour or large optical depth, several pieces, a TF step,
+    // sIn == sOut, zero length) in batches of 1 to kCapacity: each result must be the one
+    // integrateDataSegment gives alone, in every bit (the deferred series run in vector lanes
+    // that stop one by one).
+    const TransferFunction tf = TransferFunction::fromSigma({{0.0, 0.1, 0.1, 0.3, 0.0},
+                                                             {0.25, 0.2, 0.3, 0.9, 0.0},
+                                                             {0.5, 0.9, 0.6, 0.2, 0.4},
+                                                             {0.5, 0.9, 0.6, 0.2, 1.5},
+                                                             {0.8, 0.9, 0.6, 0.2, 3.0},
+                                                             {1.0, 1.0, 1.0, 0.9, 0.2}});
+    Uniform uniform(0x2545f4914f6cdd1dull);
+    struct In {
+        double length, sIn, sOut;
+    };
+    int tested = 0, compared = 0;
+    for (int round = 0; round < 3000; ++round) {
+        const int n = 1 + round % DataSegmentBatch::kCapacity;
+        std::vector<In> in;
+        for (int i = 0; i < n; ++i) {
+            const int kind = int(uniform() * 6);
+            const double length = kind == 5 ? 0.0 : std::pow(10.0, -4.0 + 4.3 * uniform());
+            double a = uniform() * 1.1 - 0.05, b = a + (uniform() - 0.5) * 0.1;
+            if (kind == 1)
+                b = a; // constant value
+            if (kind == 2)
+                b = uniform(); // long value range: several pieces
+            if (kind == 3)
+                a = 0.5, b = 0.5 + 0.05 * uniform(); // starts on the step
+            in.push_back({length, a, b});
+        }
+        DataSegmentBatch batch(tf);
+        for (const In& s : in)
+            batch.add(s.length, s.sIn, s.sOut);
+        REQUIRE(batch.size() == n);
+        CHECK(batch.full() == (n == DataSegmentBatch::kCapacity));
+        batch.finish();
+        for (int i = 0; i < n; ++i) {
+            const In& s = in[size_t(i)];
+            const SegmentColor one = integrateDataSegment(tf, s.length, s.sIn, s.sOut);
+            INFO("length " << s.length << " s " << s.sIn << " .. " << s.sOut);
+            CHECK(batch[i].alpha == one.alpha);
+            CHECK(batch[i].color == one.color);
+            CHECK(batch[i].tau == one.tau);
+            ++compared;
+            tested += one.alpha > 0 ? 1 : 0;
+        }
+        batch.clear();
+        CHECK(batch.size() == 0);
+    }
+    CHECK(tested > compared / 3); // most segments are not transparent
 }

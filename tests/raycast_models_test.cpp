@@ -240,6 +240,37 @@ TEST_CASE("early termination changes RGBA by at most epsilon and metrics not at 
     }
 }
 
+TEST_CASE("image-only ray-face-data stops early at the same segment as the walked render",
+          "[raycast][models][early]") {
+    // Image-only ray-face-data integrates its segments in batches and composites them after
+    // (docs/raycast.md, "Batched segments"); the walk runs ahead of the compositing. The image
+    // and the rays stopped early must be those of the render with exact counters (--stats),
+    // which composites segment by segment, on an opaque field seen from three sides.
+    const Scene scene = makeScene(
+        makeGrid({17, 17, 17}, {1, 1, 1}, {0, 0, 0},
+                 [](int i, int j, int k) { return ((i * 7 + j * 3 + k * 5) % 11) / 10.0; }),
+        TransferFunction::fromSigma(
+            {{0.0, 0.9, 0.2, 0.1, 0.0}, {0.3, 0.9, 0.2, 0.1, 0.0}, {1.0, 0.1, 0.6, 1.0, 12.0}}),
+        32, 32);
+    for (const OrbitView view :
+         {OrbitView{20, 30, 0, 1}, OrbitView{-70, 10, 0, 1.5}, OrbitView{90, 0, 0, 1}}) {
+        INFO("azimuth " << view.azimuth);
+        const Camera camera =
+            Camera::fromOrbit(Projection::Perspective, view, scene.grid.boundsLower(),
+                              scene.grid.boundsUpper(), 32, 32);
+        RenderOptions image;
+        image.threads = 2;
+        image.metrics = MetricSet::none();
+        RenderOptions counted = image;
+        counted.fullStats = true;
+        const RenderResult a = renderRayCaster(scene, camera, image, SegmentModel::FaceData);
+        const RenderResult b = renderRayCaster(scene, camera, counted, SegmentModel::FaceData);
+        CHECK(maxRgbaDiff(a, b) <= 1e-6);
+        CHECK(a.stats.at("rays_terminated_early") == b.stats.at("rays_terminated_early"));
+        CHECK(a.stats.at("rays_terminated_early") > 0.5 * a.stats.at("rays_hit"));
+    }
+}
+
 TEST_CASE("one thread and several threads give bit-identical images", "[raycast][models]") {
     const Scene scene =
         makeScene(makeGrid({12, 10, 9}, {1, 1, 1.5}, {0, 0, 0},
