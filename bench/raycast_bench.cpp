@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
             std::vector<double> rangeMs, rebuildMs;
             int64_t nonEmpty = 0, total = 0;
             for (int r = 0; r < std::max(3, runs); ++r) {
-                BrickMap map(scene.grid, kBrickCells, threads);
+                BrickMap map(scene.grid, 0, threads);
                 rangeMs.push_back(map.rangeMs());
                 rebuildMs.push_back(map.rebuild(scene.tf, threads));
                 nonEmpty = map.nonEmptyCount();
@@ -179,8 +179,8 @@ int main(int argc, char** argv) {
             }
             std::printf("brick map (%d^3 cells): value ranges %.2f ms (once per grid), TF rebuild "
                         "(flags + BVH) %.2f ms, %lld of %lld bricks non-empty\n\n",
-                        kBrickCells, median(rangeMs), median(rebuildMs), (long long)nonEmpty,
-                        (long long)total);
+                        defaultBrickCells(scene.grid), median(rangeMs), median(rebuildMs),
+                        (long long)nonEmpty, (long long)total);
         }
 
         auto render = [&](SegmentModel m, const RenderOptions& o) {
@@ -253,7 +253,7 @@ int main(int argc, char** argv) {
 
         // Brick size sweep (ray-face-data, the scene's TF): render time and TF rebuild time.
         std::printf("brick size sweep (ray-face-data render s / TF rebuild ms):");
-        for (int b : {4, 8, 16, 32}) {
+        for (int b : {2, 4, 8, 16, 32}) {
             const double t = timeIt(runs, [&] {
                 const RayCaster caster(scene, camera, opt, SegmentModel::FaceData, b);
                 caster.render();

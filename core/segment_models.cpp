@@ -5,6 +5,10 @@
 #include <cassert>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace dvrx {
 namespace {
 
@@ -102,73 +106,81 @@ SeriesResult seriesOneMinusTransmittance(double x, double y) {
     return {-e - j - e * j, -e - fPlus - e * fPlus};
 }
 
-/// seriesOneMinusTransmittance for four pieces at once, in two pairs of vector lanes (SSE2
-/// width, the build's baseline) whose rounds interleave: the scalar series is one long chain
-/// of dependent multiply-adds, four of them side by side keep the FP units busy. Each lane
-/// runs the very operations of the scalar code in the same order; a lane whose terms have
-/// fallen below its bound adds +0 from then on (it waits for the others), so every result is
-/// the scalar one bit for bit (tests/test_segment_models.cpp).
-using Pair = double __attribute__((vector_size(2 * sizeof(double))));
-using PairMask = int64_t __attribute__((vector_size(2 * sizeof(int64_t))));
-
-/// v where the mask is set, +0 elsewhere.
-inline Pair keep(Pair v, PairMask m) {
-    return reinterpret_cast<Pair>(reinterpret_cast<PairMask>(v) & m);
-}
-
+/// seriesOneMinusTransmittance for four pieces at once: the scalar series is one long chain
+/// of dependent multiply-adds, four of them side by side keep the FP units busy. On x86-64
+/// (SSE2, the build's baseline) two pairs of lanes whose rounds interleave; each lane runs the
+/// very operations of the scalar code in the same order, and a lane whose two terms of a
+/// round are both within its bound adds +0 from then on (it waits for the others), so every
+/// result is the scalar one bit for bit (core:DataSegmentBatch gives integrateDataSegment's
+/// results bit for bit). Elsewhere the scalar code four times.
+#if defined(__SSE2__)
 void seriesFour(const double* x, const double* y, double* mean, double* alpha) {
     constexpr int kPairs = 2;
-    Pair p[kPairs], minus2y[kPairs], tiny[kPairs], pp[kPairs], pm[kPairs];
-    Pair dPrev[kPairs], d[kPairs], sOdd[kPairs], sEven[kPairs], j[kPairs];
-    PairMask active[kPairs];
+    const __m128d half = _mm_set1_pd(0.5), minusHalf = _mm_set1_pd(-0.5), one = _mm_set1_pd(1.0);
+    const __m128d sign = _mm_set1_pd(-0.0), tinyScale = _mm_set1_pd(1e-17 * 0.25);
+    __m128d minusP[kPairs], minus2y[kPairs], tiny[kPairs], pp[kPairs], pm[kPairs];
+    __m128d dPrev[kPairs], d[kPairs], sOdd[kPairs], sEven[kPairs], j[kPairs], active[kPairs];
     for (int g = 0; g < kPairs; ++g) {
-        const Pair xg = {x[2 * g], x[2 * g + 1]}, yg = {y[2 * g], y[2 * g + 1]};
-        const Pair sum = xg + yg;
-        tiny[g] = 1e-17 * 0.25 *
-                  (reinterpret_cast<Pair>(reinterpret_cast<PairMask>(sum) &
-                                          (PairMask{} + INT64_MAX))); // |x + y|
-        p[g] = 0.5 * sum;
-        minus2y[g] = -0.5 * yg;
-        dPrev[g] = Pair{1.0, 1.0};
-        d[g] = -p[g];
+        const __m128d xg = _mm_loadu_pd(x + 2 * g), yg = _mm_loadu_pd(y + 2 * g);
+        const __m128d sum = _mm_add_pd(xg, yg);
+        tiny[g] = _mm_mul_pd(tinyScale, _mm_andnot_pd(sign, sum)); // 1e-17·¼·|x + y|
+        const __m128d p = _mm_mul_pd(half, sum);                   // p'
+        minus2y[g] = _mm_mul_pd(minusHalf, yg);                    // −2y'
+        minusP[g] = _mm_xor_pd(sign, p);
+        dPrev[g] = one;
+        d[g] = minusP[g];
         sOdd[g] = d[g];
-        sEven[g] = j[g] = Pair{};
-        pp[g] = p[g] * p[g];
-        pm[g] = p[g] * minus2y[g];
-        active[g] = PairMask{} - 1;
+        sEven[g] = j[g] = _mm_setzero_pd();
+        pp[g] = _mm_mul_pd(p, p);
+        pm[g] = _mm_mul_pd(p, minus2y[g]);
+        active[g] = _mm_cmpeq_pd(one, one); // all bits set
     }
     double k = 1.0;
     for (size_t r = 0; r < size_t(kRounds); ++r) {
         const size_t i = 2 * r + 1; // == k
-        int64_t any = 0;
+        const __m128d kv = _mm_set1_pd(k), k1 = _mm_set1_pd(k + 1.0);
+        const __m128d f1 = _mm_set1_pd(kInvFact[i + 1]), f2 = _mm_set1_pd(kInvFact[i + 2]);
+        int any = 0;
         for (int g = 0; g < kPairs; ++g) {
-            const Pair even = -p[g] * d[g] + minus2y[g] * k * dPrev[g];
-            const Pair odd = (pp[g] + minus2y[g] * (k + 1.0)) * d[g] - pm[g] * k * dPrev[g];
-            const Pair cEven = even * kInvFact[i + 1], cOdd = odd * kInvFact[i + 2];
-            sEven[g] += keep(cEven, active[g]);
-            j[g] += keep(even * kInvFact[i + 2], active[g]);
-            sOdd[g] += keep(cOdd, active[g]);
+            // even = −p'·d + (−2y'·k)·dPrev; odd = (p'² + −2y'·(k+1))·d − (p'·(−2y')·k)·dPrev
+            const __m128d even = _mm_add_pd(_mm_mul_pd(minusP[g], d[g]),
+                                            _mm_mul_pd(_mm_mul_pd(minus2y[g], kv), dPrev[g]));
+            const __m128d odd =
+                _mm_sub_pd(_mm_mul_pd(_mm_add_pd(pp[g], _mm_mul_pd(minus2y[g], k1)), d[g]),
+                           _mm_mul_pd(_mm_mul_pd(pm[g], kv), dPrev[g]));
+            const __m128d cEven = _mm_mul_pd(even, f1), cOdd = _mm_mul_pd(odd, f2);
+            sEven[g] = _mm_add_pd(sEven[g], _mm_and_pd(cEven, active[g]));
+            j[g] = _mm_add_pd(j[g], _mm_and_pd(_mm_mul_pd(even, f2), active[g]));
+            sOdd[g] = _mm_add_pd(sOdd[g], _mm_and_pd(cOdd, active[g]));
             dPrev[g] = even;
             d[g] = odd;
-            // The scalar loop stops after a round whose two terms are both within ±tiny.
-            active[g] &=
-                (cEven > tiny[g]) | (-cEven > tiny[g]) | (cOdd > tiny[g]) | (-cOdd > tiny[g]);
-            any |= active[g][0] | active[g][1];
+            const __m128d stop = _mm_and_pd(_mm_cmple_pd(_mm_andnot_pd(sign, cEven), tiny[g]),
+                                            _mm_cmple_pd(_mm_andnot_pd(sign, cOdd), tiny[g]));
+            active[g] = _mm_andnot_pd(stop, active[g]);
+            any |= _mm_movemask_pd(active[g]);
         }
         k += 2.0;
         if (any == 0)
             break;
     }
     for (int g = 0; g < kPairs; ++g) {
-        const Pair fPlus = sEven[g] + sOdd[g], fMinus = sEven[g] - sOdd[g];
-        const Pair e = -fMinus / (1.0 + fMinus);
-        const Pair m = -e - j[g] - e * j[g], a = -e - fPlus - e * fPlus;
-        for (int l = 0; l < 2; ++l) {
-            mean[2 * g + l] = m[l];
-            alpha[2 * g + l] = a[l];
-        }
+        const __m128d fPlus = _mm_add_pd(sEven[g], sOdd[g]), fMinus = _mm_sub_pd(sEven[g], sOdd[g]);
+        // e = −fMinus / (1 + fMinus); mean = −e − j − e·j; α = −e − fPlus − e·fPlus
+        const __m128d e = _mm_div_pd(_mm_xor_pd(sign, fMinus), _mm_add_pd(one, fMinus));
+        const __m128d minusE = _mm_xor_pd(sign, e);
+        _mm_storeu_pd(mean + 2 * g, _mm_sub_pd(_mm_sub_pd(minusE, j[g]), _mm_mul_pd(e, j[g])));
+        _mm_storeu_pd(alpha + 2 * g, _mm_sub_pd(_mm_sub_pd(minusE, fPlus), _mm_mul_pd(e, fPlus)));
     }
 }
+#else
+void seriesFour(const double* x, const double* y, double* mean, double* alpha) {
+    for (int l = 0; l < 4; ++l) {
+        const SeriesResult s = seriesOneMinusTransmittance(x[l], y[l]);
+        mean[l] = s.mean;
+        alpha[l] = s.alpha;
+    }
+}
+#endif
 
 /// Beyond this optical depth what is left of a linear piece is below e^{−40} of its light.
 constexpr double kTauCut = 40.0;

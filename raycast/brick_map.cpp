@@ -81,8 +81,9 @@ void brickIntersect(const RTCIntersectFunctionNArguments* args) {
 } // namespace
 
 BrickMap::BrickMap(const Grid& grid, int brickCells, int threads)
-    : m_grid(grid), m_brickCells(brickCells) {
+    : m_grid(grid), m_brickCells(brickCells > 0 ? brickCells : defaultBrickCells(grid)) {
     const auto start = std::chrono::steady_clock::now();
+    brickCells = m_brickCells;
     for (int s = 0; s < 31; ++s)
         if ((1 << s) == brickCells)
             m_brickShift = s;

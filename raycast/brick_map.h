@@ -2,12 +2,12 @@
 /// \file brick_map.h
 /// Empty-space skipping for the ray caster (internal to raycast/).
 ///
-/// The cells are grouped into bricks of kBrickCells³ cells (the last brick per axis may be
-/// smaller). Each brick keeps the value range of all its vertices (its boundary vertices
-/// included), computed once per grid. For a transfer function, a brick is *non-empty* when
-/// TransferFunction::maxSigma over that range is > 0: conservative for trilinear interpolation,
-/// which never leaves the range of its corners (Open VKL's macrocell value ranges). The
-/// non-empty bricks are boxes of an Embree user geometry; a ray finds the next one through
+/// The cells are grouped into bricks of b³ cells, b = defaultBrickCells(grid) unless given (the
+/// last brick per axis may be smaller). Each brick keeps the value range of all its vertices (its
+/// boundary vertices included), computed once per grid. For a transfer function, a brick is
+/// *non-empty* when TransferFunction::maxSigma over that range is > 0: conservative for trilinear
+/// interpolation, which never leaves the range of its corners (Open VKL's macrocell value ranges).
+/// The non-empty bricks are boxes of an Embree user geometry; a ray finds the next one through
 /// Embree's BVH. Rebuilding for a new TF re-flags the bricks and rebuilds the BVH only.
 ///
 /// Ownership: BrickMap owns its Embree device and scene; it keeps a reference to the grid,
@@ -29,13 +29,20 @@ namespace dvrx::raycast {
 
 struct BrickGeometryData;
 
-/// Brick edge in cells: 4 measured fastest on every bench volume (docs/raycast.md, "Brick size").
-inline constexpr int kBrickCells = 4;
+/// Brick edge in cells, the measured choice (docs/raycast.md, "Empty-space skipping"): 2 for
+/// grids of at most kSmallGridCells cells (64³; there the finer bricks skip a quarter of the
+/// cells 4³ bricks walk, at ≤ 32 768 bricks), 4 above (on engine and bonsai 2³ bricks cost more
+/// in Embree queries and BVH than they save).
+inline constexpr int64_t kSmallGridCells = int64_t(1) << 18;
+inline int defaultBrickCells(const Grid& grid) {
+    return grid.cellCount() <= kSmallGridCells ? 2 : 4;
+}
 
 class BrickMap {
 public:
     /// Compute the per-brick value ranges of `grid` (not yet flagged: call rebuild()).
-    explicit BrickMap(const Grid& grid, int brickCells = kBrickCells, int threads = 0);
+    /// `brickCells` ≤ 0: defaultBrickCells(grid).
+    explicit BrickMap(const Grid& grid, int brickCells = 0, int threads = 0);
     ~BrickMap();
     BrickMap(const BrickMap&) = delete;
     BrickMap& operator=(const BrickMap&) = delete;

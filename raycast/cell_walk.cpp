@@ -23,8 +23,15 @@ CellWalk::CellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir, const
     m_done = false;
     m_skip = bricks != nullptr;
     m_tCur = t0;
-    for (int a = 0; a < 3; ++a)
+    const glm::ivec3 fixedCell = grid.cellContaining(m_o); // the axes without crossings
+    for (int a = 0; a < 3; ++a) {
         m_step[a] = (m_d[a] == 0.0 || grid.dims()[a] < 3) ? 0 : (m_d[a] > 0.0 ? 1 : -1);
+        m_cellOffset[a] = m_step[a] > 0 ? -1 : 0;
+        if (m_step[a] == 0)
+            m_nextPlane[a] = fixedCell[a];
+        else if (std::abs(m_d[a]) < kIndexCellSlope)
+            m_indexCells = false;
+    }
     // The crossings are set up by the first next() (which may skip them: startInEmptySpace).
     m_needsStart = true;
 }

@@ -106,6 +106,16 @@ private:
     bool m_needsStart = false; ///< the crossings are not set up yet (see startInEmptySpace)
     double m_t0 = 0, m_t1 = 0, m_eps = 0, m_tCur = 0;
     glm::ivec3 m_nextPlane{0}, m_step{0};
+    /// Cell of a step = m_nextPlane + m_cellOffset (−1 going +, 0 going −; on an axis without
+    /// crossings m_nextPlane holds the fixed cell and the offset is 0). Used when every axis
+    /// is crossed steeply (|d| ≥ kIndexCellSlope) or not at all, and the step is longer than
+    /// kIndexCellSpan tie tolerances: then the midpoint lies ≥ 30 tolerances (in t) from every
+    /// plane it is not on, i.e. ≥ 3e-11 of the box diagonal in space, some thousand times the
+    /// rounding of its coordinates, so its computed cell is this one. Otherwise (rays almost
+    /// parallel to a plane, near-vertex slivers) the midpoint is computed, as ray-exact does.
+    glm::ivec3 m_cellOffset{0};
+    bool m_indexCells = true;
+    static constexpr double kIndexCellSlope = 1e-2, kIndexCellSpan = 64.0;
     /// The last Cell step's cell and exit sample: the next cell's entry sample is the same
     /// point (bit for bit: the same t, the same cell index on the axes not crossed).
     bool m_havePrevOut = false;
@@ -182,7 +192,13 @@ inline bool CellWalk::next(WalkStep& step) {
     const bool last = tEnd >= m_t1 - m_eps;
     if (last)
         tEnd = m_t1;
-    const glm::ivec3 cell = m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd)));
+    // The cell holding the step's midpoint: read off the next planes (going +, the cell below
+    // the next plane; going −, the one above it) where that is provably the midpoint's cell,
+    // else computed from the midpoint (see m_indexCells).
+    const glm::ivec3 cell = m_indexCells && tEnd - tStart > kIndexCellSpan * m_eps
+                                ? m_nextPlane + m_cellOffset
+                                : m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd)));
+    assert(cell == m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd))));
 
     if (m_skip && m_bricks->cellEmpty(cell)) {
         // Transparent brick: ask Embree where the next non-empty brick begins.

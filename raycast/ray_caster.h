@@ -54,10 +54,10 @@ public:
     /// Builds the brick map (skipping on) or the face mesh (`traversal == "embree-faces"`,
     /// which throws InputError above kFaceMeshMaxCells cells or for an unknown traversal).
     /// Keeps references to scene and camera, which must outlive it.
-    /// `brickCells`: brick edge for skipping (the default is the measured choice; the
+    /// `brickCells`: brick edge for skipping (0: defaultBrickCells, the measured choice; the
     /// benchmark sweeps it).
     RayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
-              SegmentModel model, int brickCells = kBrickCells);
+              SegmentModel model, int brickCells = 0);
     ~RayCaster();
 
     /// Trace one ray. `segments` receives every integrated cell segment (cell, t, s at the

@@ -263,11 +263,17 @@ TEST_CASE("image-only ray-face-data stops early at the same segment as the walke
         image.metrics = MetricSet::none();
         RenderOptions counted = image;
         counted.fullStats = true;
-        const RenderResult a = renderRayCaster(scene, camera, image, SegmentModel::FaceData);
-        const RenderResult b = renderRayCaster(scene, camera, counted, SegmentModel::FaceData);
-        CHECK(maxRgbaDiff(a, b) <= 1e-6);
-        CHECK(a.stats.at("rays_terminated_early") == b.stats.at("rays_terminated_early"));
-        CHECK(a.stats.at("rays_terminated_early") > 0.5 * a.stats.at("rays_hit"));
+        for (int brick : {2, 4}) { // the default for this grid, and the one for larger grids
+            INFO("bricks " << brick);
+            const RenderResult a =
+                RayCaster(scene, camera, image, SegmentModel::FaceData, brick).render();
+            const RenderResult b =
+                RayCaster(scene, camera, counted, SegmentModel::FaceData, brick).render();
+            CHECK(a.stats.at("brick_size") == brick);
+            CHECK(maxRgbaDiff(a, b) <= 1e-6);
+            CHECK(a.stats.at("rays_terminated_early") == b.stats.at("rays_terminated_early"));
+            CHECK(a.stats.at("rays_terminated_early") > 0.5 * a.stats.at("rays_hit"));
+        }
     }
 }
 

@@ -176,7 +176,8 @@ TEST_CASE("ties: rays on faces, edges and vertices take the cells on the + side"
 
 TEST_CASE("gaps over empty bricks keep the contract and count their cells exactly",
           "[raycast][traversal][skip]") {
-    // 41³ vertices (5³ bricks of 8³ cells); only a ball in the middle is visible.
+    // 41³ vertices (40³ cells: bricks of 2³, the default for a grid this small, 4³ and 8³);
+    // only a ball in the middle is visible.
     const glm::ivec3 dims(41, 41, 41);
     Scene scene =
         makeScene(makeGrid(dims, {0.5, 0.5, 0.75}, {-3, 4, 1e5},
@@ -185,24 +186,26 @@ TEST_CASE("gaps over empty bricks keep the contract and count their cells exactl
                                return std::sqrt(x * x + y * y + z * z) / 20.0;
                            }),
                   TransferFunction::fromSigma({{0.0, 1, 1, 1, 1.0}, {0.3, 1, 1, 1, 0.0}}), 24, 24);
-    for (int v = 0; v < 3; ++v) {
-        const OrbitView view = v == 0
-                                   ? OrbitView{30, 20, 0, 1}
-                                   : (v == 1 ? OrbitView{0, 0, 0, 1} : OrbitView{45, 45, 0, 1.3});
+    for (int v = 0; v < 9; ++v) {
+        const int brick = 2 << (v / 3);
+        const OrbitView view =
+            v % 3 == 0 ? OrbitView{30, 20, 0, 1}
+                       : (v % 3 == 1 ? OrbitView{0, 0, 0, 1} : OrbitView{45, 45, 0, 1.3});
         const Camera camera =
             Camera::fromOrbit(Projection::Perspective, view, scene.grid.boundsLower(),
                               scene.grid.boundsUpper(), 24, 24);
         RenderOptions skipOpt = noSkip();
         skipOpt.emptySpaceSkipping = true;
         skipOpt.metrics = MetricSet::parse("ncells,vdist");
-        const RayCaster skipping(scene, camera, skipOpt, SegmentModel::FaceData);
+        const RayCaster skipping(scene, camera, skipOpt, SegmentModel::FaceData, brick);
         const RayCaster dense(scene, camera, noSkip(), SegmentModel::FaceData);
         REQUIRE(skipping.bricks() != nullptr);
+        CHECK(skipping.bricks()->brickCells() == brick);
         CHECK(skipping.bricks()->nonEmptyCount() < skipping.bricks()->brickCount());
         int gaps = 0;
         for (int y = 0; y < 24; ++y)
             for (int x = 0; x < 24; ++x) {
-                INFO("view " << v << " pixel " << x << "," << y);
+                INFO("view " << v % 3 << " bricks " << brick << " pixel " << x << "," << y);
                 const Ray ray = camera.pixelRay(x, y);
                 const std::vector<WalkStep> s = stepsOf(skipping, ray);
                 const std::vector<WalkStep> d = stepsOf(dense, ray);
