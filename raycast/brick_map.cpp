@@ -21,7 +21,7 @@ namespace {
 struct QueryContext {
     RTCIntersectContext embree; ///< must come first: Embree sees only this part
     const BrickMap* map = nullptr;
-    const uint32_t* bricks = nullptr;
+    const BrickMap::Run* runs = nullptr;
     glm::dvec3 o{0.0}, d{0.0};
     double tFrom = 0, tTo = 0, eps = 0;
     double best = kInf;
@@ -31,7 +31,7 @@ struct QueryContext {
 
 struct BrickGeometryData {
     const BrickMap* map;
-    const uint32_t* bricks;
+    const BrickMap::Run* runs;
     glm::ivec3 brickGrid;
     glm::dvec3 brickSize; ///< world extent of a full brick
     glm::dvec3 upper;     ///< box of the vertices, relative to the origin
@@ -42,12 +42,14 @@ namespace {
 
 void brickBounds(const RTCBoundsFunctionArguments* args) {
     const auto* g = static_cast<const BrickGeometryData*>(args->geometryUserPtr);
-    const uint32_t flat = g->bricks[args->primID];
+    const BrickMap::Run run = g->runs[args->primID];
+    const uint32_t flat = run.first;
     const glm::ivec3 b(int(flat % uint32_t(g->brickGrid.x)),
                        int((flat / uint32_t(g->brickGrid.x)) % uint32_t(g->brickGrid.y)),
                        int(flat / (uint32_t(g->brickGrid.x) * uint32_t(g->brickGrid.y))));
     const glm::dvec3 lo = glm::dvec3(b) * g->brickSize;
-    const glm::dvec3 hi = glm::min(lo + g->brickSize, g->upper);
+    const glm::dvec3 hi =
+        glm::min(lo + g->brickSize * glm::dvec3(double(run.count), 1.0, 1.0), g->upper);
     // Padded so that the float32 BVH never culls a brick the float64 ray meets.
     args->bounds_o->lower_x = float(lo.x) - g->pad;
     args->bounds_o->lower_y = float(lo.y) - g->pad;
@@ -64,7 +66,7 @@ void brickIntersect(const RTCIntersectFunctionNArguments* args) {
         if (args->valid[i] != -1)
             continue;
         double tEnter = 0, tExit = 0;
-        if (!q->map->brickInterval(q->bricks[args->primID], q->o, q->d, tEnter, tExit))
+        if (!q->map->runInterval(q->runs[args->primID], q->o, q->d, tEnter, tExit))
             continue;
         if (!(tExit > q->tFrom + q->eps) || !(tEnter < q->tTo - q->eps) || !(tExit > tEnter))
             continue;
@@ -129,15 +131,15 @@ BrickMap::~BrickMap() {
         rtcReleaseDevice(m_device);
 }
 
-bool BrickMap::brickInterval(int64_t flat, glm::dvec3 o, glm::dvec3 d, double& tEnter,
-                             double& tExit) const {
-    const glm::ivec3 b(int(flat % m_bricks.x), int((flat / m_bricks.x) % m_bricks.y),
-                       int(flat / (int64_t(m_bricks.x) * m_bricks.y)));
+bool BrickMap::runInterval(Run run, glm::dvec3 o, glm::dvec3 d, double& tEnter,
+                           double& tExit) const {
+    const glm::ivec3 b = brickCoords(run.first);
     const glm::ivec3 n = m_grid.dims();
+    const glm::ivec3 extent(int(run.count) * m_brickCells, m_brickCells, m_brickCells);
     tEnter = -kInf;
     tExit = kInf;
     for (int a = 0; a < 3; ++a) {
-        const int lo = b[a] * m_brickCells, hi = std::min(n[a] - 1, lo + m_brickCells);
+        const int lo = b[a] * m_brickCells, hi = std::min(n[a] - 1, lo + extent[a]);
         if (d[a] == 0.0) {
             const double s = m_grid.spacing()[a];
             if (!(o[a] >= lo * s && o[a] <= hi * s))
@@ -160,21 +162,32 @@ double BrickMap::rebuild(const TransferFunction& tf, int threads) {
         m_nonEmpty[size_t(i)] = tf.maxSigma(m_min[size_t(i)], m_max[size_t(i)]) > 0.0 ? 1 : 0;
     });
     m_nonEmptyList.clear();
+    m_runs.clear();
     for (size_t i = 0; i < m_nonEmpty.size(); ++i)
-        if (m_nonEmpty[i])
+        if (m_nonEmpty[i]) {
             m_nonEmptyList.push_back(uint32_t(i));
+            // Runs along x within one row of bricks: the union of adjacent boxes is a box, and
+            // the ray's interval in it is the union of its intervals in the bricks, so the
+            // nearest entry is the same boundary (docs/raycast.md); fewer primitives make the
+            // BVH quicker to build (2³ bricks on blobs: 2 768 bricks, 6xx runs).
+            if (!m_runs.empty() && m_runs.back().first + m_runs.back().count == uint32_t(i) &&
+                i % size_t(m_bricks.x) != 0)
+                ++m_runs.back().count;
+            else
+                m_runs.push_back({uint32_t(i), 1});
+        }
 
     if (m_scene)
         rtcReleaseScene(m_scene);
     m_scene = rtcNewScene(m_device);
     rtcSetSceneBuildQuality(m_scene, RTC_BUILD_QUALITY_MEDIUM);
-    if (!m_nonEmptyList.empty()) {
+    if (!m_runs.empty()) {
         RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_USER);
         const glm::dvec3 upper = glm::dvec3(m_grid.dims() - 1) * m_grid.spacing();
         m_geometry = std::make_unique<BrickGeometryData>(BrickGeometryData{
-            this, m_nonEmptyList.data(), m_bricks, glm::dvec3(m_brickCells) * m_grid.spacing(),
-            upper, float(1e-5 * glm::length(upper) + 1e-30)});
-        rtcSetGeometryUserPrimitiveCount(geom, unsigned(m_nonEmptyList.size()));
+            this, m_runs.data(), m_bricks, glm::dvec3(m_brickCells) * m_grid.spacing(), upper,
+            float(1e-5 * glm::length(upper) + 1e-30)});
+        rtcSetGeometryUserPrimitiveCount(geom, unsigned(m_runs.size()));
         rtcSetGeometryUserData(geom, m_geometry.get());
         rtcSetGeometryBoundsFunction(geom, brickBounds, m_geometry.get());
         rtcSetGeometryIntersectFunction(geom, brickIntersect);
@@ -189,12 +202,12 @@ double BrickMap::rebuild(const TransferFunction& tf, int threads) {
 
 double BrickMap::nextNonEmpty(glm::dvec3 o, glm::dvec3 d, double tFrom, double tTo,
                               double eps) const {
-    if (m_nonEmptyList.empty() || !(tTo > tFrom))
+    if (m_runs.empty() || !(tTo > tFrom))
         return kInf;
     QueryContext q;
     rtcInitIntersectContext(&q.embree);
     q.map = this;
-    q.bricks = m_nonEmptyList.data();
+    q.runs = m_runs.data();
     q.o = o;
     q.d = d;
     q.tFrom = tFrom;

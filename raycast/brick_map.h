@@ -82,10 +82,16 @@ public:
     /// Milliseconds spent on the value ranges in the constructor.
     double rangeMs() const { return m_rangeMs; }
 
-    /// Exact float64 interval [tEnter, tExit] of the ray in brick `flatIndex` (closed boxes).
-    /// Returns false when the ray misses it.
-    bool brickInterval(int64_t flatIndex, glm::dvec3 o, glm::dvec3 d, double& tEnter,
-                       double& tExit) const;
+    /// `count` non-empty bricks in a row along x from brick `first`: one Embree primitive.
+    struct Run {
+        uint32_t first = 0, count = 1;
+    };
+    /// The Embree primitives: the non-empty bricks merged into runs along x, ascending.
+    const std::vector<Run>& runs() const { return m_runs; }
+
+    /// Exact float64 interval [tEnter, tExit] of the ray in the box of a run of bricks (closed
+    /// boxes; a single brick is a run of one). Returns false when the ray misses it.
+    bool runInterval(Run run, glm::dvec3 o, glm::dvec3 d, double& tEnter, double& tExit) const;
 
 private:
     const Grid& m_grid;
@@ -94,7 +100,8 @@ private:
     glm::ivec3 m_bricks{0};
     std::vector<float> m_min, m_max;      ///< per brick value range
     std::vector<uint8_t> m_nonEmpty;      ///< per brick flag under the current TF
-    std::vector<uint32_t> m_nonEmptyList; ///< flat brick index of each Embree primitive
+    std::vector<uint32_t> m_nonEmptyList; ///< flat indices of the non-empty bricks
+    std::vector<Run> m_runs;              ///< the Embree primitives
     double m_rangeMs = 0;
     RTCDevice m_device = nullptr;
     RTCScene m_scene = nullptr;

@@ -538,6 +538,7 @@ RenderResult RayCaster::render() const {
     if (m_bricks) {
         st["bricks_total"] = double(m_bricks->brickCount());
         st["bricks_nonempty"] = double(m_bricks->nonEmptyCount());
+        st["brick_runs"] = double(m_bricks->runs().size()); // Embree primitives
         st["brick_size"] = double(m_bricks->brickCells());
         st["bvh_build_ms"] = m_bvhMs;
         st["brick_ranges_ms"] = m_bricks->rangeMs();
