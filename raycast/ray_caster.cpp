@@ -487,10 +487,15 @@ RenderResult RayCaster::render() const {
     for (const uint8_t m : mask)
         culled += m ? 0 : 1;
     parallelFor2D(width, height, 16, m_opt.threads, [&](const Tile& tile) {
+        // Reused by the tile's rays; reserved only for the paths that fill it (an image render
+        // with skipping allocates nothing per tile).
         CasterScratch scratch;
-        scratch.pieces.reserve(256);
-        scratch.faces.hits.reserve(1024);
-        scratch.faces.bounds.reserve(1024);
+        if (m_measure)
+            scratch.pieces.reserve(256);
+        if (m_faces) {
+            scratch.faces.hits.reserve(1024);
+            scratch.faces.bounds.reserve(1024);
+        }
         int64_t tVisited = 0, tSkipped = 0, tEarly = 0, tHits = 0, tQueries = 0, tSamples = 0;
         for (int y = tile.y0; y < tile.y1; ++y)
             for (int x = tile.x0; x < tile.x1; ++x) {
