@@ -1,4 +1,5 @@
 #include "core/cell_count.h"
+#include "core/ray_box.h"
 
 #include <algorithm>
 #include <cmath>
@@ -94,8 +95,16 @@ bool nearSmallRational(double g) {
 } // namespace
 
 double cellTieTolerance(const Grid& grid, double tExit) {
-    const glm::dvec3 upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
-    return kCellTieRelative * std::max(tExit, glm::length(upper));
+    return WalkBox(grid).tieTolerance(tExit);
+}
+
+bool WalkBox::clip(glm::dvec3 o, glm::dvec3 d, RayChord& chord) const {
+    double t0 = 0, t1 = 0;
+    chord = {};
+    if (!clipRayToBox(o, d, m_upper, t0, t1))
+        return false;
+    chord = {t0, t1, tieTolerance(t1), true};
+    return chord.t1 - chord.t0 > chord.eps;
 }
 
 CellCrossing countCellsByWalking(const Grid& grid, glm::dvec3 o, glm::dvec3 d, double tA, double tB,

@@ -11,6 +11,7 @@
 /// at once), and so are crossings within `eps` of the end. Cells are half-open: a point on a
 /// shared plane belongs to the higher cell.
 
+#include <algorithm>
 #include <cstdint>
 
 #include <glm/glm.hpp>
@@ -25,6 +26,34 @@ inline constexpr double kCellTieRelative = 1e-12;
 
 /// The tie tolerance of one ray whose box chord ends at tExit.
 double cellTieTolerance(const Grid& grid, double tExit);
+
+/// A ray's chord through the vertex box: [t0, t1], with its tie tolerance `eps`; set when
+/// `meets` (the ray meets the closed box, perhaps only touching it).
+struct RayChord {
+    double t0 = 0, t1 = 0, eps = 0;
+    bool meets = false;
+};
+
+/// The vertex box every walk clips a ray to (relative to the grid origin) and the scale of the
+/// tie tolerance, computed once per grid (a render builds one; rays only clip).
+class WalkBox {
+public:
+    explicit WalkBox(const Grid& grid)
+        : m_upper(glm::dvec3(grid.dims() - 1) * grid.spacing()), m_diagonal(glm::length(m_upper)) {}
+    glm::dvec3 upper() const { return m_upper; }
+    /// cellTieTolerance: kCellTieRelative·max(tExit, box diagonal).
+    double tieTolerance(double tExit) const {
+        return kCellTieRelative * std::max(tExit, m_diagonal);
+    }
+    /// The hit rule of every traversal: the ray (o relative to the grid origin) meets the box
+    /// in a chord longer than its tie tolerance (a ray that only touches an edge or a corner
+    /// misses).
+    bool clip(glm::dvec3 o, glm::dvec3 d, RayChord& chord) const;
+
+private:
+    glm::dvec3 m_upper;
+    double m_diagonal;
+};
 
 /// The t (exact float64 expression every walk uses) at which the ray crosses plane `index` of
 /// `axis`: (index·s_axis − o_axis) / d_axis. d_axis must be non-zero.

@@ -75,6 +75,7 @@ struct Context {
     double step = 0; ///< proj-texture sample spacing h
     glm::ivec3 cellDims{0};
     glm::dvec3 spacing{1.0}, upper{0.0};
+    const WalkBox* box = nullptr; ///< the clip and tie tolerance of every pixel's ray
     VisibilityOrder order;
     std::vector<int> brickAxis[3];
     std::vector<std::vector<int>> slabsInBrick[3];
@@ -153,12 +154,12 @@ public:
                 const Ray world = ctx.camera->pixelRay(x, y);
                 pr.o = world.origin - ctx.grid->origin();
                 pr.d = world.dir;
-                double t0 = 0, t1 = 0;
-                if (clipRayToBox(pr.o, pr.d, ctx.upper, t0, t1)) {
-                    pr.tEntry = t0;
-                    pr.tExit = t1;
-                    pr.eps = cellTieTolerance(*ctx.grid, t1);
-                    pr.hit = t1 - t0 > pr.eps;
+                RayChord chord;
+                pr.hit = ctx.box->clip(pr.o, pr.d, chord);
+                if (chord.meets) {
+                    pr.tEntry = chord.t0;
+                    pr.tExit = chord.t1;
+                    pr.eps = chord.eps;
                 }
                 if (pr.hit && ctx.popt.model == SegmentModel::Texture)
                     pr.samples = RegularSamples(
@@ -704,6 +705,8 @@ RenderResult renderProjection(const Scene& scene, const Camera& camera, const Re
     ctx.cellDims = grid.cellDims();
     ctx.spacing = grid.spacing();
     ctx.upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
+    const WalkBox box(grid);
+    ctx.box = &box;
 
     // Perspective: every vertex must lie in front of the eye for the perspective divide. An eye
     // inside the volume, or beside it within its depth range, is refused.

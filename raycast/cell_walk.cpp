@@ -8,21 +8,19 @@
 
 namespace dvrx::raycast {
 
-CellWalk::CellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir, const BrickMap* bricks)
+CellWalk::CellWalk(const Grid& grid, const WalkBox& box, glm::dvec3 originRel, glm::dvec3 dir,
+                   const BrickMap* bricks)
     : m_grid(grid), m_bricks(bricks), m_o(originRel), m_d(dir), m_invSpacing(1.0 / grid.spacing()) {
-    const glm::dvec3 upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
-    double t0 = 0, t1 = 0;
-    if (!clipRayToBox(m_o, m_d, upper, t0, t1))
-        return;
-    m_t0 = t0;
-    m_t1 = t1;
-    m_eps = cellTieTolerance(grid, t1);
-    if (!(t1 - t0 > m_eps))
-        return; // touches an edge or a corner only
+    RayChord chord;
+    if (!box.clip(m_o, m_d, chord))
+        return; // misses, or touches an edge or a corner only
+    m_t0 = chord.t0;
+    m_t1 = chord.t1;
+    m_eps = chord.eps;
     m_hit = true;
     m_done = false;
     m_skip = bricks != nullptr;
-    m_tCur = t0;
+    m_tCur = m_t0;
     const glm::ivec3 fixedCell = grid.cellContaining(m_o); // the axes without crossings
     for (int a = 0; a < 3; ++a) {
         m_step[a] = (m_d[a] == 0.0 || grid.dims()[a] < 3) ? 0 : (m_d[a] > 0.0 ? 1 : -1);

@@ -46,9 +46,10 @@ struct WalkStep {
 
 class CellWalk {
 public:
-    /// `originRel` = ray origin − grid origin, `dir` unit length. `bricks` may be null (no
-    /// skipping). Grid and bricks must outlive the walk.
-    CellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir,
+    /// `originRel` = ray origin − grid origin, `dir` unit length; `box` is the grid's (built
+    /// once per render). `bricks` may be null (no skipping). Grid and bricks must outlive the
+    /// walk.
+    CellWalk(const Grid& grid, const WalkBox& box, glm::dvec3 originRel, glm::dvec3 dir,
              const BrickMap* bricks = nullptr);
 
     /// False when the ray misses the box or only touches it (chord ≤ tieTolerance()).

@@ -12,19 +12,17 @@ namespace {}
 
 ExactCellWalk::ExactCellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 dir)
     : m_grid(grid), m_o(originRel), m_d(dir) {
-    const glm::dvec3 upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
-    double t0 = 0, t1 = 0;
-    if (!clipRayToBox(m_o, m_d, upper, t0, t1))
-        return;
-    m_t0 = t0;
-    m_t1 = t1;
     // One tolerance per ray, relative to the scene's scale: below it two crossings are one.
-    m_eps = kTieRelative * std::max(t1, glm::length(upper));
-    if (!(t1 - t0 > m_eps))
-        return; // touches an edge or a corner only
+    RayChord chord;
+    const bool hit = WalkBox(grid).clip(m_o, m_d, chord);
+    m_t0 = chord.t0;
+    m_t1 = chord.t1;
+    m_eps = chord.eps;
+    if (!hit)
+        return; // misses, or touches an edge or a corner only
     m_hit = true;
     m_done = false;
-    m_tCur = t0;
+    m_tCur = m_t0;
 
     // First plane per axis strictly after t0: start from the cell index at t0 and correct by
     // comparing the crossing t itself, so the choice agrees with planeT() exactly.
@@ -36,21 +34,21 @@ ExactCellWalk::ExactCellWalk(const Grid& grid, glm::dvec3 originRel, glm::dvec3 
             continue;
         }
         const double s = grid.spacing()[a];
-        const double coord = (m_o[a] + m_d[a] * t0) / s;
+        const double coord = (m_o[a] + m_d[a] * m_t0) / s;
         int i;
         if (m_d[a] > 0.0) {
             m_step[a] = 1;
             i = int(std::clamp(std::floor(coord) + 1.0, 1.0, double(n - 1)));
-            while (i - 1 >= 1 && planeT(a, i - 1) > t0)
+            while (i - 1 >= 1 && planeT(a, i - 1) > m_t0)
                 --i;
-            while (i <= n - 2 && planeT(a, i) <= t0)
+            while (i <= n - 2 && planeT(a, i) <= m_t0)
                 ++i;
         } else {
             m_step[a] = -1;
             i = int(std::clamp(std::ceil(coord) - 1.0, 0.0, double(n - 2)));
-            while (i + 1 <= n - 2 && planeT(a, i + 1) > t0)
+            while (i + 1 <= n - 2 && planeT(a, i + 1) > m_t0)
                 ++i;
-            while (i >= 1 && planeT(a, i) <= t0)
+            while (i >= 1 && planeT(a, i) <= m_t0)
                 --i;
         }
         m_nextPlane[a] = i;

@@ -21,11 +21,8 @@
 
 namespace dvrx::raycast {
 
-/// Relative tie tolerance of the walk: crossings within kTieRelative·max(tExit, box diagonal)
-/// of each other are one crossing.
-inline constexpr double kTieRelative = 1e-12;
-
-// clipRayToBox comes from core/ray_box.h (one implementation for every traversal).
+// The clip, the hit rule and the tie tolerance (kCellTieRelative·max(tExit, box diagonal)) are
+// core's WalkBox (core/cell_count.h), one implementation for every traversal.
 
 /// One interval of the walk.
 struct ExactCellStep {

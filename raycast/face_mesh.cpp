@@ -50,7 +50,7 @@ void recordAndReject(const RTCFilterFunctionNArguments* args) {
 
 } // namespace
 
-FaceMesh::FaceMesh(const Grid& grid) : m_grid(grid) {
+FaceMesh::FaceMesh(const Grid& grid) : m_grid(grid), m_box(grid) {
     if (grid.cellCount() > kFaceMeshMaxCells)
         throw InputError("", "--traversal", "embree-faces",
                          "the face-mesh traversal is for validation on small volumes: " +
@@ -134,13 +134,10 @@ FaceMesh::~FaceMesh() {
 
 bool FaceMesh::boundaries(glm::dvec3 o, glm::dvec3 d, FaceScratch& scratch) const {
     scratch.bounds.clear();
-    const glm::dvec3 upper = glm::dvec3(m_grid.dims() - 1) * m_grid.spacing();
-    double t0 = 0, t1 = 0;
-    if (!clipRayToBox(o, d, upper, t0, t1))
+    RayChord chord;
+    if (!m_box.clip(o, d, chord))
         return false;
-    const double eps = cellTieTolerance(m_grid, t1);
-    if (!(t1 - t0 > eps))
-        return false;
+    const double t0 = chord.t0, t1 = chord.t1, eps = chord.eps;
 
     // Collect every face hit along the ray.
     scratch.hits.clear();

@@ -48,6 +48,7 @@ public:
 
 private:
     const Grid& m_grid;
+    WalkBox m_box;
     RTCDevice m_device = nullptr;
     RTCScene m_scene = nullptr;
     int64_t m_quads = 0;

@@ -59,7 +59,7 @@ std::string_view algorithmName(SegmentModel model) {
 
 RayCaster::RayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
                      SegmentModel model, int brickCells)
-    : m_scene(scene), m_camera(camera), m_opt(opt), m_model(model) {
+    : m_scene(scene), m_camera(camera), m_opt(opt), m_model(model), m_box(scene.grid) {
     m_step = opt.step > 0.0 ? opt.step : defaultRegularStep(scene.grid);
     m_measure = !opt.metrics.empty();
     m_needValues = opt.metrics.contains(Metric::VMin) || opt.metrics.contains(Metric::VMax);
@@ -88,7 +88,7 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
         return measured ? traceWith<true>(walk, ray, scratch, segments, steps)
                         : traceWith<false>(walk, ray, scratch, nullptr, nullptr);
     }
-    CellWalk walk(m_scene.grid, o, ray.dir, m_bricks.get());
+    CellWalk walk(m_scene.grid, m_box, o, ray.dir, m_bricks.get());
     if (m_model == SegmentModel::FaceData && !measured && !countsSkipped()) {
         walk.setCounting(false);
         return traceDataImage(walk);
@@ -108,9 +108,10 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     const glm::dvec3 o = ray.origin - grid.origin();
     const glm::dvec3 d = ray.dir;
     // The walk's clip and tie tolerance, so that the same rays hit.
-    double t0 = 0, t1 = 0, eps = 0;
-    if (!clipToVolume(ray, t0, t1, eps))
+    RayChord chord;
+    if (!m_box.clip(o, d, chord))
         return out;
+    const double t0 = chord.t0, t1 = chord.t1, eps = chord.eps;
     out.hit = true;
     const RegularSamples planes(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
                                 glm::dot(d, m_camera.forward()), t0, t1);
@@ -215,15 +216,6 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
         composite();
     out.queries = walk.queries();
     return out;
-}
-
-bool RayCaster::clipToVolume(const Ray& ray, double& t0, double& t1, double& eps) const {
-    const Grid& grid = m_scene.grid;
-    if (!clipRayToBox(ray.origin - grid.origin(), ray.dir,
-                      glm::dvec3(grid.dims() - 1) * grid.spacing(), t0, t1))
-        return false;
-    eps = cellTieTolerance(grid, t1);
-    return t1 - t0 > eps;
 }
 
 std::vector<uint8_t> RayCaster::coverage() const {
@@ -505,8 +497,8 @@ RenderResult RayCaster::render() const {
                 CasterRayResult r;
                 if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x)]) {
                     // Meets no non-empty brick: transparent, only the hit is counted.
-                    double t0 = 0, t1 = 0, eps = 0;
-                    r.hit = clipToVolume(ray, t0, t1, eps);
+                    RayChord chord;
+                    r.hit = m_box.clip(ray.origin - m_scene.grid.origin(), ray.dir, chord);
                 } else {
                     r = trace(ray, scratch, m_opt.segmentVisitor ? &raySegments : nullptr);
                 }

@@ -99,9 +99,6 @@ private:
     /// corners, so its ray, which would be one gap, is never walked. Empty (trace every
     /// pixel) otherwise, and when a brick corner is not in front of a perspective eye.
     std::vector<uint8_t> coverage() const;
-    /// The walk's clip of the ray to the volume (same hit rule: chord longer than the tie
-    /// tolerance).
-    bool clipToVolume(const Ray& ray, double& t0, double& t1, double& eps) const;
 
     template <bool kMeasured, class Walk>
     CasterRayResult traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
@@ -111,6 +108,7 @@ private:
     const Camera& m_camera;
     RenderOptions m_opt;
     SegmentModel m_model;
+    WalkBox m_box; ///< the clip and tie tolerance every ray shares
     double m_step = 0;
     bool m_measure = false;    ///< some metric requested
     bool m_needValues = false; ///< vmin / vmax requested: no skipping before the condition
