@@ -8,6 +8,7 @@
 // than one TF piece, and integrateLinearPiece alone on those segments' end samples.
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <vector>
@@ -82,27 +83,33 @@ int main() {
     // forEachBatch(v, fn): fn(batch, first, n) after each batch's finish().
     auto forEachBatch = [&](const std::vector<Input>& v, auto&& fn) {
         DataSegmentBatch batch(tf);
-        for (size_t i = 0; i < v.size(); i += DataSegmentBatch::kCapacity) {
-            batch.clear();
-            const size_t n = std::min(v.size() - i, size_t(DataSegmentBatch::kCapacity));
-            for (size_t k = 0; k < n; ++k)
-                batch.add(v[i + k].length, v[i + k].sIn, v[i + k].sOut);
+        std::array<size_t, DataSegmentBatch::kCapacity> index{};
+        auto flush = [&] {
             batch.finish();
-            fn(batch, i, n);
+            fn(batch, index);
+            batch.clear();
+        };
+        for (size_t i = 0; i < v.size(); ++i) {
+            if (batch.add(v[i].length, v[i].sIn, v[i].sOut))
+                index[size_t(batch.size() - 1)] = i;
+            if (batch.full())
+                flush();
         }
+        if (batch.size() > 0)
+            flush();
     };
     const double nsBatched = bestNsPer(visible.size(), [&] {
-        forEachBatch(visible, [&](const DataSegmentBatch& batch, size_t, size_t n) {
-            for (size_t k = 0; k < n; ++k)
-                sink += batch[int(k)].alpha + batch[int(k)].color.x;
+        forEachBatch(visible, [&](const DataSegmentBatch& batch, const auto&) {
+            for (int k = 0; k < batch.size(); ++k)
+                sink += batch[k].alpha + batch[k].color.x;
         });
     });
     size_t mismatches = 0;
-    forEachBatch(visible, [&](const DataSegmentBatch& batch, size_t first, size_t n) {
-        for (size_t k = 0; k < n; ++k) {
-            const Input& s = visible[first + k];
+    forEachBatch(visible, [&](const DataSegmentBatch& batch, const auto& index) {
+        for (int k = 0; k < batch.size(); ++k) {
+            const Input& s = visible[index[size_t(k)]];
             const SegmentColor one = integrateDataSegment(tf, s.length, s.sIn, s.sOut);
-            const SegmentColor& b = batch[int(k)];
+            const SegmentColor& b = batch[k];
             mismatches += (one.alpha != b.alpha || one.color != b.color || one.tau != b.tau);
         }
     });

@@ -367,12 +367,16 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
     return out;
 }
 
-void DataSegmentBatch::add(double length, double sIn, double sOut) {
+bool DataSegmentBatch::add(double length, double sIn, double sOut) {
     assert(!full());
-    const int slot = m_size++;
     TfSample a, b;
     const DataShape shape = dataSegmentShape(*m_tf, length, sIn, sOut, a, b);
-    if (shape == DataShape::OnePiece && (a.sigma > 0.0 || b.sigma > 0.0)) {
+    // {} also for one piece with σ = 0 at both ends (integrateLinearPiece's first test).
+    if (shape == DataShape::Clear ||
+        (shape == DataShape::OnePiece && a.sigma <= 0.0 && b.sigma <= 0.0))
+        return false;
+    const int slot = m_size++;
+    if (shape == DataShape::OnePiece) {
         // integrateLinearPiece's own steps, with the series deferred to finish().
         const double tau = 0.5 * (a.sigma + b.sigma) * length;
         if (usesSeries(rgb(a), rgb(b), tau)) {
@@ -380,13 +384,13 @@ void DataSegmentBatch::add(double length, double sIn, double sOut) {
             q = {slot, tau, rgb(a), rgb(b)};
             m_x[size_t(m_deferredCount - 1)] = a.sigma * length;
             m_y[size_t(m_deferredCount - 1)] = 0.5 * (b.sigma - a.sigma) * length;
-            return;
+            return true;
         }
     }
-    m_result[size_t(slot)] = shape == DataShape::Clear ? SegmentColor{}
-                             : shape == DataShape::OnePiece
+    m_result[size_t(slot)] = shape == DataShape::OnePiece
                                  ? integrateLinearPiece(length, rgb(a), a.sigma, rgb(b), b.sigma)
                                  : integrateDataSegment(*m_tf, length, sIn, sOut);
+    return true;
 }
 
 void DataSegmentBatch::finish() {

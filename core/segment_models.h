@@ -34,7 +34,8 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
                                   double sOut);
 
 /// Data segments integrated several at a time: after finish(), (*this)[i] is
-/// integrateDataSegment(tf, length, sIn, sOut) of the i-th add(), bit for bit. The segments
+/// integrateDataSegment(tf, length, sIn, sOut) of the i-th add() that kept its segment, bit for
+/// bit (add() keeps none whose result is {} for want of σ > 0 or of length). The segments
 /// that take the small-optical-depth series (most of them) are deferred and their series run
 /// four at a time in vector lanes, where one alone is a chain of dependent multiply-adds
 /// (docs/segment_models.md, "Batches"). For a caller holding many independent segments: the
@@ -46,7 +47,9 @@ public:
 
     int size() const { return m_size; }
     bool full() const { return m_size == kCapacity; }
-    void add(double length, double sIn, double sOut);
+    /// False, and nothing stored, when the result is {} (TF transparent over the values, or
+    /// no length): compositing it would change nothing.
+    bool add(double length, double sIn, double sOut);
     /// Integrate what add() deferred; then every result is in place.
     void finish();
     const SegmentColor& operator[](int i) const { return m_result[size_t(i)]; }

@@ -204,11 +204,11 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
         const double sOut = trilinear(corners, step.localOut.x, step.localOut.y, step.localOut.z);
         prevValue = sOut;
         havePrev = true;
-        // A segment in the TF's transparent ends is {}: compositing it changes nothing.
-        if (m_scene.tf.clearOver(std::min(sIn, sOut), std::max(sIn, sOut)))
+        // A segment in the TF's transparent ends is {} and is not kept: compositing it would
+        // change nothing.
+        if (!batch.add(step.tOut - step.tIn, sIn, sOut))
             continue;
-        tOut[size_t(batch.size())] = step.tOut;
-        batch.add(step.tOut - step.tIn, sIn, sOut);
+        tOut[size_t(batch.size() - 1)] = step.tOut;
         if (batch.full() && (opaque = composite()))
             break;
     }

@@ -225,7 +225,7 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
     struct In {
         double length, sIn, sOut;
     };
-    int tested = 0, compared = 0;
+    int tested = 0, compared = 0, dropped = 0;
     for (int round = 0; round < 3000; ++round) {
         const int n = 1 + round % DataSegmentBatch::kCapacity;
         std::vector<In> in;
@@ -242,13 +242,25 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
             in.push_back({length, a, b});
         }
         DataSegmentBatch batch(tf);
-        for (const In& s : in)
-            batch.add(s.length, s.sIn, s.sOut);
-        REQUIRE(batch.size() == n);
-        CHECK(batch.full() == (n == DataSegmentBatch::kCapacity));
+        std::vector<In> kept;
+        for (const In& s : in) {
+            const bool stored = batch.add(s.length, s.sIn, s.sOut);
+            const SegmentColor one = integrateDataSegment(tf, s.length, s.sIn, s.sOut);
+            // Dropped only when the result is {} (no σ > 0 over the values, or no length).
+            if (!stored) {
+                CHECK(one.alpha == 0);
+                CHECK(one.tau == 0);
+                CHECK(one.color == glm::dvec3(0.0));
+                ++dropped;
+            } else {
+                kept.push_back(s);
+            }
+        }
+        REQUIRE(batch.size() == int(kept.size()));
+        CHECK(batch.full() == (batch.size() == DataSegmentBatch::kCapacity));
         batch.finish();
-        for (int i = 0; i < n; ++i) {
-            const In& s = in[size_t(i)];
+        for (int i = 0; i < batch.size(); ++i) {
+            const In& s = kept[size_t(i)];
             const SegmentColor one = integrateDataSegment(tf, s.length, s.sIn, s.sOut);
             INFO("length " << s.length << " s " << s.sIn << " .. " << s.sOut);
             CHECK(batch[i].alpha == one.alpha);
@@ -260,5 +272,6 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
         batch.clear();
         CHECK(batch.size() == 0);
     }
-    CHECK(tested > compared / 3); // most segments are not transparent
+    CHECK(tested > compared / 2); // most kept segments are not transparent
+    CHECK(dropped > 1000);        // and transparent ones were offered
 }
