@@ -70,6 +70,28 @@ private:
     std::array<double, kCapacity + 4> m_x{}, m_y{};
 };
 
+/// Classified samples interpolated channel by channel, a + (b − a)·w.
+inline TfSample lerp(const TfSample& a, const TfSample& b, double w) {
+    return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,
+            a.sigma + (b.sigma - a.sigma) * w};
+}
+
+/// The colour models' classification of a cell's eight corner values, c[ix + 2·iy + 4·iz]
+/// (built in place: no zeroed array first).
+inline std::array<TfSample, 8> classifyCorners(const TransferFunction& tf,
+                                               const std::array<double, 8>& v) {
+    return {tf(v[0]), tf(v[1]), tf(v[2]), tf(v[3]), tf(v[4]), tf(v[5]), tf(v[6]), tf(v[7])};
+}
+
+/// Trilinear interpolation of classified corners at local p ∈ [0,1]³, in the order of
+/// core/grid.h's trilinear (x, then y, then z), so a colour-model sample is the same bits in
+/// the ray caster and the projector.
+inline TfSample trilinearSample(const std::array<TfSample, 8>& c, glm::dvec3 p) {
+    const TfSample x00 = lerp(c[0], c[1], p.x), x10 = lerp(c[2], c[3], p.x);
+    const TfSample x01 = lerp(c[4], c[5], p.x), x11 = lerp(c[6], c[7], p.x);
+    return lerp(lerp(x00, x10, p.y), lerp(x01, x11, p.y), p.z);
+}
+
 /// ray-face-color / proj-face-color: colour and σ classified at the vertices and interpolated
 /// (bilinear on faces), linear between entry and exit: one linear piece.
 SegmentColor integrateColorSegment(double length, const TfSample& in, const TfSample& out);

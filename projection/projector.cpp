@@ -112,11 +112,6 @@ struct TileStats {
     int64_t gouraudFallback = 0;
 };
 
-TfSample lerp(const TfSample& a, const TfSample& b, double w) {
-    return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,
-            a.sigma + (b.sigma - a.sigma) * w};
-}
-
 TfSample bilinearSample(const std::array<TfSample, 8>& c, int face, double u, double v) {
     const int a = face / 2, s = face % 2;
     const TfSample s0 =
@@ -132,12 +127,6 @@ double bilinearValue(const CellCorners<double>& c, int face, double u, double v)
         c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))],
         c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))]};
     return bilinear(q, u, v);
-}
-
-TfSample trilinearSample(const std::array<TfSample, 8>& c, glm::dvec3 l) {
-    const TfSample x00 = lerp(c[0], c[1], l.x), x10 = lerp(c[2], c[3], l.x);
-    const TfSample x01 = lerp(c[4], c[5], l.x), x11 = lerp(c[6], c[7], l.x);
-    return lerp(lerp(x00, x10, l.y), lerp(x01, x11, l.y), l.z);
 }
 
 /// One screen tile: its pixels' rays and states, the cells projected onto it, in order.
@@ -233,11 +222,10 @@ private:
         std::array<TfSample, 8> classified{};
         const bool colorModel = !c.dataModel();
         if (colorModel) {
+            classified = classifyCorners(*c.tf, data);
             bool anySigma = false;
-            for (int n = 0; n < 8; ++n) {
-                classified[size_t(n)] = (*c.tf)(data[size_t(n)]);
-                anySigma = anySigma || classified[size_t(n)].sigma > 0.0;
-            }
+            for (const TfSample& s : classified)
+                anySigma = anySigma || s.sigma > 0.0;
             if (c.skipping && !anySigma) {
                 ++m_stats.skipped;
                 return;
@@ -508,10 +496,8 @@ private:
         case SegmentModel::Texture: {
             // Through the fragment's samples: each part has constant σ.
             const glm::ivec3 cell = m_ctx.grid->cellCoords(r.cell);
-            std::array<TfSample, 8> classified{};
-            const CellCorners<double> data = m_ctx.grid->corners<double>(cell);
-            for (int n = 0; n < 8; ++n)
-                classified[size_t(n)] = (*m_ctx.tf)(data[size_t(n)]);
+            const std::array<TfSample, 8> classified =
+                classifyCorners(*m_ctx.tf, m_ctx.grid->corners<double>(cell));
             double a = 0.0, result = r.tOut;
             bool found = false;
             pr.samples.forEachOwned(

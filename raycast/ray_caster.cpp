@@ -21,27 +21,6 @@
 #include "core/segment_models.h"
 
 namespace dvrx::raycast {
-namespace {
-
-/// Trilinear interpolation of classified corner samples (colour and σ separately).
-TfSample trilinearSample(const CellCorners<TfSample>& c, glm::dvec3 p) {
-    CellCorners<double> r, g, b, s;
-    for (int i = 0; i < 8; ++i) {
-        r[size_t(i)] = c[size_t(i)].r;
-        g[size_t(i)] = c[size_t(i)].g;
-        b[size_t(i)] = c[size_t(i)].b;
-        s[size_t(i)] = c[size_t(i)].sigma;
-    }
-    return {trilinear(r, p.x, p.y, p.z), trilinear(g, p.x, p.y, p.z), trilinear(b, p.x, p.y, p.z),
-            trilinear(s, p.x, p.y, p.z)};
-}
-
-CellCorners<TfSample> classify(const TransferFunction& tf, const CellCorners<double>& v) {
-    // Built in place (a default-constructed array would first be zeroed, once per cell).
-    return {tf(v[0]), tf(v[1]), tf(v[2]), tf(v[3]), tf(v[4]), tf(v[5]), tf(v[6]), tf(v[7])};
-}
-
-} // namespace
 
 std::string_view algorithmName(SegmentModel model) {
     switch (model) {
@@ -145,7 +124,7 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
             current = cell;
             corners = grid.corners<double>(cell);
             if (color)
-                classified = classify(tf, corners);
+                classified = classifyCorners(tf, corners);
             ++out.cellsVisited;
         }
         const glm::dvec3 p = glm::clamp(g - glm::dvec3(cell), glm::dvec3(0.0), glm::dvec3(1.0));
@@ -367,7 +346,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             break;
         }
         case SegmentModel::FaceColor: {
-            const CellCorners<TfSample> cc = classify(tf, corners);
+            const CellCorners<TfSample> cc = classifyCorners(tf, corners);
             const TfSample a = havePrev ? prevSample : trilinearSample(cc, step.localIn);
             const TfSample b = trilinearSample(cc, step.localOut);
             sIn = havePrev ? prevValue
@@ -391,7 +370,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             in.vMax = -kInf;
             scratch.pieces.clear();
             if (m_model == SegmentModel::RegularColor)
-                regularCorners.emplace(classify(tf, corners));
+                regularCorners.emplace(classifyCorners(tf, corners));
             int samples = 0;
             for (; sample.m <= planes.last(); planes.advance(sample)) {
                 const double tp = sample.point;

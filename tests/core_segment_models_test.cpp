@@ -62,11 +62,6 @@ private:
     uint64_t m_state;
 };
 
-TfSample lerp(const TfSample& a, const TfSample& b, double w) {
-    return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,
-            a.sigma + (b.sigma - a.sigma) * w};
-}
-
 } // namespace
 
 TEST_CASE("integrateLinearPiece matches brute force and closed forms", "[core][segment_models]") {
