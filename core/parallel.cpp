@@ -5,6 +5,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
 // Debian's TBB is not built for ThreadSanitizer, so TSan cannot see how TBB hands work to its
@@ -22,8 +23,13 @@ namespace dvrx {
 namespace {
 
 /// Run fn(i) for i in [0, n) on `threads` threads; the caller's thread is one of them.
-void runIndexed(int64_t n, int threads, const std::function<void(int64_t)>& fn) {
+/// `oneByOne`: every index is its own task, handed out as threads free up (image tiles, whose
+/// costs differ by orders of magnitude: TBB's default chunks left one thread finishing a
+/// large last chunk alone, 0.2–1.8 ms of a 35 ms render, docs/raycast.md); otherwise TBB's
+/// auto partitioner (many cheap, even items: bricks, rows).
+void runIndexed(int64_t n, int threads, const std::function<void(int64_t)>& fn, bool oneByOne) {
 #if defined(DVRX_PARALLEL_STD_THREADS)
+    (void)oneByOne; // std::threads take the indices one by one anyway
     std::atomic<int64_t> next{0};
     auto worker = [&] {
         for (int64_t i = next.fetch_add(1); i < n; i = next.fetch_add(1))
@@ -38,11 +44,15 @@ void runIndexed(int64_t n, int threads, const std::function<void(int64_t)>& fn) 
 #else
     tbb::task_arena arena(threads);
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<int64_t>(0, n),
-                          [&](const tbb::blocked_range<int64_t>& r) {
-                              for (int64_t i = r.begin(); i < r.end(); ++i)
-                                  fn(i);
-                          });
+        auto body = [&](const tbb::blocked_range<int64_t>& r) {
+            for (int64_t i = r.begin(); i < r.end(); ++i)
+                fn(i);
+        };
+        if (oneByOne)
+            tbb::parallel_for(tbb::blocked_range<int64_t>(0, n, 1), body,
+                              tbb::simple_partitioner());
+        else
+            tbb::parallel_for(tbb::blocked_range<int64_t>(0, n), body);
     });
 #endif
 }
@@ -76,8 +86,9 @@ void parallelFor2D(int width, int height, int tileSize, int threads,
         return;
     }
     // Tiles are handed out in row-major order; each tile is one unit of work.
-    runIndexed(int64_t(tilesX) * tilesY, n,
-               [&](int64_t i) { runTile(int(i % tilesX), int(i / tilesX)); });
+    runIndexed(
+        int64_t(tilesX) * tilesY, n, [&](int64_t i) { runTile(int(i % tilesX), int(i / tilesX)); },
+        true);
 }
 
 void parallelFor(int64_t n, int threads, const std::function<void(int64_t)>& fn) {
@@ -87,7 +98,7 @@ void parallelFor(int64_t n, int threads, const std::function<void(int64_t)>& fn)
             fn(i);
         return;
     }
-    runIndexed(n, nt, fn);
+    runIndexed(n, nt, fn, false);
 }
 
 } // namespace dvrx
