@@ -21,6 +21,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 #include "bench/bench_support.h"
 #include "core/allocator.h"
 #include "core/camera.h"
@@ -66,6 +70,49 @@ bool loadShared(const std::filesystem::path& dir, const std::string& stem, Volum
         std::printf("(%s not loadable: %s)\n", stem.c_str(), e.what());
         return false;
     }
+}
+
+/// This VM's two vCPUs are not equally fast: for seconds at a time one runs a render up to 45 %
+/// slower than the other (measured by pinning), which caps a 1 → 2 thread ratio below 2 however
+/// well the render scales. So the 1-thread render is also timed pinned to each core, and the
+/// 2-thread time compared with the time the two cores together would need at their own
+/// speeds, 1 / (1/t₀ + 1/t₁): the parallel efficiency (1.0 = all of both cores' speed used).
+void printParallelEfficiency(int runs, const std::function<double(const RenderOptions&)>& time,
+                             const RenderOptions& oneThread, const RenderOptions& twoThreads) {
+#if defined(__linux__)
+    std::vector<double> eff, vsMean;
+    cpu_set_t saved;
+    if (sched_getaffinity(0, sizeof(saved), &saved) != 0 || CPU_COUNT(&saved) < 2)
+        return;
+    std::vector<int> cpus;
+    for (int c = 0; c < CPU_SETSIZE && cpus.size() < 2; ++c)
+        if (CPU_ISSET(c, &saved))
+            cpus.push_back(c);
+    auto pinned = [&](int cpu) {
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(cpu, &one);
+        sched_setaffinity(0, sizeof(one), &one);
+        time(oneThread); // warm this core
+        const double t = time(oneThread);
+        sched_setaffinity(0, sizeof(saved), &saved);
+        return t;
+    };
+    std::printf("  1 thread pinned to cpu %d / cpu %d, 2 threads:", cpus[0], cpus[1]);
+    for (int r = 0; r < runs; ++r) {
+        const double t0 = pinned(cpus[0]), t1 = pinned(cpus[1]);
+        time(twoThreads);
+        const double t2 = time(twoThreads);
+        eff.push_back(1.0 / (1.0 / t0 + 1.0 / t1) / t2);
+        vsMean.push_back(0.5 * (t0 + t1) / t2);
+        std::printf(" %.3f/%.3f/%.3f", t0, t1, t2);
+    }
+    std::printf("\n  parallel efficiency (median) %.2f; 2 threads against the mean 1-thread core "
+                "%.2fx\n",
+                median(eff), median(vsMean));
+#else
+    (void)runs, (void)time, (void)oneThread, (void)twoThreads;
+#endif
 }
 
 /// The TF threshold at which about `fraction` of the bricks stay non-empty (bisection).
@@ -217,17 +264,21 @@ int main(int argc, char** argv) {
                 o = opt;
                 o.threads = 1;
                 std::vector<double> one, two, up;
+                auto faceData = [&](const RenderOptions& x) {
+                    return timeIt(
+                        1, [&] { renderRayCaster(scene, camera, x, SegmentModel::FaceData); });
+                };
                 for (int r = 0; r < runs; ++r) {
-                    one.push_back(timeIt(
-                        1, [&] { renderRayCaster(scene, camera, o, SegmentModel::FaceData); }));
-                    two.push_back(timeIt(
-                        1, [&] { renderRayCaster(scene, camera, opt, SegmentModel::FaceData); }));
+                    one.push_back(faceData(o));
+                    two.push_back(faceData(opt));
                     up.push_back(one.back() / two.back());
                 }
                 std::printf("ray-face-data: no skipping %.4f s (skipping saves %.0f%%); 1 thread "
                             "%.4f s -> 2 threads %.4f s = %.2fx (interleaved)\n",
                             tNoSkip, 100.0 * (1.0 - tFace / tNoSkip), median(one), median(two),
                             median(up));
+                printParallelEfficiency(
+                    runs, [&](const RenderOptions& x) { return faceData(x); }, o, opt);
             }
 
             // Sparse TF (≈10 % of bricks non-empty) against a TF that leaves every brick non-empty.
