@@ -39,8 +39,11 @@ struct RayChord {
 class WalkBox {
 public:
     explicit WalkBox(const Grid& grid)
-        : m_upper(glm::dvec3(grid.dims() - 1) * grid.spacing()), m_diagonal(glm::length(m_upper)) {}
+        : m_upper(glm::dvec3(grid.dims() - 1) * grid.spacing()), m_diagonal(glm::length(m_upper)),
+          m_invSpacing(1.0 / grid.spacing()) {}
     glm::dvec3 upper() const { return m_upper; }
+    /// 1 / spacing, per axis (index coordinates of a point relative to the origin).
+    glm::dvec3 invSpacing() const { return m_invSpacing; }
     /// cellTieTolerance: kCellTieRelative·max(tExit, box diagonal).
     double tieTolerance(double tExit) const {
         return kCellTieRelative * std::max(tExit, m_diagonal);
@@ -53,6 +56,7 @@ public:
 private:
     glm::dvec3 m_upper;
     double m_diagonal;
+    glm::dvec3 m_invSpacing;
 };
 
 /// The t (exact float64 expression every walk uses) at which the ray crosses plane `index` of

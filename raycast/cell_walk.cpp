@@ -10,7 +10,7 @@ namespace dvrx::raycast {
 
 CellWalk::CellWalk(const Grid& grid, const WalkBox& box, glm::dvec3 originRel, glm::dvec3 dir,
                    const BrickMap* bricks)
-    : m_grid(grid), m_bricks(bricks), m_o(originRel), m_d(dir), m_invSpacing(1.0 / grid.spacing()) {
+    : m_grid(grid), m_bricks(bricks), m_o(originRel), m_d(dir), m_invSpacing(box.invSpacing()) {
     RayChord chord;
     if (!box.clip(m_o, m_d, chord))
         return; // misses, or touches an edge or a corner only
