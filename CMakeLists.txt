@@ -23,8 +23,10 @@ include(cmake/Warnings.cmake)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 add_subdirectory(core)
+add_subdirectory(io)
 add_subdirectory(raycast)
 add_subdirectory(projection)
+add_subdirectory(renderers)
 add_subdirectory(crossval)
 add_subdirectory(apps)
 # Benchmarks time the release build only; sanitizer builds skip them (CI time).

@@ -5,8 +5,8 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "apps/built_algorithms.h"
 #include "core/error.h"
+#include "renderers/renderers.h"
 
 namespace dvrx::app {
 
@@ -78,6 +78,7 @@ SceneOverrides makeOverrides(const CommonOptions& o) {
     if (o.threshold)
         validateThreshold(*o.threshold, "", "--threshold");
     ov.threshold = o.threshold;
+    ov.step = o.step;
     if (!o.projection.empty()) {
         if (o.projection == "orthographic")
             ov.projection = Projection::Orthographic;
@@ -100,7 +101,7 @@ SceneOverrides makeOverrides(const CommonOptions& o) {
         throw InputError("", "--threads", std::to_string(o.threads), "must be >= 0");
     if (o.step && !(*o.step > 0 && std::isfinite(*o.step)))
         throw InputError("", "--step", std::to_string(*o.step), "must be a finite number > 0");
-    if (!o.traversal.empty() && o.traversal != "cell-walk" && o.traversal != "embree-faces")
+    if (!o.traversal.empty() && !parseRayTraversal(o.traversal))
         throw InputError("", "--traversal", o.traversal, "expected cell-walk or embree-faces");
     if (o.order != "front-to-back" && o.order != "back-to-front")
         throw InputError("", "--order", o.order, "expected front-to-back or back-to-front");
@@ -109,15 +110,13 @@ SceneOverrides makeOverrides(const CommonOptions& o) {
 }
 
 RenderOptions makeRenderOptions(const CommonOptions& o, const Scene& scene) {
-    RenderOptions r;
+    RenderOptions r = scene.render; // threshold and step: the scene's, after --threshold/--step
     r.threads = o.threads;
     r.metrics = MetricSet::parse(o.metrics);
-    r.threshold = scene.threshold;
-    r.step = o.step ? *o.step : scene.step.value_or(0.0);
     r.earlyExit = !o.noEarlyExit;
     r.emptySpaceSkipping = !o.noSkip;
     r.fullStats = o.stats;
-    r.traversal = o.traversal == "cell-walk" ? "" : o.traversal;
+    r.traversal = parseRayTraversal(o.traversal).value_or(RayTraversal::CellWalk);
     r.backToFront = o.order == "back-to-front";
     return r;
 }

@@ -10,7 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/algorithm.h"
-#include "core/scene.h"
+#include "io/scene.h"
 
 namespace dvrx::app {
 

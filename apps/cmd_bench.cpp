@@ -19,12 +19,12 @@
 #include "apps/cli_common.h"
 #include "apps/commands.h"
 #include "core/error.h"
-#include "core/generators.h"
 #include "core/layered_image.h"
 #include "core/progress.h"
-#include "core/reproduction.h"
 #include "crossval/bench.h"
 #include "crossval/bench_plot.h"
+#include "io/generators.h"
+#include "io/reproduction.h"
 
 namespace dvrx::app {
 namespace {
@@ -523,8 +523,8 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
         RenderOptions refOpt;
         refOpt.threads = *std::max_element(threadList.begin(), threadList.end());
         refOpt.metrics = errorMetrics;
-        refOpt.threshold = scene.threshold;
-        const RenderResult reference = exact.render(scene, camera, refOpt);
+        refOpt.threshold = scene.render.threshold;
+        const RenderResult reference = exact.render(scene.volume(), camera, refOpt);
         progress.add(1);
         for (const Job& job : jobs) {
             if (job.w != w || job.h != h)
@@ -532,11 +532,11 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
             std::vector<RenderOptions> group;
             std::vector<BenchConfig> labels;
             for (int th : threadList) {
-                RenderOptions ro;
+                RenderOptions ro = scene.render;
                 ro.threads = th;
                 ro.metrics = timedMetrics;
-                ro.threshold = scene.threshold;
-                ro.step = job.step > 0 ? job.step : scene.step.value_or(0.0);
+                if (job.step > 0)
+                    ro.step = job.step;
                 group.push_back(ro);
                 labels.push_back({job.algo->name, job.step, w, h, th, viewLabel});
             }

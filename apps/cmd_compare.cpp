@@ -15,14 +15,15 @@
 #include "apps/cli_common.h"
 #include "apps/commands.h"
 #include "core/error.h"
-#include "core/png_preview.h"
 #include "core/progress.h"
-#include "core/reproduction.h"
 #include "crossval/comparison.h"
 #include "crossval/contribution.h"
 #include "crossval/probe.h"
 #include "crossval/report.h"
 #include "crossval/surface.h"
+#include "io/exr.h"
+#include "io/png_preview.h"
+#include "io/reproduction.h"
 
 namespace dvrx::app {
 namespace {
@@ -105,7 +106,7 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     req.maxSegments = args.maxSegments;
     // agree.* for reciprocal pairs, when both ray bases fit in memory.
     std::string agreeNote;
-    if (crossval::isReciprocal(req.a, req.b) && !args.noAgree) {
+    if (isReciprocal(req.a, req.b) && !args.noAgree) {
         const glm::ivec3 d = scene.grid.dims();
         const int64_t bound = int64_t(scene.width) * scene.height * (int64_t(d.x) + d.y + d.z - 3);
         req.agreement = bound <= args.maxSegments;

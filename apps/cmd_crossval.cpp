@@ -15,10 +15,11 @@
 #include "core/error.h"
 #include "core/layered_image.h"
 #include "core/progress.h"
-#include "core/reproduction.h"
 #include "crossval/comparison.h"
 #include "crossval/probe.h"
 #include "crossval/report.h"
+#include "io/exr.h"
+#include "io/reproduction.h"
 
 namespace dvrx::app {
 namespace {
@@ -35,17 +36,11 @@ struct CrossvalArgs {
     bool emptySkip = false; ///< --empty-skip: compare contributing segments only
 };
 
-/// Short names of the reciprocal pairs for --pair and for per-pair output files.
+/// Short names of the reciprocal pairs (the catalogue's pairName) for --pair and for per-pair
+/// output files; "A_vs_B" for an explicit --a/--b pair that is not reciprocal.
 std::string pairName(const std::string& a, const std::string& b) {
-    if (!crossval::isReciprocal(a, b))
-        return a + "_vs_" + b; // an explicit --a/--b pair that is not one of the three
-    if (a == "ray-face-data" || b == "ray-face-data")
-        return "face-data";
-    if (a == "ray-face-color" || b == "ray-face-color")
-        return "face-color";
-    if (a == "ray-regular-color" || b == "ray-regular-color")
-        return "regular-color";
-    return a + "_vs_" + b;
+    const AlgorithmInfo* x = findAlgorithm(a);
+    return x && x->reciprocal == b ? x->pairName : a + "_vs_" + b;
 }
 
 std::vector<std::pair<std::string, std::string>> selectPairs(const CrossvalArgs& args) {
@@ -61,7 +56,7 @@ std::vector<std::pair<std::string, std::string>> selectPairs(const CrossvalArgs&
     }
     std::vector<std::pair<std::string, std::string>> out;
     std::string names;
-    for (const auto& [a, b] : crossval::reciprocalPairs()) {
+    for (const auto& [a, b] : reciprocalPairs()) {
         const std::string n = pairName(a, b);
         names += (names.empty() ? "" : ", ") + n;
         if (args.pair.empty() || args.pair == n || args.pair == a || args.pair == b)
@@ -188,7 +183,7 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
         nlohmann::json pj = {
             {"a", a},
             {"b", b},
-            {"reciprocal", crossval::isReciprocal(a, b)},
+            {"reciprocal", isReciprocal(a, b)},
             {"compared", args.emptySkip ? "segments with alpha > 0" : "every segment"},
             {"pass", s.pass()},
             {"pixels", s.pixels},

@@ -6,11 +6,11 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
-#include "core/colormap.h"
-#include "core/generators.h"
 #include "core/metrics.h"
 #include "core/transfer_function.h"
-#include "core/volume_io.h"
+#include "io/colormap.h"
+#include "io/generators.h"
+#include "io/volume_io.h"
 
 namespace dvrx::app {
 
@@ -21,10 +21,17 @@ Command addListCommand(CLI::App& app, const GlobalOptions&) {
     return [json]() {
         nlohmann::json j;
         for (const auto& a : registry().all())
-            j["algorithms"].push_back({{"name", a.name},
-                                       {"traversal", a.traversal},
-                                       {"built", a.built()},
-                                       {"description", a.description}});
+            j["algorithms"].push_back(
+                {{"name", a.name},
+                 {"traversal", basisName(a.basis)},
+                 {"basis", basisName(a.basis)},
+                 {"segment_model", interpolationName(a.interpolation)},
+                 {"sampling", samplingName(a.sampling)},
+                 {"reciprocal",
+                  a.reciprocal.empty() ? nlohmann::json() : nlohmann::json(a.reciprocal)},
+                 {"takes_step", a.takesStep},
+                 {"built", a.built()},
+                 {"description", a.description}});
         for (const auto& gen : generatorList())
             j["generators"].push_back(
                 {{"name", gen.name},

@@ -14,9 +14,10 @@
 #include "apps/cli_common.h"
 #include "apps/commands.h"
 #include "core/error.h"
-#include "core/png_preview.h"
-#include "core/reproduction.h"
 #include "crossval/probe.h"
+#include "io/exr.h"
+#include "io/png_preview.h"
+#include "io/reproduction.h"
 
 namespace dvrx::app {
 namespace {

@@ -11,12 +11,13 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
-#include "core/colormap.h"
 #include "core/error.h"
-#include "core/png_preview.h"
 #include "core/progress.h"
-#include "core/reproduction.h"
 #include "crossval/report.h"
+#include "io/colormap.h"
+#include "io/exr.h"
+#include "io/png_preview.h"
+#include "io/reproduction.h"
 
 namespace dvrx::app {
 namespace {
@@ -77,7 +78,7 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
 
     Progress progress(algo.name, int64_t(scene.width) * scene.height, progressWanted(c));
     ro.progress = &progress;
-    RenderResult result = algo.render(scene, camera, ro);
+    RenderResult result = algo.render(scene.volume(), camera, ro);
     progress.done();
     std::vector<double> timed;
     if (args.repeat > 0) {
@@ -92,14 +93,14 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
         double warm = result.seconds;
         for (int w = 1; w < kMaxWarmUps && warm < kWarmUpSeconds; ++w) {
             result = RenderResult{};
-            result = algo.render(scene, camera, ro);
+            result = algo.render(scene.volume(), camera, ro);
             warm += result.seconds;
         }
         for (int r = 0; r < args.repeat; ++r) {
             // The previous image is released first, so that each render finds the freed memory
             // (core/allocator.h) as a renderer in a loop would, rather than two live images.
             result = RenderResult{};
-            result = algo.render(scene, camera, ro);
+            result = algo.render(scene.volume(), camera, ro);
             timed.push_back(result.seconds);
         }
         std::vector<double> sorted = timed; // timed_runs keep their order in --json

@@ -17,8 +17,9 @@
 #include "core/error.h"
 #include "core/layered_image.h"
 #include "core/progress.h"
-#include "core/reproduction.h"
 #include "crossval/stress.h"
+#include "io/exr.h"
+#include "io/reproduction.h"
 
 namespace dvrx::app {
 namespace {

@@ -10,7 +10,7 @@
 #include "apps/commands.h"
 #include "core/allocator.h"
 #include "core/error.h"
-#include "core/reproduction.h"
+#include "io/reproduction.h"
 
 int main(int argc, char** argv) {
     using namespace dvrx::app;

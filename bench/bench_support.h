@@ -12,10 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/camera.h"
-#include "core/generators.h"
 #include "core/grid.h"
-#include "core/scene.h"
 #include "core/transfer_function.h"
+#include "io/generators.h"
+#include "io/scene.h"
 
 namespace dvrx::bench {
 

@@ -17,8 +17,8 @@
 #include "bench/bench_support.h"
 #include "core/allocator.h"
 #include "core/camera.h"
-#include "core/scene.h"
-#include "core/volume_io.h"
+#include "io/scene.h"
+#include "io/volume_io.h"
 #include "projection/projector.h"
 #include "raycast/ray_caster.h"
 
@@ -40,15 +40,15 @@ void benchScene(const char* name, Scene& scene, int size, int runs) {
     RenderOptions o2 = o1;
     o2.threads = 2;
     projection::ProjectionOptions p;
-    p.model = projection::SegmentModel::FaceData;
+    p.model = SegmentModel::FaceData;
     std::vector<double> proj[2], ray[2], projUp, rayUp;
     for (int r = 0; r < runs; ++r) {
         for (int k = 0; k < 2; ++k)
-            proj[k].push_back(
-                timeIt(1, [&] { projection::renderProjection(scene, cam, k ? o2 : o1, p); }));
+            proj[k].push_back(timeIt(
+                1, [&] { projection::renderProjection(scene.volume(), cam, k ? o2 : o1, p); }));
         for (int k = 0; k < 2; ++k)
             ray[k].push_back(timeIt(1, [&] {
-                raycast::renderRayCaster(scene, cam, k ? o2 : o1, raycast::SegmentModel::FaceData);
+                raycast::renderRayCaster(scene.volume(), cam, k ? o2 : o1, SegmentModel::FaceData);
             }));
         projUp.push_back(proj[0].back() / proj[1].back());
         rayUp.push_back(ray[0].back() / ray[1].back());

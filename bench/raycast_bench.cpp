@@ -29,8 +29,8 @@
 #include "core/allocator.h"
 #include "core/camera.h"
 #include "core/error.h"
-#include "core/scene.h"
-#include "core/volume_io.h"
+#include "io/scene.h"
+#include "io/volume_io.h"
 #include "raycast/brick_map.h"
 #include "raycast/ray_caster.h"
 #include "raycast/ray_exact.h"
@@ -48,12 +48,12 @@ TransferFunction denseTf(double lo, double hi, double sigmaMax) {
                                         {hi, 1.0, 1.0, 0.9, sigmaMax}});
 }
 
-struct Volume {
+struct BenchVolume {
     std::string name;
     Scene scene;
 };
 
-bool loadShared(const std::filesystem::path& dir, const std::string& stem, Volume& out) {
+bool loadShared(const std::filesystem::path& dir, const std::string& stem, BenchVolume& out) {
     const std::filesystem::path file = dir / (stem + ".raw.gz");
     if (!std::filesystem::exists(file))
         return false;
@@ -169,10 +169,11 @@ int main(int argc, char** argv) {
         opt.step = 1.0;
         std::vector<double> t;
         for (int r = 0; r < runs; ++r)
-            t.push_back(timeIt(1, [&] { renderRayCaster(scene, camera, opt, models[m]); }));
+            t.push_back(
+                timeIt(1, [&] { renderRayCaster(scene.volume(), camera, opt, models[m]); }));
         RenderOptions counted = opt;
         counted.fullStats = true;
-        const RenderResult r = renderRayCaster(scene, camera, counted, models[m]);
+        const RenderResult r = renderRayCaster(scene.volume(), camera, counted, models[m]);
         std::printf("ray-%s smooth 64^3 %dx%d 1 thread: median %.4f s, min %.4f s; %.0f rays hit, "
                     "%.0f segments, %.0f cells skipped, %.0f Embree queries\n",
                     names[m], size, size, median(t), *std::min_element(t.begin(), t.end()),
@@ -185,19 +186,19 @@ int main(int argc, char** argv) {
                 "median of %d runs, --metrics none\n\n",
                 size, size, threads, runs);
 
-    std::vector<Volume> volumes;
+    std::vector<BenchVolume> volumes;
     volumes.push_back({"smooth 64^3", {}});
     volumes.back().scene.grid = smoothField(64);
     if (!quick) {
-        Volume v;
+        BenchVolume v;
         if (loadShared(data, "engine_256x256x128_uint8", v))
             volumes.push_back(std::move(v));
-        Volume w;
+        BenchVolume w;
         if (loadShared(data, "bonsai_256x256x256_uint8", w))
             volumes.push_back(std::move(w));
     }
 
-    for (Volume& vol : volumes) {
+    for (BenchVolume& vol : volumes) {
         Scene& scene = vol.scene;
         const auto [lo, hi] = scene.grid.valueRange();
         const double extent = glm::length(scene.grid.boundsUpper() - scene.grid.boundsLower());
@@ -231,7 +232,7 @@ int main(int argc, char** argv) {
         }
 
         auto render = [&](SegmentModel m, const RenderOptions& o) {
-            return timeIt(runs, [&] { renderRayCaster(scene, camera, o, m); });
+            return timeIt(runs, [&] { renderRayCaster(scene.volume(), camera, o, m); });
         };
         if (!sweepOnly) {
             // The algorithms side by side.
@@ -249,7 +250,7 @@ int main(int argc, char** argv) {
                 std::printf("| ray-regular-color | %.2f | %.4f | %.2f |\n", step, tc, tc / tFace);
             }
             if (scene.grid.cellCount() <= 64 * 64 * 64) {
-                const double t = timeIt(1, [&] { renderRayExact(scene, camera, opt); });
+                const double t = timeIt(1, [&] { renderRayExact(scene.volume(), camera, opt); });
                 std::printf("| ray-exact (1 run) | - | %.4f | %.2f |\n", t, t / tFace);
             }
             std::printf("\n");
@@ -265,8 +266,9 @@ int main(int argc, char** argv) {
                 o.threads = 1;
                 std::vector<double> one, two, up;
                 auto faceData = [&](const RenderOptions& x) {
-                    return timeIt(
-                        1, [&] { renderRayCaster(scene, camera, x, SegmentModel::FaceData); });
+                    return timeIt(1, [&] {
+                        renderRayCaster(scene.volume(), camera, x, SegmentModel::FaceData);
+                    });
                 };
                 for (int r = 0; r < runs; ++r) {
                     one.push_back(faceData(o));
@@ -291,10 +293,12 @@ int main(int argc, char** argv) {
                 BrickMap probe(sparse.grid);
                 probe.rebuild(sparse.tf);
                 const double fraction = double(probe.nonEmptyCount()) / double(probe.brickCount());
-                const double ts = timeIt(
-                    runs, [&] { renderRayCaster(sparse, camera, opt, SegmentModel::FaceData); });
-                const double td = timeIt(
-                    runs, [&] { renderRayCaster(dense, camera, opt, SegmentModel::FaceData); });
+                const double ts = timeIt(runs, [&] {
+                    renderRayCaster(sparse.volume(), camera, opt, SegmentModel::FaceData);
+                });
+                const double td = timeIt(runs, [&] {
+                    renderRayCaster(dense.volume(), camera, opt, SegmentModel::FaceData);
+                });
                 std::printf("sparse TF (%.1f%% of bricks non-empty) %.4f s vs dense TF %.4f s: "
                             "%.0f%% of the dense time\n",
                             100.0 * fraction, ts, td, 100.0 * ts / td);
@@ -306,7 +310,7 @@ int main(int argc, char** argv) {
         std::printf("brick size sweep (ray-face-data render s / TF rebuild ms):");
         for (int b : {2, 4, 8, 16, 32}) {
             const double t = timeIt(runs, [&] {
-                const RayCaster caster(scene, camera, opt, SegmentModel::FaceData, b);
+                const RayCaster caster(scene.volume(), camera, opt, SegmentModel::FaceData, b);
                 caster.render();
             });
             BrickMap map(scene.grid, b, threads);

@@ -52,7 +52,7 @@ int main() {
     opt.segmentVisitor = [&](const SegmentRecord& r) {
         all.push_back({r.segment.tOut - r.segment.tIn, r.segment.sIn, r.segment.sOut});
     };
-    renderRayCaster(scene, camera, opt, SegmentModel::FaceData);
+    renderRayCaster(scene.volume(), camera, opt, SegmentModel::FaceData);
     const TransferFunction& tf = scene.tf;
     std::vector<Input> visible;
     size_t multi = 0;

@@ -4,8 +4,6 @@
 #include <numbers>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "core/error.h"
 
 namespace dvrx {
@@ -155,24 +153,6 @@ bool Camera::screenPosition(glm::dvec3 world, double& sx, double& sy) const {
     sx = (glm::dot(q, m_r) / z / (m_tanHalf * aspect) + 1.0) * 0.5 * m_w;
     sy = (1.0 - glm::dot(q, m_u) / z / m_tanHalf) * 0.5 * m_h;
     return true;
-}
-
-nlohmann::json Camera::toJson() const {
-    nlohmann::json j;
-    j["projection"] = m_proj == Projection::Orthographic ? "orthographic" : "perspective";
-    j["eye"] = {m_eye.x, m_eye.y, m_eye.z};
-    j["center"] = {m_center.x, m_center.y, m_center.z};
-    j["up"] = {m_u.x, m_u.y, m_u.z};
-    if (m_proj == Projection::Orthographic)
-        j["width"] = m_viewW;
-    else
-        j["fov_y"] = m_fovY;
-    j["image"] = {m_w, m_h};
-    return j;
-}
-
-std::string Camera::describe() const {
-    return toJson().dump();
 }
 
 } // namespace dvrx

@@ -10,7 +10,6 @@
 #include <string>
 
 #include <glm/glm.hpp>
-#include <nlohmann/json_fwd.hpp>
 
 namespace dvrx {
 
@@ -69,10 +68,6 @@ public:
     double viewWidth() const { return m_viewW; }              ///< orthographic w
     double viewHeight() const { return m_viewW * m_h / m_w; } ///< orthographic h = w·H/W
     double fovYDeg() const { return m_fovY; }
-
-    /// Everything needed to reproduce the camera (for EXR headers and reports).
-    nlohmann::json toJson() const;
-    std::string describe() const;
 
 private:
     Projection m_proj = Projection::Orthographic;

@@ -1,12 +1,10 @@
 #pragma once
 /// \file layered_image.h
 /// A layered image: named float32 channels of one size ("R", "ncells", "a.R", "diff.A", ...)
-/// and string attributes that record how it was made. Written as one OpenEXR file (SPEC §7):
-/// float32 channels, ZIP compression, one string attribute per entry of `attributes`.
+/// and string attributes that record how it was made. io/exr.h writes and reads it as one
+/// OpenEXR file (SPEC §7).
 
 #include <deque>
-#include <filesystem>
-#include <functional>
 #include <map>
 #include <string>
 #include <utility>
@@ -48,22 +46,5 @@ private:
     std::deque<std::pair<std::string, std::vector<float>>> m_channels; ///< deque: stable references
     std::map<std::string, std::string> m_attributes;
 };
-
-/// Write as a single-part scanline OpenEXR file, float32, ZIP compression. Written to a
-/// temporary file in the same folder and renamed into place, so a failure leaves no partial
-/// output. Throws InputError (field "-o") when the folder does not exist or is not writable.
-void writeExr(const LayeredImage& image, const std::filesystem::path& path);
-
-/// Read every channel (as float) and every string attribute of an EXR file. Throws InputError
-/// naming the file when it is missing or not a valid EXR.
-LayeredImage readExr(const std::filesystem::path& path);
-
-/// Write an output file atomically: `write` is called with a temporary path in the same folder
-/// as `path` (`<path>.tmp-<pid>`), which is then renamed onto `path`. If `write` throws, the
-/// temporary file is removed and the exception propagates, so no partial output remains.
-/// Throws InputError (field "-o", value `path`) when the folder does not exist or the rename
-/// fails. Used by writeExr and the PNG writers; usable for any other output file.
-void writeFileAtomically(const std::filesystem::path& path,
-                         const std::function<void(const std::filesystem::path& tmp)>& write);
 
 } // namespace dvrx

@@ -7,12 +7,25 @@
 /// A segment of world length L is parametrised by its distance d ∈ [0, L] from the entry face.
 
 #include <array>
+#include <cstdint>
 
 #include <glm/glm.hpp>
 
 #include "core/transfer_function.h"
 
 namespace dvrx {
+
+/// How an algorithm approximates a segment's (C_k, α_k) (SPEC §4): the one enum both renderer
+/// families use. Reciprocal algorithms share their model and differ only in basis
+/// (core/algorithm.h), which is why they must give the same segments and colours.
+enum class SegmentModel : uint8_t {
+    Exact,        ///< ray-exact: the trilinear field along the ray (a cubic), adaptive float64
+    FaceData,     ///< data bilinear on the entry/exit faces, linear between, TF pre-integrated
+    FaceColor,    ///< colour and σ classified at the vertices, bilinear on faces, linear between
+    Regular,      ///< samples on the shared view-aligned planes; data trilinear, then classified
+    RegularColor, ///< samples on the shared planes; pre-classified colour and σ trilinear
+    Gouraud,      ///< (C, α) integrated at polygon vertices, Gouraud-interpolated on the screen
+};
 
 /// Opacity and premultiplied colour of a segment alone.
 struct SegmentColor {

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include <nlohmann/json.hpp>
-
 #include "core/error.h"
 
 namespace dvrx {
@@ -140,13 +138,6 @@ double TransferFunction::maxSigma(double lo, double hi) const {
         if (m_points[i].v >= lo && m_points[i].v <= hi)
             m = std::max(m, m_points[i].sigma);
     return m;
-}
-
-nlohmann::json TransferFunction::toJson() const {
-    nlohmann::json pts = nlohmann::json::array();
-    for (const auto& p : m_points)
-        pts.push_back({p.v, p.r, p.g, p.b, p.sigma});
-    return {{"points", pts}};
 }
 
 } // namespace dvrx

@@ -10,8 +10,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
-
 namespace dvrx {
 
 struct TfPoint {
@@ -85,8 +83,6 @@ public:
     /// value with σ > 0 or strictly above all of them (the transparent ends of the TF, where
     /// most empty cells' values fall). Asked once per segment by the face models.
     bool clearOver(double lo, double hi) const { return hi < m_clearBelow || lo > m_clearAbove; }
-
-    nlohmann::json toJson() const;
 
 private:
     explicit TransferFunction(std::vector<TfPoint> p);

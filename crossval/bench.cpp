@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "core/generators.h"
+#include "io/generators.h"
 
 namespace dvrx::crossval {
 
@@ -118,7 +118,7 @@ std::vector<BenchRecord> runBenchGroup(const AlgorithmInfo& algo, const Scene& s
 
     // Warm-up: caches, page faults of the output buffers, TBB's thread pool.
     for (const RenderOptions& o : options)
-        (void)algo.render(scene, camera, o);
+        (void)algo.render(scene.volume(), camera, o);
 
     // Interleaved: repetition r times every configuration once, so that a drift of the machine's
     // speed (shared hosts) falls on all of them alike — 1 → N thread ratios stay meaningful.
@@ -127,7 +127,7 @@ std::vector<BenchRecord> runBenchGroup(const AlgorithmInfo& algo, const Scene& s
     for (int r = 0; r < std::max(1, repeat); ++r)
         for (size_t i = 0; i < n; ++i) {
             const auto t0 = std::chrono::steady_clock::now();
-            last[i] = algo.render(scene, camera, options[i]);
+            last[i] = algo.render(scene.volume(), camera, options[i]);
             seconds[i].push_back(secondsSince(t0));
             double s = 0;
             bool any = false;
@@ -166,7 +166,7 @@ std::vector<BenchRecord> runBenchGroup(const AlgorithmInfo& algo, const Scene& s
             if (!metricRun.empty()) {
                 RenderOptions mo = options[i];
                 mo.metrics = metricRun;
-                const RenderResult m = algo.render(scene, camera, mo);
+                const RenderResult m = algo.render(scene.volume(), camera, mo);
                 for (const auto& [name, v] : imageError(*reference, m.image).maxAbs)
                     if (!rec.error.maxAbs.count(name))
                         rec.error.maxAbs[name] = v;
@@ -345,27 +345,16 @@ Scene convergenceScene(int cells, int width, int height) {
 
 double documentedOrder(const std::string& algorithm, const std::string& parameter,
                        std::string* where) {
-    auto say = [&](const char* w, double order) {
-        if (where)
-            *where = w;
-        return order;
-    };
-    if (parameter == "step") {
-        if (algorithm == "ray-regular")
-            return say("docs/segment_models.md, Order of regular sampling: 2", 2.0);
-        if (algorithm == "ray-regular-color")
-            return say("docs/segment_models.md (= ray-regular under a linear TF): 2", 2.0);
-        if (algorithm == "proj-texture")
-            return say("docs/projection.md (matches ray-regular-color): 2", 2.0);
-    } else if (parameter == "cell") {
-        if (algorithm == "ray-face-data" || algorithm == "proj-face-data")
-            return say("docs/segment_models.md chord error O(L^2); docs/benchmarks.md: 2", 2.0);
-        if (algorithm == "ray-face-color" || algorithm == "proj-face-color")
-            return say("docs/benchmarks.md (= face-data under a linear TF): 2", 2.0);
-        if (algorithm == "proj-gouraud")
-            return say("docs/benchmarks.md (screen-space interpolation of chords): 1", 1.0);
-    }
-    return say("none derived", kNotMeasured);
+    // The catalogue's documented orders (core/algorithm.h).
+    const AlgorithmInfo* a = findAlgorithm(algorithm);
+    ConvergenceOrder o;
+    if (a && parameter == "step")
+        o = a->orderInStep;
+    else if (a && parameter == "cell")
+        o = a->orderInCell;
+    if (where)
+        *where = o.where;
+    return o.order > 0 ? o.order : kNotMeasured;
 }
 
 std::vector<ConvergenceSeries>
@@ -381,7 +370,7 @@ runConvergence(const AlgorithmRegistry& registry, const Scene& scene,
     auto timed = [](const AlgorithmInfo& a, const Scene& s, const Camera& c, const RenderOptions& o,
                     double* seconds) {
         const auto t0 = std::chrono::steady_clock::now();
-        RenderResult r = a.render(s, c, o);
+        RenderResult r = a.render(s.volume(), c, o);
         *seconds = secondsSince(t0);
         return r;
     };
@@ -393,7 +382,7 @@ runConvergence(const AlgorithmRegistry& registry, const Scene& scene,
         s.width = options.width;
         s.height = options.height;
         const Camera cam = s.makeCamera();
-        const RenderResult ref = exact->render(s, cam, ro);
+        const RenderResult ref = exact->render(s.volume(), cam, ro);
         const glm::dvec3 sp = s.grid.spacing();
         const double unit = std::min({sp.x, sp.y, sp.z});
         for (const std::string& name : options.stepAlgorithms) {
@@ -440,7 +429,7 @@ runConvergence(const AlgorithmRegistry& registry, const Scene& scene,
             s.width = options.width;
             s.height = options.height;
             const Camera cam = s.makeCamera();
-            const RenderResult ref = exact->render(s, cam, ro);
+            const RenderResult ref = exact->render(s.volume(), cam, ro);
             const glm::dvec3 sp = s.grid.spacing();
             for (ConvergenceSeries& cs : series) {
                 double sec = 0;

@@ -15,7 +15,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "core/algorithm.h"
-#include "core/scene.h"
+#include "io/scene.h"
 
 namespace dvrx::crossval {
 

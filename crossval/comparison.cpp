@@ -21,7 +21,7 @@ const AlgorithmInfo& requireBuilt(const AlgorithmRegistry& registry, const std::
 
 /// Does this algorithm stream each pixel's segments front to back?
 bool streamsFrontToBack(const AlgorithmInfo& info, const RenderOptions& opt) {
-    return info.traversal == "ray" || !opt.backToFront;
+    return info.basis == Basis::Ray || !opt.backToFront;
 }
 
 AlgorithmRun runOne(const AlgorithmInfo& info, const Scene& scene, const Camera& camera,
@@ -36,7 +36,7 @@ AlgorithmRun runOne(const AlgorithmInfo& info, const Scene& scene, const Camera&
     RenderOptions opt = base;
     if (wantStream)
         opt.segmentVisitor = run.streams->visitor();
-    run.result = info.render(scene, camera, opt);
+    run.result = info.render(scene.volume(), camera, opt);
     run.streams->finish();
     return run;
 }
@@ -106,7 +106,7 @@ CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scen
         RenderOptions ro = request.options;
         ro.segmentVisitor = nullptr;
         ro.metrics = MetricSet::none();
-        out.reference = exact.render(scene, camera, ro);
+        out.reference = exact.render(scene.volume(), camera, ro);
         const LayeredImage& ref = out.reference->image;
         for (const char* role : {"a", "b"}) {
             std::vector<float>& err = out.layers.addChannel(std::string("err.") + role);

@@ -13,10 +13,10 @@
 #include "core/algorithm.h"
 #include "core/camera.h"
 #include "core/layered_image.h"
-#include "core/scene.h"
 #include "crossval/image_compare.h"
 #include "crossval/pair_metrics.h"
 #include "crossval/streams.h"
+#include "io/scene.h"
 
 namespace dvrx::crossval {
 

@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/layered_image.h"
+#include "io/exr.h"
 
 namespace dvrx::crossval {
 

@@ -8,22 +8,6 @@
 
 namespace dvrx::crossval {
 
-const std::vector<std::pair<std::string, std::string>>& reciprocalPairs() {
-    static const std::vector<std::pair<std::string, std::string>> pairs = {
-        {"ray-face-data", "proj-face-data"},
-        {"ray-face-color", "proj-face-color"},
-        {"ray-regular-color", "proj-texture"},
-    };
-    return pairs;
-}
-
-bool isReciprocal(const std::string& a, const std::string& b) {
-    for (const auto& [x, y] : reciprocalPairs())
-        if ((a == x && b == y) || (a == y && b == x))
-            return true;
-    return false;
-}
-
 void addPairLayers(LayeredImage& out, const LayeredImage& a, const LayeredImage& b,
                    const MetricSet& metrics) {
     DVRX_CHECK_EQ(a.width(), b.width());

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/algorithm.h"
 #include "core/layered_image.h"
 #include "core/metrics.h"
 #include "core/segment.h"
@@ -17,10 +18,8 @@
 
 namespace dvrx::crossval {
 
-/// The reciprocal pairs of SPEC §4, the cross-validation basis: {ray algorithm, projector}.
-const std::vector<std::pair<std::string, std::string>>& reciprocalPairs();
-/// True when {a, b} (either order) is one of reciprocalPairs().
-bool isReciprocal(const std::string& a, const std::string& b);
+// The reciprocal pairs (the cross-validation basis) come from the catalogue:
+// dvrx::reciprocalPairs() and dvrx::isReciprocal() in core/algorithm.h.
 
 /// Copy the images and metrics of both runs into `out` under the SPEC §7 names: a.R a.G a.B
 /// a.A, b.*, diff.* (a − b), and <metric>.a, <metric>.b, <metric>.diff for every metric in

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "crossval/streams.h"
+#include "io/exr.h"
 
 namespace dvrx::crossval {
 
@@ -53,7 +54,7 @@ PixelProbe probePixel(const AlgorithmRegistry& registry, const std::string& algo
         if (r.x == x && r.y == y && r.segment.tOut > r.segment.tIn)
             kept.push_back(r.segment);
     };
-    info.render(scene, camera, opt);
+    info.render(scene.volume(), camera, opt);
     std::stable_sort(kept.begin(), kept.end(),
                      [](const Segment& a, const Segment& b) { return a.tIn < b.tIn; });
     return makePixelProbe(scene.grid, algorithm, x, y, kept);
@@ -260,10 +261,10 @@ std::vector<float> probeCell(const AlgorithmRegistry& registry, const std::strin
     sr.probeCell = cell;
     sr.threshold = options.threshold;
     SegmentStreams streams(camera.imageWidth(), camera.imageHeight(), sr,
-                           info.traversal == "ray" || !options.backToFront);
+                           info.basis == Basis::Ray || !options.backToFront);
     RenderOptions opt = options;
     opt.segmentVisitor = streams.visitor();
-    info.render(scene, camera, opt);
+    info.render(scene.volume(), camera, opt);
     streams.finish();
     return streams.probeImage();
 }

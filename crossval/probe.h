@@ -16,8 +16,8 @@
 #include "core/camera.h"
 #include "core/grid.h"
 #include "core/layered_image.h"
-#include "core/scene.h"
 #include "core/segment.h"
+#include "io/scene.h"
 
 namespace dvrx::crossval {
 

@@ -12,8 +12,9 @@
 #include <string_view>
 
 #include "core/error.h"
-#include "core/png_preview.h"
 #include "crossval/surface.h"
+#include "io/exr.h"
+#include "io/png_preview.h"
 
 namespace dvrx::crossval {
 

@@ -6,11 +6,11 @@
 #include <numbers>
 
 #include "core/error.h"
-#include "core/generators.h"
 #include "core/progress.h"
 #include "core/ray_box.h"
 #include "crossval/comparison.h"
 #include "crossval/pair_metrics.h"
+#include "io/generators.h"
 
 namespace dvrx::crossval {
 
@@ -66,7 +66,7 @@ Scene stressScene(const std::string& name, Grid grid, TransferFunction tf, int w
     s.tf = std::move(tf);
     s.width = w;
     s.height = h;
-    s.threshold = threshold;
+    s.render.threshold = threshold;
     return s;
 }
 
@@ -611,7 +611,7 @@ std::vector<StressRow> runStressCase(const AlgorithmRegistry& registry, const St
     RenderOptions ro;
     ro.threads = options.threads;
     ro.metrics = MetricSet::all();
-    ro.threshold = c.scene.threshold;
+    ro.threshold = c.scene.render.threshold;
     ro.earlyExit = false; // as agreement renders: the whole ray, so the bounds need no ε
     const auto tick = [&] {
         if (options.progress)
@@ -619,11 +619,13 @@ std::vector<StressRow> runStressCase(const AlgorithmRegistry& registry, const St
     };
 
     // The reference, and the renders that belong to no pair.
-    const RenderResult exact = stressAlgorithm(registry, "ray-exact").render(c.scene, c.camera, ro);
+    const RenderResult exact =
+        stressAlgorithm(registry, "ray-exact").render(c.scene.volume(), c.camera, ro);
     tick();
     std::vector<std::pair<std::string, RenderResult>> others;
     for (const char* name : {"ray-regular", "proj-gouraud"}) {
-        others.emplace_back(name, stressAlgorithm(registry, name).render(c.scene, c.camera, ro));
+        others.emplace_back(name,
+                            stressAlgorithm(registry, name).render(c.scene.volume(), c.camera, ro));
         tick();
     }
     const auto exactRgba = stressRgba(exact.image);

@@ -19,7 +19,7 @@
 
 #include "core/algorithm.h"
 #include "core/camera.h"
-#include "core/scene.h"
+#include "io/scene.h"
 
 namespace dvrx {
 class Progress;

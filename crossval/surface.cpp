@@ -15,7 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "core/png_preview.h"
+#include "io/exr.h"
+#include "io/png_preview.h"
 
 namespace dvrx::crossval {
 

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <string>
 
-#include "core/colormap.h"
 #include "core/layered_image.h"
+#include "io/colormap.h"
 
 namespace dvrx::crossval {
 

@@ -13,7 +13,7 @@ target_link_options(dvrx_sanitizers INTERFACE -fsanitize=address,undefined)
 
 set(DVRX_FUZZ_TARGETS scene tf raw nrrd metaimage nifti vtk)
 add_library(dvrx_fuzz_support STATIC fuzz_support.cpp)
-target_link_libraries(dvrx_fuzz_support PUBLIC dvrx::core)
+target_link_libraries(dvrx_fuzz_support PUBLIC dvrx::io)
 foreach(t ${DVRX_FUZZ_TARGETS})
     add_executable(${t}_fuzz ${t}_fuzz.cpp)
     target_link_libraries(${t}_fuzz PRIVATE dvrx_fuzz_support)

@@ -15,7 +15,7 @@
 #include <string_view>
 #include <unistd.h>
 
-#include "core/volume_io.h"
+#include "io/volume_io.h"
 
 namespace dvrx::fuzz {
 

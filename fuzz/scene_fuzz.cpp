@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "core/scene.h"
 #include "fuzz/fuzz_support.h"
+#include "io/scene.h"
 
 namespace {
 
@@ -54,7 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         // What a parsed scene promises the renderers.
         const bool ok = s.width >= 1 && s.height >= 1 &&
                         int64_t(s.width) * s.height <= overrides.limits.maxPixels &&
-                        s.threshold > 0 && s.threshold <= 1 &&
+                        s.render.threshold > 0 && s.render.threshold <= 1 &&
                         s.grid.vertexCount() <= overrides.limits.maxVoxels &&
                         !s.tf.points().empty();
         if (!ok)

@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "core/scene.h"
 #include "core/transfer_function.h"
 #include "fuzz/fuzz_support.h"
+#include "io/scene.h"
 
 namespace {
 

@@ -5,23 +5,26 @@
 namespace dvrx::projection {
 
 void registerAlgorithms(AlgorithmRegistry& registry) {
-    for (SegmentModel m : {SegmentModel::Gouraud, SegmentModel::FaceData, SegmentModel::FaceColor,
-                           SegmentModel::Texture}) {
+    // Every cell-projection entry of the catalogue.
+    for (const AlgorithmInfo& a : algorithmCatalog()) {
+        if (a.basis != Basis::CellProjection)
+            continue;
+        const SegmentModel m = a.model;
         registry.provide(
-            modelName(m), [m](const Scene& scene, const Camera& camera, const RenderOptions& opt) {
+            a.name, [m](const Volume& volume, const Camera& camera, const RenderOptions& opt) {
                 ProjectionOptions p;
                 p.model = m;
                 p.order = opt.backToFront ? Order::BackToFront : Order::FrontToBack;
                 if (!opt.segmentVisitor)
-                    return renderProjection(scene, camera, opt, p);
-                // The projection basis streamed as SegmentRecords (SPEC §5): one
-                // per fragment, cell by cell in visibility order.
+                    return renderProjection(volume, camera, opt, p);
+                // The projection basis streamed as SegmentRecords (SPEC §5): one per fragment,
+                // cell by cell in visibility order.
                 const auto& visit = opt.segmentVisitor;
                 const FragmentVisitor forward = [&visit](const Fragment& f) {
                     visit(SegmentRecord{
                         f.x, f.y, Segment{f.cell, f.tIn, f.tOut, f.sIn, f.sOut, f.alpha, f.color}});
                 };
-                return renderProjection(scene, camera, opt, p, forward);
+                return renderProjection(volume, camera, opt, p, forward);
             });
     }
 }

@@ -150,7 +150,7 @@ public:
                     pr.tExit = chord.t1;
                     pr.eps = chord.eps;
                 }
-                if (pr.hit && ctx.popt.model == SegmentModel::Texture)
+                if (pr.hit && ctx.popt.model == SegmentModel::RegularColor)
                     pr.samples = RegularSamples(
                         ctx.step, glm::dot(world.origin - ctx.camera->eye(), ctx.camera->forward()),
                         glm::dot(world.dir, ctx.camera->forward()), pr.tEntry, pr.tExit);
@@ -374,9 +374,12 @@ private:
                     rec.p1 = out.sigma;
                     break;
                 }
-                case SegmentModel::Texture:
+                case SegmentModel::RegularColor:
                     seg = textureFragment(pr, cell, data, classified, tIn, tOut, rec);
                     break;
+                case SegmentModel::Exact:
+                case SegmentModel::Regular:
+                    break; // not the projector's (checked in renderProjection)
                 case SegmentModel::Gouraud:
                     seg = gouraudAt(fp, polys, vertexColor, polyCount, fi, bi, pc);
                     if (seg.tau < 0) {
@@ -493,7 +496,10 @@ private:
             return r.tIn + linearSigmaDepthAtOpacity(len, r.p0, r.p1, x);
         case SegmentModel::Gouraud:
             return constantSigmaDepth(r.tIn, r.tOut, r.alpha, x);
-        case SegmentModel::Texture: {
+        case SegmentModel::Exact:
+        case SegmentModel::Regular:
+            break; // not the projector's (checked in renderProjection)
+        case SegmentModel::RegularColor: {
             // Through the fragment's samples: each part has constant σ.
             const glm::ivec3 cell = m_ctx.grid->cellCoords(r.cell);
             const std::array<TfSample, 8> classified =
@@ -533,7 +539,7 @@ private:
             return;
         }
         const CellCrossing cc = countCellsBetween(*m_ctx.grid, pr.o, pr.d, t0, t1, pr.eps);
-        const bool texture = m_ctx.popt.model == SegmentModel::Texture;
+        const bool texture = m_ctx.popt.model == SegmentModel::RegularColor;
         SegmentMetricInput s;
         s.alpha = 0;
         s.vMin = kInf;
@@ -562,7 +568,7 @@ private:
         s.vMin = r.vMin;
         s.vMax = r.vMax;
         s.samples =
-            m_ctx.popt.model == SegmentModel::Texture ? r.samples : (st.fedCells == 0 ? 2 : 1);
+            m_ctx.popt.model == SegmentModel::RegularColor ? r.samples : (st.fedCells == 0 ? 2 : 1);
         st.metrics.addSegment(s, aBefore, [&](double x) { return depthAt(pr, r, x); });
         ++st.fedCells;
     }
@@ -654,28 +660,20 @@ std::string vec3(glm::dvec3 v) {
 } // namespace
 
 const char* modelName(SegmentModel m) {
-    switch (m) {
-    case SegmentModel::Gouraud:
-        return "proj-gouraud";
-    case SegmentModel::FaceData:
-        return "proj-face-data";
-    case SegmentModel::FaceColor:
-        return "proj-face-color";
-    case SegmentModel::Texture:
-        return "proj-texture";
-    }
-    return "?";
+    const AlgorithmInfo* a = findAlgorithm(Basis::CellProjection, m);
+    return a ? a->name.c_str() : "?";
 }
 
-RenderResult renderProjection(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+RenderResult renderProjection(const Volume& volume, const Camera& camera, const RenderOptions& opt,
                               const ProjectionOptions& popt, const FragmentVisitor& visitor) {
     const auto start = std::chrono::steady_clock::now();
-    const Grid& grid = scene.grid;
+    DVRX_CHECK(projectorModel(popt.model));
+    const Grid& grid = volume.grid;
     const int width = camera.imageWidth(), height = camera.imageHeight();
 
     Context ctx(camera, grid.origin());
     ctx.grid = &grid;
-    ctx.tf = &scene.tf;
+    ctx.tf = &volume.tf;
     ctx.camera = &camera;
     ctx.popt = popt;
     ctx.popt.tileSize = std::max(1, popt.tileSize);
@@ -743,7 +741,7 @@ RenderResult renderProjection(const Scene& scene, const Camera& camera, const Re
                     vmin = std::min(vmin, v);
                     vmax = std::max(vmax, v);
                 }
-        ctx.brickTransparent[size_t(id)] = scene.tf.transparentOver(vmin, vmax) ? 1 : 0;
+        ctx.brickTransparent[size_t(id)] = volume.tf.transparentOver(vmin, vmax) ? 1 : 0;
         glm::dvec2 smin(kInf), smax(-kInf);
         for (int n = 0; n < 8; ++n) {
             const glm::dvec2 p =
@@ -789,7 +787,7 @@ RenderResult renderProjection(const Scene& scene, const Camera& camera, const Re
     result.stats["holes"] = double(holes.load());
     if (popt.model == SegmentModel::Gouraud)
         result.stats["gouraud_fallback"] = double(fallback.load());
-    if (popt.model == SegmentModel::Texture)
+    if (popt.model == SegmentModel::RegularColor)
         result.stats["step"] = ctx.step;
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

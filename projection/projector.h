@@ -19,20 +19,20 @@
 #include <glm/glm.hpp>
 
 #include "core/algorithm.h"
-#include "core/scene.h"
+#include "core/volume.h"
 #include "projection/visibility_order.h"
 
 namespace dvrx::projection {
 
 /// How a fragment's (C_k, α_k) is computed (SPEC §4).
-enum class SegmentModel {
-    Gouraud,  ///< proj-gouraud: data integral at the polygon vertices, interpolated in screen
-    FaceData, ///< proj-face-data: data bilinear on front/back face, TF integrated (pre-integration)
-    FaceColor, ///< proj-face-color: colour/σ classified at vertices, bilinear on faces
-    Texture,   ///< proj-texture: samples on the planes (x − eye)·f = m·h, colour trilinear
-};
+/// The projector renders the face, regular-colour (proj-texture) and Gouraud models of
+/// core/segment_models.h.
+inline bool projectorModel(SegmentModel m) {
+    return m == SegmentModel::FaceData || m == SegmentModel::FaceColor ||
+           m == SegmentModel::RegularColor || m == SegmentModel::Gouraud;
+}
 
-/// The algorithm name of a model ("proj-face-data", ...).
+/// The --algo name of a cell-projection model ("proj-face-data", ...), from the catalogue.
 const char* modelName(SegmentModel m);
 
 struct ProjectionOptions {
@@ -58,14 +58,14 @@ struct Fragment {
 /// the order of the contract above).
 using FragmentVisitor = std::function<void(const Fragment&)>;
 
-/// Render `scene` through `camera`. RenderResult holds R,G,B,A and the requested metric
+/// Render `volume` through `camera`. RenderResult holds R,G,B,A and the requested metric
 /// channels (row y = 0 on top, index y·W + x) and stats: "cells_projected",
 /// "cells_skipped", "fragments", "fragments_dropped" (shorter than the tie tolerance),
 /// "overlaps" (a fragment starting before the previous one ended: must be 0), "holes" (a gap
 /// in a pixel's fragments not explained by skipped cells: must be 0).
 /// Throws InputError("", "camera", ...) for a perspective eye that does not see the whole
 /// volume in front of it (an eye inside the volume or beside it).
-RenderResult renderProjection(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+RenderResult renderProjection(const Volume& volume, const Camera& camera, const RenderOptions& opt,
                               const ProjectionOptions& popt, const FragmentVisitor& visitor = {});
 
 } // namespace dvrx::projection

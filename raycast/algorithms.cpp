@@ -6,14 +6,21 @@
 namespace dvrx::raycast {
 
 void registerAlgorithms(AlgorithmRegistry& registry) {
-    registry.provide("ray-exact", renderRayExact);
-    for (SegmentModel model : {SegmentModel::FaceData, SegmentModel::FaceColor,
-                               SegmentModel::Regular, SegmentModel::RegularColor})
+    // Every ray-order entry of the catalogue: ray-exact has its own tracer, the other models
+    // are the ray caster's.
+    for (const AlgorithmInfo& a : algorithmCatalog()) {
+        if (a.basis != Basis::Ray)
+            continue;
+        if (a.model == SegmentModel::Exact) {
+            registry.provide(a.name, renderRayExact);
+            continue;
+        }
+        const SegmentModel model = a.model;
         registry.provide(
-            std::string(algorithmName(model)),
-            [model](const Scene& scene, const Camera& camera, const RenderOptions& opt) {
-                return renderRayCaster(scene, camera, opt, model);
+            a.name, [model](const Volume& volume, const Camera& camera, const RenderOptions& opt) {
+                return renderRayCaster(volume, camera, opt, model);
             });
+    }
 }
 
 } // namespace dvrx::raycast

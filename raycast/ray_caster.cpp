@@ -23,33 +23,23 @@
 namespace dvrx::raycast {
 
 std::string_view algorithmName(SegmentModel model) {
-    switch (model) {
-    case SegmentModel::FaceData:
-        return "ray-face-data";
-    case SegmentModel::FaceColor:
-        return "ray-face-color";
-    case SegmentModel::Regular:
-        return "ray-regular";
-    case SegmentModel::RegularColor:
-        return "ray-regular-color";
-    }
-    return "?";
+    const AlgorithmInfo* a = findAlgorithm(Basis::Ray, model);
+    return a ? std::string_view(a->name) : std::string_view("?");
 }
 
-RayCaster::RayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+RayCaster::RayCaster(const Volume& volume, const Camera& camera, const RenderOptions& opt,
                      SegmentModel model, int brickCells)
-    : m_scene(scene), m_camera(camera), m_opt(opt), m_model(model), m_box(scene.grid) {
-    m_step = opt.step > 0.0 ? opt.step : defaultRegularStep(scene.grid);
+    : m_volume(volume), m_camera(camera), m_opt(opt), m_model(model), m_box(volume.grid) {
+    m_step = opt.step > 0.0 ? opt.step : defaultRegularStep(volume.grid);
     m_measure = !opt.metrics.empty();
     m_needValues = opt.metrics.contains(Metric::VMin) || opt.metrics.contains(Metric::VMax);
-    if (opt.traversal == "embree-faces") {
-        m_faces = std::make_unique<FaceMesh>(scene.grid);
+    DVRX_CHECK(rayCasterModel(model));
+    if (opt.traversal == RayTraversal::EmbreeFaces) {
+        m_faces = std::make_unique<FaceMesh>(volume.grid);
         m_faceMs = m_faces->buildMs();
-    } else if (!opt.traversal.empty() && opt.traversal != "cell-walk") {
-        throw InputError("", "--traversal", opt.traversal, "expected cell-walk or embree-faces");
     } else if (opt.emptySpaceSkipping) {
-        m_bricks = std::make_unique<BrickMap>(scene.grid, brickCells, opt.threads);
-        m_bvhMs = m_bricks->rebuild(scene.tf, opt.threads);
+        m_bricks = std::make_unique<BrickMap>(volume.grid, brickCells, opt.threads);
+        m_bvhMs = m_bricks->rebuild(volume.tf, opt.threads);
     }
 }
 
@@ -60,14 +50,14 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
                                  std::vector<WalkStep>* steps) const {
     if (samplesDirectly() && !segments && !steps)
         return traceSamples(ray);
-    const glm::dvec3 o = ray.origin - m_scene.grid.origin();
+    const glm::dvec3 o = ray.origin - m_volume.grid.origin();
     const bool measured = m_measure || segments || steps;
     if (m_faces) {
-        FaceMeshWalk walk(*m_faces, m_scene.grid, o, ray.dir, scratch.faces);
+        FaceMeshWalk walk(*m_faces, m_volume.grid, o, ray.dir, scratch.faces);
         return measured ? traceWith<true>(walk, ray, scratch, segments, steps)
                         : traceWith<false>(walk, ray, scratch, nullptr, nullptr);
     }
-    CellWalk walk(m_scene.grid, m_box, o, ray.dir, m_bricks.get());
+    CellWalk walk(m_volume.grid, m_box, o, ray.dir, m_bricks.get());
     if (m_model == SegmentModel::FaceData && !measured && !countsSkipped()) {
         walk.setCounting(false);
         return traceDataImage(walk);
@@ -82,8 +72,8 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
 
 CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     CasterRayResult out;
-    const Grid& grid = m_scene.grid;
-    const TransferFunction& tf = m_scene.tf;
+    const Grid& grid = m_volume.grid;
+    const TransferFunction& tf = m_volume.tf;
     const glm::dvec3 o = ray.origin - grid.origin();
     const glm::dvec3 d = ray.dir;
     // The walk's clip and tie tolerance, so that the same rays hit.
@@ -149,11 +139,11 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
     if (!walk.hit())
         return out;
     out.hit = true;
-    const Grid& grid = m_scene.grid;
+    const Grid& grid = m_volume.grid;
     // The segments go to a DataSegmentBatch and are composited in order once it is full: the
     // same results as traceWith's one at a time (bit for bit), with their series interleaved.
     // The walk may run up to kCapacity − 1 cells past an early exit; those are not composited.
-    DataSegmentBatch batch(m_scene.tf);
+    DataSegmentBatch batch(m_volume.tf);
     std::array<double, DataSegmentBatch::kCapacity> tOut{};
     auto composite = [&] {
         batch.finish();
@@ -200,7 +190,7 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
 std::vector<uint8_t> RayCaster::coverage() const {
     if (!m_bricks || countsSkipped() || m_faces || m_opt.segmentVisitor)
         return {};
-    const Grid& grid = m_scene.grid;
+    const Grid& grid = m_volume.grid;
     const int width = m_camera.imageWidth(), height = m_camera.imageHeight();
     const glm::ivec3 cells = grid.cellDims();
     const std::vector<uint32_t>& bricks = m_bricks->nonEmptyBricks();
@@ -265,8 +255,8 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     if (!walk.hit())
         return out;
     out.hit = true;
-    const Grid& grid = m_scene.grid;
-    const TransferFunction& tf = m_scene.tf;
+    const Grid& grid = m_volume.grid;
+    const TransferFunction& tf = m_volume.tf;
     MetricAccumulator acc(m_opt.threshold);
     acc.beginRay(walk.tEntry());
     const bool regular = m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor;
@@ -361,6 +351,9 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             in.vMax = std::max(sIn, sOut);
             break;
         }
+        case SegmentModel::Exact:
+        case SegmentModel::Gouraud:
+            break; // not the ray caster's (checked in the constructor)
         case SegmentModel::Regular:
         case SegmentModel::RegularColor: {
             // The samples whose point lies in [tIn, tOut) (the last cell takes the rest).
@@ -477,7 +470,7 @@ RenderResult RayCaster::render() const {
                 if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x)]) {
                     // Meets no non-empty brick: transparent, only the hit is counted.
                     RayChord chord;
-                    r.hit = m_box.clip(ray.origin - m_scene.grid.origin(), ray.dir, chord);
+                    r.hit = m_box.clip(ray.origin - m_volume.grid.origin(), ray.dir, chord);
                 } else {
                     r = trace(ray, scratch, m_opt.segmentVisitor ? &raySegments : nullptr);
                 }
@@ -532,10 +525,10 @@ RenderResult RayCaster::render() const {
     return result;
 }
 
-RenderResult renderRayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+RenderResult renderRayCaster(const Volume& volume, const Camera& camera, const RenderOptions& opt,
                              SegmentModel model) {
     const auto start = std::chrono::steady_clock::now();
-    const RayCaster caster(scene, camera, opt, model);
+    const RayCaster caster(volume, camera, opt, model);
     RenderResult r = caster.render();
     // Wall time includes the brick map / face mesh build.
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -13,16 +13,21 @@
 
 #include "core/algorithm.h"
 #include "core/metrics.h"
-#include "core/scene.h"
 #include "core/segment.h"
+#include "core/volume.h"
 #include "raycast/cell_walk.h"
 #include "raycast/face_mesh.h"
 
 namespace dvrx::raycast {
 
-enum class SegmentModel : uint8_t { FaceData, FaceColor, Regular, RegularColor };
+/// The ray caster renders the face and regular models of core/segment_models.h (ray-exact has
+/// its own tracer, raycast/ray_exact.h).
+inline bool rayCasterModel(SegmentModel m) {
+    return m == SegmentModel::FaceData || m == SegmentModel::FaceColor ||
+           m == SegmentModel::Regular || m == SegmentModel::RegularColor;
+}
 
-/// The --algo name of a model ("ray-face-data", ...).
+/// The --algo name of a ray-order model ("ray-face-data", ...), from the catalogue.
 std::string_view algorithmName(SegmentModel model);
 
 // Early termination: dvrx::kOpaqueEpsilon (core/algorithm.h), shared with the projector.
@@ -53,10 +58,10 @@ class RayCaster {
 public:
     /// Builds the brick map (skipping on) or the face mesh (`traversal == "embree-faces"`,
     /// which throws InputError above kFaceMeshMaxCells cells or for an unknown traversal).
-    /// Keeps references to scene and camera, which must outlive it.
+    /// Keeps references to the volume's grid and TF and to the camera, which must outlive it.
     /// `brickCells`: brick edge for skipping (0: defaultBrickCells, the measured choice; the
     /// benchmark sweeps it).
-    RayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+    RayCaster(const Volume& volume, const Camera& camera, const RenderOptions& opt,
               SegmentModel model, int brickCells = 0);
     ~RayCaster();
 
@@ -104,7 +109,7 @@ private:
     CasterRayResult traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
                               std::vector<Segment>* segments, std::vector<WalkStep>* steps) const;
 
-    const Scene& m_scene;
+    const Volume m_volume;
     const Camera& m_camera;
     RenderOptions m_opt;
     SegmentModel m_model;
@@ -118,7 +123,7 @@ private:
 };
 
 /// Render with one of the four models (the registry's entry points).
-RenderResult renderRayCaster(const Scene& scene, const Camera& camera, const RenderOptions& opt,
+RenderResult renderRayCaster(const Volume& volume, const Camera& camera, const RenderOptions& opt,
                              SegmentModel model);
 
 } // namespace dvrx::raycast

@@ -12,7 +12,7 @@
 
 namespace dvrx::raycast {
 
-RenderResult renderRayExact(const Scene& scene, const Camera& camera, const RenderOptions& opt) {
+RenderResult renderRayExact(const Volume& volume, const Camera& camera, const RenderOptions& opt) {
     const auto start = std::chrono::steady_clock::now();
     const int width = camera.imageWidth(), height = camera.imageHeight();
 
@@ -21,7 +21,7 @@ RenderResult renderRayExact(const Scene& scene, const Camera& camera, const Rend
     result.image = LayeredImage(width, height);
     const RenderImageWriter output(result.image, opt.metrics);
 
-    const ExactSegmentIntegrator integrator(scene.tf);
+    const ExactSegmentIntegrator integrator(volume.tf);
     ExactRayOptions rayOpt;
     rayOpt.threshold = opt.threshold;
     rayOpt.measureMetrics = !opt.metrics.empty();
@@ -41,7 +41,7 @@ RenderResult renderRayExact(const Scene& scene, const Camera& camera, const Rend
             for (int x = tile.x0; x < tile.x1; ++x) {
                 raySegments.clear();
                 const ExactRayResult r = traceExactRay(
-                    scene.grid, integrator, camera.pixelRay(x, y), rayOpt, scratch, keep);
+                    volume.grid, integrator, camera.pixelRay(x, y), rayOpt, scratch, keep);
                 if (keep)
                     for (const Segment& s : raySegments)
                         opt.segmentVisitor(SegmentRecord{x, y, s});

@@ -9,12 +9,12 @@
 /// with the exact penetration depth. See docs/ray_exact.md.
 
 #include "core/algorithm.h"
-#include "core/scene.h"
+#include "core/volume.h"
 
 namespace dvrx::raycast {
 
-/// Render `scene` through `camera` with ray-exact. TBB-parallel over 16×16 tiles; the result
+/// Render `volume` through `camera` with ray-exact. TBB-parallel over 16×16 tiles; the result
 /// does not depend on the thread count.
-RenderResult renderRayExact(const Scene& scene, const Camera& camera, const RenderOptions& opt);
+RenderResult renderRayExact(const Volume& volume, const Camera& camera, const RenderOptions& opt);
 
 } // namespace dvrx::raycast

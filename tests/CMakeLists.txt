@@ -1,14 +1,34 @@
 # One Catch2 binary per part: tests/<part>_<feature>_test.cpp → dvrx_<part>_tests.
+# Each binary links only its part and what lies below it (docs/architecture.md), so a test
+# cannot reach past the layering either: raycast and projection tests get io/ for scenes;
+# renderers/ tests (the ones that need both renderers: reciprocity, footprints against
+# ray-exact's walk) and everything above get the registry of built algorithms.
 # Tests that read ../shared/data get its path from DVRX_SHARED_DATA (skipped when absent).
 set(DVRX_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real volumes")
-foreach(part core raycast projection crossval apps)
+set(DVRX_TEST_LIBS_core dvrx::core)
+set(DVRX_TEST_LIBS_io dvrx::io)
+set(DVRX_TEST_LIBS_raycast dvrx::raycast dvrx::io)
+set(DVRX_TEST_LIBS_projection dvrx::projection dvrx::io)
+set(DVRX_TEST_LIBS_renderers dvrx::renderers dvrx::io)
+set(DVRX_TEST_LIBS_crossval dvrx::crossval dvrx::renderers)
+set(DVRX_TEST_LIBS_apps dvrx::crossval dvrx::renderers)
+set(DVRX_TEST_HELPERS_core test_support.cpp)
+set(DVRX_TEST_HELPERS_io test_support.cpp test_scene.cpp)
+set(DVRX_TEST_HELPERS_raycast ${DVRX_TEST_HELPERS_io})
+set(DVRX_TEST_HELPERS_projection ${DVRX_TEST_HELPERS_io})
+set(DVRX_TEST_HELPERS_renderers ${DVRX_TEST_HELPERS_io} test_registry.cpp)
+set(DVRX_TEST_HELPERS_crossval ${DVRX_TEST_HELPERS_renderers})
+set(DVRX_TEST_HELPERS_apps ${DVRX_TEST_HELPERS_renderers})
+foreach(part core io raycast projection renderers crossval apps)
     file(GLOB part_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}_*_test.cpp)
     if(NOT part_tests)
         continue()
     endif()
-    add_executable(dvrx_${part}_tests ${part_tests} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
-    target_link_libraries(dvrx_${part}_tests PRIVATE dvrx::core dvrx::raycast dvrx::projection
-                          dvrx::crossval Catch2::Catch2WithMain dvrx_options dvrx_glue_options)
+    list(TRANSFORM DVRX_TEST_HELPERS_${part} PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/
+         OUTPUT_VARIABLE helpers)
+    add_executable(dvrx_${part}_tests ${part_tests} ${helpers})
+    target_link_libraries(dvrx_${part}_tests PRIVATE ${DVRX_TEST_LIBS_${part}}
+                          Catch2::Catch2WithMain dvrx_options dvrx_glue_options)
     target_compile_definitions(dvrx_${part}_tests PRIVATE
         DVRX_SHARED_DATA="${DVRX_SHARED_DATA}"
         DVRX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

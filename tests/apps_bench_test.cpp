@@ -12,6 +12,7 @@
 #include "crossval/bench_plot.h"
 #include "projection/algorithms.h"
 #include "raycast/algorithms.h"
+#include "tests/test_registry.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;

@@ -12,7 +12,8 @@
 #include <tiny_gltf.h>
 
 #include "core/layered_image.h"
-#include "core/volume_io.h"
+#include "io/exr.h"
+#include "io/volume_io.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/layered_image.h"
+#include "io/exr.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;

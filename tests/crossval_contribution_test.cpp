@@ -8,8 +8,8 @@
 
 #include <tiny_gltf.h>
 
-#include "core/volume_io.h"
 #include "crossval/contribution.h"
+#include "io/volume_io.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;

@@ -9,13 +9,14 @@
 #include <nlohmann/json.hpp>
 
 #include "core/algorithm.h"
-#include "core/scene.h"
 #include "crossval/comparison.h"
 #include "crossval/pair_metrics.h"
 #include "crossval/probe.h"
 #include "crossval/streams.h"
+#include "io/scene.h"
 #include "projection/algorithms.h"
 #include "raycast/algorithms.h"
+#include "tests/test_registry.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;

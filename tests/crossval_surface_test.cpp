@@ -18,9 +18,9 @@
 #include <stb/stb_image.h>
 #include <tiny_gltf.h>
 
-#include "core/colormap.h"
 #include "core/error.h"
 #include "crossval/surface.h"
+#include "io/colormap.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;

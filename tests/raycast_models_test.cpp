@@ -10,9 +10,10 @@
 #include <vector>
 
 #include "core/camera.h"
-#include "core/scene.h"
+#include "io/scene.h"
 #include "raycast/ray_caster.h"
 #include "raycast/ray_exact.h"
+#include "tests/test_scene.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;
@@ -108,8 +109,9 @@ TEST_CASE("ray-face-data equals ray-exact on a ramp with a linear TF", "[raycast
         RenderOptions opt;
         opt.threads = 2;
         opt.threshold = 0.3;
-        const RenderResult exact = renderRayExact(scene, camera, opt);
-        const RenderResult fd = renderRayCaster(scene, camera, opt, SegmentModel::FaceData);
+        const RenderResult exact = renderRayExact(scene.volume(), camera, opt);
+        const RenderResult fd =
+            renderRayCaster(scene.volume(), camera, opt, SegmentModel::FaceData);
         const double err = maxRgbaDiff(exact, fd);
         INFO("max |dRGBA| = " << err);
         CHECK(err <= 1e-6);
@@ -137,8 +139,8 @@ TEST_CASE("ray-face-color equals ray-face-data where the TF is linear and σ is 
                           scene.grid.boundsUpper(), 20, 20);
     RenderOptions opt;
     opt.threads = 1;
-    const RenderResult a = renderRayCaster(scene, camera, opt, SegmentModel::FaceData);
-    const RenderResult b = renderRayCaster(scene, camera, opt, SegmentModel::FaceColor);
+    const RenderResult a = renderRayCaster(scene.volume(), camera, opt, SegmentModel::FaceData);
+    const RenderResult b = renderRayCaster(scene.volume(), camera, opt, SegmentModel::FaceColor);
     CHECK(maxRgbaDiff(a, b) <= 1e-6);
     requireSameChannels(a, b, {"ncells"});
 }
@@ -158,12 +160,12 @@ TEST_CASE("ray-regular converges to ray-exact at order 2", "[raycast][models][or
     RenderOptions opt;
     opt.threads = 2;
     opt.metrics = MetricSet::none();
-    const RenderResult exact = renderRayExact(scene, camera, opt);
+    const RenderResult exact = renderRayExact(scene.volume(), camera, opt);
     for (SegmentModel model : {SegmentModel::Regular, SegmentModel::RegularColor}) {
         std::vector<double> logH, logE;
         for (double h : {0.8, 0.4, 0.2, 0.1, 0.05}) {
             opt.step = h;
-            const RenderResult r = renderRayCaster(scene, camera, opt, model);
+            const RenderResult r = renderRayCaster(scene.volume(), camera, opt, model);
             const double e = rmsRgbaDiff(exact, r);
             logH.push_back(std::log(h));
             logE.push_back(std::log(e));
@@ -200,8 +202,8 @@ TEST_CASE("empty-space skipping changes neither colour nor metrics, and visits f
             on.metrics = MetricSet::parse(metrics);
             RenderOptions off = on;
             off.emptySpaceSkipping = false;
-            const RenderResult a = renderRayCaster(scene, camera, on, model);
-            const RenderResult b = renderRayCaster(scene, camera, off, model);
+            const RenderResult a = renderRayCaster(scene.volume(), camera, on, model);
+            const RenderResult b = renderRayCaster(scene.volume(), camera, off, model);
             CHECK(maxRgbaDiff(a, b) <= 1e-6);
             requireSameChannels(a, b, metricChannels(on.metrics));
             CHECK(a.stats.at("cells_visited") < b.stats.at("cells_visited"));
@@ -229,8 +231,8 @@ TEST_CASE("early termination changes RGBA by at most epsilon and metrics not at 
         on.threshold = 0.5;
         RenderOptions off = on;
         off.earlyExit = false;
-        const RenderResult a = renderRayCaster(scene, camera, on, model);
-        const RenderResult b = renderRayCaster(scene, camera, off, model);
+        const RenderResult a = renderRayCaster(scene.volume(), camera, on, model);
+        const RenderResult b = renderRayCaster(scene.volume(), camera, off, model);
         // ε, plus the float32 rounding of the stored image (2^-23 near A = 1).
         CHECK(maxRgbaDiff(a, b) <= kOpaqueEpsilon + 0x1p-23);
         requireSameChannels(a, b, metricChannels(on.metrics));
@@ -266,9 +268,9 @@ TEST_CASE("image-only ray-face-data stops early at the same segment as the walke
         for (int brick : {2, 4}) { // the default for this grid, and the one for larger grids
             INFO("bricks " << brick);
             const RenderResult a =
-                RayCaster(scene, camera, image, SegmentModel::FaceData, brick).render();
+                RayCaster(scene.volume(), camera, image, SegmentModel::FaceData, brick).render();
             const RenderResult b =
-                RayCaster(scene, camera, counted, SegmentModel::FaceData, brick).render();
+                RayCaster(scene.volume(), camera, counted, SegmentModel::FaceData, brick).render();
             CHECK(a.stats.at("brick_size") == brick);
             CHECK(maxRgbaDiff(a, b) <= 1e-6);
             CHECK(a.stats.at("rays_terminated_early") == b.stats.at("rays_terminated_early"));
@@ -298,8 +300,8 @@ TEST_CASE("one thread and several threads give bit-identical images", "[raycast]
         one.threads = 1;
         RenderOptions many = one;
         many.threads = 2;
-        const RenderResult a = renderRayCaster(scene, camera, one, model);
-        const RenderResult b = renderRayCaster(scene, camera, many, model);
+        const RenderResult a = renderRayCaster(scene.volume(), camera, one, model);
+        const RenderResult b = renderRayCaster(scene.volume(), camera, many, model);
         requireSameChannels(a, b, renderChannelNames(one.metrics));
     }
 }
@@ -346,9 +348,9 @@ TEST_CASE("image-only renders (direct sampling, empty starts skipped) equal the 
                 imageOnly.metrics = MetricSet::none();
                 RenderOptions walked = imageOnly;
                 walked.fullStats = true; // --stats: the walk with its exact counters
-                const RenderResult a = renderRayCaster(scene, v.camera, measured, model);
-                const RenderResult b = renderRayCaster(scene, v.camera, imageOnly, model);
-                const RenderResult w = renderRayCaster(scene, v.camera, walked, model);
+                const RenderResult a = renderRayCaster(scene.volume(), v.camera, measured, model);
+                const RenderResult b = renderRayCaster(scene.volume(), v.camera, imageOnly, model);
+                const RenderResult w = renderRayCaster(scene.volume(), v.camera, walked, model);
                 CHECK(maxRgbaDiff(a, b) <= 1e-6);
                 CHECK(maxRgbaDiff(w, b) <= 1e-6);
                 CHECK(b.stats.at("rays_hit") == a.stats.at("rays_hit"));

@@ -14,11 +14,12 @@
 
 #include "core/camera.h"
 #include "core/progress.h"
-#include "core/scene.h"
+#include "io/scene.h"
 #include "raycast/exact_polynomial.h"
 #include "raycast/exact_trace.h"
 #include "raycast/exact_walk.h"
 #include "raycast/ray_exact.h"
+#include "tests/test_scene.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;
@@ -112,7 +113,7 @@ void checkImage(const Scene& s, const Camera& cam,
     RenderOptions opt;
     opt.threads = 2;
     opt.metrics = MetricSet::none();
-    const RenderResult res = renderRayExact(s, cam, opt);
+    const RenderResult res = renderRayExact(s.volume(), cam, opt);
     const auto& img = res.image;
     REQUIRE(img.channelNames() == std::vector<std::string>{"R", "G", "B", "A"});
     double worst = 0.0;
@@ -588,7 +589,7 @@ TEST_CASE("ray-exact: render output, stats and metric channels", "[raycast]") {
     opt.metrics = MetricSet::parse("ncells,first,pdepth");
     Progress progress("test", 24 * 20, false);
     opt.progress = &progress;
-    const RenderResult res = renderRayExact(s, cam, opt);
+    const RenderResult res = renderRayExact(s.volume(), cam, opt);
     CHECK(res.image.channelNames() ==
           std::vector<std::string>{"R", "G", "B", "A", "ncells", "pdepth", "first"});
     CHECK(res.image.width() == 24);
@@ -648,9 +649,9 @@ TEST_CASE("ray-exact: 1 thread and 2 threads give bit-identical images", "[rayca
     RenderOptions opt;
     opt.threshold = 0.3;
     opt.threads = 1;
-    const RenderResult a = renderRayExact(s, cam, opt);
+    const RenderResult a = renderRayExact(s.volume(), cam, opt);
     opt.threads = 2;
-    const RenderResult b = renderRayExact(s, cam, opt);
+    const RenderResult b = renderRayExact(s.volume(), cam, opt);
     REQUIRE(a.image.channelNames() == b.image.channelNames());
     CHECK(a.image.channelNames().size() == 4 + kMetricCount);
     for (const auto& name : a.image.channelNames()) {

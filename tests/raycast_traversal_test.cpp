@@ -14,10 +14,11 @@
 #include "core/camera.h"
 #include "core/cell_count.h"
 #include "core/error.h"
-#include "core/scene.h"
+#include "io/scene.h"
 #include "raycast/cell_walk.h"
 #include "raycast/exact_trace.h"
 #include "raycast/ray_caster.h"
+#include "tests/test_scene.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;
@@ -91,9 +92,9 @@ TEST_CASE("cell walk and embree-faces give identical segment lists, equal to ray
                                                 scene.grid.boundsUpper(), 16, 16);
         RenderOptions walkOpt = noSkip();
         RenderOptions faceOpt = noSkip();
-        faceOpt.traversal = "embree-faces";
-        const RayCaster walk(scene, camera, walkOpt, SegmentModel::FaceData);
-        const RayCaster faces(scene, camera, faceOpt, SegmentModel::FaceData);
+        faceOpt.traversal = RayTraversal::EmbreeFaces;
+        const RayCaster walk(scene.volume(), camera, walkOpt, SegmentModel::FaceData);
+        const RayCaster faces(scene.volume(), camera, faceOpt, SegmentModel::FaceData);
         const ExactSegmentIntegrator integrator(scene.tf);
         ExactScratch exactScratch;
         ExactRayOptions exactOpt;
@@ -148,10 +149,10 @@ TEST_CASE("ties: rays on faces, edges and vertices take the cells on the + side"
     for (const Case& k : cases) {
         const Camera camera =
             Camera::fromExplicit(Projection::Orthographic, k.view, k.width, k.height);
-        const RayCaster walk(scene, camera, noSkip(), SegmentModel::FaceData);
+        const RayCaster walk(scene.volume(), camera, noSkip(), SegmentModel::FaceData);
         RenderOptions faceOpt = noSkip();
-        faceOpt.traversal = "embree-faces";
-        const RayCaster faces(scene, camera, faceOpt, SegmentModel::FaceData);
+        faceOpt.traversal = RayTraversal::EmbreeFaces;
+        const RayCaster faces(scene.volume(), camera, faceOpt, SegmentModel::FaceData);
         for (int y = 0; y < k.height; ++y)
             for (int x = 0; x < k.width; ++x) {
                 INFO(k.name << " pixel " << x << "," << y);
@@ -197,8 +198,8 @@ TEST_CASE("gaps over empty bricks keep the contract and count their cells exactl
         RenderOptions skipOpt = noSkip();
         skipOpt.emptySpaceSkipping = true;
         skipOpt.metrics = MetricSet::parse("ncells,vdist");
-        const RayCaster skipping(scene, camera, skipOpt, SegmentModel::FaceData, brick);
-        const RayCaster dense(scene, camera, noSkip(), SegmentModel::FaceData);
+        const RayCaster skipping(scene.volume(), camera, skipOpt, SegmentModel::FaceData, brick);
+        const RayCaster dense(scene.volume(), camera, noSkip(), SegmentModel::FaceData);
         REQUIRE(skipping.bricks() != nullptr);
         CHECK(skipping.bricks()->brickCells() == brick);
         CHECK(skipping.bricks()->nonEmptyCount() < skipping.bricks()->brickCount());
@@ -240,15 +241,16 @@ TEST_CASE("embree-faces refuses large volumes with a clear message", "[raycast][
                   greyTf(1.0), 8, 8);
     const Camera camera = scene.makeCamera();
     RenderOptions opt = noSkip();
-    opt.traversal = "embree-faces";
+    opt.traversal = RayTraversal::EmbreeFaces;
     try {
-        RayCaster caster(scene, camera, opt, SegmentModel::FaceData);
+        RayCaster caster(scene.volume(), camera, opt, SegmentModel::FaceData);
         FAIL("no error");
     } catch (const InputError& e) {
         CHECK(e.field() == "--traversal");
         CHECK(e.value() == "embree-faces");
         CHECK(e.reason().find("small volumes") != std::string::npos);
     }
-    opt.traversal = "sideways";
-    CHECK_THROWS_AS(RayCaster(scene, camera, opt, SegmentModel::FaceData), InputError);
+    // An unknown --traversal never reaches the caster: it is not a RayTraversal.
+    CHECK(!parseRayTraversal("sideways"));
+    CHECK(parseRayTraversal("embree-faces") == RayTraversal::EmbreeFaces);
 }

@@ -1,7 +1,5 @@
 #include "tests/test_support.h"
 
-#include "apps/built_algorithms.h"
-
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
@@ -64,10 +62,6 @@ CommandResult runDvrx(const std::string& args) {
     return r;
 }
 
-const AlgorithmRegistry& testRegistry() {
-    return app::builtAlgorithms(); // the dvrx command's registry
-}
-
 Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,
               const std::function<double(int, int, int)>& fn) {
     std::vector<float> v(size_t(dims.x) * dims.y * dims.z);
@@ -77,15 +71,6 @@ Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,
                 v[size_t(i) + size_t(dims.x) * (size_t(j) + size_t(dims.y) * k)] =
                     float(fn(i, j, k));
     return Grid(dims, spacing, origin, std::move(v));
-}
-
-Scene makeScene(Grid grid, TransferFunction tf, int w, int h) {
-    Scene s;
-    s.grid = std::move(grid);
-    s.tf = std::move(tf);
-    s.width = w;
-    s.height = h;
-    return s;
 }
 
 } // namespace dvrx::test

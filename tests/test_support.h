@@ -1,14 +1,13 @@
 #pragma once
-// Helpers shared by the tests: paths to the repo, the shared data and the built binary, a
-// scratch folder, and running the dvrx binary.
+// Helpers shared by the tests of every part: paths to the repo, the shared data and the built
+// binary, a scratch folder, running the dvrx binary, grids from a function. Links dvrx::core
+// only; test_scene.h (io and above) and test_registry.h (renderers and above) add the rest.
 
 #include <filesystem>
 #include <functional>
 #include <string>
 
-#include "core/algorithm.h"
 #include "core/grid.h"
-#include "core/scene.h"
 #include "core/transfer_function.h"
 
 namespace dvrx::test {
@@ -32,13 +31,7 @@ CommandResult runDvrx(const std::string& args);
 void writeText(const std::filesystem::path& p, const std::string& text);
 std::string readText(const std::filesystem::path& p);
 
-/// Every built algorithm (the ray caster's and the projector's), registered once.
-const AlgorithmRegistry& testRegistry();
-
 /// A grid whose vertex (i,j,k) holds fn(i, j, k).
 Grid makeGrid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin,
               const std::function<double(int, int, int)>& fn);
-/// A scene of grid, TF and a w×h image, everything else at its default.
-Scene makeScene(Grid grid, TransferFunction tf, int w, int h);
-
 } // namespace dvrx::test

@@ -1,0 +1,28 @@
+#include "io/core_json.h"
+
+namespace dvrx {
+
+nlohmann::json toJson(const Camera& camera) {
+    nlohmann::json j;
+    const bool ortho = camera.projection() == Projection::Orthographic;
+    const glm::dvec3 eye = camera.eye(), center = camera.center(), up = camera.up();
+    j["projection"] = ortho ? "orthographic" : "perspective";
+    j["eye"] = {eye.x, eye.y, eye.z};
+    j["center"] = {center.x, center.y, center.z};
+    j["up"] = {up.x, up.y, up.z};
+    if (ortho)
+        j["width"] = camera.viewWidth();
+    else
+        j["fov_y"] = camera.fovYDeg();
+    j["image"] = {camera.imageWidth(), camera.imageHeight()};
+    return j;
+}
+
+nlohmann::json toJson(const TransferFunction& tf) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (const auto& p : tf.points())
+        pts.push_back({p.v, p.r, p.g, p.b, p.sigma});
+    return {{"points", pts}};
+}
+
+} // namespace dvrx

@@ -1,0 +1,70 @@
+#pragma once
+/// \file scene.h
+/// Scenes (SPEC §9): a JSON file naming the volume, TF, camera, image size, threshold and the
+/// default pair to compare. The schema is documented in scenes/README.md; unknown keys are
+/// rejected with the key's name. Paths inside a scene are relative to the scene file.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "core/algorithm.h"
+#include "core/camera.h"
+#include "core/grid.h"
+#include "core/transfer_function.h"
+#include "core/volume.h"
+#include "io/volume_io.h"
+
+namespace dvrx {
+
+struct CameraSpec {
+    Projection projection = Projection::Orthographic;
+    std::variant<OrbitView, ExplicitView> view = OrbitView{};
+};
+
+/// Command-line options that override the scene (SPEC §9 last bullet).
+struct SceneOverrides {
+    std::optional<int> width, height;
+    std::optional<OrbitView> view; ///< --view AZ,EL[,ROLL]: switches to the orbit form
+    std::optional<double> threshold;
+    std::optional<double> step; ///< --step H (world units, > 0)
+    std::optional<Projection> projection;
+    std::optional<double> nanAs;
+    ResourceLimits limits;
+};
+
+struct Scene {
+    std::filesystem::path path; ///< the scene file ("" for a scene built in code)
+    std::string name;           ///< file stem or the "name" key
+    nlohmann::json json;        ///< the scene as written, after overrides (for reproduction)
+    Grid grid;
+    TransferFunction tf;
+    CameraSpec camera;
+    int width = 256, height = 256;
+    std::string compareA = "proj-gouraud", compareB = "ray-face-data";
+    /// The scene's "threshold" and "step" (SPEC §9), after the command line's overrides: the one
+    /// place they live. Every run's RenderOptions start from these (threads, metrics and the
+    /// other run settings are the front end's).
+    RenderOptions render;
+
+    /// The camera of §3 for this scene's grid and image size.
+    Camera makeCamera() const;
+    /// What the renderers read: the grid and the TF (a view into this scene).
+    Volume volume() const { return {grid, tf}; }
+};
+
+/// Parse and validate a scene file and load its volume. Throws InputError naming the scene
+/// file (or the volume file), the field and the value.
+Scene loadScene(const std::filesystem::path& path, const SceneOverrides& overrides = {});
+
+/// The same from JSON text already in memory; `path` is used for messages and relative paths.
+Scene parseScene(const nlohmann::json& json, const std::filesystem::path& path,
+                 const SceneOverrides& overrides = {});
+
+/// Check a threshold (SPEC §10: must lie in (0, 1]); throws InputError with `field`.
+void validateThreshold(double t, const std::string& file, const std::string& field);
+
+} // namespace dvrx
