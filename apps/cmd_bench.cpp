@@ -18,11 +18,11 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
+#include "bench/bench.h"
+#include "bench/bench_plot.h"
 #include "core/error.h"
 #include "core/layered_image.h"
 #include "core/progress.h"
-#include "crossval/bench.h"
-#include "crossval/bench_plot.h"
 #include "io/generators.h"
 #include "io/reproduction.h"
 
@@ -30,8 +30,8 @@ namespace dvrx::app {
 namespace {
 
 namespace fs = std::filesystem;
-using crossval::BenchConfig;
-using crossval::BenchRecord;
+using bench::BenchConfig;
+using bench::BenchRecord;
 
 struct BenchArgs {
     std::string scenePath;
@@ -214,28 +214,28 @@ std::string markdownTable(const std::vector<BenchRecord>& recs, const std::strin
 
 /// Error against time, one series per algorithm (steps connected), peers hollow, the front.
 std::string errorTimePlot(const std::vector<BenchRecord>& recs, const std::string& title) {
-    crossval::PlotSpec spec;
+    bench::PlotSpec spec;
     spec.title = title;
     spec.xLabel = "median wall time per frame (s)";
     spec.yLabel = "RMS error of RGBA against ray-exact";
     spec.logX = spec.logY = true;
     std::vector<std::string> order;
-    std::map<std::string, crossval::PlotSeries> byName;
+    std::map<std::string, bench::PlotSeries> byName;
     std::vector<double> t, e;
-    std::vector<crossval::PlotPoint> all;
+    std::vector<bench::PlotPoint> all;
     for (const BenchRecord& r : recs) {
         if (!r.hasError || r.error.rmsRgba <= 0)
             continue;
         const std::string name = r.source == "dvrx" ? r.config.algorithm : r.source;
         if (!byName.count(name)) {
             order.push_back(name);
-            crossval::PlotSeries s;
+            bench::PlotSeries s;
             s.name = name;
             s.connect = true;
             s.hollow = r.source != "dvrx";
             byName[name] = s;
         }
-        crossval::PlotPoint p{r.time.median, r.error.rmsRgba, ""};
+        bench::PlotPoint p{r.time.median, r.error.rmsRgba, ""};
         const double step = std::isfinite(r.stepUsed) ? r.stepUsed : r.config.step;
         if (step > 0)
             p.label = "h=" + fmtNum(step, "%.3g");
@@ -246,19 +246,18 @@ std::string errorTimePlot(const std::vector<BenchRecord>& recs, const std::strin
         all.push_back(p);
     }
     for (auto& [name, s] : byName)
-        std::sort(
-            s.points.begin(), s.points.end(),
-            [](const crossval::PlotPoint& a, const crossval::PlotPoint& b) { return a.x < b.x; });
+        std::sort(s.points.begin(), s.points.end(),
+                  [](const bench::PlotPoint& a, const bench::PlotPoint& b) { return a.x < b.x; });
     for (const std::string& n : order)
         spec.series.push_back(byName[n]);
-    for (size_t i : crossval::paretoFront(t, e))
+    for (size_t i : bench::paretoFront(t, e))
         spec.front.push_back(all[i]);
-    return crossval::renderSvgPlot(spec);
+    return bench::renderSvgPlot(spec);
 }
 
 /// Speed-up over the smallest thread count, per algorithm, with the ideal line.
 std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string& title) {
-    crossval::PlotSpec spec;
+    bench::PlotSpec spec;
     spec.title = title;
     spec.xLabel = "threads";
     spec.yLabel = "speed-up over the fewest threads (median times)";
@@ -282,14 +281,14 @@ std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string&
         const auto& m = times[k];
         if (!m.count(tmin))
             continue;
-        crossval::PlotSeries s;
+        bench::PlotSeries s;
         s.name = k;
         s.connect = true;
         for (const auto& [th, sec] : m)
             s.points.push_back({double(th), m.at(tmin) / sec, fmtNum(m.at(tmin) / sec, "%.2fx")});
         spec.series.push_back(s);
     }
-    crossval::PlotSeries ideal;
+    bench::PlotSeries ideal;
     ideal.name = "ideal (linear)";
     ideal.connect = true;
     ideal.dashed = true;
@@ -297,7 +296,7 @@ std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string&
     ideal.color = "#888888";
     ideal.points = {{double(tmin), 1.0, ""}, {double(tmax), double(tmax) / tmin, ""}};
     spec.series.push_back(ideal);
-    return crossval::renderSvgPlot(spec);
+    return bench::renderSvgPlot(spec);
 }
 
 /// The grid of the scene's analytic generator resampled with `cells` cells per axis over the
@@ -325,7 +324,7 @@ std::function<Scene(int)> generatorRefinement(const Scene& scene) {
 }
 
 int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
-    crossval::ConvergenceOptions opt;
+    bench::ConvergenceOptions opt;
     const auto [w, h] = parseSize(args.convSize, "--conv-size");
     opt.width = w;
     opt.height = h;
@@ -334,8 +333,8 @@ int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
     Scene scene;
     std::function<Scene(int)> grid;
     if (args.scenePath.empty()) {
-        scene = crossval::convergenceScene(16, w, h);
-        grid = [w = w, h = h](int cells) { return crossval::convergenceScene(cells, w, h); };
+        scene = bench::convergenceScene(16, w, h);
+        grid = [w = w, h = h](int cells) { return bench::convergenceScene(cells, w, h); };
     } else {
         SceneOverrides ov;
         ov.limits.maxVoxels = args.maxVoxels;
@@ -344,8 +343,8 @@ int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
     }
     Progress progress("convergence", int64_t(opt.stepAlgorithms.size() + opt.cells.size()),
                       !args.json && !args.quiet);
-    const auto series = crossval::runConvergence(registry(), scene, grid, opt,
-                                                 [&](const std::string&) { progress.add(1); });
+    const auto series = bench::runConvergence(registry(), scene, grid, opt,
+                                              [&](const std::string&) { progress.add(1); });
     progress.done();
 
     // CSV, JSON, table, plot.
@@ -375,21 +374,21 @@ int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
     writeFile(dir / "convergence.csv", csv.str());
     writeFile(dir / "convergence.json", j.dump(2) + "\n");
 
-    crossval::PlotSpec spec;
+    bench::PlotSpec spec;
     spec.title = "Convergence to ray-exact (" +
                  (scene.name.empty() ? std::string("analytic") : scene.name) + ")";
     spec.xLabel = "step or cell size h (world units)";
     spec.yLabel = "RMS error of RGBA against ray-exact";
     spec.logX = spec.logY = true;
     for (const auto& s : series) {
-        crossval::PlotSeries ps;
+        bench::PlotSeries ps;
         ps.name = s.algorithm + " (" + s.parameter + ", p=" + fmtNum(s.fit.slope, "%.2f") + ")";
         ps.connect = true;
         for (size_t i = 0; i < s.h.size(); ++i)
             ps.points.push_back({s.h[i], s.error[i], ""});
         spec.series.push_back(ps);
     }
-    writeFile(dir / "convergence.svg", crossval::renderSvgPlot(spec));
+    writeFile(dir / "convergence.svg", bench::renderSvgPlot(spec));
     {
         std::ostringstream md;
         md << "| algorithm | refined | h range | documented order | observed order | R² | points "
@@ -502,7 +501,7 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
     std::vector<Job> jobs;
     for (const auto& [w, h] : sizes)
         for (const AlgorithmInfo* a : algos) {
-            if (crossval::usesStep(a->name) && !steps.empty())
+            if (bench::usesStep(a->name) && !steps.empty())
                 for (double s : steps)
                     jobs.push_back({a, s, w, h});
             else
@@ -541,9 +540,9 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
                 labels.push_back({job.algo->name, job.step, w, h, th, viewLabel});
             }
             const bool isReference = job.algo->name == "ray-exact";
-            for (BenchRecord& r : crossval::runBenchGroup(
-                     *job.algo, scene, camera, group, args.repeat,
-                     isReference ? nullptr : &reference.image, errorMetrics, labels)) {
+            for (BenchRecord& r : bench::runBenchGroup(*job.algo, scene, camera, group, args.repeat,
+                                                       isReference ? nullptr : &reference.image,
+                                                       errorMetrics, labels)) {
                 if (isReference)
                     r.hasError = true; // the reference itself: error 0 by definition
                 records.push_back(std::move(r));
@@ -561,15 +560,15 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
                         h,
                         p.value("threads", 0),
                         viewLabel};
-            r.time = crossval::summarizeTimes(p.value("seconds", std::vector<double>{}));
+            r.time = bench::summarizeTimes(p.value("seconds", std::vector<double>{}));
             r.raysPerSecond =
-                r.time.median > 0 ? double(w) * h / r.time.median : crossval::kNotMeasured;
+                r.time.median > 0 ? double(w) * h / r.time.median : bench::kNotMeasured;
             if (p.contains("setup_seconds") && p["setup_seconds"].is_number())
                 r.setupMs = 1000.0 * p["setup_seconds"].get<double>();
             fs::path img = p.value("image", std::string());
             if (img.is_relative())
                 img = fs::path(args.peers).parent_path() / img;
-            r.error = crossval::imageError(reference.image, readPeerImage(img, w, h));
+            r.error = bench::imageError(reference.image, readPeerImage(img, w, h));
             r.hasError = true;
             records.push_back(std::move(r));
         }
@@ -577,7 +576,7 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
     progress.done();
 
     // Outputs.
-    writeFile(dir / "bench.csv", crossval::benchCsv(records));
+    writeFile(dir / "bench.csv", bench::benchCsv(records));
     nlohmann::json j = {
         {"scene", base.path.string()},
         {"scene_name", base.name},
@@ -591,7 +590,7 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
         {"dvrx_version", dvrxVersion()},
         {"records", nlohmann::json::array()}};
     for (const BenchRecord& r : records)
-        j["records"].push_back(crossval::benchJson(r));
+        j["records"].push_back(bench::benchJson(r));
     writeFile(dir / "bench.json", j.dump(2) + "\n");
     std::vector<std::string> plots;
     const std::string title = args.title.empty() ? base.name : args.title;

@@ -19,11 +19,13 @@
 #include "crossval/comparison.h"
 #include "crossval/contribution.h"
 #include "crossval/probe.h"
-#include "crossval/report.h"
-#include "crossval/surface.h"
 #include "io/exr.h"
 #include "io/png_preview.h"
 #include "io/reproduction.h"
+#include "report/mesh_glb.h"
+#include "report/probe_plot.h"
+#include "report/report.h"
+#include "report/surface.h"
 
 namespace dvrx::app {
 namespace {
@@ -184,7 +186,7 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
             if (args.iso) {
                 const auto mesh = crossval::isosurface(vol, *args.iso);
                 const auto glb = base.string() + ".iso.glb";
-                crossval::writeMeshGlb(mesh, glb, run->name + " contribution = " + fmt(*args.iso));
+                report::writeMeshGlb(mesh, glb, run->name + " contribution = " + fmt(*args.iso));
                 wrote(glb);
                 j["isosurface"][run->name] = {{"file", glb},
                                               {"triangles", mesh.indices.size() / 3}};
@@ -196,20 +198,20 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
         // The sculpted surfaces (SPEC §7) of each algorithm, when the metrics needed are there.
         if (img.find("pdepth.a") && img.find("ncells.a") && img.find("reached.a")) {
             for (const char* role : {"a", "b"}) {
-                crossval::SurfaceOptions so;
+                report::SurfaceOptions so;
                 so.depthChannel = std::string("pdepth.") + role;
                 so.colorChannel = std::string("ncells.") + role;
                 so.maskChannel = std::string("reached.") + role;
                 const auto stem = dir / (std::string("sculpted.") + role);
-                crossval::writeSculptedVrml(img, so, stem.string() + ".wrl");
+                report::writeSculptedVrml(img, so, stem.string() + ".wrl");
                 wrote(stem.string() + ".wrl");
-                crossval::writeSculptedGlb(img, so, stem.string() + ".glb");
+                report::writeSculptedGlb(img, so, stem.string() + ".glb");
                 wrote(stem.string() + ".glb");
             }
         }
         // The probes that explain the difference: the segment lists of one pixel (by default
         // the one where |ΔA| is largest) and, when asked, one cell's contribution image.
-        crossval::ReportInput in;
+        report::ReportInput in;
         RenderOptions probeOptions = req.options;
         probeOptions.progress = nullptr;
         if (!probeXY)
@@ -225,8 +227,7 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
                 crossval::probePixel(registry(), req.b, scene, camera, probeOptions, x, y)};
             const auto svg = dir / "probe.pixel.svg";
             const std::string where = "(" + std::to_string(x) + "," + std::to_string(y) + ")";
-            crossval::writePixelProbeSvg(probes, req.a + " vs " + req.b + " at pixel " + where,
-                                         svg);
+            report::writePixelProbeSvg(probes, req.a + " vs " + req.b + " at pixel " + where, svg);
             wrote(svg);
             in.extras.emplace_back(svg, "Pixel probe " + where +
                                             (args.pixel.empty() ? " (largest |ΔA|)" : "") +
@@ -256,7 +257,7 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
         in.title = req.a + " vs " + req.b + " on " + scene.name;
         in.command = img.attributes()["dvrx:command"];
         in.scene = scene.json;
-        crossval::writeReport(dir, in);
+        report::writeReport(dir, in);
         wrote(dir / "index.html");
     }
     partial.release();

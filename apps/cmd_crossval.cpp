@@ -17,9 +17,10 @@
 #include "core/progress.h"
 #include "crossval/comparison.h"
 #include "crossval/probe.h"
-#include "crossval/report.h"
 #include "io/exr.h"
 #include "io/reproduction.h"
+#include "report/probe_plot.h"
+#include "report/report.h"
 
 namespace dvrx::app {
 namespace {
@@ -240,7 +241,7 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
             addRunAttributes(img, "a", a, r.a.options, r.a.result);
             addRunAttributes(img, "b", b, r.b.options, r.b.result);
             addCommandAttribute(img, g.argc, g.argv);
-            crossval::ReportInput in;
+            report::ReportInput in;
             in.layers = &img;
             in.summary = pj;
             in.summary["layers"] = nlohmann::json::array();
@@ -262,13 +263,13 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
                     crossval::probePixel(registry(), b, scene, camera, po, px, py)};
                 const auto svg = dir / "probe.pixel.svg";
                 const std::string where = "(" + std::to_string(px) + "," + std::to_string(py) + ")";
-                crossval::writePixelProbeSvg(probes, a + " vs " + b + " at pixel " + where, svg);
+                report::writePixelProbeSvg(probes, a + " vs " + b + " at pixel " + where, svg);
                 in.extras.emplace_back(svg, "Pixel probe " + where +
                                                 ", the worst disagreement: data value, α_k and A "
                                                 "along the ray");
                 in.summary["probe_pixel"] = crossval::pixelProbeJson(probes, 1e-9);
             }
-            crossval::writeReport(dir, in);
+            report::writeReport(dir, in);
             pairPages.push_back({name, a + " vs " + b, s.pass()});
             written.push_back((dir / "index.html").string());
         }

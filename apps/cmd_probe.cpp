@@ -18,6 +18,7 @@
 #include "io/exr.h"
 #include "io/png_preview.h"
 #include "io/reproduction.h"
+#include "report/probe_plot.h"
 
 namespace dvrx::app {
 namespace {
@@ -80,10 +81,10 @@ int runPixelProbe(const ProbeArgs& args, const GlobalOptions&) {
         written.push_back(json.string());
     }
     if (!svg.empty()) {
-        crossval::writePixelProbeSvg(probes,
-                                     a + " vs " + b + " at pixel (" + std::to_string(x) + "," +
-                                         std::to_string(y) + ") of " + scene.name,
-                                     svg);
+        report::writePixelProbeSvg(probes,
+                                   a + " vs " + b + " at pixel (" + std::to_string(x) + "," +
+                                       std::to_string(y) + ") of " + scene.name,
+                                   svg);
         partial.add(svg);
         written.push_back(svg.string());
     }

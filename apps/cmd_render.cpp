@@ -13,11 +13,11 @@
 #include "apps/commands.h"
 #include "core/error.h"
 #include "core/progress.h"
-#include "crossval/report.h"
 #include "io/colormap.h"
 #include "io/exr.h"
 #include "io/png_preview.h"
 #include "io/reproduction.h"
+#include "report/report.h"
 
 namespace dvrx::app {
 namespace {
@@ -145,14 +145,14 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
                         {"outputs", written}};
     if (!args.reportDir.empty()) {
         // The report of one render: the image, every metric map, the run and its attributes.
-        crossval::ReportInput in;
+        report::ReportInput in;
         in.layers = &img;
         in.summary = j;
         in.title = algo.name + " on " + scene.name;
         in.command = img.attributes()["dvrx:command"];
         in.scene = scene.json;
         const auto page = std::filesystem::path(args.reportDir) / "index.html";
-        crossval::writeReport(args.reportDir, in);
+        report::writeReport(args.reportDir, in);
         written.push_back(page.string());
         j["outputs"] = written;
     }

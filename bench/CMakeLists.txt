@@ -1,11 +1,22 @@
-# Benchmarks: each bench/<name>_bench.cpp becomes build/bench/dvrx_<name>_bench. They are run
-# by hand or by `make bench`, never by ctest (timings are not tests).
-file(GLOB DVRX_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
-foreach(src ${DVRX_BENCHES})
-    get_filename_component(name ${src} NAME_WE)
-    add_executable(dvrx_${name} ${src})
-    set_target_properties(dvrx_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
-    target_link_libraries(dvrx_${name} PRIVATE dvrx::renderers
-                          dvrx::crossval dvrx_options)
-    target_compile_definitions(dvrx_${name} PRIVATE DVRX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endforeach()
+# dvrx::bench — the benchmark library: timed runs of an algorithm (warm-up, interleaved thread
+# counts, medians), errors against ray-exact, convergence series and fits, Pareto fronts, CSV and
+# JSON rows, SVG plots. `dvrx bench` and the programs below use it.
+add_library(dvrx_bench STATIC bench.cpp bench_plot.cpp)
+dvrx_precompile(dvrx_bench)
+add_library(dvrx::bench ALIAS dvrx_bench)
+target_link_libraries(dvrx_bench PUBLIC dvrx::crossval PRIVATE dvrx_options)
+
+# Benchmark programs: each bench/<name>_bench.cpp becomes build/bench/dvrx_<name>_bench. They are
+# run by hand or by `make bench`, never by ctest (timings are not tests). They time the release
+# build only; sanitizer builds skip them (CI time).
+if(NOT DVRX_SANITIZE AND NOT DVRX_TSAN AND NOT DVRX_FUZZ)
+    file(GLOB DVRX_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+    foreach(src ${DVRX_BENCHES})
+        get_filename_component(name ${src} NAME_WE)
+        add_executable(dvrx_${name} ${src})
+        set_target_properties(dvrx_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                              ${CMAKE_BINARY_DIR}/bench)
+        target_link_libraries(dvrx_${name} PRIVATE dvrx::renderers dvrx::bench dvrx_options)
+        target_compile_definitions(dvrx_${name} PRIVATE DVRX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    endforeach()
+endif()

@@ -48,10 +48,4 @@ struct TriangleMesh {
 /// Vertices on shared edges are shared.
 TriangleMesh isosurface(const ContributionVolume& volume, double iso);
 
-/// Write a mesh as glTF 2.0 binary (.glb): POSITION (with min/max), NORMAL, indices; one
-/// node. An empty mesh gives a valid file with an empty scene. Atomic; throws InputError
-/// (field "--iso") on failure.
-void writeMeshGlb(const TriangleMesh& mesh, const std::filesystem::path& path,
-                  const std::string& name);
-
 } // namespace dvrx::crossval

@@ -52,11 +52,6 @@ PixelProbe makePixelProbe(const Grid& grid, const std::string& algorithm, int x,
 /// C equal to `tolerance`.
 nlohmann::json pixelProbeJson(const std::vector<PixelProbe>& probes, double tolerance);
 
-/// An SVG plot: depth t on x; per algorithm the data value (right axis), α_k and the
-/// accumulated opacity A (left axis, 0…1); axes with labels, a legend. Atomic.
-void writePixelProbeSvg(const std::vector<PixelProbe>& probes, const std::string& title,
-                        const std::filesystem::path& path);
-
 /// The data probe: w of cell `cell` to every pixel for `algorithm` (row-major).
 std::vector<float> probeCell(const AlgorithmRegistry& registry, const std::string& algorithm,
                              const Scene& scene, const Camera& camera, const RenderOptions& options,

@@ -11,15 +11,19 @@ set(DVRX_TEST_LIBS_raycast dvrx::raycast dvrx::io)
 set(DVRX_TEST_LIBS_projection dvrx::projection dvrx::io)
 set(DVRX_TEST_LIBS_renderers dvrx::renderers dvrx::io)
 set(DVRX_TEST_LIBS_crossval dvrx::crossval dvrx::renderers)
-set(DVRX_TEST_LIBS_apps dvrx::crossval dvrx::renderers)
+set(DVRX_TEST_LIBS_report dvrx::report dvrx::renderers)
+set(DVRX_TEST_LIBS_bench dvrx::bench dvrx::renderers)
+set(DVRX_TEST_LIBS_apps dvrx::report dvrx::bench dvrx::renderers)
 set(DVRX_TEST_HELPERS_core test_support.cpp)
 set(DVRX_TEST_HELPERS_io test_support.cpp test_scene.cpp)
 set(DVRX_TEST_HELPERS_raycast ${DVRX_TEST_HELPERS_io})
 set(DVRX_TEST_HELPERS_projection ${DVRX_TEST_HELPERS_io})
 set(DVRX_TEST_HELPERS_renderers ${DVRX_TEST_HELPERS_io} test_registry.cpp)
 set(DVRX_TEST_HELPERS_crossval ${DVRX_TEST_HELPERS_renderers})
+set(DVRX_TEST_HELPERS_report ${DVRX_TEST_HELPERS_renderers})
+set(DVRX_TEST_HELPERS_bench ${DVRX_TEST_HELPERS_renderers})
 set(DVRX_TEST_HELPERS_apps ${DVRX_TEST_HELPERS_renderers})
-foreach(part core io raycast projection renderers crossval apps)
+foreach(part core io raycast projection renderers crossval report bench apps)
     file(GLOB part_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}_*_test.cpp)
     if(NOT part_tests)
         continue()
@@ -57,3 +61,9 @@ endforeach()
 # Guard: every Catch2 test case above is registered with ctest (scripts/check-test-registration.sh).
 add_test(NAME meta:every-catch-test-is-registered
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-test-registration.sh ${CMAKE_BINARY_DIR})
+
+# Layering (docs/architecture.md): every #include and link line follows the part graph, and the
+# check itself fails on planted bad includes.
+add_test(NAME meta:layering COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layering.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME meta:layering-catches-bad-includes
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/layering_test.sh ${PROJECT_SOURCE_DIR})

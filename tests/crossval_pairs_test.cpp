@@ -14,8 +14,6 @@
 #include "crossval/probe.h"
 #include "crossval/streams.h"
 #include "io/scene.h"
-#include "projection/algorithms.h"
-#include "raycast/algorithms.h"
 #include "tests/test_registry.h"
 #include "tests/test_support.h"
 

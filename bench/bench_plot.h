@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace dvrx::crossval {
+namespace dvrx::bench {
 
 struct PlotPoint {
     double x = 0, y = 0;
@@ -38,4 +38,4 @@ struct PlotSpec {
 /// The plot as SVG text. Non-finite points and, on log axes, points ≤ 0 are left out.
 std::string renderSvgPlot(const PlotSpec& spec);
 
-} // namespace dvrx::crossval
+} // namespace dvrx::bench

@@ -10,7 +10,7 @@
 #include "core/layered_image.h"
 #include "io/colormap.h"
 
-namespace dvrx::crossval {
+namespace dvrx::report {
 
 struct SurfaceOptions {
     std::string depthChannel = "pdepth"; ///< height of each pixel's vertex (world units)
@@ -54,4 +54,4 @@ struct SurfacePreviewOptions {
 void writeSculptedPreviewPng(const LayeredImage& layers, const SurfaceOptions& options,
                              const SurfacePreviewOptions& view, const std::filesystem::path& path);
 
-} // namespace dvrx::crossval
+} // namespace dvrx::report

@@ -1,4 +1,4 @@
-#include "crossval/surface.h"
+#include "report/surface.h"
 
 #include <algorithm>
 #include <array>
@@ -18,7 +18,7 @@
 #include "io/exr.h"
 #include "io/png_preview.h"
 
-namespace dvrx::crossval {
+namespace dvrx::report {
 
 double sculptedPixelSize(const LayeredImage& layers, const SurfaceOptions& options) {
     if (options.pixelSize != 0.0) {
@@ -499,4 +499,4 @@ void writeSculptedPreviewPng(const LayeredImage& layers, const SurfaceOptions& o
     writeImagePng(out, path);
 }
 
-} // namespace dvrx::crossval
+} // namespace dvrx::report

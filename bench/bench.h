@@ -17,7 +17,7 @@
 #include "core/algorithm.h"
 #include "io/scene.h"
 
-namespace dvrx::crossval {
+namespace dvrx::bench {
 
 inline constexpr double kNotMeasured = std::numeric_limits<double>::quiet_NaN();
 
@@ -149,4 +149,4 @@ runConvergence(const AlgorithmRegistry& registry, const Scene& scene,
                const std::function<Scene(int cells)>& gridScene, const ConvergenceOptions& options,
                const std::function<void(const std::string&)>& onProgress = {});
 
-} // namespace dvrx::crossval
+} // namespace dvrx::bench

@@ -13,7 +13,7 @@
 
 #include "core/layered_image.h"
 
-namespace dvrx::crossval {
+namespace dvrx::report {
 
 /// What a report shows besides the layers themselves.
 struct ReportInput {
@@ -35,4 +35,4 @@ struct ReportInput {
 /// (field "--report") when DIR cannot be created.
 void writeReport(const std::filesystem::path& dir, const ReportInput& input);
 
-} // namespace dvrx::crossval
+} // namespace dvrx::report

@@ -8,15 +8,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "crossval/bench.h"
-#include "crossval/bench_plot.h"
-#include "projection/algorithms.h"
-#include "raycast/algorithms.h"
+#include "bench/bench.h"
+#include "bench/bench_plot.h"
 #include "tests/test_registry.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;
-using namespace dvrx::crossval;
+using namespace dvrx::bench;
 using Catch::Matchers::WithinAbs;
 
 namespace {
@@ -25,7 +23,7 @@ using test::testRegistry;
 
 } // namespace
 
-TEST_CASE("fitLogLog recovers the exponent of a power law", "[apps][bench]") {
+TEST_CASE("fitLogLog recovers the exponent of a power law", "[bench][bench]") {
     std::vector<double> h = {0.8, 0.4, 0.2, 0.1}, e;
     for (double x : h)
         e.push_back(3.0 * std::pow(x, 2.0));
@@ -40,7 +38,7 @@ TEST_CASE("fitLogLog recovers the exponent of a power law", "[apps][bench]") {
     CHECK_THAT(g.slope, WithinAbs(1.0, 1e-12));
 }
 
-TEST_CASE("paretoFront keeps the points no other point beats in time and error", "[apps][bench]") {
+TEST_CASE("paretoFront keeps the points no other point beats in time and error", "[bench][bench]") {
     //              0    1    2    3    4
     const std::vector<double> t = {1.0, 2.0, 3.0, 0.5, 2.5};
     const std::vector<double> e = {0.1, 0.2, 0.01, 0.5, 0.01};
@@ -52,7 +50,7 @@ TEST_CASE("paretoFront keeps the points no other point beats in time and error",
     CHECK(front[2] == 4);
 }
 
-TEST_CASE("imageError pools RMS over RGBA and keeps the max per channel", "[apps][bench]") {
+TEST_CASE("imageError pools RMS over RGBA and keeps the max per channel", "[bench][bench]") {
     LayeredImage a(2, 1), b(2, 1);
     for (const char* c : {"R", "G", "B", "A"}) {
         a.addChannel(c, 0.5f);
@@ -69,7 +67,7 @@ TEST_CASE("imageError pools RMS over RGBA and keeps the max per channel", "[apps
     CHECK(err.maxAbs.at("G") == 0.0);
 }
 
-TEST_CASE("the SVG plot has labelled axes, a legend and the Pareto front", "[apps][bench]") {
+TEST_CASE("the SVG plot has labelled axes, a legend and the Pareto front", "[bench][bench]") {
     PlotSpec spec;
     spec.title = "t";
     spec.xLabel = "time (s)";
@@ -90,7 +88,7 @@ TEST_CASE("the SVG plot has labelled axes, a legend and the Pareto front", "[app
     CHECK(svg.rfind("</svg>") != std::string::npos);
 }
 
-TEST_CASE("observed orders of convergence match the documented ones", "[apps][bench][order]") {
+TEST_CASE("observed orders of convergence match the documented ones", "[bench][bench][order]") {
     // The analytic scene of docs/benchmarks.md: Marschner–Lobb (fm = 1, smooth) on an 8-unit
     // box, one linear TF piece, oblique orthographic view. Small images keep it fast (and
     // ASan-friendly); the fit tolerance is the ±0.15 of the ray-caster issue.
@@ -122,7 +120,7 @@ TEST_CASE("observed orders of convergence match the documented ones", "[apps][be
     CHECK(checked >= 3);
 }
 
-TEST_CASE("dvrx bench writes CSV, JSON and plots, and bad input exits 2", "[apps][bench][cli]") {
+TEST_CASE("dvrx bench writes CSV, JSON and plots, and bad input exits 2", "[bench][bench][cli]") {
     using namespace dvrx::test;
     const auto dir = scratchDir("bench");
     writeText(dir / "s.json", R"({

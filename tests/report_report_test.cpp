@@ -18,14 +18,14 @@
 #include <stb/stb_image.h>
 
 #include "core/error.h"
-#include "crossval/report.h"
+#include "report/report.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
 using dvrx::InputError;
 using dvrx::LayeredImage;
-using dvrx::crossval::ReportInput;
-using dvrx::crossval::writeReport;
+using dvrx::report::ReportInput;
+using dvrx::report::writeReport;
 
 namespace {
 
@@ -151,7 +151,7 @@ std::string base64Decode(const std::string& text) {
 
 } // namespace
 
-TEST_CASE("report: one offline page, every image inlined", "[crossval][report]") {
+TEST_CASE("report: one offline page, every image inlined", "[report][report]") {
     const LayeredImage layers = syntheticComparison();
     const fs::path dir = dvrx::test::scratchDir("report") / "nested" / "report";
     writeReport(dir, syntheticInput(layers)); // creates the nested folder
@@ -243,7 +243,7 @@ TEST_CASE("report: one offline page, every image inlined", "[crossval][report]")
     }
 }
 
-TEST_CASE("report: odd summaries and extras do not break it", "[crossval][report]") {
+TEST_CASE("report: odd summaries and extras do not break it", "[report][report]") {
     const LayeredImage layers = syntheticComparison();
     const fs::path dir = dvrx::test::scratchDir("report-odd");
     const fs::path extrasDir = dvrx::test::scratchDir("report-extras");
@@ -276,7 +276,7 @@ TEST_CASE("report: odd summaries and extras do not break it", "[crossval][report
     }
 }
 
-TEST_CASE("report: a single render and a tiny image", "[crossval][report]") {
+TEST_CASE("report: a single render and a tiny image", "[report][report]") {
     LayeredImage img(3, 2);
     for (const char* c : {"R", "G", "B", "A", "ncells", "custom"}) {
         auto& v = img.addChannel(c);
@@ -294,7 +294,7 @@ TEST_CASE("report: a single render and a tiny image", "[crossval][report]") {
     CHECK(html.find("No summary was given") != std::string::npos);
 }
 
-TEST_CASE("report: the sculpted surface section", "[crossval][report]") {
+TEST_CASE("report: the sculpted surface section", "[report][report]") {
     LayeredImage layers = syntheticComparison();
     for (const char* role : {"a", "b"}) {
         const auto& n = layers.channel(std::string("ncells.") + role);
@@ -316,7 +316,7 @@ TEST_CASE("report: the sculpted surface section", "[crossval][report]") {
     CHECK(html.find("href=\"sculpted.b.wrl\"") == std::string::npos); // not there
 }
 
-TEST_CASE("report: a folder that cannot be created is bad input", "[crossval][report]") {
+TEST_CASE("report: a folder that cannot be created is bad input", "[report][report]") {
     const LayeredImage layers = syntheticComparison();
     const fs::path dir = dvrx::test::scratchDir("report-bad");
     dvrx::test::writeText(dir / "file", "x");
@@ -332,7 +332,7 @@ TEST_CASE("report: a folder that cannot be created is bad input", "[crossval][re
     }
 }
 
-TEST_CASE("report: renders in headless Chromium", "[crossval][report][browser]") {
+TEST_CASE("report: renders in headless Chromium", "[report][report][browser]") {
     const fs::path chromium = "/usr/bin/chromium";
     if (!fs::exists(chromium)) {
         WARN("/usr/bin/chromium not installed: browser rendering of the report not checked");

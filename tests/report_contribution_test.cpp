@@ -10,10 +10,12 @@
 
 #include "crossval/contribution.h"
 #include "io/volume_io.h"
+#include "report/mesh_glb.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;
 using namespace dvrx::crossval;
+using namespace dvrx::report;
 
 namespace {
 
@@ -26,7 +28,7 @@ Grid testGrid() {
 
 } // namespace
 
-TEST_CASE("the contribution volume reads back with loadVolumeFile", "[crossval]") {
+TEST_CASE("the contribution volume reads back with loadVolumeFile", "[report]") {
     const Grid grid = testGrid();
     std::vector<double> perCell(size_t(grid.cellCount()));
     for (size_t c = 0; c < perCell.size(); ++c)
@@ -55,7 +57,7 @@ TEST_CASE("the contribution volume reads back with loadVolumeFile", "[crossval]"
     CHECK(back.value(ijk.x, ijk.y, ijk.z) == float(perCell[123]));
 }
 
-TEST_CASE("the isosurface of a distance field is a closed surface at that distance", "[crossval]") {
+TEST_CASE("the isosurface of a distance field is a closed surface at that distance", "[report]") {
     ContributionVolume vol;
     vol.dims = glm::ivec3(17, 17, 17);
     vol.spacing = glm::dvec3(1.0);

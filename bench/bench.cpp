@@ -1,4 +1,4 @@
-#include "crossval/bench.h"
+#include "bench/bench.h"
 
 #include <algorithm>
 #include <chrono>
@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "io/generators.h"
 
-namespace dvrx::crossval {
+namespace dvrx::bench {
 
 TimingStats summarizeTimes(std::vector<double> seconds) {
     TimingStats t;
@@ -447,4 +447,4 @@ runConvergence(const AlgorithmRegistry& registry, const Scene& scene,
     return out;
 }
 
-} // namespace dvrx::crossval
+} // namespace dvrx::bench

@@ -1,4 +1,4 @@
-#include "crossval/report.h"
+#include "report/report.h"
 
 #include <algorithm>
 #include <array>
@@ -12,11 +12,11 @@
 #include <string_view>
 
 #include "core/error.h"
-#include "crossval/surface.h"
 #include "io/exr.h"
 #include "io/png_preview.h"
+#include "report/surface.h"
 
-namespace dvrx::crossval {
+namespace dvrx::report {
 
 namespace {
 
@@ -914,4 +914,4 @@ void writeReport(const fs::path& dir, const ReportInput& input) {
     });
 }
 
-} // namespace dvrx::crossval
+} // namespace dvrx::report

@@ -19,18 +19,18 @@
 #include <tiny_gltf.h>
 
 #include "core/error.h"
-#include "crossval/surface.h"
 #include "io/colormap.h"
+#include "report/surface.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::WithinAbs;
 using dvrx::InputError;
 using dvrx::LayeredImage;
-using dvrx::crossval::SurfaceOptions;
-using dvrx::crossval::writeSculptedGlb;
-using dvrx::crossval::writeSculptedPreviewPng;
-using dvrx::crossval::writeSculptedVrml;
+using dvrx::report::SurfaceOptions;
+using dvrx::report::writeSculptedGlb;
+using dvrx::report::writeSculptedPreviewPng;
+using dvrx::report::writeSculptedVrml;
 
 namespace {
 
@@ -101,7 +101,7 @@ float srgbToLinear(unsigned char byte) {
 } // namespace
 
 TEST_CASE("surface: VRML97 header, IndexedFaceSet, per-vertex colours, faces of the mask",
-          "[crossval][surface]") {
+          "[report][surface]") {
     const LayeredImage layers = knownLayers();
     const fs::path dir = dvrx::test::scratchDir("surface-wrl");
     SurfaceOptions options; // pdepth, ncells, rainbow, mask "reached"
@@ -136,7 +136,7 @@ TEST_CASE("surface: VRML97 header, IndexedFaceSet, per-vertex colours, faces of 
     }
 }
 
-TEST_CASE("surface: glTF 2.0 binary loads with tinygltf", "[crossval][surface]") {
+TEST_CASE("surface: glTF 2.0 binary loads with tinygltf", "[report][surface]") {
     const LayeredImage layers = knownLayers();
     const fs::path dir = dvrx::test::scratchDir("surface-glb");
     SurfaceOptions options;
@@ -214,7 +214,7 @@ TEST_CASE("surface: glTF 2.0 binary loads with tinygltf", "[crossval][surface]")
     }
 }
 
-TEST_CASE("surface: empty masks, NaN depths and missing channels", "[crossval][surface]") {
+TEST_CASE("surface: empty masks, NaN depths and missing channels", "[report][surface]") {
     LayeredImage layers = knownLayers();
     const fs::path dir = dvrx::test::scratchDir("surface-edge");
     SurfaceOptions options;
@@ -252,7 +252,7 @@ TEST_CASE("surface: empty masks, NaN depths and missing channels", "[crossval][s
     }
 }
 
-TEST_CASE("surface: the preview picture shows the shaded mesh", "[crossval][surface]") {
+TEST_CASE("surface: the preview picture shows the shaded mesh", "[report][surface]") {
     LayeredImage layers(24, 16);
     auto& depth = layers.addChannel("pdepth");
     auto& cells = layers.addChannel("ncells");
@@ -263,7 +263,7 @@ TEST_CASE("surface: the preview picture shows the shaded mesh", "[crossval][surf
             cells[size_t(y) * 24 + size_t(x)] = float(x);
         }
     const fs::path dir = dvrx::test::scratchDir("surface-preview");
-    dvrx::crossval::SurfacePreviewOptions view;
+    dvrx::report::SurfacePreviewOptions view;
     view.width = 200;
     view.height = 150;
     writeSculptedPreviewPng(layers, SurfaceOptions(), view, dir / "p.png");
@@ -286,7 +286,7 @@ TEST_CASE("surface: the preview picture shows the shaded mesh", "[crossval][surf
 }
 
 TEST_CASE("surface: pixel size from the recorded camera, so the relief keeps its proportions",
-          "[crossval][surface]") {
+          "[report][surface]") {
     LayeredImage layers = knownLayers(); // 4 × 3 pixels
     SurfaceOptions options;
     CHECK(sculptedPixelSize(layers, options) == 1.0); // no camera recorded
