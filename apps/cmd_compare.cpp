@@ -1,7 +1,7 @@
 // `dvrx compare SCENE --a X --b Y -o out.exr`: two algorithms on one scene → one layered EXR
-// with the SPEC §7 names (a.*, b.*, diff.*, <metric>.a/.b/.diff, sim.*, agree.* for reciprocal
-// pairs, err.a/err.b with --reference), the summary table (and --json), idiff-style tolerances
-// and exit codes (0 pass, 1 over tolerance, 2 bad input). --contribution writes each
+// with the SPEC §7 names (a.*, b.*, diff.* for colour and every metric, sim.*, agree.* for
+// reciprocal pairs, a.err/b.err with --reference), the summary table (and --json), idiff-style
+// tolerances and exit codes (0 pass, 1 over tolerance, 2 bad input). --contribution writes each
 // algorithm's contribution-factor volume (NRRD) and, with --iso, its isosurface (glTF);
 // --report writes the HTML report and the sculpted surfaces.
 
@@ -196,12 +196,12 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     if (!args.reportDir.empty()) {
         const std::filesystem::path dir = args.reportDir;
         // The sculpted surfaces (SPEC §7) of each algorithm, when the metrics needed are there.
-        if (img.find("pdepth.a") && img.find("ncells.a") && img.find("reached.a")) {
+        if (img.find("a.pdepth") && img.find("a.ncells") && img.find("a.reached")) {
             for (const char* role : {"a", "b"}) {
                 report::SurfaceOptions so;
-                so.depthChannel = std::string("pdepth.") + role;
-                so.colorChannel = std::string("ncells.") + role;
-                so.maskChannel = std::string("reached.") + role;
+                so.depthChannel = std::string(role) + ".pdepth";
+                so.colorChannel = std::string(role) + ".ncells";
+                so.maskChannel = std::string(role) + ".reached";
                 const auto stem = dir / (std::string("sculpted.") + role);
                 report::writeSculptedVrml(img, so, stem.string() + ".wrl");
                 wrote(stem.string() + ".wrl");
@@ -272,7 +272,8 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
         std::printf("  %-14s %11s %11s %11s %11s %9s %9s\n", "layer", "RMS", "mean|d|", "max|d|",
                     "at pixel", "PSNR", ">tol");
         for (const auto& d : summary) {
-            const bool colour = d.channel.rfind("diff.", 0) == 0 || d.channel.rfind("err.", 0) == 0;
+            const bool colour = d.channel.rfind("diff.", 0) == 0 ||
+                                d.channel.size() > 4 && d.channel.ends_with(".err");
             const std::string at =
                 "(" + std::to_string(d.maxX) + "," + std::to_string(d.maxY) + ")";
             std::printf("  %-14s %11s %11s %11s %11s %9s %9lld\n", d.channel.c_str(),
@@ -303,7 +304,7 @@ Command addCompareCommand(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--a", args->a, "First algorithm (default: the scene's compare.a)");
     cmd->add_option("--b", args->b, "Second algorithm (default: the scene's compare.b)");
     cmd->add_option("-o,--output", args->output, "Output EXR with every layer");
-    cmd->add_flag("--reference", args->reference, "Also err.a / err.b against ray-exact");
+    cmd->add_flag("--reference", args->reference, "Also a.err / b.err against ray-exact");
     cmd->add_option("--contribution", args->contributionDir,
                     "Folder for each algorithm's contribution-factor volume (NRRD)");
     cmd->add_option("--iso", args->iso, "Isosurface of the contribution volume at V (glTF .glb)");

@@ -133,7 +133,7 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
             MetricPngOptions mo;
             mo.map = (m == Metric::Reached) ? ColorMapKind::Grey : cmap;
             mo.title = name;
-            writeMetricPng(img, name, png, mo);
+            writeMetricPng(img, metricChannel(m), png, mo);
             guard.add(png);
             written.push_back(png);
         }

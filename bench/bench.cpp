@@ -39,6 +39,9 @@ ImageError imageError(const LayeredImage& reference, const LayeredImage& image) 
             continue;
         const std::vector<float>& a = reference.channel(name);
         const bool rgba = name == "R" || name == "G" || name == "B" || name == "A";
+        // Metrics are keyed by their name ("ncells"), not their channel ("metrics.ncells").
+        const std::string prefix = std::string(kMetricsLayer) + ".";
+        const std::string key = name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
         double m = 0;
         for (size_t i = 0; i < a.size(); ++i) {
             const double d = double((*b)[i]) - double(a[i]);
@@ -48,7 +51,7 @@ ImageError imageError(const LayeredImage& reference, const LayeredImage& image) 
                 ++count;
             }
         }
-        e.maxAbs[name] = m;
+        e.maxAbs[key] = m;
         if (rgba)
             e.maxRgba = std::max(e.maxRgba, m);
     }

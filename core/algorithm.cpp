@@ -165,7 +165,7 @@ const AlgorithmInfo* AlgorithmRegistry::find(std::string_view name) const {
 std::vector<std::string> renderChannelNames(const MetricSet& metrics) {
     std::vector<std::string> names = {"R", "G", "B", "A"};
     for (Metric m : metrics.list())
-        names.emplace_back(metricName(m));
+        names.push_back(metricChannel(m));
     return names;
 }
 

@@ -84,7 +84,8 @@ struct RenderOptions {
     RayTraversal traversal = RayTraversal::CellWalk; ///< ray-order algorithms
     bool backToFront = false;     ///< cell projection compositing order (same image)
     Progress* progress = nullptr; ///< add(pixels) as tiles finish (may be null)
-    /// Checked once per tile; a cancelled render throws Cancelled (core/parallel.h). May be null.
+    /// Checked before each tile and phase; a cancelled render throws Cancelled
+    /// (core/render_harness.h). May be null.
     const CancelToken* cancel = nullptr;
     /// When set, every composited segment (α may be 0) is passed here, from the worker threads:
     /// it must be safe to call concurrently for different pixels. The segments of one pixel
@@ -151,7 +152,7 @@ private:
     std::vector<AlgorithmInfo> m_algorithms;
 };
 
-/// Channel names a render writes: R,G,B,A then the metric names.
+/// Channel names a render writes: R,G,B,A then metrics.<name> for each metric (SPEC §7).
 std::vector<std::string> renderChannelNames(const MetricSet& metrics);
 
 } // namespace dvrx

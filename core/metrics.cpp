@@ -7,6 +7,17 @@
 
 namespace dvrx {
 
+std::string metricChannel(Metric m) {
+    return roleChannel(kMetricsLayer, metricName(m));
+}
+
+std::string roleChannel(std::string_view role, std::string_view name) {
+    std::string s(role);
+    s += '.';
+    s += name;
+    return s;
+}
+
 std::string_view metricName(Metric m) {
     switch (m) {
     case Metric::NCells:

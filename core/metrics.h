@@ -18,8 +18,15 @@ namespace dvrx {
 enum class Metric : uint8_t { NCells, VDist, PDepth, NSamples, Reached, VMax, VMin, First };
 inline constexpr int kMetricCount = 8;
 
-/// EXR channel name of a metric ("ncells", "vdist", ...).
+/// The name of a metric ("ncells", "vdist", ...): the --metrics value and the channel within a
+/// layer (SPEC §7).
 std::string_view metricName(Metric m);
+/// The layer a render writes its metrics in: "metrics" (channels "metrics.ncells", ...).
+inline constexpr std::string_view kMetricsLayer = "metrics";
+/// The channel of a metric in a render's image: "metrics.<name>" (SPEC §7).
+std::string metricChannel(Metric m);
+/// The channel of `name` in the layer of `role` ("a", "b", "diff"): "a.ncells", "diff.R".
+std::string roleChannel(std::string_view role, std::string_view name);
 /// One-line description for `dvrx list`.
 std::string_view metricDescription(Metric m);
 inline constexpr std::array<Metric, kMetricCount> kAllMetrics = {

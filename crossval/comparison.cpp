@@ -109,7 +109,7 @@ CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scen
         out.reference = exact.render(scene.volume(), camera, ro);
         const LayeredImage& ref = out.reference->image;
         for (const char* role : {"a", "b"}) {
-            std::vector<float>& err = out.layers.addChannel(std::string("err.") + role);
+            std::vector<float>& err = out.layers.addChannel(roleChannel(role, "err"));
             for (const char* c : {"R", "G", "B", "A"}) {
                 const std::vector<float>& v = out.layers.channel(std::string(role) + "." + c);
                 const std::vector<float>& r = ref.channel(c);
@@ -131,11 +131,12 @@ std::vector<ChannelDiff> summarize(const LayeredImage& layers, const MetricSet& 
                                       layers.channel(std::string("b.") + c), w, tolerances));
     for (Metric m : metrics.list()) {
         const std::string name(metricName(m));
-        if (layers.find(name + ".a") && layers.find(name + ".b"))
-            rows.push_back(compareChannel(name + ".diff", layers.channel(name + ".a"),
-                                          layers.channel(name + ".b"), w, tolerances));
+        const std::string ca = roleChannel("a", name), cb = roleChannel("b", name);
+        if (layers.find(ca) && layers.find(cb))
+            rows.push_back(compareChannel(roleChannel("diff", name), layers.channel(ca),
+                                          layers.channel(cb), w, tolerances));
     }
-    for (const char* e : {"err.a", "err.b"})
+    for (const char* e : {"a.err", "b.err"})
         if (const auto* v = layers.find(e)) {
             const std::vector<float> zero(v->size(), 0.0f);
             rows.push_back(compareChannel(e, *v, zero, w, tolerances));

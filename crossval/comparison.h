@@ -34,7 +34,7 @@ struct CompareRequest {
     bool agreementSkipping = false;
     bool footprints = false;         ///< also compare in the projection basis (needs agreement)
     bool contributionVolume = false; ///< Σw per cell per algorithm
-    bool reference = false;          ///< err.a, err.b: max |ΔRGBA| against ray-exact
+    bool reference = false;          ///< a.err, b.err: max |ΔRGBA| against ray-exact
     AgreementTolerances agreementTolerances;
     /// The most segments a kept ray basis may hold (per algorithm); above it the comparison is
     /// refused with InputError (field "--size") before rendering.
@@ -63,7 +63,7 @@ CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scen
                             const Camera& camera, const CompareRequest& request);
 
 /// The summary table of SPEC §6: one ChannelDiff per compared layer — diff.R … diff.A (a
-/// against b), <metric>.diff for every metric present, err.a / err.b (against 0) when present.
+/// against b), diff.<metric> for every metric present, a.err / b.err (against 0) when present.
 std::vector<ChannelDiff> summarize(const LayeredImage& layers, const MetricSet& metrics,
                                    const Tolerances& tolerances);
 

@@ -29,10 +29,10 @@ void addPairLayers(LayeredImage& out, const LayeredImage& a, const LayeredImage&
     for (const char* c : {"R", "G", "B", "A"})
         putDiff(std::string("diff.") + c, a.channel(c), b.channel(c));
     for (Metric m : metrics.list()) {
-        const std::string name(metricName(m));
-        put(name + ".a", a.channel(name));
-        put(name + ".b", b.channel(name));
-        putDiff(name + ".diff", a.channel(name), b.channel(name));
+        const std::string name(metricName(m)), in = metricChannel(m);
+        put(roleChannel("a", name), a.channel(in));
+        put(roleChannel("b", name), b.channel(in));
+        putDiff(roleChannel("diff", name), a.channel(in), b.channel(in));
     }
 }
 

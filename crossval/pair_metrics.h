@@ -23,7 +23,8 @@ namespace dvrx::crossval {
 
 /// Copy the images and metrics of both runs into `out` under the SPEC §7 names: a.R a.G a.B
 /// a.A, b.*, diff.* (a − b), and <metric>.a, <metric>.b, <metric>.diff for every metric in
-/// `metrics`. Both images must have the same size and hold those channels.
+/// `metrics` (a.ncells, b.ncells, diff.ncells, ... read from each render's metrics.ncells, ...).
+/// Both images must have the same size and hold those channels.
 void addPairLayers(LayeredImage& out, const LayeredImage& a, const LayeredImage& b,
                    const MetricSet& metrics);
 

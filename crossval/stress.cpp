@@ -648,7 +648,7 @@ std::vector<StressRow> runStressCase(const AlgorithmRegistry& registry, const St
         tick();
         tick();
         const AgreementSummary& s = *r.agreement;
-        const std::string pair = a.substr(a.find('-') + 1); // "face-data", ...
+        const std::string pair = findAlgorithm(a)->pairName; // "face-data", ...
         StressRow row;
         row.caseName = c.name;
         row.check = pair;

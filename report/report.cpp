@@ -213,11 +213,14 @@ constexpr LayerInfo kPairInfo[] = {
     {"agree.tie", "tie-rule agreement"},
     {"agree.depth", "largest |Δt| over matched segments"},
     {"agree.rgba", "largest |ΔRGBA|"},
-    {"err.a", "error of a against ray-exact"},
-    {"err.b", "error of b against ray-exact"},
+    {"a.err", "error of a against ray-exact"},
+    {"b.err", "error of b against ray-exact"},
 };
 
 std::string meaningOf(std::string_view name) {
+    // A single render's metrics sit in the layer "metrics" (SPEC §7).
+    if (name.substr(0, kMetricsLayer.size() + 1) == std::string(kMetricsLayer) + ".")
+        name.remove_prefix(kMetricsLayer.size() + 1);
     for (const LayerInfo& info : kMetricInfo)
         if (info.name == name)
             return std::string(info.meaning);
@@ -421,18 +424,19 @@ std::string imagesSection(ReportPage& page, const LayeredImage& layers) {
     return out + "</section>\n";
 }
 
-/// Metric names with a `.a`, `.b` or `.diff` channel, SPEC §6's first, then in channel order.
+/// Metric names with an `a.`, `b.` or `diff.` channel (SPEC §7: a.ncells, diff.ncells), SPEC
+/// §6's first, then in channel order. Colour (R, G, B, A), err and w are not metrics.
 std::vector<std::string> pairedMetrics(const LayeredImage& layers) {
     std::vector<std::string> found;
     for (const std::string& name : layers.channelNames()) {
-        const size_t dot = name.rfind('.');
+        const size_t dot = name.find('.');
         if (dot == std::string::npos || dot == 0)
             continue;
-        const std::string base = name.substr(0, dot), suffix = name.substr(dot + 1);
-        if (suffix != "a" && suffix != "b" && suffix != "diff")
+        const std::string role = name.substr(0, dot), base = name.substr(dot + 1);
+        if (role != "a" && role != "b" && role != "diff")
             continue;
-        if (base == "a" || base == "b" || base == "diff" || startsWith(base, "sim") ||
-            startsWith(base, "agree") || base == "err")
+        if (base == "R" || base == "G" || base == "B" || base == "A" || base == "err" ||
+            base == "w")
             continue;
         if (std::find(found.begin(), found.end(), base) == found.end())
             found.push_back(base);
@@ -456,7 +460,8 @@ std::string metricsSection(ReportPage& page, const LayeredImage& layers) {
            "grey scale under each row); the difference a − b uses the diverging map centred on "
            "0.</p>\n";
     for (const std::string& m : metrics) {
-        const std::string ca = m + ".a", cb = m + ".b", cd = m + ".diff";
+        const std::string ca = roleChannel("a", m), cb = roleChannel("b", m),
+                          cd = roleChannel("diff", m);
         const auto [lo, hi] = sharedRange(layers, {ca, cb});
         std::vector<Picture> colour, grey;
         for (const std::string& c : {ca, cb})
@@ -482,7 +487,8 @@ std::string metricsSection(ReportPage& page, const LayeredImage& layers) {
 std::string pairSection(ReportPage& page, const LayeredImage& layers) {
     std::vector<Picture> pictures;
     for (const std::string& c : layers.channelNames())
-        if (startsWith(c, "sim.") || startsWith(c, "agree.") || startsWith(c, "err.") || c == "err")
+        if (startsWith(c, "sim.") || startsWith(c, "agree.") || c == "a.err" || c == "b.err" ||
+            c == "err")
             pictures.push_back(page.metric(c, ColorMapKind::Viridis, 0, 0, safeFileStem(c) + ".png",
                                            captionFor(c, meaningOf(c))));
     if (pictures.empty())
@@ -497,12 +503,12 @@ std::string pairSection(ReportPage& page, const LayeredImage& layers) {
 std::string sculptedSection(ReportPage& page, const fs::path& dir, const LayeredImage& layers) {
     std::vector<Picture> pictures;
     for (const std::string role : {"a", "b"}) {
-        if (!page.has("pdepth." + role) || !page.has("ncells." + role))
+        if (!page.has(role + ".pdepth") || !page.has(role + ".ncells"))
             continue;
         SurfaceOptions options;
-        options.depthChannel = "pdepth." + role;
-        options.colorChannel = "ncells." + role;
-        options.maskChannel = page.has("reached." + role) ? "reached." + role : "";
+        options.depthChannel = role + ".pdepth";
+        options.colorChannel = role + ".ncells";
+        options.maskChannel = page.has(role + ".reached") ? role + ".reached" : "";
         const std::string file = "sculpted." + role + ".png";
         writeSculptedPreviewPng(layers, options, SurfacePreviewOptions(), dir / file);
         const std::string algoKey = "dvrx:" + role + ".algorithm";
@@ -595,12 +601,14 @@ std::vector<std::pair<std::string, const json*>> summaryRows(const json& summary
     return rows;
 }
 
-/// Whether a summary row is a colour layer (diff.R…, err.*), the only ones PSNR applies to;
-/// a row without a name counts as colour.
+/// Whether a summary row is a colour layer (R, G, B, A of any layer, a.err, b.err), the only
+/// ones PSNR applies to; a row without a name counts as colour.
 bool isColourLayer(const json* name, const std::string& key) {
     const std::string layer = name && name->is_string() ? name->get<std::string>() : key;
-    return layer.empty() || startsWith(layer, "diff.") || startsWith(layer, "err") ||
-           startsWith(layer, "a.") || startsWith(layer, "b.");
+    const size_t dot = layer.find('.');
+    const std::string channel = dot == std::string::npos ? layer : layer.substr(dot + 1);
+    return layer.empty() || channel == "R" || channel == "G" || channel == "B" || channel == "A" ||
+           channel == "err" || startsWith(layer, "err");
 }
 
 std::string summarySection(const json& summary) {

@@ -18,7 +18,8 @@ namespace dvrx::report {
 /// What a report shows besides the layers themselves.
 struct ReportInput {
     /// The comparison's layers as written to the EXR (SPEC §7 names: a.R…, b.*, diff.*,
-    /// <metric>.a/.b/.diff, sim.*, agree.*, err.a/.b), with its dvrx:* attributes.
+    /// a.<metric>, b.<metric>, diff.<metric>, sim.*, agree.*, a.err, b.err), with its dvrx:*
+    /// attributes.
     const LayeredImage* layers = nullptr;
     /// The summary table: the JSON that `dvrx compare --json` prints (per layer RMS, mean |Δ|,
     /// max |Δ| with pixel, PSNR, pixels over tolerance; verdict; timings).

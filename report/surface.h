@@ -13,12 +13,12 @@
 namespace dvrx::report {
 
 struct SurfaceOptions {
-    std::string depthChannel = "pdepth"; ///< height of each pixel's vertex (world units)
-    std::string colorChannel = "ncells"; ///< metric mapped to vertex colours
+    std::string depthChannel = "metrics.pdepth"; ///< height of each pixel's vertex (world units)
+    std::string colorChannel = "metrics.ncells"; ///< metric mapped to vertex colours
     ColorMapKind map = ColorMapKind::Rainbow;
-    /// Pixels where this channel is 0 (e.g. "reached" or "a.A") are left out of the mesh;
+    /// Pixels where this channel is 0 (e.g. "metrics.reached" or "a.A") are left out of the mesh;
     /// "" keeps every pixel.
-    std::string maskChannel = "reached";
+    std::string maskChannel = "metrics.reached";
     /// World size of one pixel in the mesh plane, so that the relief has the true proportions
     /// of the scene. 0 (default): from the image's dvrx:camera attribute — the orthographic
     /// view width over the image width, or for perspective the pixel size at the distance of

@@ -203,7 +203,8 @@ TEST_CASE("render writes an EXR whose header shows channels and reproduction att
     const std::string h = readText(headerTxt);
     for (const char* s : {"R, 32-bit floating-point",
                           "A, 32-bit floating-point",
-                          "ncells, 32-bit",
+                          "metrics.ncells, 32-bit",
+                          "metrics.vdist",
                           "vdist",
                           "pdepth",
                           "nsamples",
@@ -240,7 +241,7 @@ TEST_CASE("metrics none writes the image alone", "[apps]") {
             ("exrheader '" + out.string() + "' > '" + (dir / "h.txt").string() + "'").c_str());
         const std::string h = readText(dir / "h.txt");
         CHECK(h.find("R, 32-bit") != std::string::npos);
-        CHECK(h.find("ncells") == std::string::npos);
+        CHECK(h.find("metrics.ncells") == std::string::npos);
     }
     fs::remove_all(dir);
 }

@@ -174,17 +174,17 @@ TEST_CASE("compare writes every layer of SPEC 7 and diff = a - b", "[apps][cross
     for (const char* m :
          {"ncells", "vdist", "pdepth", "nsamples", "reached", "vmax", "vmin", "first"}) {
         const std::string name = m;
-        REQUIRE(img.find(name + ".a"));
-        REQUIRE(img.find(name + ".b"));
-        REQUIRE(img.find(name + ".diff"));
-        const auto& a = img.channel(name + ".a");
-        const auto& b = img.channel(name + ".b");
-        const auto& d = img.channel(name + ".diff");
+        REQUIRE(img.find("a." + name));
+        REQUIRE(img.find("b." + name));
+        REQUIRE(img.find("diff." + name));
+        const auto& a = img.channel("a." + name);
+        const auto& b = img.channel("b." + name);
+        const auto& d = img.channel("diff." + name);
         for (size_t i = 0; i < d.size(); ++i)
             CHECK(d[i] == float(double(a[i]) - double(b[i])));
     }
     for (const char* l : {"sim.jaccard", "sim.corr", "sim.std", "agree.cells", "agree.tie",
-                          "agree.depth", "agree.rgba", "err.a", "err.b"})
+                          "agree.depth", "agree.rgba", "a.err", "b.err"})
         CHECK(img.find(l) != nullptr);
     CHECK(img.attributes().count("dvrx:a.algorithm"));
     CHECK(img.attributes().count("dvrx:b.stats"));
@@ -217,8 +217,8 @@ TEST_CASE("compare writes every layer of SPEC 7 and diff = a - b", "[apps][cross
         const std::string cmd = "oiiotool --info -v " + q(out) + " > " + q(listing) + " 2>&1";
         REQUIRE(std::system(cmd.c_str()) == 0);
         const std::string info = test::readText(listing);
-        for (const char* name : {"a.R", "b.A", "diff.G", "ncells.diff", "sim.jaccard",
-                                 "agree.cells", "err.a", "dvrx:a.algorithm"})
+        for (const char* name : {"a.R", "b.A", "diff.G", "diff.ncells", "sim.jaccard",
+                                 "agree.cells", "a.err", "dvrx:a.algorithm"})
             CHECK(info.find(name) != std::string::npos);
     }
 }

@@ -63,7 +63,7 @@ TEST_CASE("compare --report writes one offline page, the sculpted surfaces and t
     CHECK(test::readText(report / "sculpted.a.wrl").rfind("#VRML V2.0 utf8", 0) == 0);
     // The EXR the page describes holds the layers it shows.
     const LayeredImage img = readExr(dir / "c.exr");
-    for (const char* ch : {"a.R", "b.A", "diff.A", "ncells.a", "ncells.diff", "pdepth.b"})
+    for (const char* ch : {"a.R", "b.A", "diff.A", "a.ncells", "diff.ncells", "b.pdepth"})
         CHECK(img.find(ch) != nullptr);
 }
 
@@ -137,7 +137,7 @@ TEST_CASE("render --report writes the page of a single render", "[apps][report]"
     const std::string html = test::readText(dir / "rep" / "index.html");
     CHECK(html.find("ray-face-data") != std::string::npos);
     CHECK(html.find("data:image/png;base64,") != std::string::npos);
-    CHECK(fs::exists(dir / "rep" / "ncells.png"));
+    CHECK(fs::exists(dir / "rep" / "metrics.ncells.png"));
     // A folder that cannot be made is bad input, before any work and with no output.
     test::writeText(dir / "file", "x");
     const auto bad =

@@ -57,9 +57,9 @@ TEST_CASE("imageError pools RMS over RGBA and keeps the max per channel", "[benc
         b.addChannel(c, 0.5f);
     }
     (*b.find("R"))[1] = 0.75f; // one of 8 values off by 0.25
-    a.addChannel("ncells", 3.0f);
-    b.addChannel("ncells", 3.0f);
-    (*b.find("ncells"))[0] = 5.0f;
+    a.addChannel("metrics.ncells", 3.0f);
+    b.addChannel("metrics.ncells", 3.0f);
+    (*b.find("metrics.ncells"))[0] = 5.0f;
     const ImageError err = imageError(a, b);
     CHECK_THAT(err.rmsRgba, WithinAbs(0.25 / std::sqrt(8.0), 1e-9));
     CHECK_THAT(err.maxRgba, WithinAbs(0.25, 1e-9));

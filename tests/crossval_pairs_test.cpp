@@ -130,15 +130,15 @@ TEST_CASE("every <metric>.diff is <metric>.a - <metric>.b per pixel", "[crossval
     int nonZero = 0;
     for (Metric m : kAllMetrics) {
         const std::string name(metricName(m));
-        const auto& a = r.layers.channel(name + ".a");
-        const auto& b = r.layers.channel(name + ".b");
-        const auto& d = r.layers.channel(name + ".diff");
+        const auto& a = r.layers.channel("a." + name);
+        const auto& b = r.layers.channel("b." + name);
+        const auto& d = r.layers.channel("diff." + name);
         for (size_t i = 0; i < d.size(); ++i) {
             INFO(name << " pixel " << i);
             CHECK(d[i] == float(double(a[i]) - double(b[i])));
             nonZero += d[i] != 0.0f;
         }
-        CHECK(r.layers.channel(name + ".a") == r.a.result.image.channel(name));
+        CHECK(r.layers.channel("a." + name) == r.a.result.image.channel(metricChannel(m)));
     }
     CHECK(nonZero > 0); // the two algorithms do differ somewhere
     for (const char* c : {"R", "G", "B", "A"}) {

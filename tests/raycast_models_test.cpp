@@ -86,7 +86,7 @@ void requireSameChannels(const RenderResult& a, const RenderResult& b,
 std::vector<std::string> metricChannels(const MetricSet& m) {
     std::vector<std::string> out;
     for (Metric x : m.list())
-        out.emplace_back(metricName(x));
+        out.push_back(metricChannel(x));
     return out;
 }
 
@@ -117,9 +117,9 @@ TEST_CASE("ray-face-data equals ray-exact on a ramp with a linear TF", "[raycast
         CHECK(err <= 1e-6);
         CHECK(exact.image.channel("A")[24 * 12 + 12] > 0.1f);
         // The same cells, so ncells agree everywhere (no tie pixel here differs either).
-        requireSameChannels(exact, fd, {"ncells", "reached"});
-        const auto& va = exact.image.channel("vdist");
-        const auto& vb = fd.image.channel("vdist");
+        requireSameChannels(exact, fd, {"metrics.ncells", "metrics.reached"});
+        const auto& va = exact.image.channel("metrics.vdist");
+        const auto& vb = fd.image.channel("metrics.vdist");
         for (size_t i = 0; i < va.size(); ++i)
             REQUIRE(va[i] == Approx(vb[i]).margin(1e-5));
     }
@@ -142,7 +142,7 @@ TEST_CASE("ray-face-color equals ray-face-data where the TF is linear and σ is 
     const RenderResult a = renderRayCaster(scene.volume(), camera, opt, SegmentModel::FaceData);
     const RenderResult b = renderRayCaster(scene.volume(), camera, opt, SegmentModel::FaceColor);
     CHECK(maxRgbaDiff(a, b) <= 1e-6);
-    requireSameChannels(a, b, {"ncells"});
+    requireSameChannels(a, b, {"metrics.ncells"});
 }
 
 TEST_CASE("ray-regular converges to ray-exact at order 2", "[raycast][models][order]") {

@@ -590,8 +590,8 @@ TEST_CASE("ray-exact: render output, stats and metric channels", "[raycast]") {
     Progress progress("test", 24 * 20, false);
     opt.progress = &progress;
     const RenderResult res = renderRayExact(s.volume(), cam, opt);
-    CHECK(res.image.channelNames() ==
-          std::vector<std::string>{"R", "G", "B", "A", "ncells", "pdepth", "first"});
+    CHECK(res.image.channelNames() == std::vector<std::string>{"R", "G", "B", "A", "metrics.ncells",
+                                                               "metrics.pdepth", "metrics.first"});
     CHECK(res.image.width() == 24);
     CHECK(res.image.height() == 20);
     for (const char* k : {"segments", "rays_hit", "rays_terminated_early", "quadrature_evals"})
@@ -608,12 +608,12 @@ TEST_CASE("ray-exact: render output, stats and metric channels", "[raycast]") {
             const ExactRayResult r = traceExactRay(h.grid, integ, cam.pixelRay(x, y), ro, scratch);
             hits += r.hit;
             CHECK(res.image.at("A", x, y) == float(r.rgba.alpha));
-            CHECK(res.image.at("ncells", x, y) == float(r.metrics[Metric::NCells]));
-            CHECK(res.image.at("first", x, y) == float(r.metrics[Metric::First]));
+            CHECK(res.image.at("metrics.ncells", x, y) == float(r.metrics[Metric::NCells]));
+            CHECK(res.image.at("metrics.first", x, y) == float(r.metrics[Metric::First]));
         }
     CHECK(res.stats.at("rays_hit") == hits);
     // Row y = 0 is the top: the top row lies above the box (y > 2), so it misses.
-    CHECK(res.image.at("first", 3, 0) == -1.0f);
+    CHECK(res.image.at("metrics.first", 3, 0) == -1.0f);
     CHECK(res.image.at("A", 12, 10) > 0.0f);
     // Colour is linear in v nowhere in this TF: no quadrature needed.
     CHECK(res.stats.at("quadrature_evals") == 0);

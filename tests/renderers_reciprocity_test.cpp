@@ -78,7 +78,8 @@ PairResult comparePair(const Scene& scene, const NamedView& v, const std::string
         for (size_t i = 0; i < ca.size(); ++i)
             out.maxRgba = std::max(out.maxRgba, double(std::abs(ca[i] - cb[i])));
     }
-    for (const char* ch : {"vdist", "pdepth", "nsamples", "reached", "vmin", "vmax", "first"}) {
+    for (const char* name : {"vdist", "pdepth", "nsamples", "reached", "vmin", "vmax", "first"}) {
+        const std::string ch = std::string("metrics.") + name;
         if (!ra.image.find(ch))
             continue;
         const auto& ca = ra.image.channel(ch);
@@ -91,8 +92,8 @@ PairResult comparePair(const Scene& scene, const NamedView& v, const std::string
     }
     for (float x : ra.image.channel("A"))
         out.maxAlpha = std::max(out.maxAlpha, double(x));
-    const auto& na = ra.image.channel("ncells");
-    const auto& nb = rb.image.channel("ncells");
+    const auto& na = ra.image.channel("metrics.ncells");
+    const auto& nb = rb.image.channel("metrics.ncells");
     for (size_t i = 0; i < na.size(); ++i)
         out.ncellsMismatch += na[i] != nb[i] ? 1 : 0;
     return out;

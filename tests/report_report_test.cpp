@@ -45,7 +45,7 @@ LayeredImage syntheticComparison() {
         auto& g = img.addChannel(std::string(side) + ".G");
         auto& b = img.addChannel(std::string(side) + ".B");
         auto& a = img.addChannel(std::string(side) + ".A");
-        auto& n = img.addChannel(std::string("ncells.") + side);
+        auto& n = img.addChannel(std::string(side) + ".ncells");
         for (int y = 0; y < kHeight; ++y)
             for (int x = 0; x < kWidth; ++x) {
                 const size_t i = size_t(y) * kWidth + size_t(x);
@@ -65,9 +65,9 @@ LayeredImage syntheticComparison() {
             d[i] = a[i] - b[i];
     }
     {
-        const auto& a = img.channel("ncells.a");
-        const auto& b = img.channel("ncells.b");
-        auto& d = img.addChannel("ncells.diff");
+        const auto& a = img.channel("a.ncells");
+        const auto& b = img.channel("b.ncells");
+        auto& d = img.addChannel("diff.ncells");
         auto& jac = img.addChannel("sim.jaccard");
         auto& agree = img.addChannel("agree.cells");
         for (size_t i = 0; i < d.size(); ++i) {
@@ -94,7 +94,7 @@ nlohmann::json syntheticSummary() {
          "maxY": 4, "psnr": 38.2, "overTolerance": 17, "pixels": 1200},
         {"layer": "diff.A", "rms": 0, "meanAbs": 0, "maxAbs": 0, "maxPixel": [7, 8],
          "psnr": null, "overTolerance": 0, "pixels": 1200, "note": "extra column"},
-        {"layer": "ncells.diff", "rms": 0.5, "max_abs": 3, "max_pixel": [9, 10], "psnr": 6.02,
+        {"layer": "diff.ncells", "rms": 0.5, "max_abs": 3, "max_pixel": [9, 10], "psnr": 6.02,
          "over_tolerance": 41, "pixels": 1200}
       ],
       "verdict": "fail",
@@ -196,8 +196,8 @@ TEST_CASE("report: one offline page, every image inlined", "[report][report]") {
 
     SECTION("the PNGs are written beside index.html") {
         for (const char* f : {"a.png", "b.png", "a.over-white.png", "diff.R.png", "diff.A.png",
-                              "ncells.a.png", "ncells.b.png", "ncells.diff.png",
-                              "ncells.a.grey.png", "sim.jaccard.png", "agree.cells.png"}) {
+                              "a.ncells.png", "b.ncells.png", "diff.ncells.png",
+                              "a.ncells.grey.png", "sim.jaccard.png", "agree.cells.png"}) {
             INFO(f);
             CHECK(fs::file_size(dir / f) > 0);
         }
@@ -225,13 +225,13 @@ TEST_CASE("report: one offline page, every image inlined", "[report][report]") {
                                  "dvrx:a.timeRenderSeconds",
                                  "0.125",
                                  "<details>",
-                                 "ncells.diff",
+                                 "diff.ncells",
                                  "sim.jaccard",
                                  "agree.cells"}) {
             INFO(text);
             CHECK(html.find(text) != std::string::npos);
         }
-        // PSNR is for colour layers only: ncells.diff's 6.02 is not shown.
+        // PSNR is for colour layers only: diff.ncells's 6.02 is not shown.
         const size_t table = html.find("<table class=\"layers\">");
         REQUIRE(table != std::string::npos);
         const std::string layersTable = html.substr(table, html.find("</table>", table) - table);
@@ -278,7 +278,7 @@ TEST_CASE("report: odd summaries and extras do not break it", "[report][report]"
 
 TEST_CASE("report: a single render and a tiny image", "[report][report]") {
     LayeredImage img(3, 2);
-    for (const char* c : {"R", "G", "B", "A", "ncells", "custom"}) {
+    for (const char* c : {"R", "G", "B", "A", "metrics.ncells", "custom"}) {
         auto& v = img.addChannel(c);
         for (size_t i = 0; i < v.size(); ++i)
             v[i] = float(i) / 5.0f;
@@ -289,7 +289,7 @@ TEST_CASE("report: a single render and a tiny image", "[report][report]") {
     REQUIRE_NOTHROW(writeReport(dir, in));
     const std::string html = dvrx::test::readText(dir / "index.html");
     CHECK(fs::exists(dir / "image.png"));
-    CHECK(fs::exists(dir / "ncells.png"));
+    CHECK(fs::exists(dir / "metrics.ncells.png"));
     CHECK(fs::exists(dir / "custom.png"));
     CHECK(html.find("No summary was given") != std::string::npos);
 }
@@ -297,9 +297,9 @@ TEST_CASE("report: a single render and a tiny image", "[report][report]") {
 TEST_CASE("report: the sculpted surface section", "[report][report]") {
     LayeredImage layers = syntheticComparison();
     for (const char* role : {"a", "b"}) {
-        const auto& n = layers.channel(std::string("ncells.") + role);
-        auto& d = layers.addChannel(std::string("pdepth.") + role);
-        auto& r = layers.addChannel(std::string("reached.") + role);
+        const auto& n = layers.channel(std::string(role) + ".ncells");
+        auto& d = layers.addChannel(std::string(role) + ".pdepth");
+        auto& r = layers.addChannel(std::string(role) + ".reached");
         for (size_t i = 0; i < d.size(); ++i) {
             d[i] = 0.5f * n[i];
             r[i] = n[i] < 5 ? 1.0f : 0.0f;

@@ -39,9 +39,9 @@ namespace {
 /// triangles.
 LayeredImage knownLayers() {
     LayeredImage img(4, 3);
-    auto& depth = img.addChannel("pdepth");
-    auto& cells = img.addChannel("ncells");
-    auto& reached = img.addChannel("reached", 1.0f);
+    auto& depth = img.addChannel("metrics.pdepth");
+    auto& cells = img.addChannel("metrics.ncells");
+    auto& reached = img.addChannel("metrics.reached", 1.0f);
     for (int y = 0; y < 3; ++y)
         for (int x = 0; x < 4; ++x) {
             depth[size_t(y) * 4 + size_t(x)] = float(x + 2);
@@ -104,7 +104,7 @@ TEST_CASE("surface: VRML97 header, IndexedFaceSet, per-vertex colours, faces of 
           "[report][surface]") {
     const LayeredImage layers = knownLayers();
     const fs::path dir = dvrx::test::scratchDir("surface-wrl");
-    SurfaceOptions options; // pdepth, ncells, rainbow, mask "reached"
+    SurfaceOptions options; // metrics.pdepth, metrics.ncells, rainbow, mask "metrics.reached"
     writeSculptedVrml(layers, options, dir / "s.wrl");
     const std::string wrl = dvrx::test::readText(dir / "s.wrl");
 
@@ -220,7 +220,7 @@ TEST_CASE("surface: empty masks, NaN depths and missing channels", "[report][sur
     SurfaceOptions options;
 
     SECTION("nothing kept: a valid empty scene and an empty face set") {
-        auto& reached = *layers.find("reached");
+        auto& reached = *layers.find("metrics.reached");
         std::fill(reached.begin(), reached.end(), 0.0f);
         writeSculptedGlb(layers, options, dir / "e.glb");
         writeSculptedVrml(layers, options, dir / "e.wrl");
@@ -232,7 +232,7 @@ TEST_CASE("surface: empty masks, NaN depths and missing channels", "[report][sur
         CHECK(countOf(listAfter(wrl, "coordIndex ["), "-1") == 0);
     }
     SECTION("a NaN depth leaves its pixel out") {
-        (*layers.find("pdepth"))[0] = std::numeric_limits<float>::quiet_NaN();
+        (*layers.find("metrics.pdepth"))[0] = std::numeric_limits<float>::quiet_NaN();
         writeSculptedGlb(layers, options, dir / "n.glb");
         const tinygltf::Model model = loadGlb(dir / "n.glb");
         const tinygltf::Primitive& prim = model.meshes.at(0).primitives.at(0);
@@ -240,13 +240,13 @@ TEST_CASE("surface: empty masks, NaN depths and missing channels", "[report][sur
         CHECK(model.accessors.at(size_t(prim.indices)).count == 24);
     }
     SECTION("a missing channel is bad input naming it") {
-        options.colorChannel = "ncells.a";
+        options.colorChannel = "a.ncells";
         try {
             writeSculptedVrml(layers, options, dir / "m.wrl");
             FAIL("no error");
         } catch (const InputError& e) {
             CHECK(e.field() == "channel");
-            CHECK(e.value() == "ncells.a");
+            CHECK(e.value() == "a.ncells");
         }
         CHECK(!fs::exists(dir / "m.wrl"));
     }
@@ -254,9 +254,9 @@ TEST_CASE("surface: empty masks, NaN depths and missing channels", "[report][sur
 
 TEST_CASE("surface: the preview picture shows the shaded mesh", "[report][surface]") {
     LayeredImage layers(24, 16);
-    auto& depth = layers.addChannel("pdepth");
-    auto& cells = layers.addChannel("ncells");
-    layers.addChannel("reached", 1.0f);
+    auto& depth = layers.addChannel("metrics.pdepth");
+    auto& cells = layers.addChannel("metrics.ncells");
+    layers.addChannel("metrics.reached", 1.0f);
     for (int y = 0; y < 16; ++y)
         for (int x = 0; x < 24; ++x) {
             depth[size_t(y) * 24 + size_t(x)] = float(std::hypot(x - 12.0, y - 8.0));
