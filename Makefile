@@ -37,7 +37,7 @@ test-asan: asan
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
-# TSan: the ray caster's, the projector's and the cross-validator's whole test suites (they
+# TSan: the ray caster's, the projector's, both renderers' and the cross-validator's whole test suites (they
 # render with every hardware thread) and a threaded render and crossval of the dvrx command; halt_on_error makes the first
 # race fail the run. tsan.supp lists what is suppressed and why.
 test-tsan: deps
@@ -47,6 +47,7 @@ test-tsan: deps
 	set -e; \
 	build-tsan/dvrx_raycast_tests; \
 	build-tsan/dvrx_projection_tests; \
+	build-tsan/dvrx_renderers_tests; \
 	build-tsan/dvrx_crossval_tests; \
 	build-tsan/dvrx render scenes/demo.json --algo ray-exact --threads 4 --size 48x48 --quiet \
 	    -o build-tsan/tsan-render.exr; \

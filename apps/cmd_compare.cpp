@@ -54,13 +54,10 @@ std::string fmt(double v) {
     return buf;
 }
 
-int runCompare(const CompareArgs& args, const GlobalOptions& g) {
-    const auto& c = args.common;
-    // Validate everything before any work.
-    const SceneOverrides overrides = makeOverrides(c);
-    const std::filesystem::path out = args.output;
-    if (!out.empty())
-        checkOutputPath(out, "-o", ".exr");
+/// Everything checked before the scene is loaded: output paths, folders, option combinations.
+void checkArgs(const CompareArgs& args) {
+    if (!args.output.empty())
+        checkOutputPath(args.output, "-o", ".exr");
     if (args.iso && args.contributionDir.empty())
         throw InputError("", "--iso", std::to_string(*args.iso), "needs --contribution DIR");
     if (args.iso && !std::isfinite(*args.iso))
@@ -76,89 +73,124 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     if (!(args.tol.fail >= 0) || !(args.tol.failPercent >= 0) || !(args.tol.hardFail >= 0) ||
         !(args.tol.failRelative >= 0))
         throw InputError("", "--fail", std::to_string(args.tol.fail), "tolerances must be >= 0");
+}
 
-    const Scene scene = loadScene(c.scenePath, overrides);
-    std::optional<std::array<int, 2>> probeXY;
-    if (!args.pixel.empty()) {
-        const auto xy = parseInts(args.pixel, 2, "--pixel", "x,y");
-        if (xy[0] < 0 || xy[0] >= scene.width || xy[1] < 0 || xy[1] >= scene.height)
-            throw InputError("", "--pixel", args.pixel,
-                             "outside the image (" + std::to_string(scene.width) + "x" +
-                                 std::to_string(scene.height) + ")");
-        probeXY = std::array<int, 2>{int(xy[0]), int(xy[1])};
-    }
-    std::optional<int64_t> probeCellId;
-    if (!args.cell.empty())
-        probeCellId = cellIdOption(args.cell, scene.grid);
+/// The library request from the parsed arguments and the loaded scene.
+crossval::CompareRequest makeRequest(const CompareArgs& args, const Scene& scene) {
     crossval::CompareRequest req;
     req.a = args.a.empty() ? scene.compareA : args.a;
     req.b = args.b.empty() ? scene.compareB : args.b;
     requireAlgorithm(req.a, "--a");
     requireAlgorithm(req.b, "--b");
-    const Camera camera = scene.makeCamera();
-    req.options = makeRenderOptions(c, scene);
+    req.options = makeRenderOptions(args.common, scene);
+    req.similarity = !args.noSim;
+    req.reference = args.reference;
+    req.contributionVolume = !args.contributionDir.empty();
+    req.maxSegments = args.maxSegments;
+    req.agreementIfReciprocal = !args.noAgree;
+    req.tolerances = args.tol;
+    // The probes go into the report: a pixel (default: the largest |ΔA|) and, when asked, a cell.
+    req.probePixel = !args.reportDir.empty();
+    if (!args.pixel.empty()) {
+        const auto xy = parseInts(args.pixel, 2, "--pixel", "x,y");
+        req.probeXY = std::array<int, 2>{int(xy[0]), int(xy[1])};
+        if (xy[0] != (*req.probeXY)[0] || xy[1] != (*req.probeXY)[1])
+            throw InputError("", "--pixel", args.pixel, "outside the image");
+    }
+    if (!args.cell.empty())
+        req.probeCell = cellIdOption(args.cell, scene.grid);
+    return req;
+}
+
+/// Each algorithm's contribution volume (NRRD) and, with --iso, its isosurface (glTF).
+void writeContributions(const CompareArgs& args, const Scene& scene,
+                        const crossval::CompareResult& r, nlohmann::json& j,
+                        const std::function<void(const std::filesystem::path&)>& wrote) {
+    for (const crossval::AlgorithmRun* run : {&r.a, &r.b}) {
+        const auto vol =
+            crossval::makeContributionVolume(scene.grid, run->streams->contributionVolume());
+        const auto base = std::filesystem::path(args.contributionDir) / run->name;
+        const auto nrrd = base.string() + ".contribution.nrrd";
+        crossval::writeContributionNrrd(
+            vol, nrrd,
+            {{"dvrx_algorithm", run->name},
+             {"dvrx_scene", scene.path.string()},
+             {"dvrx_field", "contribution factor w = T_before*alpha_k summed over pixels"}});
+        wrote(nrrd);
+        if (args.iso) {
+            const auto mesh = crossval::isosurface(vol, *args.iso);
+            const auto glb = base.string() + ".iso.glb";
+            report::writeMeshGlb(mesh, glb, run->name + " contribution = " + fmt(*args.iso));
+            wrote(glb);
+            j["isosurface"][run->name] = {{"file", glb}, {"triangles", mesh.indices.size() / 3}};
+        }
+    }
+}
+
+/// The sculpted surfaces (SPEC §7) of each algorithm, when the metrics they need are there.
+void writeSculpted(const std::filesystem::path& dir, const LayeredImage& img,
+                   const std::function<void(const std::filesystem::path&)>& wrote) {
+    if (!img.find("a.pdepth") || !img.find("a.ncells") || !img.find("a.reached"))
+        return;
+    for (const char* role : {"a", "b"}) {
+        report::SurfaceOptions so;
+        so.depthChannel = std::string(role) + ".pdepth";
+        so.colorChannel = std::string(role) + ".ncells";
+        so.maskChannel = std::string(role) + ".reached";
+        const auto stem = dir / (std::string("sculpted.") + role);
+        report::writeSculptedVrml(img, so, stem.string() + ".wrl");
+        wrote(stem.string() + ".wrl");
+        report::writeSculptedGlb(img, so, stem.string() + ".glb");
+        wrote(stem.string() + ".glb");
+    }
+}
+
+void printSummary(const crossval::CompareResult& r, const std::vector<std::string>& written) {
+    std::printf("%s vs %s on %s (%dx%d): %s\n", r.a.name.c_str(), r.b.name.c_str(),
+                r.sceneName.c_str(), r.layers.width(), r.layers.height(),
+                r.verdict == crossval::Verdict::Pass ? "PASS" : "FAIL");
+    std::printf("  %-14s %11s %11s %11s %11s %9s %9s\n", "layer", "RMS", "mean|d|", "max|d|",
+                "at pixel", "PSNR", ">tol");
+    for (const auto& d : r.summary) {
+        const bool colour = d.channel.rfind("diff.", 0) == 0 && d.channel.size() == 6;
+        const bool err = d.channel.ends_with(".err");
+        const std::string at = "(" + std::to_string(d.maxX) + "," + std::to_string(d.maxY) + ")";
+        std::printf("  %-14s %11s %11s %11s %11s %9s %9lld\n", d.channel.c_str(),
+                    fmt(d.rms).c_str(), fmt(d.meanAbs).c_str(), fmt(d.maxAbs).c_str(), at.c_str(),
+                    colour || err ? fmt(d.psnr).c_str() : "-", d.overTolerance);
+    }
+    if (r.agreement)
+        std::printf("  agreement: cell sequences agree on %lld of %lld pixels (%lld ties), "
+                    "max |dRGBA| %s, max |dt| %s\n",
+                    (long long)r.agreement->cellsAgree, (long long)r.agreement->pixels,
+                    (long long)r.agreement->ties, fmt(r.agreement->maxRgba).c_str(),
+                    fmt(r.agreement->maxDepth).c_str());
+    for (const std::string& n : r.notes)
+        std::printf("  %s\n", n.c_str());
+    std::printf("Wrote:\n");
+    for (const auto& w : written)
+        std::printf("  %s\n", w.c_str());
+}
+
+int runCompare(const CompareArgs& args, const GlobalOptions& g) {
+    const auto& c = args.common;
+    checkArgs(args); // everything that needs no scene, before any work
+    const Scene scene = loadScene(c.scenePath, makeOverrides(c));
+    crossval::CompareRequest req = makeRequest(args, scene);
     // The inputs are good: now create the output folders.
     for (const auto& [name, dir] :
          {std::pair{"--contribution", args.contributionDir}, std::pair{"--report", args.reportDir}})
         if (!dir.empty())
             prepareOutputFolder(dir, name);
-    req.similarity = !args.noSim;
-    req.reference = args.reference;
-    req.contributionVolume = !args.contributionDir.empty();
-    req.maxSegments = args.maxSegments;
-    // agree.* for reciprocal pairs, when both ray bases fit in memory.
-    std::string agreeNote;
-    if (isReciprocal(req.a, req.b) && !args.noAgree) {
-        const glm::ivec3 d = scene.grid.dims();
-        const int64_t bound = int64_t(scene.width) * scene.height * (int64_t(d.x) + d.y + d.z - 3);
-        req.agreement = bound <= args.maxSegments;
-        if (!req.agreement)
-            agreeNote = "agree.* skipped: up to " + std::to_string(bound) +
-                        " segments per algorithm, more than --max-segments";
-    }
 
     Progress progress("compare " + req.a + " / " + req.b,
                       (req.reference ? 3 : 2) * int64_t(scene.width) * scene.height,
                       progressWanted(c));
     req.options.progress = &progress;
-    crossval::CompareResult r = crossval::runComparison(registry(), scene, camera, req);
+    crossval::CompareResult r = crossval::compare(registry(), scene, req);
     progress.done();
-
-    LayeredImage& img = r.layers;
-    addSceneAttributes(img, scene, camera);
-    addRunAttributes(img, "a", req.a, r.a.options, r.a.result);
-    addRunAttributes(img, "b", req.b, r.b.options, r.b.result);
-    addCommandAttribute(img, g.argc, g.argv);
-    if (r.reference)
-        img.attributes()["dvrx:reference.timeRenderSeconds"] =
-            nlohmann::json(r.reference->seconds).dump();
-
-    const auto summary = crossval::summarize(img, req.options.metrics, args.tol);
-    const crossval::Verdict verdict = crossval::judgeImage(summary, args.tol);
-    nlohmann::json j = {{"a", req.a},
-                        {"b", req.b},
-                        {"scene", scene.path.string()},
-                        {"width", scene.width},
-                        {"height", scene.height},
-                        {"pass", verdict == crossval::Verdict::Pass},
-                        {"tolerances",
-                         {{"fail", args.tol.fail},
-                          {"fail_relative", args.tol.failRelative},
-                          {"fail_percent", args.tol.failPercent},
-                          {"hardfail", args.tol.hardFail}}},
-                        {"seconds", {{"a", r.a.result.seconds}, {"b", r.b.result.seconds}}},
-                        {"layers", nlohmann::json::array()},
-                        {"channels", img.channelNames()}};
-    for (const auto& d : summary)
-        j["layers"].push_back(crossval::toJson(d));
-    if (r.agreement)
-        j["agreement"] = {
-            {"pixels", r.agreement->pixels},      {"cells_agree", r.agreement->cellsAgree},
-            {"ties", r.agreement->ties},          {"max_rgba", r.agreement->maxRgba},
-            {"max_depth", r.agreement->maxDepth}, {"pass", r.agreement->pass()}};
-    if (!agreeNote.empty())
-        j["notes"].push_back(agreeNote);
-    img.attributes()["dvrx:summary"] = j["layers"].dump();
+    addCommandAttribute(r.layers, g.argc, g.argv);
+    nlohmann::json j = crossval::toJson(r);
 
     // Outputs; any failure removes what was written (SPEC §10).
     PartialOutputs partial;
@@ -167,132 +199,25 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
         partial.add(p);
         written.push_back(p.string());
     };
-    if (!out.empty()) {
-        writeExr(img, out);
-        wrote(out);
+    if (!args.output.empty()) {
+        writeExr(r.layers, args.output);
+        wrote(args.output);
     }
-    if (req.contributionVolume) {
-        for (const crossval::AlgorithmRun* run : {&r.a, &r.b}) {
-            const auto vol =
-                crossval::makeContributionVolume(scene.grid, run->streams->contributionVolume());
-            const auto base = std::filesystem::path(args.contributionDir) / run->name;
-            const auto nrrd = base.string() + ".contribution.nrrd";
-            crossval::writeContributionNrrd(
-                vol, nrrd,
-                {{"dvrx_algorithm", run->name},
-                 {"dvrx_scene", scene.path.string()},
-                 {"dvrx_field", "contribution factor w = T_before*alpha_k summed over pixels"}});
-            wrote(nrrd);
-            if (args.iso) {
-                const auto mesh = crossval::isosurface(vol, *args.iso);
-                const auto glb = base.string() + ".iso.glb";
-                report::writeMeshGlb(mesh, glb, run->name + " contribution = " + fmt(*args.iso));
-                wrote(glb);
-                j["isosurface"][run->name] = {{"file", glb},
-                                              {"triangles", mesh.indices.size() / 3}};
-            }
-        }
-    }
+    if (req.contributionVolume)
+        writeContributions(args, scene, r, j, wrote);
     if (!args.reportDir.empty()) {
-        const std::filesystem::path dir = args.reportDir;
-        // The sculpted surfaces (SPEC §7) of each algorithm, when the metrics needed are there.
-        if (img.find("a.pdepth") && img.find("a.ncells") && img.find("a.reached")) {
-            for (const char* role : {"a", "b"}) {
-                report::SurfaceOptions so;
-                so.depthChannel = std::string(role) + ".pdepth";
-                so.colorChannel = std::string(role) + ".ncells";
-                so.maskChannel = std::string(role) + ".reached";
-                const auto stem = dir / (std::string("sculpted.") + role);
-                report::writeSculptedVrml(img, so, stem.string() + ".wrl");
-                wrote(stem.string() + ".wrl");
-                report::writeSculptedGlb(img, so, stem.string() + ".glb");
-                wrote(stem.string() + ".glb");
-            }
-        }
-        // The probes that explain the difference: the segment lists of one pixel (by default
-        // the one where |ΔA| is largest) and, when asked, one cell's contribution image.
-        report::ReportInput in;
-        RenderOptions probeOptions = req.options;
-        probeOptions.progress = nullptr;
-        if (!probeXY)
-            for (const auto& d : summary)
-                if (d.channel == "diff.A" && d.maxAbs > 0 && d.maxX >= 0)
-                    probeXY = std::array<int, 2>{d.maxX, d.maxY};
-        if (!probeXY)
-            probeXY = std::array<int, 2>{scene.width / 2, scene.height / 2};
-        {
-            const auto [x, y] = *probeXY;
-            std::vector<crossval::PixelProbe> probes = {
-                crossval::probePixel(registry(), req.a, scene, camera, probeOptions, x, y),
-                crossval::probePixel(registry(), req.b, scene, camera, probeOptions, x, y)};
-            const auto svg = dir / "probe.pixel.svg";
-            const std::string where = "(" + std::to_string(x) + "," + std::to_string(y) + ")";
-            report::writePixelProbeSvg(probes, req.a + " vs " + req.b + " at pixel " + where, svg);
-            wrote(svg);
-            in.extras.emplace_back(svg, "Pixel probe " + where +
-                                            (args.pixel.empty() ? " (largest |ΔA|)" : "") +
-                                            ": data value, α_k and accumulated A along the ray");
-            j["probe_pixel"] = crossval::pixelProbeJson(probes, 1e-9);
-        }
-        if (probeCellId) {
-            LayeredImage cellImg(scene.width, scene.height);
-            cellImg.addChannel("a.w") =
-                crossval::probeCell(registry(), req.a, scene, camera, probeOptions, *probeCellId);
-            cellImg.addChannel("b.w") =
-                crossval::probeCell(registry(), req.b, scene, camera, probeOptions, *probeCellId);
-            for (const char* role : {"a", "b"}) {
-                MetricPngOptions mo;
-                mo.map = ColorMapKind::Viridis;
-                mo.title = std::string(role == std::string("a") ? req.a : req.b) + " w of cell " +
-                           args.cell;
-                const auto png = dir / ("probe.cell." + std::string(role) + ".png");
-                writeMetricPng(cellImg, std::string(role) + ".w", png, mo);
-                wrote(png);
-                in.extras.emplace_back(png, "Data probe: the contribution w of cell " + args.cell +
-                                                " to every pixel, " + role);
-            }
-        }
-        in.layers = &img;
-        in.summary = j;
-        in.title = req.a + " vs " + req.b + " on " + scene.name;
-        in.command = img.attributes()["dvrx:command"];
-        in.scene = scene.json;
-        report::writeReport(dir, in);
-        wrote(dir / "index.html");
+        writeSculpted(args.reportDir, r.layers, wrote);
+        for (const auto& p : report::writeCompareReport(
+                 args.reportDir, r, r.layers.attributes().at("dvrx:command"), scene.json))
+            wrote(p);
     }
     partial.release();
     j["outputs"] = written;
-
-    if (c.json) {
+    if (c.json)
         std::cout << j.dump(2) << "\n";
-    } else if (!c.quiet) {
-        std::printf("%s vs %s on %s (%dx%d): %s\n", req.a.c_str(), req.b.c_str(),
-                    scene.name.c_str(), scene.width, scene.height,
-                    verdict == crossval::Verdict::Pass ? "PASS" : "FAIL");
-        std::printf("  %-14s %11s %11s %11s %11s %9s %9s\n", "layer", "RMS", "mean|d|", "max|d|",
-                    "at pixel", "PSNR", ">tol");
-        for (const auto& d : summary) {
-            const bool colour = d.channel.rfind("diff.", 0) == 0 ||
-                                d.channel.size() > 4 && d.channel.ends_with(".err");
-            const std::string at =
-                "(" + std::to_string(d.maxX) + "," + std::to_string(d.maxY) + ")";
-            std::printf("  %-14s %11s %11s %11s %11s %9s %9lld\n", d.channel.c_str(),
-                        fmt(d.rms).c_str(), fmt(d.meanAbs).c_str(), fmt(d.maxAbs).c_str(),
-                        at.c_str(), colour ? fmt(d.psnr).c_str() : "-", d.overTolerance);
-        }
-        if (r.agreement)
-            std::printf("  agreement: cell sequences agree on %lld of %lld pixels (%lld ties), "
-                        "max |dRGBA| %s, max |dt| %s\n",
-                        (long long)r.agreement->cellsAgree, (long long)r.agreement->pixels,
-                        (long long)r.agreement->ties, fmt(r.agreement->maxRgba).c_str(),
-                        fmt(r.agreement->maxDepth).c_str());
-        if (!agreeNote.empty())
-            std::printf("  %s\n", agreeNote.c_str());
-        std::printf("Wrote:\n");
-        for (const auto& w : written)
-            std::printf("  %s\n", w.c_str());
-    }
-    return verdict == crossval::Verdict::Pass ? 0 : 1;
+    else if (!c.quiet)
+        printSummary(r, written);
+    return r.verdict == crossval::Verdict::Pass ? 0 : 1;
 }
 
 } // namespace

@@ -243,10 +243,20 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
             addCommandAttribute(img, g.argc, g.argv);
             report::ReportInput in;
             in.layers = &img;
-            in.summary = pj;
-            in.summary["layers"] = nlohmann::json::array();
-            for (const auto& d : crossval::summarize(img, req.options.metrics, {}))
-                in.summary["layers"].push_back(crossval::toJson(d));
+            in.summary.layers = crossval::summarize(img, req.options.metrics, {});
+            in.summary.pass = s.pass();
+            in.summary.facts = {
+                {"pair", a + " / " + b + (isReciprocal(a, b) ? " (reciprocal)" : "")},
+                {"compared", args.emptySkip ? "segments with alpha > 0" : "every segment"},
+                {"cell sequences agree", std::to_string(s.cellsAgree) + " of " +
+                                             std::to_string(s.pixels) + " pixels (" +
+                                             std::to_string(s.ties) + " ties)"},
+                {"max |ΔRGBA|", crossval::formatShort(s.maxRgba)},
+                {"max |Δt|", crossval::formatShort(s.maxDepth) + " (tolerance " +
+                                 crossval::formatShort(s.depthTolerance) + ")"}};
+            if (!s.pass())
+                in.summary.facts.emplace_back("replay", replay);
+            in.summary.json = pj;
             in.title = a + " vs " + b + " on " + scene.name + (s.pass() ? "" : " (DISAGREE)");
             in.command = img.attributes()["dvrx:command"];
             in.scene = scene.json;
@@ -267,7 +277,7 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
                 in.extras.emplace_back(svg, "Pixel probe " + where +
                                                 ", the worst disagreement: data value, α_k and A "
                                                 "along the ray");
-                in.summary["probe_pixel"] = crossval::pixelProbeJson(probes, 1e-9);
+                in.summary.json["probe_pixel"] = crossval::pixelProbeJson(probes, 1e-9);
             }
             report::writeReport(dir, in);
             pairPages.push_back({name, a + " vs " + b, s.pass()});

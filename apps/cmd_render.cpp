@@ -147,7 +147,12 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
         // The report of one render: the image, every metric map, the run and its attributes.
         report::ReportInput in;
         in.layers = &img;
-        in.summary = j;
+        in.summary.facts = {{"algorithm", algo.name},
+                            {"render seconds", std::to_string(result.seconds)},
+                            {"threads", img.attributes()["dvrx:threads"]}};
+        for (const auto& [name, value] : result.stats)
+            in.summary.facts.emplace_back(name, nlohmann::json(value).dump());
+        in.summary.json = j;
         in.title = algo.name + " on " + scene.name;
         in.command = img.attributes()["dvrx:command"];
         in.scene = scene.json;

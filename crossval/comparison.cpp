@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "io/reproduction.h"
 
 namespace dvrx::crossval {
 
@@ -150,6 +151,121 @@ Verdict judgeImage(const std::vector<ChannelDiff>& summary, const Tolerances& to
             judge(d, tolerances) == Verdict::Fail)
             return Verdict::Fail;
     return Verdict::Pass;
+}
+
+CompareResult compare(const AlgorithmRegistry& registry, const Scene& scene,
+                      const CompareRequest& request) {
+    CompareRequest req = request;
+    const Camera camera = scene.makeCamera();
+    std::vector<std::string> notes;
+    // Probes are checked before any work.
+    if (req.probeXY) {
+        const auto [x, y] = *req.probeXY;
+        if (x < 0 || x >= scene.width || y < 0 || y >= scene.height)
+            throw InputError("", "--pixel", std::to_string(x) + "," + std::to_string(y),
+                             "outside the image (" + std::to_string(scene.width) + "x" +
+                                 std::to_string(scene.height) + ")");
+    }
+    if (req.probeCell && (*req.probeCell < 0 || *req.probeCell >= scene.grid.cellCount()))
+        throw InputError("", "--cell", std::to_string(*req.probeCell), "not a cell of the grid");
+    // agree.* for reciprocal pairs, when both ray bases fit in memory.
+    if (req.agreementIfReciprocal && isReciprocal(req.a, req.b)) {
+        const glm::ivec3 d = scene.grid.dims();
+        const int64_t bound = int64_t(scene.width) * scene.height * (int64_t(d.x) + d.y + d.z - 3);
+        req.agreement = bound <= req.maxSegments;
+        if (!req.agreement)
+            notes.push_back("agree.* skipped: up to " + std::to_string(bound) +
+                            " segments per algorithm, more than --max-segments");
+    }
+
+    CompareResult r = runComparison(registry, scene, camera, req);
+    r.scene = scene.path.string();
+    r.sceneName = scene.name;
+    r.tolerances = req.tolerances;
+    r.notes = std::move(notes);
+    r.summary = summarize(r.layers, req.options.metrics, req.tolerances);
+    r.verdict = judgeImage(r.summary, req.tolerances);
+
+    LayeredImage& img = r.layers;
+    addSceneAttributes(img, scene, camera);
+    addRunAttributes(img, "a", req.a, r.a.options, r.a.result);
+    addRunAttributes(img, "b", req.b, r.b.options, r.b.result);
+    if (r.reference)
+        img.attributes()["dvrx:reference.timeRenderSeconds"] =
+            nlohmann::json(r.reference->seconds).dump();
+    nlohmann::json layers = nlohmann::json::array();
+    for (const ChannelDiff& d : r.summary)
+        layers.push_back(toJson(d));
+    img.attributes()["dvrx:summary"] = layers.dump();
+
+    // The probes that explain the difference, rendered without progress (one more render of
+    // each algorithm per probe).
+    RenderOptions probeOptions = req.options;
+    probeOptions.progress = nullptr;
+    if (req.probePixel) {
+        PixelProbePair p;
+        if (req.probeXY) {
+            p.x = (*req.probeXY)[0];
+            p.y = (*req.probeXY)[1];
+        } else {
+            for (const ChannelDiff& d : r.summary)
+                if (d.channel == "diff.A" && d.maxAbs > 0 && d.maxX >= 0) {
+                    p.x = d.maxX;
+                    p.y = d.maxY;
+                    p.atLargestDiff = true;
+                }
+            if (!p.atLargestDiff) {
+                p.x = scene.width / 2;
+                p.y = scene.height / 2;
+            }
+        }
+        for (const std::string* name : {&req.a, &req.b})
+            p.probes.push_back(probePixel(registry, *name, scene, camera, probeOptions, p.x, p.y));
+        r.pixelProbe = std::move(p);
+    }
+    if (req.probeCell) {
+        CellProbePair c;
+        c.cell = *req.probeCell;
+        c.ijk = scene.grid.cellCoords(c.cell);
+        c.a = probeCell(registry, req.a, scene, camera, probeOptions, c.cell);
+        c.b = probeCell(registry, req.b, scene, camera, probeOptions, c.cell);
+        r.cellProbe = std::move(c);
+    }
+    return r;
+}
+
+nlohmann::json toJson(const CompareResult& r) {
+    nlohmann::json j = {{"a", r.a.name},
+                        {"b", r.b.name},
+                        {"scene", r.scene},
+                        {"width", r.layers.width()},
+                        {"height", r.layers.height()},
+                        {"pass", r.verdict == Verdict::Pass},
+                        {"tolerances",
+                         {{"fail", r.tolerances.fail},
+                          {"fail_relative", r.tolerances.failRelative},
+                          {"fail_percent", r.tolerances.failPercent},
+                          {"hardfail", r.tolerances.hardFail}}},
+                        {"seconds", {{"a", r.a.result.seconds}, {"b", r.b.result.seconds}}},
+                        {"layers", nlohmann::json::array()},
+                        {"channels", r.layers.channelNames()}};
+    if (r.reference)
+        j["seconds"]["reference"] = r.reference->seconds;
+    for (const ChannelDiff& d : r.summary)
+        j["layers"].push_back(toJson(d));
+    if (r.agreement)
+        j["agreement"] = {
+            {"pixels", r.agreement->pixels},      {"cells_agree", r.agreement->cellsAgree},
+            {"ties", r.agreement->ties},          {"max_rgba", r.agreement->maxRgba},
+            {"max_depth", r.agreement->maxDepth}, {"pass", r.agreement->pass()}};
+    for (const std::string& n : r.notes)
+        j["notes"].push_back(n);
+    if (r.pixelProbe)
+        j["probe_pixel"] = pixelProbeJson(r.pixelProbe->probes, 1e-9);
+    if (r.cellProbe)
+        j["probe_cell"] = {{"cell", r.cellProbe->cell},
+                           {"ijk", {r.cellProbe->ijk.x, r.cellProbe->ijk.y, r.cellProbe->ijk.z}}};
+    return j;
 }
 
 } // namespace dvrx::crossval

@@ -5,16 +5,20 @@
 /// segment streams are reduced as they arrive (SegmentStreams), and the result is one layered
 /// image with the SPEC §7 names plus the numbers the CLI and the report print.
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "core/algorithm.h"
 #include "core/camera.h"
 #include "core/layered_image.h"
 #include "crossval/image_compare.h"
 #include "crossval/pair_metrics.h"
+#include "crossval/probe.h"
 #include "crossval/streams.h"
 #include "io/scene.h"
 
@@ -39,6 +43,31 @@ struct CompareRequest {
     /// The most segments a kept ray basis may hold (per algorithm); above it the comparison is
     /// refused with InputError (field "--size") before rendering.
     int64_t maxSegments = int64_t(1) << 24;
+
+    // What compare() adds to runComparison (`dvrx compare`, the web workbench, Python):
+    Tolerances tolerances; ///< per-layer pass/fail of the summary (idiff-style)
+    /// agree.* whenever {a, b} is a reciprocal pair and both ray bases fit in maxSegments
+    /// (otherwise a note says why it was skipped); `agreement` then need not be set.
+    bool agreementIfReciprocal = false;
+    /// Pixel probe: both segment lists of one pixel. With `probeXY` unset, the pixel of the
+    /// largest |ΔA| (the image centre when the images agree).
+    bool probePixel = false;
+    std::optional<std::array<int, 2>> probeXY;
+    std::optional<int64_t> probeCell; ///< data probe: this cell's w to every pixel, per algorithm
+};
+
+/// Both algorithms' segment lists at one pixel (crossval/probe.h).
+struct PixelProbePair {
+    int x = -1, y = -1;
+    bool atLargestDiff = false;     ///< chosen as the pixel of the largest |ΔA|
+    std::vector<PixelProbe> probes; ///< a, then b
+};
+
+/// One cell's contribution w to every pixel (row-major), per algorithm.
+struct CellProbePair {
+    int64_t cell = -1;
+    glm::ivec3 ijk{-1};
+    std::vector<float> a, b;
 };
 
 /// One algorithm's run inside a comparison.
@@ -50,17 +79,43 @@ struct AlgorithmRun {
 };
 
 struct CompareResult {
-    LayeredImage layers; ///< a.*, b.*, diff.*, <metric>.a/.b/.diff, sim.*, agree.*, err.*
+    /// a.R … a.A, a.<metric>, b.*, diff.*, sim.*, agree.*, a.err, b.err (SPEC §7); after
+    /// compare() also the scene's and both runs' reproduction attributes.
+    LayeredImage layers;
     AlgorithmRun a, b;
     std::optional<RenderResult> reference;     ///< ray-exact, with CompareRequest::reference
     std::optional<AgreementSummary> agreement; ///< with CompareRequest::agreement
     std::optional<FootprintAgreement> footprints;
+
+    // Filled by compare():
+    std::string scene; ///< the scene file
+    std::string sceneName;
+    Tolerances tolerances;
+    std::vector<ChannelDiff> summary; ///< one row per compared layer (summarize())
+    Verdict verdict = Verdict::Pass;  ///< judgeImage() of the summary
+    std::vector<std::string> notes;   ///< what was skipped and why
+    std::optional<PixelProbePair> pixelProbe;
+    std::optional<CellProbePair> cellProbe;
 };
 
 /// Run both algorithms and build every requested layer. Throws InputError (field "--a"/"--b")
 /// for an unknown or unbuilt algorithm.
 CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scene,
                             const Camera& camera, const CompareRequest& request);
+
+/// Everything a comparison of two algorithms on a scene produces, as one call: both renders and
+/// their pair layers (runComparison), agree.* for reciprocal pairs when asked, the summary and
+/// verdict, the probes asked for, and the reproduction attributes (scene and both runs). The
+/// front ends (dvrx compare, the web workbench, Python) parse, call this, and present. Throws
+/// InputError for an unknown algorithm, a probe outside the image or grid.
+CompareResult compare(const AlgorithmRegistry& registry, const Scene& scene,
+                      const CompareRequest& request);
+
+/// The one JSON form of a comparison (`dvrx compare --json`, the report's JSON, the web API):
+/// a, b, scene, width, height, pass, tolerances, seconds {a, b[, reference]}, layers (toJson of
+/// each ChannelDiff), channels, agreement {pixels, cells_agree, ties, max_rgba, max_depth, pass},
+/// notes, probe_pixel.
+nlohmann::json toJson(const CompareResult& result);
 
 /// The summary table of SPEC §6: one ChannelDiff per compared layer — diff.R … diff.A (a
 /// against b), diff.<metric> for every metric present, a.err / b.err (against 0) when present.

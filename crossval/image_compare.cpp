@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "core/error.h"
@@ -52,6 +53,14 @@ ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
     }
     d.psnr = d.rms > 0 ? -20.0 * std::log10(d.rms) : std::numeric_limits<double>::infinity();
     return d;
+}
+
+std::string formatShort(double v) {
+    char buf[32];
+    if (std::isinf(v))
+        return v > 0 ? "inf" : "-inf";
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
 }
 
 nlohmann::json toJson(const ChannelDiff& d) {

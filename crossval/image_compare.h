@@ -37,6 +37,9 @@ ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
 ChannelDiff compareChannel(const std::string& name, const std::vector<float>& a,
                            const std::vector<float>& b, int width, const Tolerances& t);
 
+/// A number as tables and reports show it: %.4g, "inf" for infinity.
+std::string formatShort(double v);
+
 /// One summary row as JSON: channel, rms, mean_abs, max_abs, max_pixel [x, y], psnr (null when
 /// infinite), over_tolerance, pixels, non_finite.
 nlohmann::json toJson(const ChannelDiff& d);

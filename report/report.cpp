@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "io/exr.h"
 #include "io/png_preview.h"
+#include "report/probe_plot.h"
 #include "report/surface.h"
 
 namespace dvrx::report {
@@ -142,53 +143,6 @@ std::string normalizedKey(std::string_view key) {
         if (std::isalnum(static_cast<unsigned char>(c)))
             out += char(std::tolower(static_cast<unsigned char>(c)));
     return out;
-}
-
-/// The member of `object` whose normalized key is one of `names` (first match in `names`
-/// order), or nullptr.
-const json* findMember(const json& object, std::initializer_list<std::string_view> names,
-                       std::string* foundKey = nullptr) {
-    if (!object.is_object())
-        return nullptr;
-    for (std::string_view name : names)
-        for (auto it = object.begin(); it != object.end(); ++it)
-            if (normalizedKey(it.key()) == name) {
-                if (foundKey)
-                    *foundKey = it.key();
-                return &it.value();
-            }
-    return nullptr;
-}
-
-std::string jsonCell(const json& v) {
-    if (v.is_null())
-        return "—";
-    if (v.is_boolean())
-        return v.get<bool>() ? "yes" : "no";
-    if (v.is_number())
-        return escapeHtml(formatNumber(v.get<double>()));
-    if (v.is_string())
-        return escapeHtml(v.get<std::string>());
-    if (v.is_array() && v.size() == 2 && v[0].is_number() && v[1].is_number())
-        return "(" + formatNumber(v[0].get<double>()) + ", " + formatNumber(v[1].get<double>()) +
-               ")";
-    return "<code>" + escapeHtml(v.dump()) + "</code>";
-}
-
-/// "pass", "fail" or "" (neither) for a verdict value: a string naming it, or a bool.
-std::string verdictClass(const json& v) {
-    if (v.is_boolean())
-        return v.get<bool>() ? "pass" : "fail";
-    if (v.is_number_integer())
-        return v.get<long long>() == 0 ? "pass" : "fail";
-    if (!v.is_string())
-        return "";
-    const std::string s = normalizedKey(v.get<std::string>());
-    if (s.find("fail") != std::string::npos || s.find("differ") != std::string::npos)
-        return "fail";
-    if (s.find("pass") != std::string::npos || s == "ok" || s.find("agree") != std::string::npos)
-        return "pass";
-    return "";
 }
 
 // What the metric layers mean (SPEC §6), for captions.
@@ -574,173 +528,55 @@ std::string otherSection(ReportPage& page, const LayeredImage& layers) {
            "</section>\n";
 }
 
-/// The per-layer rows of the summary: an array of objects or an object of objects under a
-/// key such as "layers", else the top-level members that look like rows (have an "rms").
-std::vector<std::pair<std::string, const json*>> summaryRows(const json& summary,
-                                                             std::string* rowsKey) {
-    std::vector<std::pair<std::string, const json*>> rows;
-    const json* list = findMember(
-        summary,
-        {"layers", "channels", "rows", "diffs", "results", "comparisons", "stats", "summary"},
-        rowsKey);
-    if (!list && summary.is_array())
-        list = &summary;
-    if (list && list->is_array()) {
-        for (const json& r : *list)
-            if (r.is_object())
-                rows.emplace_back("", &r);
-    } else if (list && list->is_object()) {
-        for (auto it = list->begin(); it != list->end(); ++it)
-            if (it.value().is_object())
-                rows.emplace_back(it.key(), &it.value());
-    } else if (summary.is_object()) {
-        for (auto it = summary.begin(); it != summary.end(); ++it)
-            if (it.value().is_object() && findMember(it.value(), {"rms"}))
-                rows.emplace_back(it.key(), &it.value());
-    }
-    return rows;
-}
-
 /// Whether a summary row is a colour layer (R, G, B, A of any layer, a.err, b.err), the only
-/// ones PSNR applies to; a row without a name counts as colour.
-bool isColourLayer(const json* name, const std::string& key) {
-    const std::string layer = name && name->is_string() ? name->get<std::string>() : key;
+/// ones PSNR (peak 1) means something for, as in `dvrx compare`.
+bool isColourLayer(const std::string& layer) {
     const size_t dot = layer.find('.');
     const std::string channel = dot == std::string::npos ? layer : layer.substr(dot + 1);
-    return layer.empty() || channel == "R" || channel == "G" || channel == "B" || channel == "A" ||
-           channel == "err" || startsWith(layer, "err");
+    return channel == "R" || channel == "G" || channel == "B" || channel == "A" || channel == "err";
 }
 
-std::string summarySection(const json& summary) {
+std::string numberCell(double v) {
+    return std::isfinite(v) ? escapeHtml(formatNumber(v)) : (v > 0 ? "∞" : "—");
+}
+
+std::string summarySection(const ReportSummary& summary) {
     std::string out = "<section id=\"summary\"><h2>Summary</h2>\n";
-    if (summary.is_null() || summary.empty())
+    if (summary.layers.empty() && summary.facts.empty() && !summary.pass)
         return out + "<p class=\"note\">No summary was given.</p></section>\n";
-
-    std::string rowsKey;
-    const auto rows = summaryRows(summary, &rowsKey);
-    if (!rows.empty()) {
-        // Fixed columns by their usual names, then every other scalar key any row has.
-        struct Column {
-            std::string header;
-            std::vector<std::string_view> keys;
-        };
-        const std::vector<Column> fixed = {
-            {"RMS", {"rms"}},
-            {"mean |Δ|", {"meanabs", "meanabsdiff", "mae", "mean"}},
-            {"max |Δ|", {"maxabs", "maxabsdiff", "max"}},
-            {"@ pixel", {"maxpixel", "maxat", "pixel", "at", "maxxy"}},
-            {"PSNR (dB)", {"psnr"}},
-            {"over tolerance",
-             {"overtolerance", "overtol", "over", "failcount", "failing", "pixelsover"}},
-            {"pixels", {"pixels", "count"}},
-            {"verdict", {"verdict", "pass", "result", "status"}},
-        };
-        std::set<std::string> used = {"layer", "channel", "name", "maxx", "maxy"};
-        for (const Column& c : fixed)
-            for (std::string_view k : c.keys)
-                used.insert(std::string(k));
-        std::vector<std::string> extraKeys;
-        for (const auto& [key, row] : rows)
-            for (auto it = row->begin(); it != row->end(); ++it)
-                if (!used.count(normalizedKey(it.key())) && !it.value().is_structured() &&
-                    std::find(extraKeys.begin(), extraKeys.end(), it.key()) == extraKeys.end())
-                    extraKeys.push_back(it.key());
-        // Only the fixed columns some row fills.
-        std::vector<bool> present(fixed.size(), false);
-        for (const auto& [key, row] : rows)
-            for (size_t c = 0; c < fixed.size(); ++c) {
-                for (std::string_view k : fixed[c].keys)
-                    present[c] = present[c] || findMember(*row, {k});
-                if (fixed[c].header == "@ pixel")
-                    present[c] = present[c] || findMember(*row, {"maxx"});
-            }
-
-        out += "<table class=\"layers\"><tr><th class=\"l\">layer</th>";
-        for (size_t c = 0; c < fixed.size(); ++c)
-            if (present[c])
-                out += "<th>" + escapeHtml(fixed[c].header) + "</th>";
-        for (const std::string& k : extraKeys)
-            out += "<th>" + escapeHtml(k) + "</th>";
-        out += "</tr>\n";
-        for (const auto& [key, row] : rows) {
-            const json* name = findMember(*row, {"layer", "channel", "name"});
-            out += "<tr><td class=\"l\">" +
-                   (name ? jsonCell(*name) : escapeHtml(key.empty() ? "?" : key)) + "</td>";
-            for (size_t c = 0; c < fixed.size(); ++c) {
-                if (!present[c])
-                    continue;
-                const json* v = nullptr;
-                for (std::string_view k : fixed[c].keys)
-                    if (!v)
-                        v = findMember(*row, {k});
-                std::string cls;
-                std::string text;
-                if (fixed[c].header == "@ pixel" && !v) {
-                    const json* x = findMember(*row, {"maxx"});
-                    const json* y = findMember(*row, {"maxy"});
-                    text = x && y ? jsonCell(json::array({*x, *y})) : "—";
-                } else if (fixed[c].header == "@ pixel" && v && v->is_object()) {
-                    const json* x = findMember(*v, {"x"});
-                    const json* y = findMember(*v, {"y"});
-                    text = x && y ? jsonCell(json::array({*x, *y})) : jsonCell(*v);
-                } else if (fixed[c].header == "PSNR (dB)" && !isColourLayer(name, key)) {
-                    // PSNR (peak 1) means something for colour only, as in `dvrx compare`.
-                    text = "—";
-                } else if (fixed[c].header == "PSNR (dB)" && v && v->is_null()) {
-                    // JSON has no infinity: a null PSNR of equal layers reads as ∞.
-                    const json* rms = findMember(*row, {"rms"});
-                    text = rms && rms->is_number() && rms->get<double>() == 0.0 ? "∞" : "—";
-                } else {
-                    text = v ? jsonCell(*v) : "—";
-                    if (fixed[c].header == "verdict" && v) {
-                        cls = verdictClass(*v);
-                        if (v->is_boolean())
-                            text = cls;
-                    }
-                }
-                out += cls.empty() ? "<td>" : "<td class=\"" + cls + "\">";
-                out += text + "</td>";
-            }
-            for (const std::string& k : extraKeys)
-                out += "<td>" + (row->contains(k) ? jsonCell(row->at(k)) : "—") + "</td>";
-            out += "</tr>\n";
+    // One row per compared layer (crossval::ChannelDiff), the columns of `dvrx compare`.
+    if (!summary.layers.empty()) {
+        out += "<table class=\"layers\"><tr><th class=\"l\">layer</th><th>RMS</th>"
+               "<th>mean |Δ|</th><th>max |Δ|</th><th>@ pixel</th><th>PSNR (dB)</th>"
+               "<th>over tolerance</th><th>pixels</th></tr>\n";
+        for (const crossval::ChannelDiff& d : summary.layers) {
+            const std::string at =
+                d.maxX >= 0 ? "(" + std::to_string(d.maxX) + ", " + std::to_string(d.maxY) + ")"
+                            : "—";
+            const std::string psnr = !isColourLayer(d.channel) ? "—"
+                                     : d.rms == 0.0            ? "∞"
+                                                               : numberCell(d.psnr);
+            out += "<tr><td class=\"l\">" + escapeHtml(d.channel) + "</td><td>" +
+                   numberCell(d.rms) + "</td><td>" + numberCell(d.meanAbs) + "</td><td>" +
+                   numberCell(d.maxAbs) + "</td><td>" + at + "</td><td>" + psnr + "</td><td>" +
+                   std::to_string(d.overTolerance) + "</td><td>" + std::to_string(d.pixels) +
+                   "</td></tr>\n";
         }
         out += "</table>\n";
     }
-
-    // Everything else at the top level: the verdict, tolerances, timings, names.
-    if (summary.is_object()) {
-        std::string facts;
-        for (auto it = summary.begin(); it != summary.end(); ++it) {
-            if (it.key() == rowsKey)
-                continue;
-            const json& v = it.value();
-            if (v.is_object() && !rows.empty() &&
-                std::any_of(rows.begin(), rows.end(),
-                            [&](const auto& r) { return r.second == &v; }))
-                continue;
-            std::string cell;
-            if (v.is_object()) {
-                // One level of nesting (timings, tolerances) as "key: value" lines.
-                for (auto jt = v.begin(); jt != v.end(); ++jt)
-                    cell += escapeHtml(jt.key()) + ": " + jsonCell(jt.value()) + "<br>";
-            } else {
-                cell = jsonCell(v);
-            }
-            const std::string cls =
-                normalizedKey(it.key()) == "verdict" || normalizedKey(it.key()) == "pass"
-                    ? verdictClass(v)
-                    : "";
-            if (!cls.empty() && v.is_boolean())
-                cell = cls; // "pass": false reads as "fail"
-            facts += "<tr><th class=\"l\">" + escapeHtml(it.key()) + "</th><td class=\"v" +
-                     (cls.empty() ? "" : " " + cls) + "\">" + cell + "</td></tr>\n";
-        }
-        if (!facts.empty())
-            out += "<table class=\"facts\">\n" + facts + "</table>\n";
-    }
-    out += "<details><summary>summary as JSON</summary><pre>" + escapeHtml(summary.dump(2)) +
-           "</pre></details>\n";
+    // The verdict and the facts (tolerances, timings, agreement, notes).
+    std::string facts;
+    if (summary.pass)
+        facts += std::string("<tr><th class=\"l\">verdict</th><td class=\"v ") +
+                 (*summary.pass ? "pass\">pass" : "fail\">fail") + "</td></tr>\n";
+    for (const auto& [label, value] : summary.facts)
+        facts += "<tr><th class=\"l\">" + escapeHtml(label) + "</th><td class=\"v\">" +
+                 escapeHtml(value) + "</td></tr>\n";
+    if (!facts.empty())
+        out += "<table class=\"facts\">\n" + facts + "</table>\n";
+    if (!summary.json.is_null())
+        out += "<details><summary>summary as JSON (the same as --json)</summary><pre>" +
+               escapeHtml(summary.json.dump(2)) + "</pre></details>\n";
     return out + "</section>\n";
 }
 
@@ -837,12 +673,9 @@ std::string headerFacts(const ReportInput& input) {
         facts += " · threshold " + escapeHtml(attrs.at("dvrx:threshold"));
     if (attrs.count("dvrx:version"))
         facts += " · dvrx " + escapeHtml(attrs.at("dvrx:version"));
-    if (const json* v = findMember(input.summary, {"verdict", "pass", "result"})) {
-        const std::string cls = verdictClass(*v);
-        const std::string text = v->is_string() ? v->get<std::string>()
-                                 : cls.empty()  ? v->dump()
-                                                : cls;
-        facts += " · <span class=\"badge " + cls + "\">" + escapeHtml(text) + "</span>";
+    if (input.summary.pass) {
+        const char* cls = *input.summary.pass ? "pass" : "fail";
+        facts += std::string(" · <span class=\"badge ") + cls + "\">" + cls + "</span>";
     }
     return facts;
 }
@@ -920,6 +753,96 @@ void writeReport(const fs::path& dir, const ReportInput& input) {
         if (!os)
             throw InputError("", "--report", index.string(), "cannot write the report page");
     });
+}
+
+} // namespace dvrx::report
+
+namespace dvrx::report {
+
+namespace {
+std::string shortNumber(double v) {
+    char buf[32];
+    if (std::isinf(v))
+        return "inf";
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+}
+} // namespace
+
+ReportSummary reportSummary(const crossval::CompareResult& r) {
+    ReportSummary s;
+    s.layers = r.summary;
+    s.pass = r.verdict == crossval::Verdict::Pass;
+    const crossval::Tolerances& t = r.tolerances;
+    s.facts.emplace_back("algorithms", r.a.name + " (a) vs " + r.b.name + " (b)");
+    s.facts.emplace_back("tolerances", "fail " + shortNumber(t.fail) + ", fail relative " +
+                                           shortNumber(t.failRelative) + ", fail percent " +
+                                           shortNumber(t.failPercent) + ", hard fail " +
+                                           shortNumber(t.hardFail));
+    std::string seconds =
+        "a " + shortNumber(r.a.result.seconds) + ", b " + shortNumber(r.b.result.seconds);
+    if (r.reference)
+        seconds += ", ray-exact " + shortNumber(r.reference->seconds);
+    s.facts.emplace_back("render seconds", seconds);
+    if (r.agreement)
+        s.facts.emplace_back(
+            "agreement",
+            std::to_string(r.agreement->cellsAgree) + " of " + std::to_string(r.agreement->pixels) +
+                " pixels with the same cells (" + std::to_string(r.agreement->ties) +
+                " ties), max |ΔRGBA| " + shortNumber(r.agreement->maxRgba) + ", max |Δt| " +
+                shortNumber(r.agreement->maxDepth) + (r.agreement->pass() ? ": pass" : ": FAIL"));
+    for (const std::string& n : r.notes)
+        s.facts.emplace_back("note", n);
+    s.json = crossval::toJson(r);
+    return s;
+}
+
+std::vector<std::pair<fs::path, std::string>> writeProbePictures(const fs::path& dir,
+                                                                 const crossval::CompareResult& r) {
+    std::vector<std::pair<fs::path, std::string>> out;
+    if (r.pixelProbe) {
+        const crossval::PixelProbePair& p = *r.pixelProbe;
+        const std::string where = "(" + std::to_string(p.x) + "," + std::to_string(p.y) + ")";
+        const fs::path svg = dir / "probe.pixel.svg";
+        writePixelProbeSvg(p.probes, r.a.name + " vs " + r.b.name + " at pixel " + where, svg);
+        out.emplace_back(svg, "Pixel probe " + where + (p.atLargestDiff ? " (largest |ΔA|)" : "") +
+                                  ": data value, α_k and accumulated A along the ray");
+    }
+    if (r.cellProbe) {
+        const crossval::CellProbePair& c = *r.cellProbe;
+        const std::string ijk =
+            std::to_string(c.ijk.x) + "," + std::to_string(c.ijk.y) + "," + std::to_string(c.ijk.z);
+        LayeredImage cellImg(r.layers.width(), r.layers.height());
+        cellImg.addChannel("a.w") = c.a;
+        cellImg.addChannel("b.w") = c.b;
+        for (const char* role : {"a", "b"}) {
+            MetricPngOptions mo;
+            mo.map = ColorMapKind::Viridis;
+            mo.title = (role == std::string("a") ? r.a.name : r.b.name) + " w of cell " + ijk;
+            const fs::path png = dir / ("probe.cell." + std::string(role) + ".png");
+            writeMetricPng(cellImg, std::string(role) + ".w", png, mo);
+            out.emplace_back(png, "Data probe: the contribution w of cell " + ijk +
+                                      " to every pixel, " + role);
+        }
+    }
+    return out;
+}
+
+std::vector<fs::path> writeCompareReport(const fs::path& dir, const crossval::CompareResult& r,
+                                         const std::string& command, const nlohmann::json& scene) {
+    ReportInput in;
+    in.extras = writeProbePictures(dir, r);
+    std::vector<fs::path> written;
+    for (const auto& [file, caption] : in.extras)
+        written.push_back(file);
+    in.layers = &r.layers;
+    in.summary = reportSummary(r);
+    in.title = r.a.name + " vs " + r.b.name + " on " + r.sceneName;
+    in.command = command;
+    in.scene = scene;
+    writeReport(dir, in);
+    written.push_back(dir / "index.html");
+    return written;
 }
 
 } // namespace dvrx::report

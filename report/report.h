@@ -6,14 +6,28 @@
 /// timings, the exact command and the scene.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "core/layered_image.h"
+#include "crossval/comparison.h"
+#include "crossval/image_compare.h"
 
 namespace dvrx::report {
+
+/// The summary a report shows, typed (the front ends fill it from crossval's results; the
+/// report never reads JSON back to find it).
+struct ReportSummary {
+    std::vector<crossval::ChannelDiff> layers; ///< the table: one row per compared layer
+    std::optional<bool> pass;                  ///< the verdict, when there is one
+    /// Facts shown beside the table, in order: tolerances, timings, agreement, notes.
+    std::vector<std::pair<std::string, std::string>> facts;
+    /// The run's --json output (from crossval::toJson), shown folded under the table; null: none.
+    nlohmann::json json;
+};
 
 /// What a report shows besides the layers themselves.
 struct ReportInput {
@@ -21,15 +35,31 @@ struct ReportInput {
     /// a.<metric>, b.<metric>, diff.<metric>, sim.*, agree.*, a.err, b.err), with its dvrx:*
     /// attributes.
     const LayeredImage* layers = nullptr;
-    /// The summary table: the JSON that `dvrx compare --json` prints (per layer RMS, mean |Δ|,
-    /// max |Δ| with pixel, PSNR, pixels over tolerance; verdict; timings).
-    nlohmann::json summary;
+    /// The summary table, verdict and facts.
+    ReportSummary summary;
     std::string title;    ///< e.g. "proj-gouraud vs ray-face-data on neghip"
     std::string command;  ///< the command line as typed
     nlohmann::json scene; ///< the scene as run
     /// Optional extra pictures (probe SVG plots, data-probe PNGs) with captions, inlined.
     std::vector<std::pair<std::filesystem::path, std::string>> extras;
 };
+
+/// The summary of a comparison as the report shows it: the summary rows, the verdict, the
+/// tolerances, timings, agreement and notes, and toJson(result) folded under them.
+ReportSummary reportSummary(const crossval::CompareResult& result);
+
+/// The probe pictures of a comparison, written into `dir`: probe.pixel.svg (both segment lists
+/// along the ray) and probe.cell.a.png / probe.cell.b.png (the cell's w over the image), each
+/// with its caption, for ReportInput::extras.
+std::vector<std::pair<std::filesystem::path, std::string>>
+writeProbePictures(const std::filesystem::path& dir, const crossval::CompareResult& result);
+
+/// A comparison's whole report: writeProbePictures, then writeReport with the layers, the
+/// summary, `title`, `command` and `scene`. Returns every file written (index.html last).
+std::vector<std::filesystem::path> writeCompareReport(const std::filesystem::path& dir,
+                                                      const crossval::CompareResult& result,
+                                                      const std::string& command,
+                                                      const nlohmann::json& scene);
 
 /// Write DIR/index.html (self-contained) and the PNGs it was made from beside it
 /// (DIR/<layer>.png) so they can be reused. Creates DIR. Atomic per file; throws InputError

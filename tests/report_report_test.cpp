@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <regex>
 #include <set>
@@ -25,6 +26,7 @@ namespace fs = std::filesystem;
 using dvrx::InputError;
 using dvrx::LayeredImage;
 using dvrx::report::ReportInput;
+using dvrx::report::ReportSummary;
 using dvrx::report::writeReport;
 
 namespace {
@@ -86,20 +88,40 @@ LayeredImage syntheticComparison() {
     return img;
 }
 
-nlohmann::json syntheticSummary() {
-    return nlohmann::json::parse(R"({
-      "a": "proj-gouraud", "b": "ray-face-data",
-      "layers": [
-        {"layer": "diff.R", "rms": 0.0123, "meanAbs": 0.00456, "maxAbs": 0.5, "maxX": 3,
-         "maxY": 4, "psnr": 38.2, "overTolerance": 17, "pixels": 1200},
-        {"layer": "diff.A", "rms": 0, "meanAbs": 0, "maxAbs": 0, "maxPixel": [7, 8],
-         "psnr": null, "overTolerance": 0, "pixels": 1200, "note": "extra column"},
-        {"layer": "diff.ncells", "rms": 0.5, "max_abs": 3, "max_pixel": [9, 10], "psnr": 6.02,
-         "over_tolerance": 41, "pixels": 1200}
-      ],
-      "verdict": "fail",
-      "timings": {"a": 0.125, "b": 0.25}
-    })");
+ReportSummary syntheticSummary() {
+    using dvrx::crossval::ChannelDiff;
+    ReportSummary s;
+    ChannelDiff r;
+    r.channel = "diff.R";
+    r.rms = 0.0123;
+    r.meanAbs = 0.00456;
+    r.maxAbs = 0.5;
+    r.maxX = 3;
+    r.maxY = 4;
+    r.psnr = 38.2;
+    r.overTolerance = 17;
+    r.pixels = 1200;
+    ChannelDiff a;
+    a.channel = "diff.A";
+    a.maxX = 7;
+    a.maxY = 8;
+    a.psnr = std::numeric_limits<double>::infinity();
+    a.pixels = 1200;
+    ChannelDiff n;
+    n.channel = "diff.ncells";
+    n.rms = 0.5;
+    n.maxAbs = 3;
+    n.maxX = 9;
+    n.maxY = 10;
+    n.psnr = 6.02;
+    n.overTolerance = 41;
+    n.pixels = 1200;
+    s.layers = {r, a, n};
+    s.pass = false;
+    s.facts = {{"algorithms", "proj-gouraud (a) vs ray-face-data (b)"},
+               {"render seconds", "a 0.125, b 0.25"}};
+    s.json = {{"a", "proj-gouraud"}, {"b", "ray-face-data"}, {"pass", false}};
+    return s;
 }
 
 ReportInput syntheticInput(const LayeredImage& layers) {
@@ -215,7 +237,7 @@ TEST_CASE("report: one offline page, every image inlined", "[report][report]") {
                                  "(9, 10)",
                                  "41",
                                  "1200",
-                                 "extra column",
+                                 "a 0.125, b 0.25",
                                  "∞",
                                  "class=\"badge fail\"",
                                  "dvrx compare scenes/x.json --report out",
@@ -252,15 +274,21 @@ TEST_CASE("report: odd summaries and extras do not break it", "[report][report]"
                           "<rect width=\"10\" height=\"10\" fill=\"red\"/></svg>");
     dvrx::test::writeText(extrasDir / "probe.json", "{\"pixel\": [3, 4], \"note\": \"<b>\"}");
 
-    for (const nlohmann::json& summary :
-         {nlohmann::json(), nlohmann::json::object(), nlohmann::json::array(),
-          nlohmann::json::parse(R"({"diff.R": {"rms": 1.5, "max_abs": 2}, "pass": true})"),
-          nlohmann::json::parse(R"({"layers": {"diff.G": {"RMS": 0.25, "psnr": "inf"}}})"),
-          nlohmann::json::parse(R"({"layers": [1, "x", null], "verdict": 3})")}) {
-        INFO(summary.dump());
+    ReportSummary empty;
+    ReportSummary passOnly;
+    passOnly.pass = true;
+    ReportSummary odd; // a NaN and an infinite value, markup in a fact, no pixel
+    dvrx::crossval::ChannelDiff d;
+    d.channel = "diff.G";
+    d.rms = std::numeric_limits<double>::quiet_NaN();
+    d.maxAbs = std::numeric_limits<double>::infinity();
+    d.psnr = 1.5;
+    odd.layers = {d};
+    odd.facts = {{"<note>", "a & b"}};
+    for (const ReportSummary* summary : {&empty, &passOnly, &odd}) {
         ReportInput in;
         in.layers = &layers;
-        in.summary = summary;
+        in.summary = *summary;
         in.extras = {{extrasDir / "probe.svg", "pixel probe"},
                      {extrasDir / "probe.json", "probe JSON"},
                      {extrasDir / "absent.png", "gone"}};
@@ -269,10 +297,16 @@ TEST_CASE("report: odd summaries and extras do not break it", "[report][report]"
         CHECK(html.find("data:image/svg+xml;base64,") != std::string::npos);
         CHECK(html.find("&lt;b&gt;") != std::string::npos);
         CHECK(html.find("gone") != std::string::npos);
-        if (summary.is_object() && summary.contains("diff.R"))
-            CHECK(html.find("1.5") != std::string::npos);
-        if (summary.is_object() && summary.contains("layers") && summary["layers"].is_object())
-            CHECK(html.find("0.25") != std::string::npos);
+        if (summary == &empty)
+            CHECK(html.find("No summary was given") != std::string::npos);
+        if (summary == &passOnly)
+            CHECK(html.find("badge pass") != std::string::npos);
+        if (summary == &odd) {
+            CHECK(html.find("&lt;note&gt;") != std::string::npos);
+            CHECK(html.find("a &amp; b") != std::string::npos);
+            CHECK(html.find("∞") != std::string::npos); // the infinite max |Δ|
+            CHECK(html.find("<note>") == std::string::npos);
+        }
     }
 }
 
