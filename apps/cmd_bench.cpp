@@ -20,6 +20,7 @@
 #include "apps/commands.h"
 #include "bench/bench.h"
 #include "bench/bench_plot.h"
+#include "bench/suite.h"
 #include "core/error.h"
 #include "core/layered_image.h"
 #include "core/progress.h"
@@ -124,24 +125,22 @@ fs::path prepareOutputDir(const std::string& dir) {
     return p;
 }
 
-/// A peer's image: raw float32 RGBA, premultiplied, row 0 at the top (bench/peers/README.md).
-LayeredImage readPeerImage(const fs::path& file, int w, int h) {
-    std::ifstream f(file, std::ios::binary);
+/// The peers file of bench/peers: a JSON array of runs (validated before the long runs).
+nlohmann::json readPeers(const std::string& path) {
+    nlohmann::json peers = nlohmann::json::array();
+    if (path.empty())
+        return peers;
+    std::ifstream f(path);
     if (!f)
-        throw InputError(file.string(), "image", file.string(), "cannot open the peer image");
-    std::vector<float> rgba(size_t(w) * h * 4);
-    f.read(reinterpret_cast<char*>(rgba.data()), std::streamsize(rgba.size() * sizeof(float)));
-    if (f.gcount() != std::streamsize(rgba.size() * sizeof(float)))
-        throw InputError(file.string(), "image", std::to_string(f.gcount()) + " bytes",
-                         "expected " + std::to_string(rgba.size() * 4) + " bytes of float32 RGBA");
-    LayeredImage img(w, h);
-    const char* names[4] = {"R", "G", "B", "A"};
-    for (int c = 0; c < 4; ++c) {
-        auto& ch = img.addChannel(names[c]);
-        for (size_t i = 0; i < ch.size(); ++i)
-            ch[i] = rgba[i * 4 + c];
+        throw InputError(path, "--peers", path, "cannot open the peers file");
+    try {
+        peers = nlohmann::json::parse(f);
+    } catch (const std::exception& e) {
+        throw InputError(path, "--peers", "", std::string("malformed JSON: ") + e.what());
     }
-    return img;
+    if (!peers.is_array())
+        throw InputError(path, "--peers", "", "expected a JSON array of peer runs");
+    return peers;
 }
 
 /// The table printed on stdout.
@@ -164,139 +163,6 @@ void printTable(const std::vector<BenchRecord>& recs) {
                     r.hasError ? fmtNum(r.error.rmsRgba, "%.3e").c_str() : "-",
                     r.hasError ? fmtNum(r.error.maxRgba, "%.3e").c_str() : "-");
     }
-}
-
-/// The same table in Markdown (bench/RESULTS.md collects these), with speed-ups when several
-/// thread counts ran.
-std::string markdownTable(const std::vector<BenchRecord>& recs, const std::string& heading) {
-    std::ostringstream o;
-    o << "### " << heading << "\n\n";
-    o << "| algorithm | size | threads | step | median s | min s | max s | Mrays/s | Msegments/s "
-         "| set-up ms | peak MiB | RMS err RGBA | max err RGBA | max Δncells | max Δpdepth |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const BenchRecord& r : recs) {
-        const double step =
-            std::isfinite(r.stepUsed) ? r.stepUsed : (r.config.step > 0 ? r.config.step : NAN);
-        auto metric = [&](const char* m) {
-            const auto it = r.error.maxAbs.find(m);
-            return it == r.error.maxAbs.end() ? std::string("-") : fmtNum(it->second, "%.3g");
-        };
-        o << "| " << (r.source == "dvrx" ? r.config.algorithm : r.source + " (peer)") << " | "
-          << r.config.width << "x" << r.config.height << " | " << r.config.threads << " | "
-          << fmtNum(step, "%.3g") << " | " << fmtNum(r.time.median) << " | " << fmtNum(r.time.min)
-          << " | " << fmtNum(r.time.max) << " | " << fmtNum(r.raysPerSecond / 1e6, "%.3g") << " | "
-          << fmtNum(r.segmentsPerSecond / 1e6, "%.3g") << " | " << fmtNum(r.setupMs, "%.3g")
-          << " | " << fmtNum(r.peakMiB, "%.0f") << " | "
-          << (r.hasError ? fmtNum(r.error.rmsRgba, "%.3e") : "-") << " | "
-          << (r.hasError ? fmtNum(r.error.maxRgba, "%.3e") : "-") << " | " << metric("ncells")
-          << " | " << metric("pdepth") << " |\n";
-    }
-    // Speed-up from the fewest to the most threads, per algorithm and step.
-    std::map<std::string, std::map<int, double>> t;
-    for (const BenchRecord& r : recs)
-        if (r.source == "dvrx")
-            t[r.config.algorithm + (r.config.step > 0 ? " h=" + fmtNum(r.config.step, "%.3g") : "")]
-             [r.config.threads] = r.time.median;
-    bool any = false;
-    for (const auto& [k, m] : t)
-        if (m.size() > 1) {
-            if (!any)
-                o << "\n| algorithm | threads | median s | speed-up |\n|---|---|---|---|\n";
-            any = true;
-            const double base = m.begin()->second;
-            for (const auto& [th, sec] : m)
-                o << "| " << k << " | " << th << " | " << fmtNum(sec) << " | "
-                  << fmtNum(base / sec, "%.2f") << "x |\n";
-        }
-    o << "\n";
-    return o.str();
-}
-
-/// Error against time, one series per algorithm (steps connected), peers hollow, the front.
-std::string errorTimePlot(const std::vector<BenchRecord>& recs, const std::string& title) {
-    bench::PlotSpec spec;
-    spec.title = title;
-    spec.xLabel = "median wall time per frame (s)";
-    spec.yLabel = "RMS error of RGBA against ray-exact";
-    spec.logX = spec.logY = true;
-    std::vector<std::string> order;
-    std::map<std::string, bench::PlotSeries> byName;
-    std::vector<double> t, e;
-    std::vector<bench::PlotPoint> all;
-    for (const BenchRecord& r : recs) {
-        if (!r.hasError || r.error.rmsRgba <= 0)
-            continue;
-        const std::string name = r.source == "dvrx" ? r.config.algorithm : r.source;
-        if (!byName.count(name)) {
-            order.push_back(name);
-            bench::PlotSeries s;
-            s.name = name;
-            s.connect = true;
-            s.hollow = r.source != "dvrx";
-            byName[name] = s;
-        }
-        bench::PlotPoint p{r.time.median, r.error.rmsRgba, ""};
-        const double step = std::isfinite(r.stepUsed) ? r.stepUsed : r.config.step;
-        if (step > 0)
-            p.label = "h=" + fmtNum(step, "%.3g");
-        byName[name].points.push_back(p);
-        byName[name].annotate = byName[name].points.size() > 1;
-        t.push_back(p.x);
-        e.push_back(p.y);
-        all.push_back(p);
-    }
-    for (auto& [name, s] : byName)
-        std::sort(s.points.begin(), s.points.end(),
-                  [](const bench::PlotPoint& a, const bench::PlotPoint& b) { return a.x < b.x; });
-    for (const std::string& n : order)
-        spec.series.push_back(byName[n]);
-    for (size_t i : bench::paretoFront(t, e))
-        spec.front.push_back(all[i]);
-    return bench::renderSvgPlot(spec);
-}
-
-/// Speed-up over the smallest thread count, per algorithm, with the ideal line.
-std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string& title) {
-    bench::PlotSpec spec;
-    spec.title = title;
-    spec.xLabel = "threads";
-    spec.yLabel = "speed-up over the fewest threads (median times)";
-    std::map<std::string, std::map<int, double>> times; // key: algorithm [step]
-    std::vector<std::string> order;
-    int tmin = 1 << 30, tmax = 0;
-    for (const BenchRecord& r : recs) {
-        if (r.source != "dvrx")
-            continue;
-        std::string key = r.config.algorithm;
-        if (r.config.step > 0)
-            key += " h=" + fmtNum(r.config.step, "%.3g");
-        key += " " + std::to_string(r.config.width) + "x" + std::to_string(r.config.height);
-        if (!times.count(key))
-            order.push_back(key);
-        times[key][r.config.threads] = r.time.median;
-        tmin = std::min(tmin, r.config.threads);
-        tmax = std::max(tmax, r.config.threads);
-    }
-    for (const std::string& k : order) {
-        const auto& m = times[k];
-        if (!m.count(tmin))
-            continue;
-        bench::PlotSeries s;
-        s.name = k;
-        s.connect = true;
-        for (const auto& [th, sec] : m)
-            s.points.push_back({double(th), m.at(tmin) / sec, fmtNum(m.at(tmin) / sec, "%.2fx")});
-        spec.series.push_back(s);
-    }
-    bench::PlotSeries ideal;
-    ideal.name = "ideal (linear)";
-    ideal.connect = true;
-    ideal.dashed = true;
-    ideal.markers = false;
-    ideal.color = "#888888";
-    ideal.points = {{double(tmin), 1.0, ""}, {double(tmax), double(tmax) / tmin, ""}};
-    spec.series.push_back(ideal);
-    return bench::renderSvgPlot(spec);
 }
 
 /// The grid of the scene's analytic generator resampled with `cells` cells per axis over the
@@ -477,102 +343,21 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
             viewLabel = fmtNum(o->azimuth, "%g") + "," + fmtNum(o->elevation, "%g");
 
     // Peers: images and timings measured by bench/peers (validated before the long runs).
-    nlohmann::json peers = nlohmann::json::array();
-    if (!args.peers.empty()) {
-        std::ifstream f(args.peers);
-        if (!f)
-            throw InputError(args.peers, "--peers", args.peers, "cannot open the peers file");
-        try {
-            peers = nlohmann::json::parse(f);
-        } catch (const std::exception& e) {
-            throw InputError(args.peers, "--peers", "", std::string("malformed JSON: ") + e.what());
-        }
-        if (!peers.is_array())
-            throw InputError(args.peers, "--peers", "", "expected a JSON array of peer runs");
-    }
-
-    // The configurations, then the progress bar over them.
-    // One job per algorithm, step and size; its thread counts are timed interleaved.
-    struct Job {
-        const AlgorithmInfo* algo;
-        double step;
-        int w, h;
-    };
-    std::vector<Job> jobs;
-    for (const auto& [w, h] : sizes)
-        for (const AlgorithmInfo* a : algos) {
-            if (bench::usesStep(a->name) && !steps.empty())
-                for (double s : steps)
-                    jobs.push_back({a, s, w, h});
-            else
-                jobs.push_back({a, 0.0, w, h});
-        }
+    bench::SuiteRequest suite;
+    suite.peers = readPeers(args.peers);
+    suite.peersDir = fs::path(args.peers).parent_path();
+    suite.algorithms = algos;
+    suite.steps = steps;
+    suite.sizes = sizes;
+    suite.threads = threadList;
+    suite.repeat = args.repeat;
+    suite.timedMetrics = timedMetrics;
+    suite.errorMetrics = errorMetrics;
+    suite.view = viewLabel;
     const bool showProgress = !args.json && !args.quiet;
-    Progress progress("bench " + base.name, int64_t(jobs.size() * threadList.size() + sizes.size()),
-                      showProgress);
-
-    std::vector<BenchRecord> records;
-    const AlgorithmInfo& exact = requireAlgorithm("ray-exact", "--algos");
-    for (const auto& [w, h] : sizes) {
-        Scene scene = base;
-        scene.width = w;
-        scene.height = h;
-        const Camera camera = scene.makeCamera();
-        // The reference: ray-exact with every core, RGBA and the metrics the error compares.
-        RenderOptions refOpt;
-        refOpt.threads = *std::max_element(threadList.begin(), threadList.end());
-        refOpt.metrics = errorMetrics;
-        refOpt.threshold = scene.render.threshold;
-        const RenderResult reference = exact.render(scene.volume(), camera, refOpt);
-        progress.add(1);
-        for (const Job& job : jobs) {
-            if (job.w != w || job.h != h)
-                continue;
-            std::vector<RenderOptions> group;
-            std::vector<BenchConfig> labels;
-            for (int th : threadList) {
-                RenderOptions ro = scene.render;
-                ro.threads = th;
-                ro.metrics = timedMetrics;
-                if (job.step > 0)
-                    ro.step = job.step;
-                group.push_back(ro);
-                labels.push_back({job.algo->name, job.step, w, h, th, viewLabel});
-            }
-            const bool isReference = job.algo->name == "ray-exact";
-            for (BenchRecord& r : bench::runBenchGroup(*job.algo, scene, camera, group, args.repeat,
-                                                       isReference ? nullptr : &reference.image,
-                                                       errorMetrics, labels)) {
-                if (isReference)
-                    r.hasError = true; // the reference itself: error 0 by definition
-                records.push_back(std::move(r));
-            }
-            progress.add(int64_t(threadList.size()));
-        }
-        for (const auto& p : peers) {
-            if (!p.is_object() || p.value("width", 0) != w || p.value("height", 0) != h)
-                continue;
-            BenchRecord r;
-            r.source = p.value("name", std::string("peer"));
-            r.config = {p.value("mapper", r.source),
-                        p.value("sample_distance", 0.0),
-                        w,
-                        h,
-                        p.value("threads", 0),
-                        viewLabel};
-            r.time = bench::summarizeTimes(p.value("seconds", std::vector<double>{}));
-            r.raysPerSecond =
-                r.time.median > 0 ? double(w) * h / r.time.median : bench::kNotMeasured;
-            if (p.contains("setup_seconds") && p["setup_seconds"].is_number())
-                r.setupMs = 1000.0 * p["setup_seconds"].get<double>();
-            fs::path img = p.value("image", std::string());
-            if (img.is_relative())
-                img = fs::path(args.peers).parent_path() / img;
-            r.error = bench::imageError(reference.image, readPeerImage(img, w, h));
-            r.hasError = true;
-            records.push_back(std::move(r));
-        }
-    }
+    Progress progress("bench " + base.name, bench::suiteSteps(suite), showProgress);
+    const std::vector<BenchRecord> records =
+        bench::runSuite(requireAlgorithm("ray-exact", "--algos"), base, suite, &progress);
     progress.done();
 
     // Outputs.
@@ -595,8 +380,9 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
     std::vector<std::string> plots;
     const std::string title = args.title.empty() ? base.name : args.title;
     writeFile(dir / "bench.md",
-              markdownTable(records, title + ", view " + viewLabel + ", warm-up + median of " +
-                                         std::to_string(args.repeat) + " runs"));
+              bench::markdownTable(records, title + ", view " + viewLabel +
+                                                ", warm-up + median of " +
+                                                std::to_string(args.repeat) + " runs"));
     for (const auto& [w, h] : sizes) {
         std::vector<BenchRecord> atSize;
         const int th = *std::max_element(threadList.begin(), threadList.end());
@@ -608,13 +394,14 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
                                                    : "error_vs_time_" + std::to_string(w) + "x" +
                                                          std::to_string(h) + ".svg";
         writeFile(dir / name,
-                  errorTimePlot(atSize, title + ": error against time, " + std::to_string(w) + "x" +
-                                            std::to_string(h) + ", " + std::to_string(th) +
-                                            " threads"));
+                  bench::errorTimePlot(atSize, title + ": error against time, " +
+                                                   std::to_string(w) + "x" + std::to_string(h) +
+                                                   ", " + std::to_string(th) + " threads"));
         plots.push_back((dir / name).string());
     }
     if (threadList.size() > 1) {
-        writeFile(dir / "speedup.svg", speedupPlot(records, title + ": speed-up against threads"));
+        writeFile(dir / "speedup.svg",
+                  bench::speedupPlot(records, title + ": speed-up against threads"));
         plots.push_back((dir / "speedup.svg").string());
     }
 

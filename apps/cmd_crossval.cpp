@@ -37,12 +37,7 @@ struct CrossvalArgs {
     bool emptySkip = false; ///< --empty-skip: compare contributing segments only
 };
 
-/// Short names of the reciprocal pairs (the catalogue's pairName) for --pair and for per-pair
-/// output files; "A_vs_B" for an explicit --a/--b pair that is not reciprocal.
-std::string pairName(const std::string& a, const std::string& b) {
-    const AlgorithmInfo* x = findAlgorithm(a);
-    return x && x->reciprocal == b ? x->pairName : a + "_vs_" + b;
-}
+using crossval::pairName;
 
 std::vector<std::pair<std::string, std::string>> selectPairs(const CrossvalArgs& args) {
     if (!args.a.empty() || !args.b.empty()) {
@@ -115,11 +110,8 @@ void writeCrossvalIndex(const std::filesystem::path& page, const std::string& sc
     });
 }
 
-int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
-    const auto& c = args.common;
-    // Validate everything before any work.
-    const SceneOverrides overrides = makeOverrides(c);
-    const auto pairs = selectPairs(args);
+/// Everything checked before the scene is loaded.
+void checkArgs(const CrossvalArgs& args) {
     if (!(args.rgbaTolerance >= 0))
         throw InputError("", "--rgba-tolerance", std::to_string(args.rgbaTolerance),
                          "must be >= 0");
@@ -128,22 +120,105 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
                          "must be >= 0");
     if (args.maxSegments < 1)
         throw InputError("", "--max-segments", std::to_string(args.maxSegments), "must be >= 1");
-    const std::filesystem::path out = args.output;
-    if (!out.empty())
-        checkOutputPath(out, "-o", ".exr");
-
+    if (!args.output.empty())
+        checkOutputPath(args.output, "-o", ".exr");
     if (!args.reportDir.empty())
         checkOutputFolder(args.reportDir, "--report");
+}
 
+/// The replay line of a failing pair: the same scene and options, the worst pixel alone, one
+/// thread, no early exit and no skipping (as crossval renders).
+std::string replayLine(const CrossvalArgs& args, const crossval::PairVerdict& v) {
+    const crossval::AgreementSummary& s = *v.result.agreement;
+    CommonOptions rc = args.common;
+    rc.noEarlyExit = true;
+    rc.noSkip = !args.emptySkip;
+    return "dvrx probe " + shellQuote(args.common.scenePath) + " --a " + v.a + " --b " + v.b +
+           " --pixel " + std::to_string(s.worstX) + "," + std::to_string(s.worstY) +
+           " --threads 1" + renderOptionsText(rc) + " --json";
+}
+
+void printPair(const CrossvalArgs& args, const Scene& scene, const crossval::PairVerdict& v,
+               const std::string& replay) {
+    const crossval::AgreementSummary& s = *v.result.agreement;
+    const crossval::CompareResult& r = v.result;
+    std::printf("%s <-> %s on %s (%dx%d): %s\n", v.a.c_str(), v.b.c_str(), scene.name.c_str(),
+                scene.width, scene.height, s.pass() ? "PASS" : "FAIL");
+    std::printf("  cell sequences agree on %lld of %lld pixels (%lld ties)\n",
+                (long long)s.cellsAgree, (long long)s.pixels, (long long)s.ties);
+    std::printf("  max |dRGBA| %.3g (tolerance %.3g), max |dt| %.3g (tolerance %.3g)\n", s.maxRgba,
+                args.rgbaTolerance, s.maxDepth, s.depthTolerance);
+    if (r.footprints)
+        std::printf("  footprints agree for %lld of %lld cells\n",
+                    (long long)r.footprints->cellsAgree, (long long)r.footprints->cells);
+    if (s.pass())
+        return;
+    std::printf("  %lld pixels fail; worst pixel (%d,%d): %s differs at segment %d: "
+                "%s cell %s, %s cell %s; |dRGBA| there %.3g\n",
+                (long long)s.failing, s.worstX, s.worstY, crossval::disagreementName(s.worst.first),
+                s.worst.index, v.a.c_str(), cellText(scene.grid, s.worst.cellA).c_str(),
+                v.b.c_str(), cellText(scene.grid, s.worst.cellB).c_str(),
+                double(r.layers.at("agree.rgba", s.worstX, s.worstY)));
+    std::printf("  replay: %s\n", replay.c_str());
+}
+
+/// One pair's report page: the layers, the agreement as facts and, for a disagreement, both
+/// segment lists of the worst pixel (rendered as crossval renders).
+std::filesystem::path writePairReport(const CrossvalArgs& args, const Scene& scene,
+                                      const crossval::PairVerdict& v, const nlohmann::json& pj,
+                                      const std::string& replay) {
+    const crossval::AgreementSummary& s = *v.result.agreement;
+    const std::filesystem::path dir = std::filesystem::path(args.reportDir) / v.pairName;
+    std::filesystem::create_directories(dir);
+    report::ReportInput in;
+    in.layers = &v.result.layers;
+    in.summary.layers = crossval::summarize(v.result.layers, v.result.a.options.metrics, {});
+    in.summary.pass = s.pass();
+    in.summary.facts = {
+        {"pair", v.a + " / " + v.b + (isReciprocal(v.a, v.b) ? " (reciprocal)" : "")},
+        {"compared", v.compareAll ? "every segment" : "segments with alpha > 0"},
+        {"cell sequences agree", std::to_string(s.cellsAgree) + " of " + std::to_string(s.pixels) +
+                                     " pixels (" + std::to_string(s.ties) + " ties)"},
+        {"max |ΔRGBA|", crossval::formatShort(s.maxRgba)},
+        {"max |Δt|", crossval::formatShort(s.maxDepth) + " (tolerance " +
+                         crossval::formatShort(s.depthTolerance) + ")"}};
+    in.summary.json = pj;
+    in.title = v.a + " vs " + v.b + " on " + scene.name + (s.pass() ? "" : " (DISAGREE)");
+    in.command = v.result.layers.attributes().at("dvrx:command");
+    in.scene = scene.json;
+    if (!s.pass()) {
+        in.summary.facts.emplace_back("replay", replay);
+        RenderOptions po = v.result.a.options;
+        po.progress = nullptr;
+        po.threads = args.common.threads;
+        const Camera camera = scene.makeCamera();
+        std::vector<crossval::PixelProbe> probes = {
+            crossval::probePixel(registry(), v.a, scene, camera, po, s.worstX, s.worstY),
+            crossval::probePixel(registry(), v.b, scene, camera, po, s.worstX, s.worstY)};
+        const auto svg = dir / "probe.pixel.svg";
+        const std::string where =
+            "(" + std::to_string(s.worstX) + "," + std::to_string(s.worstY) + ")";
+        report::writePixelProbeSvg(probes, v.a + " vs " + v.b + " at pixel " + where, svg);
+        in.extras.emplace_back(svg, "Pixel probe " + where +
+                                        ", the worst disagreement: data value, α_k and A "
+                                        "along the ray");
+        in.summary.json["probe_pixel"] = crossval::pixelProbeJson(probes, 1e-9);
+    }
+    report::writeReport(dir, in);
+    return dir / "index.html";
+}
+
+int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
+    const auto& c = args.common;
+    // Validate everything before any work.
+    const SceneOverrides overrides = makeOverrides(c);
+    const auto pairs = selectPairs(args);
+    checkArgs(args);
     const Scene scene = loadScene(c.scenePath, overrides);
-    const Camera camera = scene.makeCamera();
     if (!args.reportDir.empty())
         prepareOutputFolder(args.reportDir, "--report"); // the inputs are good: now create it
     crossval::CompareRequest req;
     req.options = makeRenderOptions(c, scene);
-    req.similarity = false;
-    req.agreement = true;
-    req.footprints = true;
     req.agreementSkipping = args.emptySkip;
     req.agreementTolerances.rgba = args.rgbaTolerance;
     req.agreementTolerances.depthRelative = args.depthTolerance;
@@ -160,142 +235,31 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
     bool allPass = true;
     std::vector<PairPage> pairPages;
     for (const auto& [a, b] : pairs) {
-        req.a = a;
-        req.b = b;
         Progress progress("crossval " + a + " / " + b, 2 * int64_t(scene.width) * scene.height,
                           progressWanted(c));
         req.options.progress = &progress;
-        crossval::CompareResult r = crossval::runComparison(registry(), scene, camera, req);
+        crossval::PairVerdict v = crossval::validatePair(registry(), scene, a, b, req);
         progress.done();
-        const crossval::AgreementSummary& s = *r.agreement;
-        allPass = allPass && s.pass();
-
-        // The replay line: the same scene and options, one pixel, one thread, no early exit
-        // and no skipping (as crossval renders).
-        std::string replay;
-        if (!s.pass()) {
-            CommonOptions rc = c;
-            rc.noEarlyExit = true;
-            rc.noSkip = !args.emptySkip;
-            replay = "dvrx probe " + shellQuote(c.scenePath) + " --a " + a + " --b " + b +
-                     " --pixel " + std::to_string(s.worstX) + "," + std::to_string(s.worstY) +
-                     " --threads 1" + renderOptionsText(rc) + " --json";
-        }
-        nlohmann::json pj = {
-            {"a", a},
-            {"b", b},
-            {"reciprocal", isReciprocal(a, b)},
-            {"compared", args.emptySkip ? "segments with alpha > 0" : "every segment"},
-            {"pass", s.pass()},
-            {"pixels", s.pixels},
-            {"cells_agree", s.cellsAgree},
-            {"ties", s.ties},
-            {"failing_pixels", s.failing},
-            {"max_rgba", s.maxRgba},
-            {"max_depth", s.maxDepth},
-            {"depth_tolerance", s.depthTolerance},
-            {"segments_a", r.a.streams->rays().segmentCount()},
-            {"segments_b", r.b.streams->rays().segmentCount()},
-            {"seconds_a", r.a.result.seconds},
-            {"seconds_b", r.b.result.seconds}};
-        if (r.footprints)
-            pj["footprints"] = {{"cells", r.footprints->cells},
-                                {"cells_agree", r.footprints->cellsAgree}};
-        if (!s.pass()) {
-            pj["worst"] = {{"pixel", {s.worstX, s.worstY}},
-                           {"reason", crossval::disagreementName(s.worst.first)},
-                           {"segment", s.worst.index},
-                           {"cell_a", s.worst.cellA},
-                           {"cell_b", s.worst.cellB}};
+        addCommandAttribute(v.result.layers, g.argc, g.argv);
+        allPass = allPass && v.pass();
+        const std::string replay = v.pass() ? "" : replayLine(args, v);
+        nlohmann::json pj = crossval::toJson(v);
+        if (!v.pass())
             pj["replay"] = replay;
-        }
         report["pairs"].push_back(pj);
-
-        if (!c.json && !c.quiet) {
-            std::printf("%s <-> %s on %s (%dx%d): %s\n", a.c_str(), b.c_str(), scene.name.c_str(),
-                        scene.width, scene.height, s.pass() ? "PASS" : "FAIL");
-            std::printf("  cell sequences agree on %lld of %lld pixels (%lld ties)\n",
-                        (long long)s.cellsAgree, (long long)s.pixels, (long long)s.ties);
-            std::printf("  max |dRGBA| %.3g (tolerance %.3g), max |dt| %.3g (tolerance %.3g)\n",
-                        s.maxRgba, args.rgbaTolerance, s.maxDepth, s.depthTolerance);
-            if (r.footprints)
-                std::printf("  footprints agree for %lld of %lld cells\n",
-                            (long long)r.footprints->cellsAgree, (long long)r.footprints->cells);
-            if (!s.pass()) {
-                std::printf("  %lld pixels fail; worst pixel (%d,%d): %s differs at segment %d: "
-                            "%s cell %s, %s cell %s; |dRGBA| there %.3g\n",
-                            (long long)s.failing, s.worstX, s.worstY,
-                            crossval::disagreementName(s.worst.first), s.worst.index, a.c_str(),
-                            cellText(scene.grid, s.worst.cellA).c_str(), b.c_str(),
-                            cellText(scene.grid, s.worst.cellB).c_str(),
-                            double(r.layers.at("agree.rgba", s.worstX, s.worstY)));
-                std::printf("  replay: %s\n", replay.c_str());
-            }
-        }
-
+        if (!c.json && !c.quiet)
+            printPair(args, scene, v, replay);
         if (!args.reportDir.empty()) {
-            const std::string name = pairName(a, b);
-            const std::filesystem::path dir = std::filesystem::path(args.reportDir) / name;
-            LayeredImage& img = r.layers;
-            addSceneAttributes(img, scene, camera);
-            addRunAttributes(img, "a", a, r.a.options, r.a.result);
-            addRunAttributes(img, "b", b, r.b.options, r.b.result);
-            addCommandAttribute(img, g.argc, g.argv);
-            report::ReportInput in;
-            in.layers = &img;
-            in.summary.layers = crossval::summarize(img, req.options.metrics, {});
-            in.summary.pass = s.pass();
-            in.summary.facts = {
-                {"pair", a + " / " + b + (isReciprocal(a, b) ? " (reciprocal)" : "")},
-                {"compared", args.emptySkip ? "segments with alpha > 0" : "every segment"},
-                {"cell sequences agree", std::to_string(s.cellsAgree) + " of " +
-                                             std::to_string(s.pixels) + " pixels (" +
-                                             std::to_string(s.ties) + " ties)"},
-                {"max |ΔRGBA|", crossval::formatShort(s.maxRgba)},
-                {"max |Δt|", crossval::formatShort(s.maxDepth) + " (tolerance " +
-                                 crossval::formatShort(s.depthTolerance) + ")"}};
-            if (!s.pass())
-                in.summary.facts.emplace_back("replay", replay);
-            in.summary.json = pj;
-            in.title = a + " vs " + b + " on " + scene.name + (s.pass() ? "" : " (DISAGREE)");
-            in.command = img.attributes()["dvrx:command"];
-            in.scene = scene.json;
-            // Why it disagrees: both segment lists of the worst pixel (the pixel of the largest
-            // |ΔRGBA| when they agree), rendered as crossval renders.
-            const int px = s.pass() ? -1 : s.worstX, py = s.pass() ? -1 : s.worstY;
-            std::filesystem::create_directories(dir);
-            if (px >= 0) {
-                RenderOptions po = r.a.options;
-                po.progress = nullptr;
-                po.threads = req.options.threads;
-                std::vector<crossval::PixelProbe> probes = {
-                    crossval::probePixel(registry(), a, scene, camera, po, px, py),
-                    crossval::probePixel(registry(), b, scene, camera, po, px, py)};
-                const auto svg = dir / "probe.pixel.svg";
-                const std::string where = "(" + std::to_string(px) + "," + std::to_string(py) + ")";
-                report::writePixelProbeSvg(probes, a + " vs " + b + " at pixel " + where, svg);
-                in.extras.emplace_back(svg, "Pixel probe " + where +
-                                                ", the worst disagreement: data value, α_k and A "
-                                                "along the ray");
-                in.summary.json["probe_pixel"] = crossval::pixelProbeJson(probes, 1e-9);
-            }
-            report::writeReport(dir, in);
-            pairPages.push_back({name, a + " vs " + b, s.pass()});
-            written.push_back((dir / "index.html").string());
+            written.push_back(writePairReport(args, scene, v, pj, replay).string());
+            pairPages.push_back({v.pairName, a + " vs " + b, v.pass()});
         }
-
-        if (!out.empty()) {
-            std::filesystem::path file = out;
+        if (!args.output.empty()) {
+            std::filesystem::path file = args.output;
             if (pairs.size() > 1)
-                file = out.parent_path() /
-                       (out.stem().string() + "." + pairName(a, b) + out.extension().string());
-            LayeredImage& img = r.layers;
-            addSceneAttributes(img, scene, camera);
-            addRunAttributes(img, "a", a, r.a.options, r.a.result);
-            addRunAttributes(img, "b", b, r.b.options, r.b.result);
-            addCommandAttribute(img, g.argc, g.argv);
-            img.attributes()["dvrx:crossval"] = pj.dump();
-            writeExr(img, file);
+                file = file.parent_path() /
+                       (file.stem().string() + "." + v.pairName + file.extension().string());
+            v.result.layers.attributes()["dvrx:crossval"] = pj.dump();
+            writeExr(v.result.layers, file);
             partial.add(file);
             written.push_back(file.string());
         }

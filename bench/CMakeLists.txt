@@ -1,7 +1,7 @@
 # dvrx::bench — the benchmark library: timed runs of an algorithm (warm-up, interleaved thread
 # counts, medians), errors against ray-exact, convergence series and fits, Pareto fronts, CSV and
 # JSON rows, SVG plots. `dvrx bench` and the programs below use it.
-add_library(dvrx_bench STATIC bench.cpp bench_plot.cpp)
+add_library(dvrx_bench STATIC bench.cpp bench_plot.cpp suite.cpp)
 dvrx_precompile(dvrx_bench)
 add_library(dvrx::bench ALIAS dvrx_bench)
 target_link_libraries(dvrx_bench PUBLIC dvrx::crossval PRIVATE dvrx_options)

@@ -103,11 +103,6 @@ double ResidentMemory::currentMiB() {
     return procStatusMiB("VmRSS");
 }
 
-bool usesStep(const std::string& algorithm) {
-    return algorithm == "ray-regular" || algorithm == "ray-regular-color" ||
-           algorithm == "proj-texture";
-}
-
 std::vector<BenchRecord> runBenchGroup(const AlgorithmInfo& algo, const Scene& scene,
                                        const Camera& camera,
                                        const std::vector<RenderOptions>& options, int repeat,

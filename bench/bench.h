@@ -72,9 +72,6 @@ struct BenchRecord {
     double stepUsed = kNotMeasured;      ///< stats "step" when the algorithm reports it
 };
 
-/// Algorithms whose result depends on RenderOptions::step.
-bool usesStep(const std::string& algorithm);
-
 /// As runBenchConfig for several option sets of one algorithm (e.g. thread counts): a warm-up of
 /// each, then `repeat` rounds that time each configuration once, interleaved, so that a change
 /// of machine speed falls on all alike. One record per option set, labelled by `labels`; the

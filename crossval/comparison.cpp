@@ -268,4 +268,65 @@ nlohmann::json toJson(const CompareResult& r) {
     return j;
 }
 
+std::string pairName(const std::string& a, const std::string& b) {
+    const AlgorithmInfo* x = findAlgorithm(a);
+    return x && x->reciprocal == b ? x->pairName : a + "_vs_" + b;
+}
+
+PairVerdict validatePair(const AlgorithmRegistry& registry, const Scene& scene,
+                         const std::string& a, const std::string& b,
+                         const CompareRequest& request) {
+    CompareRequest req = request;
+    req.a = a;
+    req.b = b;
+    req.similarity = false;
+    req.agreement = true;
+    req.footprints = true;
+    const Camera camera = scene.makeCamera();
+    PairVerdict v;
+    v.a = a;
+    v.b = b;
+    v.pairName = pairName(a, b);
+    v.compareAll = !req.agreementSkipping;
+    v.result = runComparison(registry, scene, camera, req);
+    v.result.scene = scene.path.string();
+    v.result.sceneName = scene.name;
+    LayeredImage& img = v.result.layers;
+    addSceneAttributes(img, scene, camera);
+    addRunAttributes(img, "a", a, v.result.a.options, v.result.a.result);
+    addRunAttributes(img, "b", b, v.result.b.options, v.result.b.result);
+    return v;
+}
+
+nlohmann::json toJson(const PairVerdict& v) {
+    const CompareResult& r = v.result;
+    const AgreementSummary& s = *r.agreement;
+    nlohmann::json j = {{"a", v.a},
+                        {"b", v.b},
+                        {"reciprocal", isReciprocal(v.a, v.b)},
+                        {"compared", v.compareAll ? "every segment" : "segments with alpha > 0"},
+                        {"pass", s.pass()},
+                        {"pixels", s.pixels},
+                        {"cells_agree", s.cellsAgree},
+                        {"ties", s.ties},
+                        {"failing_pixels", s.failing},
+                        {"max_rgba", s.maxRgba},
+                        {"max_depth", s.maxDepth},
+                        {"depth_tolerance", s.depthTolerance},
+                        {"segments_a", r.a.streams->rays().segmentCount()},
+                        {"segments_b", r.b.streams->rays().segmentCount()},
+                        {"seconds_a", r.a.result.seconds},
+                        {"seconds_b", r.b.result.seconds}};
+    if (r.footprints)
+        j["footprints"] = {{"cells", r.footprints->cells},
+                           {"cells_agree", r.footprints->cellsAgree}};
+    if (!s.pass())
+        j["worst"] = {{"pixel", {s.worstX, s.worstY}},
+                      {"reason", disagreementName(s.worst.first)},
+                      {"segment", s.worst.index},
+                      {"cell_a", s.worst.cellA},
+                      {"cell_b", s.worst.cellB}};
+    return j;
+}
+
 } // namespace dvrx::crossval

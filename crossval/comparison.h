@@ -117,6 +117,31 @@ CompareResult compare(const AlgorithmRegistry& registry, const Scene& scene,
 /// notes, probe_pixel.
 nlohmann::json toJson(const CompareResult& result);
 
+/// One reciprocal (or explicit) pair cross-validated: both ray bases compared segment by
+/// segment (agree.*) and, where asked, their footprints (SPEC §5). `dvrx crossval`.
+struct PairVerdict {
+    std::string a, b;
+    std::string pairName;   ///< the catalogue's pair name, or "A_vs_B" for a non-reciprocal pair
+    bool compareAll = true; ///< every segment compared (false: only those with α > 0)
+    CompareResult result;   ///< agreement and footprints set
+    bool pass() const { return result.agreement && result.agreement->pass(); }
+};
+
+/// The pair name used for --pair and per-pair files: the catalogue's pair name of a reciprocal
+/// pair, else "A_vs_B".
+std::string pairName(const std::string& a, const std::string& b);
+
+/// Cross-validate {a, b}: runComparison with agreement and footprints on, the other settings of
+/// `request` (options, tolerances, agreementSkipping, maxSegments) as given; the reproduction
+/// attributes of the scene and both runs are added to the layers.
+PairVerdict validatePair(const AlgorithmRegistry& registry, const Scene& scene,
+                         const std::string& a, const std::string& b, const CompareRequest& request);
+
+/// The JSON of one pair: a, b, reciprocal, compared, pass, pixels, cells_agree, ties,
+/// failing_pixels, max_rgba, max_depth, depth_tolerance, segments_a/_b, seconds_a/_b,
+/// footprints {cells, cells_agree}, worst {pixel, reason, segment, cell_a, cell_b} when failing.
+nlohmann::json toJson(const PairVerdict& verdict);
+
 /// The summary table of SPEC §6: one ChannelDiff per compared layer — diff.R … diff.A (a
 /// against b), diff.<metric> for every metric present, a.err / b.err (against 0) when present.
 std::vector<ChannelDiff> summarize(const LayeredImage& layers, const MetricSet& metrics,
