@@ -287,39 +287,38 @@ int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
     return (args.check && !ok) ? 1 : 0;
 }
 
-int runBench(const BenchArgs& args, const GlobalOptions&) {
-    // Validate everything before any work.
-    const fs::path dir = prepareOutputDir(args.output);
-    if (args.repeat < 1 || args.repeat > 1000)
-        throw InputError("", "--repeat", std::to_string(args.repeat), "expected 1 to 1000");
+/// The thread counts of --threads.
+std::vector<int> parseThreadList(const std::string& text) {
     std::vector<int> threadList;
-    for (const std::string& t : splitList(args.threads)) {
+    for (const std::string& t : splitList(text)) {
         const double v = parsePositive(t, "--threads");
         if (v != std::floor(v) || v > 1024)
             throw InputError("", "--threads", t, "expected whole thread counts >= 1");
         threadList.push_back(int(v));
     }
     if (threadList.empty())
-        throw InputError("", "--threads", args.threads, "expected a list like 1,2");
-    if (args.convergence)
-        return runConvergenceMode(args, dir);
-    if (args.scenePath.empty())
-        throw InputError("", "scene", "", "a scene file is required (except with --convergence)");
+        throw InputError("", "--threads", text, "expected a list like 1,2");
+    return threadList;
+}
 
+/// The algorithms of --algos ("all": every built one).
+std::vector<const AlgorithmInfo*> parseAlgorithms(const std::string& text) {
     std::vector<const AlgorithmInfo*> algos;
-    if (args.algos == "all") {
+    if (text == "all") {
         for (const AlgorithmInfo& a : registry().all())
             if (a.built())
                 algos.push_back(&a);
     } else {
-        for (const std::string& n : splitList(args.algos))
+        for (const std::string& n : splitList(text))
             algos.push_back(&requireAlgorithm(n, "--algos"));
     }
     if (algos.empty())
-        throw InputError("", "--algos", args.algos, "no algorithm to run");
-    std::vector<double> steps;
-    for (const std::string& s : splitList(args.steps))
-        steps.push_back(parsePositive(s, "--steps"));
+        throw InputError("", "--algos", text, "no algorithm to run");
+    return algos;
+}
+
+/// The scene with the view, projection, threshold and size limits of the command line.
+Scene loadBenchScene(const BenchArgs& args) {
     CommonOptions common;
     common.scenePath = args.scenePath;
     common.view = args.view;
@@ -327,48 +326,21 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
     common.threshold = args.threshold;
     common.metrics = args.metrics;
     common.maxVoxels = args.maxVoxels;
-    const SceneOverrides overrides = makeOverrides(common);
-    const MetricSet timedMetrics = MetricSet::parse(args.metrics);
-    const MetricSet errorMetrics = MetricSet::parse(args.errorMetrics);
+    return loadScene(args.scenePath, makeOverrides(common));
+}
 
-    const Scene base = loadScene(args.scenePath, overrides);
-    std::vector<std::pair<int, int>> sizes;
-    for (const std::string& s : splitList(args.sizes))
-        sizes.push_back(parseSize(s, "--sizes"));
-    if (sizes.empty())
-        sizes.push_back({base.width, base.height});
-    std::string viewLabel = args.view;
-    if (viewLabel.empty())
-        if (const auto* o = std::get_if<OrbitView>(&base.camera.view))
-            viewLabel = fmtNum(o->azimuth, "%g") + "," + fmtNum(o->elevation, "%g");
-
-    // Peers: images and timings measured by bench/peers (validated before the long runs).
-    bench::SuiteRequest suite;
-    suite.peers = readPeers(args.peers);
-    suite.peersDir = fs::path(args.peers).parent_path();
-    suite.algorithms = algos;
-    suite.steps = steps;
-    suite.sizes = sizes;
-    suite.threads = threadList;
-    suite.repeat = args.repeat;
-    suite.timedMetrics = timedMetrics;
-    suite.errorMetrics = errorMetrics;
-    suite.view = viewLabel;
-    const bool showProgress = !args.json && !args.quiet;
-    Progress progress("bench " + base.name, bench::suiteSteps(suite), showProgress);
-    const std::vector<BenchRecord> records =
-        bench::runSuite(requireAlgorithm("ray-exact", "--algos"), base, suite, &progress);
-    progress.done();
-
-    // Outputs.
+/// bench.csv, bench.json, bench.md and the plots; returns the JSON and the plot files.
+std::pair<nlohmann::json, std::vector<std::string>>
+writeBenchOutputs(const BenchArgs& args, const fs::path& dir, const Scene& base,
+                  const bench::SuiteRequest& suite, const std::vector<BenchRecord>& records) {
     writeFile(dir / "bench.csv", bench::benchCsv(records));
     nlohmann::json j = {
         {"scene", base.path.string()},
         {"scene_name", base.name},
-        {"view", viewLabel},
-        {"repeat", args.repeat},
-        {"timed_metrics", timedMetrics.toString()},
-        {"error_metrics", errorMetrics.toString()},
+        {"view", suite.view},
+        {"repeat", suite.repeat},
+        {"timed_metrics", suite.timedMetrics.toString()},
+        {"error_metrics", suite.errorMetrics.toString()},
         {"peak_memory",
          "VmHWM over one configuration group's (its thread counts') warm-ups and timed runs "
          "(reset through /proc/self/clear_refs), MiB"},
@@ -380,38 +352,76 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
     std::vector<std::string> plots;
     const std::string title = args.title.empty() ? base.name : args.title;
     writeFile(dir / "bench.md",
-              bench::markdownTable(records, title + ", view " + viewLabel +
+              bench::markdownTable(records, title + ", view " + suite.view +
                                                 ", warm-up + median of " +
-                                                std::to_string(args.repeat) + " runs"));
-    for (const auto& [w, h] : sizes) {
+                                                std::to_string(suite.repeat) + " runs"));
+    const int th = *std::max_element(suite.threads.begin(), suite.threads.end());
+    for (const auto& [w, h] : suite.sizes) {
         std::vector<BenchRecord> atSize;
-        const int th = *std::max_element(threadList.begin(), threadList.end());
         for (const BenchRecord& r : records)
             if (r.config.width == w && r.config.height == h &&
                 (r.source != "dvrx" || r.config.threads == th))
                 atSize.push_back(r);
-        const std::string name = sizes.size() == 1 ? "error_vs_time.svg"
-                                                   : "error_vs_time_" + std::to_string(w) + "x" +
-                                                         std::to_string(h) + ".svg";
+        const std::string name = suite.sizes.size() == 1 ? "error_vs_time.svg"
+                                                         : "error_vs_time_" + std::to_string(w) +
+                                                               "x" + std::to_string(h) + ".svg";
         writeFile(dir / name,
                   bench::errorTimePlot(atSize, title + ": error against time, " +
                                                    std::to_string(w) + "x" + std::to_string(h) +
                                                    ", " + std::to_string(th) + " threads"));
         plots.push_back((dir / name).string());
     }
-    if (threadList.size() > 1) {
+    if (suite.threads.size() > 1) {
         writeFile(dir / "speedup.svg",
                   bench::speedupPlot(records, title + ": speed-up against threads"));
         plots.push_back((dir / "speedup.svg").string());
     }
+    return {j, plots};
+}
 
+int runBench(const BenchArgs& args, const GlobalOptions&) {
+    // Validate everything before any work.
+    const fs::path dir = prepareOutputDir(args.output);
+    if (args.repeat < 1 || args.repeat > 1000)
+        throw InputError("", "--repeat", std::to_string(args.repeat), "expected 1 to 1000");
+    bench::SuiteRequest suite;
+    suite.threads = parseThreadList(args.threads);
+    if (args.convergence)
+        return runConvergenceMode(args, dir);
+    if (args.scenePath.empty())
+        throw InputError("", "scene", "", "a scene file is required (except with --convergence)");
+    suite.algorithms = parseAlgorithms(args.algos);
+    for (const std::string& s : splitList(args.steps))
+        suite.steps.push_back(parsePositive(s, "--steps"));
+    suite.timedMetrics = MetricSet::parse(args.metrics);
+    suite.errorMetrics = MetricSet::parse(args.errorMetrics);
+    const Scene base = loadBenchScene(args);
+    for (const std::string& s : splitList(args.sizes))
+        suite.sizes.push_back(parseSize(s, "--sizes"));
+    if (suite.sizes.empty())
+        suite.sizes.push_back({base.width, base.height});
+    suite.view = args.view;
+    if (suite.view.empty())
+        if (const auto* o = std::get_if<OrbitView>(&base.camera.view))
+            suite.view = fmtNum(o->azimuth, "%g") + "," + fmtNum(o->elevation, "%g");
+    // Peers: images and timings measured by bench/peers (validated before the long runs).
+    suite.peers = readPeers(args.peers);
+    suite.peersDir = fs::path(args.peers).parent_path();
+    suite.repeat = args.repeat;
+
+    Progress progress("bench " + base.name, bench::suiteSteps(suite), !args.json && !args.quiet);
+    const std::vector<BenchRecord> records =
+        bench::runSuite(requireAlgorithm("ray-exact", "--algos"), base, suite, &progress);
+    progress.done();
+
+    const auto [j, plots] = writeBenchOutputs(args, dir, base, suite, records);
     if (args.json) {
         std::cout << j.dump(2) << "\n";
     } else if (!args.quiet) {
         std::printf("dvrx bench %s: view %s, warm-up + %d runs per configuration, timed with "
                     "--metrics %s\n",
-                    base.name.c_str(), viewLabel.c_str(), args.repeat,
-                    timedMetrics.toString().c_str());
+                    base.name.c_str(), suite.view.c_str(), args.repeat,
+                    suite.timedMetrics.toString().c_str());
         printTable(records);
         std::printf("Wrote %s/bench.csv, %s/bench.json", dir.string().c_str(),
                     dir.string().c_str());
