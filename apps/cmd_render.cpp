@@ -11,6 +11,7 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
+#include "bench/bench.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/colormap.h"
@@ -50,23 +51,72 @@ private:
     std::vector<std::filesystem::path> m_paths;
 };
 
-int runRender(const RenderArgs& args, const GlobalOptions& g) {
-    const auto& c = args.common;
-    // Validate everything before any work.
-    const SceneOverrides overrides = makeOverrides(c);
-    const AlgorithmInfo& algo = requireAlgorithm(args.algo, "--algo");
-    const std::filesystem::path out = args.output;
-    checkOutputPath(out, "-o", ".exr");
-    const ColorMapKind cmap = parseColorMap(args.colormap);
+/// Everything checked before the scene is loaded.
+void checkArgs(const RenderArgs& args) {
+    requireAlgorithm(args.algo, "--algo");
+    checkOutputPath(args.output, "-o", ".exr");
+    parseColorMap(args.colormap);
     if (args.background.size() != 3)
         throw InputError("", "--background", std::to_string(args.background.size()) + " values",
                          "expected R,G,B");
-
     if (args.repeat < 0 || args.repeat > 1000)
         throw InputError("", "--repeat", std::to_string(args.repeat), "expected 0 ... 1000");
     if (!args.reportDir.empty())
         checkOutputFolder(args.reportDir, "--report");
+}
 
+/// The EXR, its PNG preview and (--metric-pngs) one colour-mapped PNG per metric.
+void writeRenderFiles(const RenderArgs& args, const LayeredImage& img, const MetricSet& metrics,
+                      OutputGuard& guard, std::vector<std::string>& written) {
+    const std::filesystem::path out = args.output;
+    writeExr(img, out);
+    guard.add(out);
+    written.push_back(out.string());
+    const auto stem = out.parent_path() / out.stem();
+    if (!args.noPng) {
+        const auto png = stem.string() + ".png";
+        writeImagePng(img, png, {args.background[0], args.background[1], args.background[2]});
+        guard.add(png);
+        written.push_back(png);
+    }
+    if (args.metricPngs)
+        for (Metric m : metrics.list()) {
+            const std::string name(metricName(m));
+            const auto png = stem.string() + "." + name + ".png";
+            MetricPngOptions mo;
+            mo.map = (m == Metric::Reached) ? ColorMapKind::Grey : parseColorMap(args.colormap);
+            mo.title = name;
+            writeMetricPng(img, metricChannel(m), png, mo);
+            guard.add(png);
+            written.push_back(png);
+        }
+}
+
+/// The report of one render: the image, every metric map, the run and its attributes.
+std::string writeRenderReport(const RenderArgs& args, const Scene& scene, const AlgorithmInfo& algo,
+                              const RenderResult& result, const nlohmann::json& j) {
+    const LayeredImage& img = result.image;
+    report::ReportInput in;
+    in.layers = &img;
+    in.summary.facts = {{"algorithm", algo.name},
+                        {"render seconds", std::to_string(result.seconds)},
+                        {"threads", img.attributes().at("dvrx:threads")}};
+    for (const auto& [name, value] : result.stats)
+        in.summary.facts.emplace_back(name, nlohmann::json(value).dump());
+    in.summary.json = j;
+    in.title = algo.name + " on " + scene.name;
+    in.command = img.attributes().at("dvrx:command");
+    in.scene = scene.json;
+    report::writeReport(args.reportDir, in);
+    return (std::filesystem::path(args.reportDir) / "index.html").string();
+}
+
+int runRender(const RenderArgs& args, const GlobalOptions& g) {
+    const auto& c = args.common;
+    // Validate everything before any work.
+    const SceneOverrides overrides = makeOverrides(c);
+    checkArgs(args);
+    const AlgorithmInfo& algo = requireAlgorithm(args.algo, "--algo");
     const auto t0 = std::chrono::steady_clock::now();
     const Scene scene = loadScene(c.scenePath, overrides);
     const double loadSeconds =
@@ -81,31 +131,11 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
     RenderResult result = algo.render(scene.volume(), camera, ro);
     progress.done();
     std::vector<double> timed;
-    if (args.repeat > 0) {
-        // The render above began the warm-up (first-touch page faults, TBB's worker threads);
-        // it goes on until the process has rendered for kWarmUpSeconds, because on a virtual
-        // machine a CPU that was idle runs the first ~0.5 s of work up to 40 % slower (measured:
-        // docs/benchmarks.md), while a peer timed in a long-lived process runs warm. Then N
-        // timed renders in this process, as the peers are timed, and report their median.
-        ro.progress = nullptr;
-        constexpr double kWarmUpSeconds = 0.5;
-        constexpr int kMaxWarmUps = 20;
-        double warm = result.seconds;
-        for (int w = 1; w < kMaxWarmUps && warm < kWarmUpSeconds; ++w) {
-            result = RenderResult{};
-            result = algo.render(scene.volume(), camera, ro);
-            warm += result.seconds;
-        }
-        for (int r = 0; r < args.repeat; ++r) {
-            // The previous image is released first, so that each render finds the freed memory
-            // (core/allocator.h) as a renderer in a loop would, rather than two live images.
-            result = RenderResult{};
-            result = algo.render(scene.volume(), camera, ro);
-            timed.push_back(result.seconds);
-        }
-        std::vector<double> sorted = timed; // timed_runs keep their order in --json
-        std::sort(sorted.begin(), sorted.end());
-        result.seconds = sorted[sorted.size() / 2];
+    if (args.repeat > 0) { // benchmarks: warm up, then N timed renders, their median
+        bench::RepeatedRender rr =
+            bench::renderRepeated(algo, scene.volume(), camera, ro, args.repeat, std::move(result));
+        result = std::move(rr.result);
+        timed = std::move(rr.timedRuns);
     }
 
     LayeredImage& img = result.image;
@@ -116,27 +146,7 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
 
     OutputGuard guard;
     std::vector<std::string> written;
-    writeExr(img, out);
-    guard.add(out);
-    written.push_back(out.string());
-    const auto stem = out.parent_path() / out.stem();
-    if (!args.noPng) {
-        const auto png = stem.string() + ".png";
-        writeImagePng(img, png, {args.background[0], args.background[1], args.background[2]});
-        guard.add(png);
-        written.push_back(png);
-    }
-    if (args.metricPngs)
-        for (Metric m : ro.metrics.list()) {
-            const std::string name(metricName(m));
-            const auto png = stem.string() + "." + name + ".png";
-            MetricPngOptions mo;
-            mo.map = (m == Metric::Reached) ? ColorMapKind::Grey : cmap;
-            mo.title = name;
-            writeMetricPng(img, metricChannel(m), png, mo);
-            guard.add(png);
-            written.push_back(png);
-        }
+    writeRenderFiles(args, img, ro.metrics, guard, written);
     nlohmann::json j = {{"algorithm", algo.name},    {"scene", scene.path.string()},
                         {"width", img.width()},      {"height", img.height()},
                         {"seconds", result.seconds}, {"load_seconds", loadSeconds},
@@ -144,21 +154,7 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
                         {"stats", result.stats},     {"channels", img.channelNames()},
                         {"outputs", written}};
     if (!args.reportDir.empty()) {
-        // The report of one render: the image, every metric map, the run and its attributes.
-        report::ReportInput in;
-        in.layers = &img;
-        in.summary.facts = {{"algorithm", algo.name},
-                            {"render seconds", std::to_string(result.seconds)},
-                            {"threads", img.attributes()["dvrx:threads"]}};
-        for (const auto& [name, value] : result.stats)
-            in.summary.facts.emplace_back(name, nlohmann::json(value).dump());
-        in.summary.json = j;
-        in.title = algo.name + " on " + scene.name;
-        in.command = img.attributes()["dvrx:command"];
-        in.scene = scene.json;
-        const auto page = std::filesystem::path(args.reportDir) / "index.html";
-        report::writeReport(args.reportDir, in);
-        written.push_back(page.string());
+        written.push_back(writeRenderReport(args, scene, algo, result, j));
         j["outputs"] = written;
     }
     guard.release();

@@ -103,6 +103,32 @@ double ResidentMemory::currentMiB() {
     return procStatusMiB("VmRSS");
 }
 
+RepeatedRender renderRepeated(const AlgorithmInfo& algo, const Volume& volume, const Camera& camera,
+                              RenderOptions options, int repeat, RenderResult first) {
+    constexpr double kWarmUpSeconds = 0.5;
+    constexpr int kMaxWarmUps = 20;
+    options.progress = nullptr;
+    RepeatedRender out;
+    out.result = std::move(first);
+    double warm = out.result.seconds;
+    for (int w = 1; w < kMaxWarmUps && warm < kWarmUpSeconds; ++w) {
+        out.result = RenderResult{};
+        out.result = algo.render(volume, camera, options);
+        warm += out.result.seconds;
+    }
+    for (int r = 0; r < repeat; ++r) {
+        out.result = RenderResult{};
+        out.result = algo.render(volume, camera, options);
+        out.timedRuns.push_back(out.result.seconds);
+    }
+    if (!out.timedRuns.empty()) {
+        std::vector<double> sorted = out.timedRuns;
+        std::sort(sorted.begin(), sorted.end());
+        out.result.seconds = sorted[sorted.size() / 2];
+    }
+    return out;
+}
+
 std::vector<BenchRecord> runBenchGroup(const AlgorithmInfo& algo, const Scene& scene,
                                        const Camera& camera,
                                        const std::vector<RenderOptions>& options, int repeat,

@@ -72,6 +72,19 @@ struct BenchRecord {
     double stepUsed = kNotMeasured;      ///< stats "step" when the algorithm reports it
 };
 
+/// `dvrx render --repeat N`: `first` is a render already made (it began the warm-up: first-touch
+/// page faults, TBB's worker threads). Renders go on until the process has rendered for 0.5 s
+/// (at most 20 renders), because on a virtual machine a CPU that was idle runs the first ~0.5 s
+/// of work up to 40 % slower (docs/benchmarks.md), while a peer timed in a long-lived process
+/// runs warm; then `repeat` timed renders, each after the previous image is released (so that it
+/// finds the freed memory, core/allocator.h, as a renderer in a loop would).
+struct RepeatedRender {
+    RenderResult result;           ///< the last timed render, with seconds = the median
+    std::vector<double> timedRuns; ///< seconds of each timed render, in run order
+};
+RepeatedRender renderRepeated(const AlgorithmInfo& algo, const Volume& volume, const Camera& camera,
+                              RenderOptions options, int repeat, RenderResult first);
+
 /// As runBenchConfig for several option sets of one algorithm (e.g. thread counts): a warm-up of
 /// each, then `repeat` rounds that time each configuration once, interleaved, so that a change
 /// of machine speed falls on all alike. One record per option set, labelled by `labels`; the
