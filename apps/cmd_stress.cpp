@@ -91,45 +91,14 @@ int runStress(const StressArgs& args) {
     crossval::StressOptions options;
     options.threads = args.threads;
     options.progress = &progress;
-
-    const auto start = std::chrono::steady_clock::now();
-    std::vector<crossval::StressRow> rows;
-    std::map<std::string, bool> families; // family → every check passed
-    int64_t failedCases = 0;
-    for (const auto& c : cases) {
-        const std::vector<crossval::StressRow> r = crossval::runStressCase(registry(), c, options);
-        bool ok = true;
-        for (const auto& row : r)
-            ok = ok && row.verdict != crossval::StressVerdict::Fail;
-        failedCases += ok ? 0 : 1;
-        auto [it, inserted] = families.emplace(c.family, ok);
-        if (!inserted)
-            it->second = it->second && ok;
-        rows.insert(rows.end(), r.begin(), r.end());
-    }
+    crossval::StressSummary summary = crossval::runStressSuite(registry(), cases, options);
+    summary.quick = args.quick;
     progress.done();
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-    std::map<std::string, int64_t> counts = {{"pass", 0}, {"tie", 0}, {"fail", 0}};
-    nlohmann::json jrows = nlohmann::json::array();
-    for (const auto& row : rows) {
-        ++counts[crossval::stressVerdictName(row.verdict)];
-        jrows.push_back(crossval::toJson(row));
-    }
-    const bool pass = counts["fail"] == 0;
-    nlohmann::json jfam = nlohmann::json::object();
-    for (const auto& [f, ok] : families)
-        jfam[f] = ok;
-    const nlohmann::json report = {{"version", dvrxVersion()},
-                                   {"quick", args.quick},
-                                   {"cases", cases.size()},
-                                   {"failed_cases", failedCases},
-                                   {"families", jfam},
-                                   {"counts", counts},
-                                   {"pass", pass},
-                                   {"seconds", seconds},
-                                   {"rows", jrows}};
+    const nlohmann::json report = crossval::toJson(summary);
+    const auto& rows = summary.rows;
+    const bool pass = summary.pass();
+    const double seconds = summary.seconds;
+    auto& counts = summary.counts;
     if (!out.empty())
         writeStressJson(out, report);
 

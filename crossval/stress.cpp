@@ -1,6 +1,7 @@
 #include "crossval/stress.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -11,6 +12,7 @@
 #include "crossval/comparison.h"
 #include "crossval/pair_metrics.h"
 #include "io/generators.h"
+#include "io/reproduction.h"
 
 namespace dvrx::crossval {
 
@@ -740,6 +742,46 @@ nlohmann::json toJson(const StressRow& row) {
     if (!std::isfinite(row.maxAbs))
         j["max_abs_rgba"] = nullptr;
     return j;
+}
+
+StressSummary runStressSuite(const AlgorithmRegistry& registry,
+                             const std::vector<StressCase>& cases, const StressOptions& options) {
+    StressSummary s;
+    s.cases = int64_t(cases.size());
+    const auto start = std::chrono::steady_clock::now();
+    for (const StressCase& c : cases) {
+        const std::vector<StressRow> r = runStressCase(registry, c, options);
+        bool ok = true;
+        for (const StressRow& row : r) {
+            ok = ok && row.verdict != StressVerdict::Fail;
+            ++s.counts[stressVerdictName(row.verdict)];
+        }
+        s.failedCases += ok ? 0 : 1;
+        auto [it, inserted] = s.families.emplace(c.family, ok);
+        if (!inserted)
+            it->second = it->second && ok;
+        s.rows.insert(s.rows.end(), r.begin(), r.end());
+    }
+    s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return s;
+}
+
+nlohmann::json toJson(const StressSummary& s) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const StressRow& row : s.rows)
+        rows.push_back(toJson(row));
+    nlohmann::json families = nlohmann::json::object();
+    for (const auto& [f, ok] : s.families)
+        families[f] = ok;
+    return {{"version", dvrxVersion()},
+            {"quick", s.quick},
+            {"cases", s.cases},
+            {"failed_cases", s.failedCases},
+            {"families", families},
+            {"counts", s.counts},
+            {"pass", s.pass()},
+            {"seconds", s.seconds},
+            {"rows", rows}};
 }
 
 } // namespace dvrx::crossval

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -82,5 +83,23 @@ std::vector<StressRow> runStressCase(const AlgorithmRegistry& registry, const St
                                      const StressOptions& options);
 
 nlohmann::json toJson(const StressRow& row);
+
+/// The whole suite over `cases` (`dvrx stress`): every row, and per family whether all its
+/// checks passed.
+struct StressSummary {
+    std::vector<StressRow> rows;
+    std::map<std::string, bool> families; ///< family → no check failed
+    int64_t cases = 0, failedCases = 0;
+    std::map<std::string, int64_t> counts = {{"pass", 0}, {"tie", 0}, {"fail", 0}};
+    double seconds = 0; ///< wall time of the suite
+    bool quick = false;
+    bool pass() const { return counts.at("fail") == 0; }
+};
+StressSummary runStressSuite(const AlgorithmRegistry& registry,
+                             const std::vector<StressCase>& cases, const StressOptions& options);
+
+/// {"version", "quick", "cases", "failed_cases", "families", "counts", "pass", "seconds",
+/// "rows": [toJson(row)...]}
+nlohmann::json toJson(const StressSummary& summary);
 
 } // namespace dvrx::crossval
