@@ -24,7 +24,6 @@
 #include "core/error.h"
 #include "core/layered_image.h"
 #include "core/progress.h"
-#include "io/generators.h"
 #include "io/reproduction.h"
 
 namespace dvrx::app {
@@ -165,30 +164,6 @@ void printTable(const std::vector<BenchRecord>& recs) {
     }
 }
 
-/// The grid of the scene's analytic generator resampled with `cells` cells per axis over the
-/// same box; empty when the scene's volume is a file.
-std::function<Scene(int)> generatorRefinement(const Scene& scene) {
-    const nlohmann::json& v =
-        scene.json.contains("volume") ? scene.json["volume"] : nlohmann::json();
-    if (!v.is_object() || !v.contains("generator") || v["generator"] == "corners3")
-        return {};
-    return [scene, v](int cells) {
-        Scene s = scene;
-        const glm::dvec3 extent = scene.grid.boundsUpper() - scene.grid.boundsLower();
-        const glm::ivec3 cd = scene.grid.cellDims();
-        const int longest = std::max({cd.x, cd.y, cd.z});
-        // Keep the aspect of the cell counts; the longest axis gets `cells`.
-        glm::ivec3 dims;
-        for (int a = 0; a < 3; ++a)
-            dims[a] = std::max(1, int(std::lround(double(cd[a]) * cells / longest))) + 1;
-        const glm::dvec3 spacing = extent / glm::dvec3(dims - 1);
-        s.grid = generateVolume(v["generator"].get<std::string>(), dims,
-                                v.value("params", nlohmann::json::object()), spacing,
-                                scene.grid.boundsLower());
-        return s;
-    };
-}
-
 int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
     bench::ConvergenceOptions opt;
     const auto [w, h] = parseSize(args.convSize, "--conv-size");
@@ -205,7 +180,7 @@ int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
         SceneOverrides ov;
         ov.limits.maxVoxels = args.maxVoxels;
         scene = loadScene(args.scenePath, ov);
-        grid = generatorRefinement(scene);
+        grid = bench::generatorRefinement(scene);
     }
     Progress progress("convergence", int64_t(opt.stepAlgorithms.size() + opt.cells.size()),
                       !args.json && !args.quiet);
@@ -214,59 +189,15 @@ int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
     progress.done();
 
     // CSV, JSON, table, plot.
-    std::ostringstream csv;
-    csv << "algorithm,parameter,h,rms_rgba,seconds\n";
-    nlohmann::json j = nlohmann::json::array();
     bool ok = true;
-    for (const auto& s : series) {
-        for (size_t i = 0; i < s.h.size(); ++i)
-            csv << s.algorithm << "," << s.parameter << "," << s.h[i] << "," << s.error[i] << ","
-                << s.seconds[i] << "\n";
-        const bool checked = std::isfinite(s.documentedOrder);
-        const bool pass = !checked || std::abs(s.fit.slope - s.documentedOrder) <= args.tolerance;
-        ok = ok && pass;
-        j.push_back(
-            {{"algorithm", s.algorithm},
-             {"parameter", s.parameter},
-             {"h", s.h},
-             {"rms_rgba", s.error},
-             {"seconds", s.seconds},
-             {"observed_order", s.fit.slope},
-             {"r2", s.fit.r2},
-             {"documented_order", checked ? nlohmann::json(s.documentedOrder) : nlohmann::json()},
-             {"documented_in", s.documentedIn},
-             {"within_tolerance", checked ? nlohmann::json(pass) : nlohmann::json()}});
-    }
-    writeFile(dir / "convergence.csv", csv.str());
+    const nlohmann::json j = bench::convergenceJson(series, args.tolerance, &ok);
+    writeFile(dir / "convergence.csv", bench::convergenceCsv(series));
     writeFile(dir / "convergence.json", j.dump(2) + "\n");
-
-    bench::PlotSpec spec;
-    spec.title = "Convergence to ray-exact (" +
-                 (scene.name.empty() ? std::string("analytic") : scene.name) + ")";
-    spec.xLabel = "step or cell size h (world units)";
-    spec.yLabel = "RMS error of RGBA against ray-exact";
-    spec.logX = spec.logY = true;
-    for (const auto& s : series) {
-        bench::PlotSeries ps;
-        ps.name = s.algorithm + " (" + s.parameter + ", p=" + fmtNum(s.fit.slope, "%.2f") + ")";
-        ps.connect = true;
-        for (size_t i = 0; i < s.h.size(); ++i)
-            ps.points.push_back({s.h[i], s.error[i], ""});
-        spec.series.push_back(ps);
-    }
-    writeFile(dir / "convergence.svg", bench::renderSvgPlot(spec));
-    {
-        std::ostringstream md;
-        md << "| algorithm | refined | h range | documented order | observed order | R² | points "
-              "| documented in |\n|---|---|---|---|---|---|---|---|\n";
-        for (const auto& s : series)
-            md << "| " << s.algorithm << " | " << s.parameter << " | "
-               << fmtNum(s.h.front(), "%.3g") << " … " << fmtNum(s.h.back(), "%.3g") << " | "
-               << fmtNum(s.documentedOrder, "%.0f") << " | " << fmtNum(s.fit.slope, "%.3f") << " | "
-               << fmtNum(s.fit.r2, "%.4f") << " | " << s.fit.points << " | " << s.documentedIn
-               << " |\n";
-        writeFile(dir / "convergence.md", md.str());
-    }
+    writeFile(dir / "convergence.svg",
+              bench::convergencePlot(
+                  series, "Convergence to ray-exact (" +
+                              (scene.name.empty() ? std::string("analytic") : scene.name) + ")"));
+    writeFile(dir / "convergence.md", bench::convergenceMarkdown(series));
 
     if (args.json) {
         std::cout << j.dump(2) << "\n";

@@ -10,6 +10,7 @@
 
 #include "bench/bench_plot.h"
 #include "core/error.h"
+#include "io/generators.h"
 
 namespace dvrx::bench {
 
@@ -269,6 +270,95 @@ std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string&
     ideal.points = {{double(tmin), 1.0, ""}, {double(tmax), double(tmax) / tmin, ""}};
     spec.series.push_back(ideal);
     return bench::renderSvgPlot(spec);
+}
+
+/// The grid of the scene's analytic generator resampled with `cells` cells per axis over the
+/// same box; empty when the scene's volume is a file.
+std::function<Scene(int)> generatorRefinement(const Scene& scene) {
+    const nlohmann::json& v =
+        scene.json.contains("volume") ? scene.json["volume"] : nlohmann::json();
+    if (!v.is_object() || !v.contains("generator") || v["generator"] == "corners3")
+        return {};
+    return [scene, v](int cells) {
+        Scene s = scene;
+        const glm::dvec3 extent = scene.grid.boundsUpper() - scene.grid.boundsLower();
+        const glm::ivec3 cd = scene.grid.cellDims();
+        const int longest = std::max({cd.x, cd.y, cd.z});
+        // Keep the aspect of the cell counts; the longest axis gets `cells`.
+        glm::ivec3 dims;
+        for (int a = 0; a < 3; ++a)
+            dims[a] = std::max(1, int(std::lround(double(cd[a]) * cells / longest))) + 1;
+        const glm::dvec3 spacing = extent / glm::dvec3(dims - 1);
+        s.grid = generateVolume(v["generator"].get<std::string>(), dims,
+                                v.value("params", nlohmann::json::object()), spacing,
+                                scene.grid.boundsLower());
+        return s;
+    };
+}
+
+std::string convergenceCsv(const std::vector<ConvergenceSeries>& series) {
+    std::ostringstream csv;
+    csv << "algorithm,parameter,h,rms_rgba,seconds\n";
+    for (const auto& s : series)
+        for (size_t i = 0; i < s.h.size(); ++i)
+            csv << s.algorithm << "," << s.parameter << "," << s.h[i] << "," << s.error[i] << ","
+                << s.seconds[i] << "\n";
+    return csv.str();
+}
+
+nlohmann::json convergenceJson(const std::vector<ConvergenceSeries>& series, double tolerance,
+                               bool* ok) {
+    nlohmann::json j = nlohmann::json::array();
+    bool all = true;
+    for (const auto& s : series) {
+        const bool checked = std::isfinite(s.documentedOrder);
+        const bool pass = !checked || std::abs(s.fit.slope - s.documentedOrder) <= tolerance;
+        all = all && pass;
+        j.push_back(
+            {{"algorithm", s.algorithm},
+             {"parameter", s.parameter},
+             {"h", s.h},
+             {"rms_rgba", s.error},
+             {"seconds", s.seconds},
+             {"observed_order", s.fit.slope},
+             {"r2", s.fit.r2},
+             {"documented_order", checked ? nlohmann::json(s.documentedOrder) : nlohmann::json()},
+             {"documented_in", s.documentedIn},
+             {"within_tolerance", checked ? nlohmann::json(pass) : nlohmann::json()}});
+    }
+    if (ok)
+        *ok = all;
+    return j;
+}
+
+std::string convergencePlot(const std::vector<ConvergenceSeries>& series,
+                            const std::string& title) {
+    PlotSpec spec;
+    spec.title = title;
+    spec.xLabel = "step or cell size h (world units)";
+    spec.yLabel = "RMS error of RGBA against ray-exact";
+    spec.logX = spec.logY = true;
+    for (const auto& s : series) {
+        PlotSeries ps;
+        ps.name = s.algorithm + " (" + s.parameter + ", p=" + fmtNum(s.fit.slope, "%.2f") + ")";
+        ps.connect = true;
+        for (size_t i = 0; i < s.h.size(); ++i)
+            ps.points.push_back({s.h[i], s.error[i], ""});
+        spec.series.push_back(ps);
+    }
+    return renderSvgPlot(spec);
+}
+
+std::string convergenceMarkdown(const std::vector<ConvergenceSeries>& series) {
+    std::ostringstream md;
+    md << "| algorithm | refined | h range | documented order | observed order | R² | points "
+          "| documented in |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& s : series)
+        md << "| " << s.algorithm << " | " << s.parameter << " | " << fmtNum(s.h.front(), "%.3g")
+           << " … " << fmtNum(s.h.back(), "%.3g") << " | " << fmtNum(s.documentedOrder, "%.0f")
+           << " | " << fmtNum(s.fit.slope, "%.3f") << " | " << fmtNum(s.fit.r2, "%.4f") << " | "
+           << s.fit.points << " | " << s.documentedIn << " |\n";
+    return md.str();
 }
 
 } // namespace dvrx::bench

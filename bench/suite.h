@@ -6,6 +6,7 @@
 /// reference; and the tables and plots made from the records.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,5 +52,21 @@ std::string markdownTable(const std::vector<BenchRecord>& recs, const std::strin
 std::string errorTimePlot(const std::vector<BenchRecord>& recs, const std::string& title);
 /// Speed-up against thread count per algorithm, as SVG.
 std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string& title);
+
+/// Grid refinement of a generator scene for the convergence series: the same generator on
+/// `cells` cells along the longest axis (the aspect of the cell counts kept); empty for scenes
+/// read from files and for corners3.
+std::function<Scene(int cells)> generatorRefinement(const Scene& scene);
+
+/// The convergence series as CSV (algorithm, parameter, h, rms_rgba, seconds).
+std::string convergenceCsv(const std::vector<ConvergenceSeries>& series);
+/// ... as JSON, one object per series with the observed and documented order; `*ok` is false
+/// when an observed order is off the documented one by more than `tolerance`.
+nlohmann::json convergenceJson(const std::vector<ConvergenceSeries>& series, double tolerance,
+                               bool* ok);
+/// ... as a log-log SVG plot.
+std::string convergencePlot(const std::vector<ConvergenceSeries>& series, const std::string& title);
+/// ... as a Markdown table.
+std::string convergenceMarkdown(const std::vector<ConvergenceSeries>& series);
 
 } // namespace dvrx::bench
