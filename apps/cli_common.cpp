@@ -5,6 +5,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "apps/interrupt.h"
 #include "core/error.h"
 #include "renderers/renderers.h"
 
@@ -111,6 +112,7 @@ SceneOverrides makeOverrides(const CommonOptions& o) {
 
 RenderOptions makeRenderOptions(const CommonOptions& o, const Scene& scene) {
     RenderOptions r = scene.render; // threshold and step: the scene's, after --threshold/--step
+    r.cancel = &interruptToken();   // Ctrl-C stops the render (apps/interrupt.h)
     r.threads = o.threads;
     r.metrics = MetricSet::parse(o.metrics);
     r.earlyExit = !o.noEarlyExit;

@@ -51,6 +51,24 @@ void writeStressJson(const std::filesystem::path& path, const nlohmann::json& j)
     });
 }
 
+/// One line per check: case, pair, max |ΔRGBA|, worst pixel, NaN/Inf count, bound, verdict.
+void printStressTable(const std::vector<crossval::StressRow>& rows) {
+    std::printf("%-36s %-22s %10s %11s %7s %10s  %s\n", "case", "pair", "max|dRGBA|", "worst pixel",
+                "NaN/Inf", "bound", "verdict");
+    for (const auto& row : rows) {
+        const std::string pixel =
+            row.worstX < 0 ? "-" : std::to_string(row.worstX) + "," + std::to_string(row.worstY);
+        std::string verdict = crossval::stressVerdictName(row.verdict);
+        if (row.verdict == crossval::StressVerdict::Tie)
+            verdict += " (" + std::to_string(row.ties) + " px)";
+        if (row.verdict == crossval::StressVerdict::Fail)
+            verdict += ": " + row.detail;
+        std::printf("%-36s %-22s %10s %11s %7lld %10s  %s\n", row.caseName.c_str(),
+                    row.check.c_str(), stressNumber(row.maxAbs).c_str(), pixel.c_str(),
+                    (long long)row.nonFinite, stressNumber(row.bound).c_str(), verdict.c_str());
+    }
+}
+
 int runStress(const StressArgs& args) {
     // Validate everything before any work.
     if (args.threads < 0)
@@ -105,21 +123,7 @@ int runStress(const StressArgs& args) {
     if (args.json)
         std::cout << report.dump(2) << "\n";
     else if (!args.quiet) {
-        std::printf("%-36s %-22s %10s %11s %7s %10s  %s\n", "case", "pair", "max|dRGBA|",
-                    "worst pixel", "NaN/Inf", "bound", "verdict");
-        for (const auto& row : rows) {
-            const std::string pixel =
-                row.worstX < 0 ? "-"
-                               : std::to_string(row.worstX) + "," + std::to_string(row.worstY);
-            std::string verdict = crossval::stressVerdictName(row.verdict);
-            if (row.verdict == crossval::StressVerdict::Tie)
-                verdict += " (" + std::to_string(row.ties) + " px)";
-            if (row.verdict == crossval::StressVerdict::Fail)
-                verdict += ": " + row.detail;
-            std::printf("%-36s %-22s %10s %11s %7lld %10s  %s\n", row.caseName.c_str(),
-                        row.check.c_str(), stressNumber(row.maxAbs).c_str(), pixel.c_str(),
-                        (long long)row.nonFinite, stressNumber(row.bound).c_str(), verdict.c_str());
-        }
+        printStressTable(rows);
         std::printf("stress%s: %zu cases, %zu checks: %lld pass, %lld tie, %lld fail (%.1f s)\n",
                     args.quick ? " --quick" : "", cases.size(), rows.size(),
                     (long long)counts["pass"], (long long)counts["tie"], (long long)counts["fail"],

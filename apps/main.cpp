@@ -1,5 +1,6 @@
 // dvrx: tells why two direct volume renderings differ. This file only dispatches to the
-// subcommands and turns bad input into one message and exit status 2 (SPEC §10).
+// subcommands, turns bad input into one message and exit status 2 (SPEC §10), and a Ctrl-C
+// during a render into "dvrx: cancelled" and exit status 130 (apps/interrupt.h).
 
 #include <cstdio>
 #include <iostream>
@@ -8,8 +9,10 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "apps/interrupt.h"
 #include "core/allocator.h"
 #include "core/error.h"
+#include "core/render_harness.h"
 #include "io/reproduction.h"
 
 int main(int argc, char** argv) {
@@ -43,10 +46,15 @@ int main(int argc, char** argv) {
         std::cerr << "dvrx: error: " << e.what() << " (see 'dvrx --help')\n";
         return 2;
     }
+    installInterruptHandler();
     try {
         for (auto& [sub, cmd] : commands)
             if (sub->parsed())
                 return cmd();
+    } catch (const dvrx::Cancelled&) {
+        // Ctrl-C: the render stopped before its outputs were written.
+        std::cerr << "dvrx: cancelled\n";
+        return 130;
     } catch (const dvrx::InputError& e) {
         std::cerr << "dvrx: error: " << e.message() << "\n";
         return 2;

@@ -22,6 +22,8 @@ public:
     void add(int64_t n);
     void done();
     bool active() const { return m_active; }
+    /// The sum of every add() so far (also when silent).
+    int64_t count() const { return m_count.load(std::memory_order_relaxed); }
 
     /// A progress object that never prints (for library callers and tests).
     static Progress& silent();

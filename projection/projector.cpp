@@ -3,7 +3,7 @@
 #include "core/ray_box.h"
 
 #include <algorithm>
-#include <atomic>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -13,8 +13,8 @@
 #include "core/cell_count.h"
 #include "core/error.h"
 #include "core/parallel.h"
-#include "core/progress.h"
 #include "core/regular_samples.h"
+#include "core/render_harness.h"
 #include "core/render_image.h"
 #include "core/segment.h"
 #include "core/segment_models.h"
@@ -162,8 +162,12 @@ public:
             }
     }
 
-    void run() {
+    /// Project the cells that reach the tile, then close its pixels. False when the render's
+    /// cancel token read cancelled between two bricks: the tile is then incomplete (and the
+    /// render throws Cancelled, core/render_harness.h).
+    bool run() {
         const Context& c = m_ctx;
+        const CancelToken* cancel = c.opt->cancel;
         const int B = c.popt.brickSize;
         for (int bz : c.brickAxis[2])
             for (int by : c.brickAxis[1])
@@ -182,12 +186,16 @@ public:
                         continue;
                     }
                     (void)B;
+                    // One tile of a large volume projects many bricks: a cancel stops it here.
+                    if (cancel && cancel->cancelled())
+                        return false;
                     for (int k : c.slabsInBrick[2][size_t(bz)])
                         for (int j : c.slabsInBrick[1][size_t(by)])
                             for (int i : c.slabsInBrick[0][size_t(bx)])
                                 projectCell({i, j, k});
                 }
         finish();
+        return true;
     }
 
     const TileStats& stats() const { return m_stats; }
@@ -668,6 +676,7 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
                               const ProjectionOptions& popt, const FragmentVisitor& visitor) {
     const auto start = std::chrono::steady_clock::now();
     DVRX_CHECK(projectorModel(popt.model));
+    throwIfCancelled(opt);
     const Grid& grid = volume.grid;
     const int width = camera.imageWidth(), height = camera.imageHeight();
 
@@ -722,7 +731,9 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
             ctx.slabsInBrick[a][size_t(b)] = ctx.order.slabsInBrick(a, b, B);
     }
 
-    // Per brick: transparency under the TF (data range) and the screen box of its corners.
+    // Per brick: transparency under the TF (data range) and the screen box of its corners (a
+    // pass over every vertex; a cancelled render stops before it, renderTiles after it).
+    throwIfCancelled(opt);
     const size_t nBricks =
         size_t(ctx.brickCount.x) * size_t(ctx.brickCount.y) * size_t(ctx.brickCount.z);
     ctx.brickTransparent.assign(nBricks, 0);
@@ -759,34 +770,29 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
 
     // Screen tiles in parallel; each projects, in visibility order, the cells that reach it, so
     // every pixel composites its fragments in the same order whatever the thread count.
-    std::atomic<int64_t> projected{0}, skipped{0}, fragments{0}, dropped{0}, overlaps{0}, holes{0},
-        fallback{0};
-    parallelFor2D(width, height, ctx.popt.tileSize, opt.threads, [&](const Tile& tile) {
-        TileRenderer tr(ctx, tile);
-        tr.run();
-        for (int y = tile.y0; y < tile.y1; ++y)
-            for (int x = tile.x0; x < tile.x1; ++x)
-                output.store(x, y, tr.rgba(x, y), tr.metrics(x, y));
-        const TileStats& s = tr.stats();
-        projected += s.projected;
-        skipped += s.skipped;
-        fragments += s.fragments;
-        dropped += s.dropped;
-        overlaps += s.overlaps;
-        holes += s.holes;
-        fallback += s.gouraudFallback;
-        if (opt.progress)
-            opt.progress->add(int64_t(tile.x1 - tile.x0) * (tile.y1 - tile.y0));
-    });
+    enum { kProjected, kSkipped, kFragments, kDropped, kOverlaps, kHoles, kFallback, kCounts };
+    const auto counts =
+        renderTiles<kCounts>(width, height, ctx.popt.tileSize, opt,
+                             [&](const Tile& tile, std::array<int64_t, kCounts>& tileCounts) {
+                                 TileRenderer tr(ctx, tile);
+                                 if (!tr.run())
+                                     return; // cancelled: renderTiles throws
+                                 for (int y = tile.y0; y < tile.y1; ++y)
+                                     for (int x = tile.x0; x < tile.x1; ++x)
+                                         output.store(x, y, tr.rgba(x, y), tr.metrics(x, y));
+                                 const TileStats& s = tr.stats();
+                                 tileCounts = {s.projected, s.skipped, s.fragments,      s.dropped,
+                                               s.overlaps,  s.holes,   s.gouraudFallback};
+                             });
 
-    result.stats["cells_projected"] = double(projected.load());
-    result.stats["cells_skipped"] = double(skipped.load());
-    result.stats["fragments"] = double(fragments.load());
-    result.stats["fragments_dropped"] = double(dropped.load());
-    result.stats["overlaps"] = double(overlaps.load());
-    result.stats["holes"] = double(holes.load());
+    result.stats["cells_projected"] = double(counts[kProjected]);
+    result.stats["cells_skipped"] = double(counts[kSkipped]);
+    result.stats["fragments"] = double(counts[kFragments]);
+    result.stats["fragments_dropped"] = double(counts[kDropped]);
+    result.stats["overlaps"] = double(counts[kOverlaps]);
+    result.stats["holes"] = double(counts[kHoles]);
     if (popt.model == SegmentModel::Gouraud)
-        result.stats["gouraud_fallback"] = double(fallback.load());
+        result.stats["gouraud_fallback"] = double(counts[kFallback]);
     if (popt.model == SegmentModel::RegularColor)
         result.stats["step"] = ctx.step;
     result.seconds =

@@ -5,7 +5,7 @@
 namespace dvrx::raycast {
 
 ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& integrator,
-                             const Ray& ray, const ExactRayOptions& opt, ExactScratch& scratch,
+                             const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
                              std::vector<Segment>* segmentsOut) {
     ExactRayResult out;
     // Geometry relative to the grid origin: origins of 1e6 are normal input (SPEC §4).
@@ -54,7 +54,7 @@ ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& int
 
         // Colour needs the whole ray, metrics only up to the condition.
         if (opt.earlyExit && out.rgba.alpha >= 1.0 - kExactOpaqueEpsilon &&
-            (!opt.measureMetrics || acc.conditionHeld())) {
+            (opt.metrics.empty() || acc.conditionHeld())) {
             out.terminatedEarly = step.tOut < walk.tExit();
             break;
         }

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/algorithm.h"
 #include "core/camera.h"
 #include "core/grid.h"
 #include "core/metrics.h"
@@ -22,11 +23,9 @@ inline constexpr double kExactOpaqueEpsilon = 1e-12;
 /// half of it, the other half is left for rounding.
 inline constexpr double kExactColorTolerance = 0.5e-9;
 
-struct ExactRayOptions {
-    double threshold = 0.06; ///< the stopping condition A ≥ T of SPEC §6
-    bool measureMetrics = true;
-    bool earlyExit = true;
-};
+// A ray is traced with the render's own RenderOptions (core/algorithm.h): its threshold, its
+// earlyExit, and its metrics (none: no metric is measured, and early exit need not wait for the
+// condition). There is no per-ray copy of those settings.
 
 struct ExactRayResult {
     Rgba rgba;
@@ -40,7 +39,7 @@ struct ExactRayResult {
 /// Trace one ray (world origin, unit direction). When `segmentsOut` is given, every segment
 /// walked is appended to it (cell id, t, s at the ends, α_k, C_k).
 ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& integrator,
-                             const Ray& ray, const ExactRayOptions& opt, ExactScratch& scratch,
+                             const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
                              std::vector<Segment>* segmentsOut = nullptr);
 
 } // namespace dvrx::raycast

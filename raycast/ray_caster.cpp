@@ -14,9 +14,9 @@
 #include "core/cell_count.h"
 #include "core/error.h"
 #include "core/parallel.h"
-#include "core/progress.h"
 #include "core/ray_box.h"
 #include "core/regular_samples.h"
+#include "core/render_harness.h"
 #include "core/render_image.h"
 #include "core/segment_models.h"
 
@@ -34,13 +34,18 @@ RayCaster::RayCaster(const Volume& volume, const Camera& camera, const RenderOpt
     m_measure = !opt.metrics.empty();
     m_needValues = opt.metrics.contains(Metric::VMin) || opt.metrics.contains(Metric::VMax);
     DVRX_CHECK(rayCasterModel(model));
+    // The face mesh, the brick ranges and the brick BVH each take a pass over the volume: a
+    // cancelled render stops before and between them.
+    throwIfCancelled(opt);
     if (opt.traversal == RayTraversal::EmbreeFaces) {
         m_faces = std::make_unique<FaceMesh>(volume.grid);
         m_faceMs = m_faces->buildMs();
     } else if (opt.emptySpaceSkipping) {
         m_bricks = std::make_unique<BrickMap>(volume.grid, brickCells, opt.threads);
+        throwIfCancelled(opt);
         m_bvhMs = m_bricks->rebuild(volume.tf, opt.threads);
     }
+    throwIfCancelled(opt);
 }
 
 RayCaster::~RayCaster() = default;
@@ -440,17 +445,19 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
 
 RenderResult RayCaster::render() const {
     const auto start = std::chrono::steady_clock::now();
+    throwIfCancelled(m_opt);
     const int width = m_camera.imageWidth(), height = m_camera.imageHeight();
     RenderResult result;
     result.image = LayeredImage(width, height);
     const RenderImageWriter output(result.image, m_opt.metrics);
 
-    std::atomic<int64_t> visited{0}, skipped{0}, early{0}, hits{0}, queries{0}, samples{0};
+    // The coverage mask (two parallel passes); renderTiles checks the token again after it.
     const std::vector<uint8_t> mask = coverage();
     int64_t culled = 0;
     for (const uint8_t m : mask)
         culled += m ? 0 : 1;
-    parallelFor2D(width, height, 16, m_opt.threads, [&](const Tile& tile) {
+    enum { kVisited, kSkipped, kEarly, kHits, kQueries, kSamples, kCounts };
+    auto makeScratch = [&] {
         // Reused by the tile's rays; reserved only for the paths that fill it (an image render
         // with skipping allocates nothing per tile).
         CasterScratch scratch;
@@ -460,48 +467,47 @@ RenderResult RayCaster::render() const {
             scratch.faces.hits.reserve(1024);
             scratch.faces.bounds.reserve(1024);
         }
-        int64_t tVisited = 0, tSkipped = 0, tEarly = 0, tHits = 0, tQueries = 0, tSamples = 0;
-        for (int y = tile.y0; y < tile.y1; ++y)
-            for (int x = tile.x0; x < tile.x1; ++x) {
-                // Segment lists only when a visitor asks for them (SPEC §5 Memory).
-                std::vector<Segment> raySegments;
-                const Ray ray = m_camera.pixelRay(x, y);
-                CasterRayResult r;
-                if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x)]) {
-                    // Meets no non-empty brick: transparent, only the hit is counted.
-                    RayChord chord;
-                    r.hit = m_box.clip(ray.origin - m_volume.grid.origin(), ray.dir, chord);
-                } else {
-                    r = trace(ray, scratch, m_opt.segmentVisitor ? &raySegments : nullptr);
+        return scratch;
+    };
+    const auto counts = renderTiles<kCounts>(
+        width, height, 16, m_opt, makeScratch,
+        [&](const Tile& tile, CasterScratch& scratch, std::array<int64_t, kCounts>& tileCounts) {
+            int64_t tVisited = 0, tSkipped = 0, tEarly = 0, tHits = 0, tQueries = 0, tSamples = 0;
+            for (int y = tile.y0; y < tile.y1; ++y)
+                for (int x = tile.x0; x < tile.x1; ++x) {
+                    // Segment lists only when a visitor asks for them (SPEC §5 Memory).
+                    std::vector<Segment> raySegments;
+                    const Ray ray = m_camera.pixelRay(x, y);
+                    CasterRayResult r;
+                    if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x)]) {
+                        // Meets no non-empty brick: transparent, only the hit is counted.
+                        RayChord chord;
+                        r.hit = m_box.clip(ray.origin - m_volume.grid.origin(), ray.dir, chord);
+                    } else {
+                        r = trace(ray, scratch, m_opt.segmentVisitor ? &raySegments : nullptr);
+                    }
+                    for (const Segment& s : raySegments)
+                        m_opt.segmentVisitor(SegmentRecord{x, y, s});
+                    output.store(x, y, r.rgba, r.metrics);
+                    tVisited += r.cellsVisited;
+                    tSkipped += r.cellsSkipped;
+                    tEarly += r.terminatedEarly ? 1 : 0;
+                    tHits += r.hit ? 1 : 0;
+                    tQueries += r.queries;
+                    tSamples += r.samples;
                 }
-                for (const Segment& s : raySegments)
-                    m_opt.segmentVisitor(SegmentRecord{x, y, s});
-                output.store(x, y, r.rgba, r.metrics);
-                tVisited += r.cellsVisited;
-                tSkipped += r.cellsSkipped;
-                tEarly += r.terminatedEarly ? 1 : 0;
-                tHits += r.hit ? 1 : 0;
-                tQueries += r.queries;
-                tSamples += r.samples;
-            }
-        visited += tVisited;
-        skipped += tSkipped;
-        early += tEarly;
-        hits += tHits;
-        queries += tQueries;
-        samples += tSamples;
-        if (m_opt.progress)
-            m_opt.progress->add(int64_t(tile.x1 - tile.x0) * (tile.y1 - tile.y0));
-    });
+            tileCounts = {tVisited, tSkipped, tEarly, tHits, tQueries, tSamples};
+        });
+    const double visited = double(counts[kVisited]);
 
     auto& st = result.stats;
-    st["cells_visited"] = double(visited.load());
+    st["cells_visited"] = visited;
     if (countsSkipped())
-        st["cells_skipped"] = double(skipped.load());
-    st["segments"] = double(visited.load());
-    st["rays_hit"] = double(hits.load());
-    st["rays_terminated_early"] = double(early.load());
-    st["embree_queries"] = double(queries.load());
+        st["cells_skipped"] = double(counts[kSkipped]);
+    st["segments"] = visited;
+    st["rays_hit"] = double(counts[kHits]);
+    st["rays_terminated_early"] = double(counts[kEarly]);
+    st["embree_queries"] = double(counts[kQueries]);
     if (!mask.empty())
         st["pixels_culled"] = double(culled); // rays no non-empty brick projects onto
     if (m_bricks) {
@@ -518,7 +524,7 @@ RenderResult RayCaster::render() const {
     }
     if (m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) {
         st["step"] = m_step;
-        st["samples"] = double(samples.load());
+        st["samples"] = double(counts[kSamples]);
     }
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -1,6 +1,7 @@
 // The render harness (core/render_harness.h): renderTiles visits every pixel exactly once
 // whatever the image size and thread count, sums the tiles' counters, reports every pixel to
-// the progress, and stops on a cancelled token (before the first tile, or between tiles).
+// the progress, and stops on a cancelled token (before the first tile, or between tiles) by
+// throwing Cancelled.
 
 #include <atomic>
 #include <vector>
@@ -156,21 +157,25 @@ TEST_CASE("a token cancelled inside a tile skips the remaining tiles", "[core][h
     }
 }
 
-TEST_CASE("a token cancelled in the last tile keeps the finished render", "[core][harness]") {
-    // One thread: tiles run in row-major order, so the bottom-right tile is the last; nothing
-    // is skipped after it, and the render is complete.
+TEST_CASE("a token cancelled in the last tile still throws Cancelled", "[core][harness]") {
+    // One thread: tiles run in row-major order, so the bottom-right tile is the last; every
+    // tile ran, but the cancel reached the render (a tile may stop early when it reads the
+    // token, so a render a cancel reached is never returned).
     CancelToken token;
+    Progress progress("", 1, false);
     RenderOptions opt;
     opt.threads = 1;
+    opt.progress = &progress;
     opt.cancel = &token;
     const int width = 37, height = 21;
-    std::array<int64_t, 1> counts{};
-    REQUIRE_NOTHROW(counts = renderTiles<1>(width, height, 16, opt,
-                                            [&](const Tile& t, std::array<int64_t, 1>& c) {
-                                                c[0] = int64_t(t.x1 - t.x0) * (t.y1 - t.y0);
-                                                if (t.x1 == width && t.y1 == height)
-                                                    token.cancel();
-                                            }));
-    CHECK(counts[0] == width * height);
-    CHECK(token.cancelled());
+    std::atomic<int64_t> tiles{0};
+    CHECK_THROWS_AS(renderTiles<1>(width, height, 16, opt,
+                                   [&](const Tile& t, std::array<int64_t, 1>&) {
+                                       ++tiles;
+                                       if (t.x1 == width && t.y1 == height)
+                                           token.cancel();
+                                   }),
+                    Cancelled);
+    CHECK(tiles == tileCount(width, height, 16));
+    CHECK(progress.count() == width * height);
 }

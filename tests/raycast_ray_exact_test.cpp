@@ -87,7 +87,7 @@ double maxPixelError(const Scene& s, const Camera& cam,
                      const std::function<Rgba(const Ray&)>& expected) {
     const ExactSegmentIntegrator integ(s.tf);
     ExactScratch scratch;
-    ExactRayOptions opt;
+    RenderOptions opt;
     opt.threshold = 0.5;
     double worst = 0.0;
     for (int y = 0; y < cam.imageHeight(); ++y)
@@ -377,7 +377,7 @@ ExactRayResult traceHand(const HandGrid& h, const Ray& ray, double threshold,
                          std::vector<Segment>* segs = nullptr) {
     const ExactSegmentIntegrator integ(h.tf);
     ExactScratch scratch;
-    ExactRayOptions opt;
+    RenderOptions opt;
     opt.threshold = threshold;
     return traceExactRay(h.grid, integ, ray, opt, scratch, segs);
 }
@@ -491,7 +491,7 @@ TEST_CASE("ray-exact: the segment list obeys the walk contract on a cubic field"
                                          g.boundsUpper(), 8, 8);
     const ExactSegmentIntegrator integ(tf);
     ExactScratch scratch;
-    ExactRayOptions opt;
+    RenderOptions opt;
     opt.earlyExit = false;
     double worst = 0;
     for (int y = 0; y < 8; ++y)
@@ -600,7 +600,7 @@ TEST_CASE("ray-exact: render output, stats and metric channels", "[raycast]") {
     // Each pixel's channels equal a float64 trace of the same ray, at the same index.
     const ExactSegmentIntegrator integ(h.tf);
     ExactScratch scratch;
-    ExactRayOptions ro;
+    RenderOptions ro;
     ro.threshold = 0.5;
     int hits = 0;
     for (int y = 0; y < 20; ++y)
@@ -625,7 +625,7 @@ TEST_CASE("ray-exact: early exit only after the metric condition", "[raycast]") 
     const ExactSegmentIntegrator integ(tf);
     ExactScratch scratch;
     const Ray ray{{0.5, 0.5, 20}, {0, 0, -1}};
-    ExactRayOptions opt;
+    RenderOptions opt;
     opt.threshold = 1.0; // A reaches exactly 1 only once e^{−τ} underflows past 1 − 2⁻⁵³
     ExactRayResult r = traceExactRay(g, integ, ray, opt, scratch);
     CHECK(r.terminatedEarly);

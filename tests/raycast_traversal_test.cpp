@@ -97,7 +97,7 @@ TEST_CASE("cell walk and embree-faces give identical segment lists, equal to ray
         const RayCaster faces(scene.volume(), camera, faceOpt, SegmentModel::FaceData);
         const ExactSegmentIntegrator integrator(scene.tf);
         ExactScratch exactScratch;
-        ExactRayOptions exactOpt;
+        RenderOptions exactOpt;
         exactOpt.earlyExit = false;
         for (int y = 0; y < 16; ++y)
             for (int x = 0; x < 16; ++x) {

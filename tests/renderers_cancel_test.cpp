@@ -122,8 +122,9 @@ TEST_CASE("every algorithm throws Cancelled for a token cancelled before the ren
 TEST_CASE("every algorithm throws Cancelled for a token cancelled inside the render",
           "[renderers][cancel]") {
     // The segment visitor runs inside the tiles: the first segment cancels, the tiles already
-    // running finish, the rest are skipped.
-    const int w = 64, h = 48;
+    // running finish (or, in the projector, stop at their next brick), the rest are skipped.
+    // 160×120: 20 projector tiles, 80 ray tiles, the blobs in the middle.
+    const int w = 160, h = 120;
     const Scene scene = blobScene(20, w, h);
     const Camera camera = scene.makeCamera();
     for (const Variant& v : variants())
