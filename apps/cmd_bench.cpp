@@ -92,13 +92,7 @@ std::pair<int, int> parseSize(const std::string& s, const std::string& option) {
     return {w, h};
 }
 
-std::string fmtNum(double v, const char* f = "%.4g") {
-    if (!std::isfinite(v))
-        return "-";
-    char b[40];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
+using bench::fmtNum;
 
 void writeFile(const fs::path& p, const std::string& text) {
     std::ofstream f(p, std::ios::binary);

@@ -47,11 +47,7 @@ struct CompareArgs {
 };
 
 std::string fmt(double v) {
-    char buf[32];
-    if (std::isinf(v))
-        return "inf";
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-    return buf;
+    return crossval::formatShort(v);
 }
 
 /// Everything checked before the scene is loaded: output paths, folders, option combinations.

@@ -16,17 +16,13 @@ namespace dvrx::bench {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string fmtNum(double v, const char* f = "%.4g") {
+std::string fmtNum(double v, const char* f) {
     if (!std::isfinite(v))
         return "-";
     char b[40];
     std::snprintf(b, sizeof b, f, v);
     return b;
 }
-
-} // namespace
 
 int64_t suiteSteps(const SuiteRequest& request) {
     int64_t configs = 0;

@@ -33,6 +33,9 @@ struct SuiteRequest {
     std::filesystem::path peersDir;                 ///< where relative peer image paths start
 };
 
+/// A number in the tables and plots: printf format `f`, "-" when not finite.
+std::string fmtNum(double v, const char* f = "%.4g");
+
 /// The number of Progress steps runSuite reports: one per size (the reference) and one per
 /// configuration and thread count.
 int64_t suiteSteps(const SuiteRequest& request);

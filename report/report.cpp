@@ -759,15 +759,7 @@ void writeReport(const fs::path& dir, const ReportInput& input) {
 
 namespace dvrx::report {
 
-namespace {
-std::string shortNumber(double v) {
-    char buf[32];
-    if (std::isinf(v))
-        return "inf";
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-    return buf;
-}
-} // namespace
+using crossval::formatShort;
 
 ReportSummary reportSummary(const crossval::CompareResult& r) {
     ReportSummary s;
@@ -775,22 +767,22 @@ ReportSummary reportSummary(const crossval::CompareResult& r) {
     s.pass = r.verdict == crossval::Verdict::Pass;
     const crossval::Tolerances& t = r.tolerances;
     s.facts.emplace_back("algorithms", r.a.name + " (a) vs " + r.b.name + " (b)");
-    s.facts.emplace_back("tolerances", "fail " + shortNumber(t.fail) + ", fail relative " +
-                                           shortNumber(t.failRelative) + ", fail percent " +
-                                           shortNumber(t.failPercent) + ", hard fail " +
-                                           shortNumber(t.hardFail));
+    s.facts.emplace_back("tolerances", "fail " + formatShort(t.fail) + ", fail relative " +
+                                           formatShort(t.failRelative) + ", fail percent " +
+                                           formatShort(t.failPercent) + ", hard fail " +
+                                           formatShort(t.hardFail));
     std::string seconds =
-        "a " + shortNumber(r.a.result.seconds) + ", b " + shortNumber(r.b.result.seconds);
+        "a " + formatShort(r.a.result.seconds) + ", b " + formatShort(r.b.result.seconds);
     if (r.reference)
-        seconds += ", ray-exact " + shortNumber(r.reference->seconds);
+        seconds += ", ray-exact " + formatShort(r.reference->seconds);
     s.facts.emplace_back("render seconds", seconds);
     if (r.agreement)
         s.facts.emplace_back(
             "agreement",
             std::to_string(r.agreement->cellsAgree) + " of " + std::to_string(r.agreement->pixels) +
                 " pixels with the same cells (" + std::to_string(r.agreement->ties) +
-                " ties), max |ΔRGBA| " + shortNumber(r.agreement->maxRgba) + ", max |Δt| " +
-                shortNumber(r.agreement->maxDepth) + (r.agreement->pass() ? ": pass" : ": FAIL"));
+                " ties), max |ΔRGBA| " + formatShort(r.agreement->maxRgba) + ", max |Δt| " +
+                formatShort(r.agreement->maxDepth) + (r.agreement->pass() ? ": pass" : ": FAIL"));
     for (const std::string& n : r.notes)
         s.facts.emplace_back("note", n);
     s.json = crossval::toJson(r);
