@@ -208,6 +208,18 @@ std::filesystem::path writePairReport(const CrossvalArgs& args, const Scene& sce
     return dir / "index.html";
 }
 
+/// The pair's EXR (several pairs: OUT.<pair>.exr), with the pair's JSON as an attribute.
+std::filesystem::path writePairExr(const CrossvalArgs& args, size_t pairCount,
+                                   crossval::PairVerdict& v, const nlohmann::json& pj) {
+    std::filesystem::path file = args.output;
+    if (pairCount > 1)
+        file = file.parent_path() /
+               (file.stem().string() + "." + v.pairName + file.extension().string());
+    v.result.layers.attributes()["dvrx:crossval"] = pj.dump();
+    writeExr(v.result.layers, file);
+    return file;
+}
+
 int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
     const auto& c = args.common;
     // Validate everything before any work.
@@ -254,12 +266,7 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
             pairPages.push_back({v.pairName, a + " vs " + b, v.pass()});
         }
         if (!args.output.empty()) {
-            std::filesystem::path file = args.output;
-            if (pairs.size() > 1)
-                file = file.parent_path() /
-                       (file.stem().string() + "." + v.pairName + file.extension().string());
-            v.result.layers.attributes()["dvrx:crossval"] = pj.dump();
-            writeExr(v.result.layers, file);
+            const std::filesystem::path file = writePairExr(args, pairs.size(), v, pj);
             partial.add(file);
             written.push_back(file.string());
         }

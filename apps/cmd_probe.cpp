@@ -42,6 +42,23 @@ void writeTextFile(const std::filesystem::path& path, const std::string& text) {
     });
 }
 
+/// Both segment lists, one row per segment with the accumulated A and the weight w.
+void printProbes(const std::vector<crossval::PixelProbe>& probes, int x, int y) {
+    for (const auto& p : probes) {
+        std::printf("%s, pixel (%d,%d): %zu segments\n", p.algorithm.c_str(), x, y, p.rows.size());
+        std::printf("  %4s %10s %12s %14s %14s %12s %12s %12s %12s %12s\n", "#", "cell", "i,j,k",
+                    "t_in", "t_out", "s_in", "s_out", "alpha_k", "A", "w");
+        for (size_t k = 0; k < p.rows.size(); ++k) {
+            const auto& r = p.rows[k];
+            const std::string ijk = std::to_string(r.ijk.x) + "," + std::to_string(r.ijk.y) + "," +
+                                    std::to_string(r.ijk.z);
+            std::printf("  %4zu %10lld %12s %14.9g %14.9g %12.6g %12.6g %12.6g %12.6g %12.6g\n", k,
+                        (long long)r.segment.cell, ijk.c_str(), r.segment.tIn, r.segment.tOut,
+                        r.segment.sIn, r.segment.sOut, r.segment.alpha, r.alphaAfter, r.w);
+        }
+    }
+}
+
 int runPixelProbe(const ProbeArgs& args, const GlobalOptions&) {
     const auto& c = args.common;
     const SceneOverrides overrides = makeOverrides(c);
@@ -94,21 +111,7 @@ int runPixelProbe(const ProbeArgs& args, const GlobalOptions&) {
         j["outputs"] = written;
         std::cout << j.dump(2) << "\n";
     } else if (!c.quiet) {
-        for (const auto& p : probes) {
-            std::printf("%s, pixel (%d,%d): %zu segments\n", p.algorithm.c_str(), x, y,
-                        p.rows.size());
-            std::printf("  %4s %10s %12s %14s %14s %12s %12s %12s %12s %12s\n", "#", "cell",
-                        "i,j,k", "t_in", "t_out", "s_in", "s_out", "alpha_k", "A", "w");
-            for (size_t k = 0; k < p.rows.size(); ++k) {
-                const auto& r = p.rows[k];
-                const std::string ijk = std::to_string(r.ijk.x) + "," + std::to_string(r.ijk.y) +
-                                        "," + std::to_string(r.ijk.z);
-                std::printf("  %4zu %10lld %12s %14.9g %14.9g %12.6g %12.6g %12.6g %12.6g %12.6g\n",
-                            k, (long long)r.segment.cell, ijk.c_str(), r.segment.tIn,
-                            r.segment.tOut, r.segment.sIn, r.segment.sOut, r.segment.alpha,
-                            r.alphaAfter, r.w);
-            }
-        }
+        printProbes(probes, x, y);
         std::printf("identical segment lists: %s (max difference %.3g)\n",
                     j["identical"].get<bool>() ? "yes" : "no", j["max_difference"].get<double>());
         for (const auto& w : written)
