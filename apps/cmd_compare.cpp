@@ -18,14 +18,12 @@
 #include "core/progress.h"
 #include "crossval/comparison.h"
 #include "crossval/contribution.h"
-#include "crossval/probe.h"
 #include "io/exr.h"
 #include "io/png_preview.h"
 #include "io/reproduction.h"
 #include "report/mesh_glb.h"
 #include "report/probe_plot.h"
 #include "report/report.h"
-#include "report/surface.h"
 
 namespace dvrx::app {
 namespace {
@@ -123,24 +121,6 @@ void writeContributions(const CompareArgs& args, const Scene& scene,
     }
 }
 
-/// The sculpted surfaces (SPEC §7) of each algorithm, when the metrics they need are there.
-void writeSculpted(const std::filesystem::path& dir, const LayeredImage& img,
-                   const std::function<void(const std::filesystem::path&)>& wrote) {
-    if (!img.find("a.pdepth") || !img.find("a.ncells") || !img.find("a.reached"))
-        return;
-    for (const char* role : {"a", "b"}) {
-        report::SurfaceOptions so;
-        so.depthChannel = std::string(role) + ".pdepth";
-        so.colorChannel = std::string(role) + ".ncells";
-        so.maskChannel = std::string(role) + ".reached";
-        const auto stem = dir / (std::string("sculpted.") + role);
-        report::writeSculptedVrml(img, so, stem.string() + ".wrl");
-        wrote(stem.string() + ".wrl");
-        report::writeSculptedGlb(img, so, stem.string() + ".glb");
-        wrote(stem.string() + ".glb");
-    }
-}
-
 void printSummary(const crossval::CompareResult& r, const std::vector<std::string>& written) {
     std::printf("%s vs %s on %s (%dx%d): %s\n", r.a.name.c_str(), r.b.name.c_str(),
                 r.sceneName.c_str(), r.layers.width(), r.layers.height(),
@@ -202,9 +182,7 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     if (req.contributionVolume)
         writeContributions(args, scene, r, j, wrote);
     if (!args.reportDir.empty()) {
-        writeSculpted(args.reportDir, r.layers, wrote);
-        for (const auto& p : report::writeCompareReport(
-                 args.reportDir, r, r.layers.attributes().at("dvrx:command"), scene.json))
+        for (const auto& p : report::writeCompareReport(args.reportDir, r, scene.json))
             wrote(p);
     }
     partial.release();

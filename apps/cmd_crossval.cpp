@@ -16,10 +16,8 @@
 #include "core/layered_image.h"
 #include "core/progress.h"
 #include "crossval/comparison.h"
-#include "crossval/probe.h"
 #include "io/exr.h"
 #include "io/reproduction.h"
-#include "report/probe_plot.h"
 #include "report/report.h"
 
 namespace dvrx::app {
@@ -162,52 +160,6 @@ void printPair(const CrossvalArgs& args, const Scene& scene, const crossval::Pai
     std::printf("  replay: %s\n", replay.c_str());
 }
 
-/// One pair's report page: the layers, the agreement as facts and, for a disagreement, both
-/// segment lists of the worst pixel (rendered as crossval renders).
-std::filesystem::path writePairReport(const CrossvalArgs& args, const Scene& scene,
-                                      const crossval::PairVerdict& v, const nlohmann::json& pj,
-                                      const std::string& replay) {
-    const crossval::AgreementSummary& s = *v.result.agreement;
-    const std::filesystem::path dir = std::filesystem::path(args.reportDir) / v.pairName;
-    std::filesystem::create_directories(dir);
-    report::ReportInput in;
-    in.layers = &v.result.layers;
-    in.summary.layers = crossval::summarize(v.result.layers, v.result.a.options.metrics, {});
-    in.summary.pass = s.pass();
-    in.summary.facts = {
-        {"pair", v.a + " / " + v.b + (isReciprocal(v.a, v.b) ? " (reciprocal)" : "")},
-        {"compared", v.compareAll ? "every segment" : "segments with alpha > 0"},
-        {"cell sequences agree", std::to_string(s.cellsAgree) + " of " + std::to_string(s.pixels) +
-                                     " pixels (" + std::to_string(s.ties) + " ties)"},
-        {"max |ΔRGBA|", crossval::formatShort(s.maxRgba)},
-        {"max |Δt|", crossval::formatShort(s.maxDepth) + " (tolerance " +
-                         crossval::formatShort(s.depthTolerance) + ")"}};
-    in.summary.json = pj;
-    in.title = v.a + " vs " + v.b + " on " + scene.name + (s.pass() ? "" : " (DISAGREE)");
-    in.command = v.result.layers.attributes().at("dvrx:command");
-    in.scene = scene.json;
-    if (!s.pass()) {
-        in.summary.facts.emplace_back("replay", replay);
-        RenderOptions po = v.result.a.options;
-        po.progress = nullptr;
-        po.threads = args.common.threads;
-        const Camera camera = scene.makeCamera();
-        std::vector<crossval::PixelProbe> probes = {
-            crossval::probePixel(registry(), v.a, scene, camera, po, s.worstX, s.worstY),
-            crossval::probePixel(registry(), v.b, scene, camera, po, s.worstX, s.worstY)};
-        const auto svg = dir / "probe.pixel.svg";
-        const std::string where =
-            "(" + std::to_string(s.worstX) + "," + std::to_string(s.worstY) + ")";
-        report::writePixelProbeSvg(probes, v.a + " vs " + v.b + " at pixel " + where, svg);
-        in.extras.emplace_back(svg, "Pixel probe " + where +
-                                        ", the worst disagreement: data value, α_k and A "
-                                        "along the ray");
-        in.summary.json["probe_pixel"] = crossval::pixelProbeJson(probes, 1e-9);
-    }
-    report::writeReport(dir, in);
-    return dir / "index.html";
-}
-
 /// The pair's EXR (several pairs: OUT.<pair>.exr), with the pair's JSON as an attribute.
 std::filesystem::path writePairExr(const CrossvalArgs& args, size_t pairCount,
                                    crossval::PairVerdict& v, const nlohmann::json& pj) {
@@ -235,6 +187,7 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
     req.agreementTolerances.rgba = args.rgbaTolerance;
     req.agreementTolerances.depthRelative = args.depthTolerance;
     req.maxSegments = args.maxSegments;
+    req.probePixel = !args.reportDir.empty(); // the worst pixel of a failing pair, for its page
 
     nlohmann::json report = {{"scene", scene.path.string()},
                              {"width", scene.width},
@@ -262,7 +215,10 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
         if (!c.json && !c.quiet)
             printPair(args, scene, v, replay);
         if (!args.reportDir.empty()) {
-            written.push_back(writePairReport(args, scene, v, pj, replay).string());
+            written.push_back(
+                report::writePairReport(std::filesystem::path(args.reportDir) / v.pairName, v, pj,
+                                        replay, scene.json)
+                    .string());
             pairPages.push_back({v.pairName, a + " vs " + b, v.pass()});
         }
         if (!args.output.empty()) {

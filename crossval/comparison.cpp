@@ -202,7 +202,7 @@ CompareResult compare(const AlgorithmRegistry& registry, const Scene& scene,
     // each algorithm per probe).
     RenderOptions probeOptions = req.options;
     probeOptions.progress = nullptr;
-    if (req.probePixel) {
+    if (req.probePixel || req.probeXY) {
         PixelProbePair p;
         if (req.probeXY) {
             p.x = (*req.probeXY)[0];
@@ -295,6 +295,17 @@ PairVerdict validatePair(const AlgorithmRegistry& registry, const Scene& scene,
     addSceneAttributes(img, scene, camera);
     addRunAttributes(img, "a", a, v.result.a.options, v.result.a.result);
     addRunAttributes(img, "b", b, v.result.b.options, v.result.b.result);
+    if (req.probePixel && !v.pass()) {
+        const AgreementSummary& s = *v.result.agreement;
+        RenderOptions po = v.result.a.options; // no early exit, no skipping: as crossval renders
+        po.progress = nullptr;
+        PixelProbePair p;
+        p.x = s.worstX;
+        p.y = s.worstY;
+        for (const std::string* name : {&a, &b})
+            p.probes.push_back(probePixel(registry, *name, scene, camera, po, p.x, p.y));
+        v.result.pixelProbe = std::move(p);
+    }
     return v;
 }
 

@@ -49,8 +49,8 @@ struct CompareRequest {
     /// agree.* whenever {a, b} is a reciprocal pair and both ray bases fit in maxSegments
     /// (otherwise a note says why it was skipped); `agreement` then need not be set.
     bool agreementIfReciprocal = false;
-    /// Pixel probe: both segment lists of one pixel. With `probeXY` unset, the pixel of the
-    /// largest |ΔA| (the image centre when the images agree).
+    /// Pixel probe: both segment lists of one pixel (`probeXY` alone also asks for it). With
+    /// `probeXY` unset, the pixel of the largest |ΔA| (the image centre when the images agree).
     bool probePixel = false;
     std::optional<std::array<int, 2>> probeXY;
     std::optional<int64_t> probeCell; ///< data probe: this cell's w to every pixel, per algorithm
@@ -133,7 +133,9 @@ std::string pairName(const std::string& a, const std::string& b);
 
 /// Cross-validate {a, b}: runComparison with agreement and footprints on, the other settings of
 /// `request` (options, tolerances, agreementSkipping, maxSegments) as given; the reproduction
-/// attributes of the scene and both runs are added to the layers.
+/// attributes of the scene and both runs are added to the layers. With `request.probePixel`, a
+/// pair that disagrees also gets both segment lists of its worst pixel (result.pixelProbe),
+/// rendered as crossval renders (its run options).
 PairVerdict validatePair(const AlgorithmRegistry& registry, const Scene& scene,
                          const std::string& a, const std::string& b, const CompareRequest& request);
 

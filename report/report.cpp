@@ -821,20 +821,72 @@ std::vector<std::pair<fs::path, std::string>> writeProbePictures(const fs::path&
 }
 
 std::vector<fs::path> writeCompareReport(const fs::path& dir, const crossval::CompareResult& r,
-                                         const std::string& command, const nlohmann::json& scene) {
+                                         const nlohmann::json& scene) {
+    std::vector<fs::path> written;
+    const LayeredImage& img = r.layers;
+    if (img.find("a.pdepth") && img.find("a.ncells") && img.find("a.reached"))
+        for (const char* role : {"a", "b"}) {
+            SurfaceOptions so;
+            so.depthChannel = std::string(role) + ".pdepth";
+            so.colorChannel = std::string(role) + ".ncells";
+            so.maskChannel = std::string(role) + ".reached";
+            const std::string stem = (dir / (std::string("sculpted.") + role)).string();
+            writeSculptedVrml(img, so, stem + ".wrl");
+            written.push_back(stem + ".wrl");
+            writeSculptedGlb(img, so, stem + ".glb");
+            written.push_back(stem + ".glb");
+        }
     ReportInput in;
     in.extras = writeProbePictures(dir, r);
-    std::vector<fs::path> written;
     for (const auto& [file, caption] : in.extras)
         written.push_back(file);
+    const auto command = img.attributes().find("dvrx:command");
     in.layers = &r.layers;
     in.summary = reportSummary(r);
     in.title = r.a.name + " vs " + r.b.name + " on " + r.sceneName;
-    in.command = command;
+    in.command = command == img.attributes().end() ? "" : command->second;
     in.scene = scene;
     writeReport(dir, in);
     written.push_back(dir / "index.html");
     return written;
+}
+
+fs::path writePairReport(const fs::path& dir, const crossval::PairVerdict& v,
+                         const nlohmann::json& json, const std::string& replay,
+                         const nlohmann::json& scene) {
+    const crossval::AgreementSummary& s = *v.result.agreement;
+    fs::create_directories(dir);
+    ReportInput in;
+    in.layers = &v.result.layers;
+    in.summary.layers = crossval::summarize(v.result.layers, v.result.a.options.metrics, {});
+    in.summary.pass = s.pass();
+    in.summary.facts = {
+        {"pair", v.a + " / " + v.b + (isReciprocal(v.a, v.b) ? " (reciprocal)" : "")},
+        {"compared", v.compareAll ? "every segment" : "segments with alpha > 0"},
+        {"cell sequences agree", std::to_string(s.cellsAgree) + " of " + std::to_string(s.pixels) +
+                                     " pixels (" + std::to_string(s.ties) + " ties)"},
+        {"max |ΔRGBA|", formatShort(s.maxRgba)},
+        {"max |Δt|",
+         formatShort(s.maxDepth) + " (tolerance " + formatShort(s.depthTolerance) + ")"}};
+    if (!s.pass())
+        in.summary.facts.emplace_back("replay", replay);
+    in.summary.json = json;
+    in.title = v.a + " vs " + v.b + " on " + v.result.sceneName + (s.pass() ? "" : " (DISAGREE)");
+    const auto command = v.result.layers.attributes().find("dvrx:command");
+    in.command = command == v.result.layers.attributes().end() ? "" : command->second;
+    in.scene = scene;
+    // Why it disagrees: both segment lists of the worst pixel.
+    if (const auto& p = v.result.pixelProbe) {
+        const std::string where = "(" + std::to_string(p->x) + "," + std::to_string(p->y) + ")";
+        const fs::path svg = dir / "probe.pixel.svg";
+        writePixelProbeSvg(p->probes, v.a + " vs " + v.b + " at pixel " + where, svg);
+        in.extras.emplace_back(svg, "Pixel probe " + where +
+                                        ", the worst disagreement: data value, α_k and A "
+                                        "along the ray");
+        in.summary.json["probe_pixel"] = crossval::pixelProbeJson(p->probes, 1e-9);
+    }
+    writeReport(dir, in);
+    return dir / "index.html";
 }
 
 } // namespace dvrx::report

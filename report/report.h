@@ -54,12 +54,22 @@ ReportSummary reportSummary(const crossval::CompareResult& result);
 std::vector<std::pair<std::filesystem::path, std::string>>
 writeProbePictures(const std::filesystem::path& dir, const crossval::CompareResult& result);
 
-/// A comparison's whole report: writeProbePictures, then writeReport with the layers, the
-/// summary, `title`, `command` and `scene`. Returns every file written (index.html last).
+/// A comparison's whole report: the sculpted surfaces of both algorithms (sculpted.a.wrl/.glb,
+/// sculpted.b.*, SPEC §7, when pdepth, ncells and reached were computed), writeProbePictures,
+/// then writeReport with the layers, the summary, the layers' dvrx:command and `scene`. Returns
+/// every file written (index.html last).
 std::vector<std::filesystem::path> writeCompareReport(const std::filesystem::path& dir,
                                                       const crossval::CompareResult& result,
-                                                      const std::string& command,
                                                       const nlohmann::json& scene);
+
+/// One crossval pair's page (`dvrx crossval --report`): the layers, the agreement as facts,
+/// `json` (the pair's --json object) folded under them, `replay` (the command that replays the
+/// worst pixel) when the pair disagrees, and the worst pixel's probe when the verdict has one.
+/// Writes DIR/index.html and its pictures; returns the page.
+std::filesystem::path writePairReport(const std::filesystem::path& dir,
+                                      const crossval::PairVerdict& verdict,
+                                      const nlohmann::json& json, const std::string& replay,
+                                      const nlohmann::json& scene);
 
 /// Write DIR/index.html (self-contained) and the PNGs it was made from beside it
 /// (DIR/<layer>.png) so they can be reused. Creates DIR. Atomic per file; throws InputError
