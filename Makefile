@@ -11,8 +11,8 @@ FUZZ_CI_SECONDS ?= 40
 # per target (FUZZ_CI_RUNS), with FUZZ_CI_SECONDS as the bound on each target's time.
 FUZZ_CI_RUNS ?= 6000
 
-.PHONY: all deps deps-test build asan test test-release test-asan test-tsan test-fuzz fuzz demo paper format \
-	format-check clean bench bench-peers
+.PHONY: all deps deps-test deps-python build asan test test-release test-asan test-tsan test-fuzz fuzz demo \
+	paper format format-check clean bench bench-peers python test-python serve test-serve load-test
 
 all: build
 
@@ -21,6 +21,9 @@ deps:
 
 deps-test:
 	@scripts/install-deps.sh test
+
+deps-python:
+	@scripts/install-deps.sh python
 
 build: deps
 	@cmake --preset release >/dev/null
@@ -37,7 +40,7 @@ test-asan: asan
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
-# TSan: the ray caster's, the projector's, both renderers' and the cross-validator's whole test suites (they
+# TSan: the ray caster's, the projector's, both renderers', the cross-validator's and the web server's test suites (they
 # render with every hardware thread) and a threaded render and crossval of the dvrx command; halt_on_error makes the first
 # race fail the run. tsan.supp lists what is suppressed and why.
 test-tsan: deps
@@ -49,6 +52,7 @@ test-tsan: deps
 	build-tsan/dvrx_projection_tests; \
 	build-tsan/dvrx_renderers_tests; \
 	build-tsan/dvrx_crossval_tests; \
+	build-tsan/dvrx_serve_tests; \
 	build-tsan/dvrx render scenes/demo.json --algo ray-exact --threads 4 --size 48x48 --quiet \
 	    -o build-tsan/tsan-render.exr; \
 	build-tsan/dvrx crossval scenes/demo.json --threads 4 --size 40x40 --quiet \
@@ -68,7 +72,28 @@ test-fuzz: deps-test
 	    echo "test-fuzz: SKIPPED: clang++ with libFuzzer (-fsanitize=fuzzer) is not available"; \
 	fi
 
-test: format-check test-release test-asan test-tsan test-fuzz
+test: format-check test-release test-asan test-tsan test-fuzz test-python test-serve
+
+# The Python module (python/, docs/python.md): part of the release build once pybind11 is there.
+python: deps-python build
+	@echo "Use it with: PYTHONPATH=$(CURDIR)/build/python /usr/bin/python3 -c 'import dvrx'"
+
+# pytest over the module and the examples in examples/python/ (docs/python.md).
+test-python: deps-test build
+	@scripts/test-python.sh build
+
+# The web workbench (docs/serve.md) on http://127.0.0.1:8080/ with the shared data when it is there.
+SERVE_ARGS ?= $(if $(wildcard ../shared/data),--data ../shared/data)
+serve: build
+	./build/dvrx serve $(SERVE_ARGS)
+
+# The workbench in headless Chromium (Selenium) and the short load test (docs/serve.md).
+test-serve: deps-test build
+	@scripts/test-serve.sh build
+
+# The long load test: loopback only, bounded in count and time (docs/serve.md).
+load-test: build
+	@scripts/load-test.sh build long
 
 demo: build
 	@mkdir -p $(DEMO_OUT)

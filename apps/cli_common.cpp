@@ -7,6 +7,7 @@
 
 #include "apps/interrupt.h"
 #include "core/error.h"
+#include "io/reproduction.h"
 #include "renderers/renderers.h"
 
 namespace dvrx::app {
@@ -128,17 +129,7 @@ const AlgorithmRegistry& registry() {
 }
 
 const AlgorithmInfo& requireAlgorithm(const std::string& name, const std::string& option) {
-    const AlgorithmInfo* a = registry().find(name);
-    if (!a) {
-        std::string names;
-        for (const auto& x : registry().all())
-            names += (names.empty() ? "" : ", ") + x.name;
-        throw InputError("", option, name, "unknown algorithm (one of: " + names + ")");
-    }
-    if (!a->built())
-        throw InputError("", option, name,
-                         "this algorithm is not built yet in this version (see `dvrx list`)");
-    return *a;
+    return registry().require(name, option);
 }
 
 void checkOutputPath(const std::filesystem::path& p, const std::string& option,
@@ -159,16 +150,6 @@ void checkOutputPath(const std::filesystem::path& p, const std::string& option,
 
 bool progressWanted(const CommonOptions& o) {
     return !o.json && !o.quiet && ::isatty(STDERR_FILENO) == 1;
-}
-
-std::string shellQuote(const std::string& s) {
-    if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                          "0123456789_-+./,:=") == std::string::npos)
-        return s;
-    std::string q = "'";
-    for (char c : s)
-        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
 }
 
 std::string renderOptionsText(const CommonOptions& o) {

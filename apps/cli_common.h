@@ -64,9 +64,6 @@ bool progressWanted(const CommonOptions& o);
 /// text with a leading space, for the replay lines that crossval prints (STYLE point 8).
 std::string renderOptionsText(const CommonOptions& o);
 
-/// The scene path quoted for a shell when it needs it.
-std::string shellQuote(const std::string& s);
-
 /// Removes the files it was given unless released: no partial output on failure (SPEC §10).
 class PartialOutputs {
 public:

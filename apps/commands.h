@@ -22,5 +22,6 @@ Command addCrossvalCommand(CLI::App& app, const GlobalOptions& g);
 Command addProbeCommand(CLI::App& app, const GlobalOptions& g);
 Command addBenchCommand(CLI::App& app, const GlobalOptions& g);
 Command addStressCommand(CLI::App& app, const GlobalOptions& g);
+Command addServeCommand(CLI::App& app, const GlobalOptions& g);
 
 } // namespace dvrx::app

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
     add(addListCommand);
     add(addBenchCommand);
     add(addStressCommand);
+    add(addServeCommand);
 
     try {
         app.parse(argc, argv);

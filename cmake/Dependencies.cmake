@@ -10,6 +10,9 @@ find_package(ZLIB REQUIRED)            # ZLIB::ZLIB
 find_package(TinyGLTF REQUIRED)        # TinyGLTF::TinyGLTF (header <tiny_gltf.h>, shared library)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb) # PkgConfig::STB
+# cpp-httplib (serve/): declarations in httplib.h, code in libcpp-httplib.so; the target carries
+# the -DCPPHTTPLIB_*_SUPPORT flags the library was built with (they change its ABI).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib) # PkgConfig::HTTPLIB
 
 # Debian's NIFTI CMake config is broken (points at files that do not exist): find it by hand.
 find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti REQUIRED)

@@ -162,6 +162,21 @@ const AlgorithmInfo* AlgorithmRegistry::find(std::string_view name) const {
     return nullptr;
 }
 
+const AlgorithmInfo& AlgorithmRegistry::require(const std::string& name,
+                                                const std::string& field) const {
+    const AlgorithmInfo* a = find(name);
+    if (!a) {
+        std::string names;
+        for (const auto& x : m_algorithms)
+            names += (names.empty() ? "" : ", ") + x.name;
+        throw InputError("", field, name, "unknown algorithm (one of: " + names + ")");
+    }
+    if (!a->built())
+        throw InputError("", field, name,
+                         "this algorithm is not built yet in this version (see `dvrx list`)");
+    return *a;
+}
+
 std::vector<std::string> renderChannelNames(const MetricSet& metrics) {
     std::vector<std::string> names = {"R", "G", "B", "A"};
     for (Metric m : metrics.list())

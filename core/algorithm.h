@@ -146,6 +146,9 @@ public:
     void provide(std::string_view name, RenderFunction fn);
     /// nullptr when the name is not one of SPEC §4.
     const AlgorithmInfo* find(std::string_view name) const;
+    /// The built algorithm of that name; throws InputError naming `field` (the front end's
+    /// option or key) and listing the names when it is unknown or not built.
+    const AlgorithmInfo& require(const std::string& name, const std::string& field) const;
     const std::vector<AlgorithmInfo>& all() const { return m_algorithms; }
 
 private:

@@ -26,6 +26,9 @@ void addSceneAttributes(LayeredImage& image, const Scene& scene, const Camera& c
 void addRunAttributes(LayeredImage& image, const std::string& role, const std::string& algorithm,
                       const RenderOptions& options, const RenderResult& result);
 
+/// A word quoted for a POSIX shell when it needs it (the reproducing command lines).
+std::string shellQuote(const std::string& s);
+
 /// The command line as typed, for "dvrx:command".
 void addCommandAttribute(LayeredImage& image, int argc, char** argv);
 

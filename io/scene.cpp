@@ -529,6 +529,11 @@ Camera Scene::makeCamera() const {
 
 Scene parseScene(const nlohmann::json& input, const std::filesystem::path& path,
                  const SceneOverrides& overrides) {
+    return parseScene(input, path, overrides, VolumeReader());
+}
+
+Scene parseScene(const nlohmann::json& input, const std::filesystem::path& path,
+                 const SceneOverrides& overrides, const VolumeReader& reader) {
     const Reader r(path.string());
     checkOverrides(overrides);
     if (!input.is_object())
@@ -608,7 +613,8 @@ Scene parseScene(const nlohmann::json& input, const std::filesystem::path& path,
     // TF and camera as written, then the volume, then what needs the volume.
     const TfRequest tf = readTransferFunction(r, j);
     CameraRequest cam = readCamera(r, j);
-    s.grid = readVolume(r, j, path, overrides.limits);
+    auto read = [&] { return readVolume(r, j, path, overrides.limits); };
+    s.grid = reader && j.contains("volume") ? reader(j["volume"], read) : read();
     s.tf = tf.preset ? buildPreset(r, tf, s.grid) : tf.tf;
     if (cam.needsDefaultWidth)
         std::get<ExplicitView>(cam.spec.view).width =

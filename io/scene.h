@@ -5,6 +5,7 @@
 /// rejected with the key's name. Paths inside a scene are relative to the scene file.
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <variant>
@@ -63,6 +64,16 @@ Scene loadScene(const std::filesystem::path& path, const SceneOverrides& overrid
 /// The same from JSON text already in memory; `path` is used for messages and relative paths.
 Scene parseScene(const nlohmann::json& json, const std::filesystem::path& path,
                  const SceneOverrides& overrides = {});
+
+/// How a scene's volume is read: given the scene's "volume" object (after overrides) and the
+/// function that reads it as parseScene would, return the grid. A front end that loads the same
+/// volume many times (the web workbench) keeps the grids it read and returns a copy.
+using VolumeReader =
+    std::function<Grid(const nlohmann::json& volume, const std::function<Grid()>& read)>;
+
+/// parseScene with the volume read through `reader` (every other check is the same).
+Scene parseScene(const nlohmann::json& json, const std::filesystem::path& path,
+                 const SceneOverrides& overrides, const VolumeReader& reader);
 
 /// Check a threshold (SPEC §10: must lie in (0, 1]); throws InputError with `field`.
 void validateThreshold(double t, const std::string& file, const std::string& field);

@@ -54,6 +54,8 @@ std::string escapeHtml(std::string_view text) {
     return out;
 }
 
+} // namespace
+
 std::string base64Encode(std::string_view bytes) {
     static constexpr char kAlphabet[] =
         "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -80,6 +82,8 @@ std::string base64Encode(std::string_view bytes) {
     }
     return out;
 }
+
+namespace {
 
 std::string readBytes(const fs::path& path) {
     std::ifstream is(path, std::ios::binary);

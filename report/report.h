@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -75,5 +76,8 @@ std::filesystem::path writePairReport(const std::filesystem::path& dir,
 /// (DIR/<layer>.png) so they can be reused. Creates DIR. Atomic per file; throws InputError
 /// (field "--report") when DIR cannot be created.
 void writeReport(const std::filesystem::path& dir, const ReportInput& input);
+
+/// Standard base64 (RFC 4648, with padding), for data: URIs.
+std::string base64Encode(std::string_view bytes);
 
 } // namespace dvrx::report

@@ -7,11 +7,21 @@ PACKAGES=(cmake g++ make pkg-config zlib1g-dev
           libembree-dev libtbb-dev libglm-dev libopenexr-dev libimath-dev
           catch2 libcli11-dev nlohmann-json3-dev libstb-dev
           libnifti2-dev libteem-dev openexr
-          libtinygltf-dev openimageio-tools)
+          libtinygltf-dev openimageio-tools
+          libcpp-httplib-dev libjs-three)
 # `install-deps.sh test` (make test): also clang with its sanitizer and libFuzzer runtimes, for
 # the fuzz pass (fuzz/have_libfuzzer.sh). clang-format is on every machine of this kind.
+# `install-deps.sh python` (make python): the Python module's build and run-time packages.
+PYTHON_PACKAGES=(pybind11-dev python3-dev python3-numpy)
+if [[ "${1:-}" == "python" ]]; then
+    PACKAGES+=("${PYTHON_PACKAGES[@]}")
+fi
+# `install-deps.sh test` (make test): also clang with its sanitizer and libFuzzer runtimes for the
+# fuzz pass (fuzz/have_libfuzzer.sh), the Python module with pytest and matplotlib, and Chromium
+# with its driver and Selenium for the web workbench's browser tests.
 if [[ "${1:-}" == "test" ]]; then
-    PACKAGES+=(clang libclang-rt-14-dev clang-format)
+    PACKAGES+=(clang libclang-rt-14-dev clang-format "${PYTHON_PACKAGES[@]}"
+               python3-pytest python3-matplotlib chromium chromium-driver python3-selenium)
 fi
 
 missing=()
