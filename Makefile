@@ -38,7 +38,7 @@ test-release: build
 
 test-asan: asan
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE heavy
 
 # TSan: the ray caster's, the projector's, both renderers', the cross-validator's and the web server's test suites (they
 # render with every hardware thread) and a threaded render and crossval of the dvrx command; halt_on_error makes the first

@@ -27,6 +27,7 @@
 #include "io/reproduction.h"
 #include "renderers/renderers.h"
 #include "report/report.h"
+#include "report/surface.h"
 #include "serve/datasets.h"
 #include "serve/jobs.h"
 #include "serve/requests.h"
@@ -644,6 +645,35 @@ void Server::Impl::routeResults() {
             return out;
         };
         res.set_content(probe(r->id + "/cell/" + std::to_string(cell), make), "application/json");
+    });
+    // The sculpted surface of a or b coloured by one of its metrics (SPEC §7), as glTF.
+    http.Get(R"(/api/results/([A-Za-z0-9]+)/surface/(a|b)\.glb)", [this](
+                                                                      const httplib::Request& req,
+                                                                      httplib::Response& res) {
+        const auto r = result(req.matches[1]);
+        const std::string role = req.matches[2];
+        const std::string metric =
+            req.has_param("metric") ? req.get_param_value("metric") : "ncells";
+        if (metric.empty() ||
+            metric.find_first_not_of("abcdefghijklmnopqrstuvwxyz") != std::string::npos ||
+            !r->result.layers.find(role + "." + metric))
+            throw HttpError{400, "metric = " + metric + ": not a metric layer of this result",
+                            "metric"};
+        if (!r->result.layers.find(role + ".pdepth") || !r->result.layers.find(role + ".reached"))
+            throw HttpError{404, "the sculpted surface needs the pdepth and reached metrics",
+                            "metric"};
+        const fs::path dir = resultDir(*r);
+        const fs::path p = dir / ("surface." + role + "." + metric + ".glb");
+        std::lock_guard lock(r->filesMutex);
+        if (!fs::exists(p)) {
+            fs::create_directories(dir);
+            report::SurfaceOptions so;
+            so.depthChannel = role + ".pdepth";
+            so.colorChannel = role + "." + metric;
+            so.maskChannel = role + ".reached";
+            report::writeSculptedGlb(r->result.layers, so, p);
+        }
+        res.set_content(readFile(p), "model/gltf-binary");
     });
     http.Get(R"(/api/results/([A-Za-z0-9]+)/files/([A-Za-z0-9._-]+))",
              [this](const httplib::Request& req, httplib::Response& res) {

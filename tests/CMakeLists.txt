@@ -46,18 +46,16 @@ foreach(part core io raycast projection renderers crossval report bench apps ser
     elseif(DVRX_PCH)
         target_precompile_headers(dvrx_${part}_tests REUSE_FROM ${first_test_target})
     endif()
-    if(part STREQUAL "apps")
-        # The stress suite's tests ([stress]: `dvrx stress --quick` and its options) carry the
-        # ctest label `stress` (ctest -L stress); every other apps test is discovered as usual.
-        # Each test is registered once, so the registration guard below still counts right.
-        catch_discover_tests(dvrx_${part}_tests TEST_SPEC "[stress]" TEST_PREFIX "${part}:"
-            PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}" LABELS stress)
-        catch_discover_tests(dvrx_${part}_tests TEST_SPEC "~[stress]" TEST_PREFIX "${part}:"
-            PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}")
-    else()
-        catch_discover_tests(dvrx_${part}_tests TEST_PREFIX "${part}:"
-            PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}")
-    endif()
+    # Labels: the stress suite's tests ([stress]: `dvrx stress --quick` and its options) carry
+    # `stress` (ctest -L stress); the few long whole-dataset sweeps ([heavy]) carry `heavy`, which
+    # the sanitizer pass leaves out (they run in the release pass; docs/testing.md). Each test is
+    # registered once, so the registration guard below still counts right.
+    catch_discover_tests(dvrx_${part}_tests TEST_SPEC "[stress]" TEST_PREFIX "${part}:"
+        PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}" LABELS stress)
+    catch_discover_tests(dvrx_${part}_tests TEST_SPEC "[heavy]" TEST_PREFIX "${part}:"
+        PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}" LABELS heavy)
+    catch_discover_tests(dvrx_${part}_tests TEST_SPEC "~[stress]~[heavy]" TEST_PREFIX "${part}:"
+        PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}")
 endforeach()
 
 # Guard: every Catch2 test case above is registered with ctest (scripts/check-test-registration.sh).

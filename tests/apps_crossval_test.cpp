@@ -62,7 +62,7 @@ int64_t sceneCells(const fs::path& scene) {
 } // namespace
 
 TEST_CASE("crossval exits 0 on every scene at oblique, axis-aligned and perspective views",
-          "[apps][crossval]") {
+          "[apps][crossval][heavy]") {
     const char* views[] = {"--view 30,20", "--view 0,0", "--view 30,20 --projection perspective"};
     int ran = 0;
     for (const auto& entry : fs::directory_iterator(test::sourceDir() / "scenes")) {

@@ -154,7 +154,7 @@ TEST_CASE("reciprocal pairs agree on a Marschner-Lobb field", "[renderers][recip
     checkPairs(s, "ml", 32);
 }
 
-TEST_CASE("reciprocal pairs agree on neghip", "[renderers][reciprocity][data]") {
+TEST_CASE("reciprocal pairs agree on neghip", "[renderers][reciprocity][data][heavy]") {
     if (!test::haveSharedData()) {
         WARN("../shared/data not found: neghip skipped");
         return;
@@ -169,7 +169,7 @@ TEST_CASE("reciprocal pairs agree on neghip", "[renderers][reciprocity][data]") 
     checkPairs(s, "neghip", 32);
 }
 
-TEST_CASE("reciprocal pairs agree on a measured CT", "[renderers][reciprocity][data]") {
+TEST_CASE("reciprocal pairs agree on a measured CT", "[renderers][reciprocity][data][heavy]") {
     if (!test::haveSharedData()) {
         WARN("../shared/data not found: CT skipped");
         return;

@@ -282,6 +282,12 @@ TEST_CASE("serve: probes, downloads, events and previews", "[serve]") {
     CHECK(exr->body.substr(0, 4) == std::string("\x76\x2f\x31\x01", 4)); // the OpenEXR magic
     auto cmd = s.client().Get(("/api/results/" + rid + "/files/command.txt").c_str());
     CHECK(cmd->body.rfind("dvrx compare ", 0) == 0);
+    auto glb = s.client().Get(("/api/results/" + rid + "/surface/b.glb?metric=vdist").c_str());
+    REQUIRE(glb);
+    CHECK(glb->status == 200);
+    CHECK(glb->body.substr(0, 4) == "glTF");
+    getJson(s, "/api/results/" + rid + "/surface/b.glb?metric=../x", 400);
+    getJson(s, "/api/results/" + rid + "/surface/b.glb?metric=colour", 400);
     getJson(s, "/api/results/" + rid + "/files/passwd", 404);
     getJson(s, "/api/results/" + rid + "/layers/nope", 404);
     getJson(s, "/api/results/rnope", 404);

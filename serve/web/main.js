@@ -64,7 +64,8 @@ const probe = new Probe({
     plot: $('probe-plot'), table: $('probe-table'), title: $('probe-title'), cellInput: $('cell-ijk'),
     cellGo: $('cell-go'), cellA: $('cell-a'), cellB: $('cell-b'), cellInfo: $('cell-info'),
 }, showError);
-const surface = new Surface({ view: $('surface'), note: $('surface-note'), which: $('surface-which') });
+const surface = new Surface({ view: $('surface'), note: $('surface-note'), which: $('surface-which'),
+    metric: $('surface-metric') });
 viewer.onPixelClick = (x, y) => {
     viewer.mark(x, y);
     viewer.showValues(x, y);
@@ -266,6 +267,7 @@ function jobBody() {
         metrics: metricsValue(),
     };
     if (!$('step').disabled) body.step = Number($('step').value);
+    if ($('crossval').checked) body.crossval = true;
     const t = tf.value();
     if (t) body.transfer_function = t;
     return body;
@@ -379,6 +381,7 @@ async function showResult(rid) {
     renderVerdict(result);
     renderSummary(result);
     renderDownloads(result);
+    fillSurfaceMetrics(result);
     surface.load(rid);
 }
 
@@ -401,8 +404,34 @@ function renderVerdict(r) {
     } else {
         $('agreement').innerHTML = '';
     }
+    renderCrossval(r);
     const s = r.seconds || {};
     $('timings').textContent = `${r.width}×${r.height}; render time a ${formatValue(s.a)} s, b ${formatValue(s.b)} s`;
+}
+
+/// The metrics the sculpted surface can be coloured by: those computed for a (a.<metric>).
+function fillSurfaceMetrics(r) {
+    const select = $('surface-metric');
+    const previous = select.value || 'ncells';
+    const metrics = (r.layer_info || []).map((l) => l.name)
+        .filter((n) => n.startsWith('a.') && !['a.R', 'a.G', 'a.B', 'a.A', 'a.err'].includes(n))
+        .map((n) => n.slice(2));
+    select.replaceChildren(...metrics.map((m) => new Option(m, m, false, m === previous)));
+}
+
+/// Every reciprocal pair's cross-validation verdict (the job's "crossval" option).
+function renderCrossval(r) {
+    const box = $('crossval-verdicts');
+    if (!Array.isArray(r.crossval)) { box.innerHTML = ''; return; }
+    const rows = r.crossval.map((p) => {
+        const worst = p.worst && p.worst.pixel ? ` worst pixel (${p.worst.pixel.join(', ')}): ${p.worst.reason || ''}` : '';
+        return `<tr><td>${p.a} ⇄ ${p.b}</td>
+          <td class="${p.pass ? 'verdict-pass' : 'verdict-fail'}">${p.pass ? 'agree' : 'disagree'}</td>
+          <td>${p.cells_agree} / ${p.pixels}</td><td>${formatValue(p.max_rgba)}</td><td>${formatValue(p.max_depth)}</td>
+          <td class="note">${worst}</td></tr>`;
+    }).join('');
+    box.innerHTML = `<h2>Cross-validation (every reciprocal pair)</h2><table>
+      <tr><th>pair</th><th>verdict</th><th>cell sequences agree</th><th>max |ΔRGBA|</th><th>max |Δt|</th><th></th></tr>${rows}</table>`;
 }
 
 function renderSummary(r) {

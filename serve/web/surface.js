@@ -14,6 +14,7 @@ export class Surface {
         this.lib = null;
         this.rid = null;
         el.which.addEventListener('change', () => this.rid && this.load(this.rid));
+        if (el.metric) el.metric.addEventListener('change', () => this.rid && this.load(this.rid));
     }
 
     setHealth(health) {
@@ -83,8 +84,10 @@ export class Surface {
         if (!lib) return;
         const { THREE, GLTFLoader, OrbitControls } = lib;
         if (!this.ensureRenderer(THREE, OrbitControls)) return;
-        const name = `sculpted.${this.el.which.value}.glb`;
-        const url = `/api/results/${encodeURIComponent(rid)}/files/${name}`;
+        const metric = this.el.metric && this.el.metric.value ? this.el.metric.value : 'ncells';
+        const name = `sculpted.${this.el.which.value}.glb coloured by ${metric}`;
+        const url = `/api/results/${encodeURIComponent(rid)}/surface/${this.el.which.value}.glb` +
+            `?metric=${encodeURIComponent(metric)}`;
         this.note(`loading ${name}…`);
         let gltf;
         try {
