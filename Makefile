@@ -41,8 +41,8 @@ test-asan: asan
 	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE heavy
 
 # TSan: the ray caster's, the projector's, both renderers', the cross-validator's and the web server's test suites (they
-# render with every hardware thread) and a threaded render and crossval of the dvrx command; halt_on_error makes the first
-# race fail the run. tsan.supp lists what is suppressed and why.
+# render with every hardware thread; the server's runs jobs, probes and HTTP threads at once); halt_on_error makes the
+# first race fail the run. tsan.supp lists what is suppressed and why.
 test-tsan: deps
 	@cmake --preset tsan >/dev/null
 	@cmake --build --preset tsan -j $(JOBS)
@@ -53,10 +53,6 @@ test-tsan: deps
 	build-tsan/dvrx_renderers_tests; \
 	build-tsan/dvrx_crossval_tests; \
 	build-tsan/dvrx_serve_tests; \
-	build-tsan/dvrx render scenes/demo.json --algo ray-exact --threads 4 --size 48x48 --quiet \
-	    -o build-tsan/tsan-render.exr; \
-	build-tsan/dvrx crossval scenes/demo.json --threads 4 --size 40x40 --quiet \
-	    -o build-tsan/tsan-crossval.exr; \
 	echo "test-tsan: no data races reported"
 
 # libFuzzer needs clang; without it (or its runtime) the fuzz step is skipped, saying so.

@@ -39,7 +39,11 @@ foreach(part core io raycast projection renderers crossval report bench apps ser
         DVRX_SHARED_DATA="${DVRX_SHARED_DATA}"
         DVRX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         DVRX_BINARY="$<TARGET_FILE:dvrx>")
-    add_dependencies(dvrx_${part}_tests dvrx)
+    # The tests that run the dvrx command need it built; the TSan build runs none of them and
+    # builds only the libraries its suites link (CI time).
+    if(NOT DVRX_TSAN)
+        add_dependencies(dvrx_${part}_tests dvrx)
+    endif()
     if(NOT first_test_target)
         set(first_test_target dvrx_${part}_tests)
         dvrx_precompile(${first_test_target} <catch2/catch.hpp> <cmath> <algorithm>)

@@ -509,3 +509,43 @@ TEST_CASE("serve: cancelling a running job, the bounded queue and concurrent sub
     CHECK(bad == 0);
     CHECK(s.runJob(small({{"view", {200, 1}}}))["status"] == "done");
 }
+
+TEST_CASE("serve: the volume files of a data folder are offered with a default scene", "[serve]") {
+    const fs::path data = DVRX_SHARED_DATA;
+    if (!fs::exists(data / "bucky_32x32x32_uint8.raw")) {
+        WARN("skipped: " << data << " is absent");
+        return;
+    }
+    serve::ServeOptions o;
+    o.dataDirs = {data};
+    TestServer s(o);
+    size_t volumes = 0;
+    bool bucky = false;
+    for (const auto& d : getJson(s, "/api/scenes")) {
+        if (d["kind"] != "volume")
+            continue;
+        ++volumes;
+        CHECK(d["id"].get<std::string>().find('/') == std::string::npos);
+        bucky = bucky || d["id"] == "volume:bucky_32x32x32_uint8";
+    }
+    // Every raw file with its sidecar is offered (the sidecars themselves are not).
+    size_t raws = 0;
+    for (const auto& e : fs::directory_iterator(data)) {
+        const std::string n = e.path().filename().string();
+        raws += n.ends_with(".raw") || n.ends_with(".raw.gz");
+    }
+    CHECK(volumes == raws);
+    REQUIRE(bucky);
+    const json d = getJson(s, "/api/scenes/volume:bucky_32x32x32_uint8");
+    CHECK(d["dims"] == json({32, 32, 32}));
+    CHECK(d["scene"]["volume"]["file"] == "bucky_32x32x32_uint8.raw"); // the name only, no path
+    CHECK(d["scene"]["transfer_function"]["preset"] == "grey-ramp");
+    const json done =
+        s.runJob({{"dataset", "volume:bucky_32x32x32_uint8"}, {"width", 16}, {"height", 16}});
+    CHECK(done["status"] == "done");
+    // The jobs list holds it.
+    bool listed = false;
+    for (const auto& j : getJson(s, "/api/jobs"))
+        listed = listed || j["id"] == done["id"];
+    CHECK(listed);
+}
