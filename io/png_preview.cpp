@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 #include <tuple>
 
 #include <stb_image_write.h>
@@ -47,6 +48,18 @@ unsigned char encodeSrgb(double linear) {
     const double encoded =
         linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
     return static_cast<unsigned char>(std::lround(std::clamp(encoded, 0.0, 1.0) * 255.0));
+}
+
+std::string canvasPngBytes(const RgbCanvas& canvas) {
+    std::string out;
+    stbi_write_png_to_func(
+        [](void* ctx, void* data, int size) {
+            static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), size_t(size));
+        },
+        &out, canvas.width, canvas.height, 3, canvas.rgb.data(), canvas.width * 3);
+    if (out.empty())
+        throw std::runtime_error("PNG encoding failed");
+    return out;
 }
 
 void writeCanvasPng(const RgbCanvas& canvas, const std::filesystem::path& path) {
@@ -141,9 +154,11 @@ Layout computeLayout(const LayeredImage& image, const std::vector<float>& values
 
 } // namespace
 
-void writeImagePng(const LayeredImage& image, const std::filesystem::path& path,
-                   const std::array<double, 3>& background, const std::string& prefix) {
-    requireNonEmpty(image, path);
+namespace {
+
+/// The image of writeImagePng, drawn.
+RgbCanvas imageCanvas(const LayeredImage& image, const std::array<double, 3>& background,
+                      const std::string& prefix) {
     const std::vector<float>* rgba[4] = {
         &requireChannel(image, prefix + "R"), &requireChannel(image, prefix + "G"),
         &requireChannel(image, prefix + "B"), &requireChannel(image, prefix + "A")};
@@ -160,7 +175,24 @@ void writeImagePng(const LayeredImage& image, const std::filesystem::path& path,
                 out[c] = encodeSrgb(double((*rgba[c])[i]) + (1.0 - alpha) * background[c]);
             canvas.set(x, y, out);
         }
-    writeCanvasPng(canvas, path);
+    return canvas;
+}
+
+RgbCanvas metricCanvas(const LayeredImage& image, const std::string& channel,
+                       const MetricPngOptions& options);
+
+} // namespace
+
+void writeImagePng(const LayeredImage& image, const std::filesystem::path& path,
+                   const std::array<double, 3>& background, const std::string& prefix) {
+    requireNonEmpty(image, path);
+    writeCanvasPng(imageCanvas(image, background, prefix), path);
+}
+
+std::string encodeImagePng(const LayeredImage& image, const std::array<double, 3>& background,
+                           const std::string& prefix) {
+    requireNonEmpty(image, "");
+    return canvasPngBytes(imageCanvas(image, background, prefix));
 }
 
 MetricPngLayout metricPngLayout(const LayeredImage& image, const std::string& channel,
@@ -168,9 +200,11 @@ MetricPngLayout metricPngLayout(const LayeredImage& image, const std::string& ch
     return computeLayout(image, requireChannel(image, channel), options).pub;
 }
 
-void writeMetricPng(const LayeredImage& image, const std::string& channel,
-                    const std::filesystem::path& path, const MetricPngOptions& options) {
-    requireNonEmpty(image, path);
+namespace {
+
+/// The picture of writeMetricPng, drawn.
+RgbCanvas metricCanvas(const LayeredImage& image, const std::string& channel,
+                       const MetricPngOptions& options) {
     const std::vector<float>& values = requireChannel(image, channel);
     const Layout layout = computeLayout(image, values, options);
     const MetricPngLayout& p = layout.pub;
@@ -209,7 +243,21 @@ void writeMetricPng(const LayeredImage& image, const std::string& channel,
                              layout.labels[k], s, kTextColor);
         }
     }
-    writeCanvasPng(canvas, path);
+    return canvas;
+}
+
+} // namespace
+
+void writeMetricPng(const LayeredImage& image, const std::string& channel,
+                    const std::filesystem::path& path, const MetricPngOptions& options) {
+    requireNonEmpty(image, path);
+    writeCanvasPng(metricCanvas(image, channel, options), path);
+}
+
+std::string encodeMetricPng(const LayeredImage& image, const std::string& channel,
+                            const MetricPngOptions& options) {
+    requireNonEmpty(image, "");
+    return canvasPngBytes(metricCanvas(image, channel, options));
 }
 
 } // namespace dvrx

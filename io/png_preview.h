@@ -3,6 +3,7 @@
 /// PNG previews people look at (SPEC §7): the rendered image over a background, and metric
 /// maps through a colour map with a labelled colour bar.
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -19,6 +20,11 @@ void writeImagePng(const LayeredImage& image, const std::filesystem::path& path,
                    const std::array<double, 3>& background = {0.0, 0.0, 0.0},
                    const std::string& prefix = "");
 
+/// The same PNG as bytes (the web workbench sends them without a file).
+std::string encodeImagePng(const LayeredImage& image,
+                           const std::array<double, 3>& background = {0.0, 0.0, 0.0},
+                           const std::string& prefix = "");
+
 struct MetricPngOptions {
     ColorMapKind map = ColorMapKind::Rainbow;
     /// Value range mapped to the colour map ends; when lo == hi it is taken from the data
@@ -31,6 +37,10 @@ struct MetricPngOptions {
 /// Write one channel through a colour map, with a colour bar and labels, as PNG.
 void writeMetricPng(const LayeredImage& image, const std::string& channel,
                     const std::filesystem::path& path, const MetricPngOptions& options);
+
+/// The same PNG as bytes.
+std::string encodeMetricPng(const LayeredImage& image, const std::string& channel,
+                            const MetricPngOptions& options);
 
 /// Where writeMetricPng puts things, in pixels of the PNG (origin top left), and the value
 /// range it maps. The image sits at the top left; with `colorBar` a dark panel to its right

@@ -749,14 +749,27 @@ void writeReport(const fs::path& dir, const ReportInput& input) {
         "<title>" +
         escapeHtml(title) + "</title>\n<style>" + std::string(kCss) +
         "</style>\n</head>\n<body>\n" + body + "</body>\n</html>\n";
-    const fs::path index = dir / "index.html";
-    writeFileAtomically(index, [&](const fs::path& tmp) {
+    writeReportFile(dir / "index.html", html);
+}
+
+void writeReportFile(const fs::path& path, const std::string& bytes) {
+    writeFileAtomically(path, [&](const fs::path& tmp) {
         std::ofstream os(tmp, std::ios::binary);
-        os.write(html.data(), std::streamsize(html.size()));
+        os.write(bytes.data(), std::streamsize(bytes.size()));
         os.close();
         if (!os)
-            throw InputError("", "--report", index.string(), "cannot write the report page");
+            throw InputError("", "--report", path.string(), "cannot write the report file");
     });
+}
+
+std::string cellProbePng(const std::vector<float>& w, int width, int height,
+                         const std::string& title) {
+    LayeredImage img(width, height);
+    img.addChannel("w") = w;
+    MetricPngOptions mo;
+    mo.map = ColorMapKind::Viridis;
+    mo.title = title;
+    return encodeMetricPng(img, "w", mo);
 }
 
 } // namespace dvrx::report
@@ -808,15 +821,11 @@ std::vector<std::pair<fs::path, std::string>> writeProbePictures(const fs::path&
         const crossval::CellProbePair& c = *r.cellProbe;
         const std::string ijk =
             std::to_string(c.ijk.x) + "," + std::to_string(c.ijk.y) + "," + std::to_string(c.ijk.z);
-        LayeredImage cellImg(r.layers.width(), r.layers.height());
-        cellImg.addChannel("a.w") = c.a;
-        cellImg.addChannel("b.w") = c.b;
         for (const char* role : {"a", "b"}) {
-            MetricPngOptions mo;
-            mo.map = ColorMapKind::Viridis;
-            mo.title = (role == std::string("a") ? r.a.name : r.b.name) + " w of cell " + ijk;
+            const bool isA = role == std::string("a");
             const fs::path png = dir / ("probe.cell." + std::string(role) + ".png");
-            writeMetricPng(cellImg, std::string(role) + ".w", png, mo);
+            writeReportFile(png, cellProbePng(isA ? c.a : c.b, r.layers.width(), r.layers.height(),
+                                              (isA ? r.a.name : r.b.name) + " w of cell " + ijk));
             out.emplace_back(png, "Data probe: the contribution w of cell " + ijk +
                                       " to every pixel, " + role);
         }

@@ -77,6 +77,14 @@ std::filesystem::path writePairReport(const std::filesystem::path& dir,
 /// (field "--report") when DIR cannot be created.
 void writeReport(const std::filesystem::path& dir, const ReportInput& input);
 
+/// Write a file of the report atomically; InputError (field "--report") when it cannot be written.
+void writeReportFile(const std::filesystem::path& path, const std::string& bytes);
+
+/// The data probe's picture of one algorithm (PNG bytes): a cell's contribution w to every
+/// pixel (row-major, width × height) through viridis, with a colour bar titled `title`.
+std::string cellProbePng(const std::vector<float>& w, int width, int height,
+                         const std::string& title);
+
 /// Standard base64 (RFC 4648, with padding), for data: URIs.
 std::string base64Encode(std::string_view bytes);
 

@@ -5,4 +5,4 @@ add_library(dvrx_serve STATIC ${DVRX_SERVE_SOURCES})
 add_library(dvrx::serve ALIAS dvrx_serve)
 target_compile_definitions(dvrx_serve PRIVATE DVRX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(dvrx_serve PUBLIC dvrx::renderers dvrx::report PkgConfig::HTTPLIB
-                      PRIVATE PkgConfig::STB dvrx_options)
+                      PRIVATE dvrx_options)

@@ -17,13 +17,12 @@
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
-#include <stb_image_write.h>
 
 #include "core/error.h"
 #include "crossval/comparison.h"
 #include "crossval/probe.h"
-#include "io/colormap.h"
 #include "io/exr.h"
+#include "io/png_preview.h"
 #include "io/reproduction.h"
 #include "renderers/renderers.h"
 #include "report/report.h"
@@ -111,44 +110,6 @@ std::string readFile(const fs::path& p) {
     std::stringstream s;
     s << in.rdbuf();
     return s.str();
-}
-
-/// PNG bytes of an 8-bit RGB image.
-std::string encodePng(int w, int h, const std::vector<unsigned char>& rgb) {
-    std::string out;
-    stbi_write_png_to_func(
-        [](void* ctx, void* data, int size) {
-            static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), size_t(size));
-        },
-        &out, w, h, 3, rgb.data(), w * 3);
-    return out;
-}
-
-/// A premultiplied RGBA render over a dark grey background, sRGB-ish (clamped, gamma 2.2).
-std::string rgbaPng(const LayeredImage& img) {
-    const auto &R = img.channel("R"), &G = img.channel("G"), &B = img.channel("B"),
-               &A = img.channel("A");
-    std::vector<unsigned char> rgb(img.pixelCount() * 3);
-    const double bg = 0.08;
-    for (size_t i = 0; i < img.pixelCount(); ++i) {
-        const double c[3] = {R[i], G[i], B[i]};
-        for (int k = 0; k < 3; ++k) {
-            const double v = std::clamp(c[k] + bg * (1.0 - A[i]), 0.0, 1.0);
-            rgb[i * 3 + k] =
-                static_cast<unsigned char>(std::lround(255.0 * std::pow(v, 1.0 / 2.2)));
-        }
-    }
-    return encodePng(img.width(), img.height(), rgb);
-}
-
-/// One cell's w over the image through viridis, [0, max].
-std::string contributionPng(const std::vector<float>& w, int width, int height, double maxW) {
-    std::vector<unsigned char> rgb(w.size() * 3);
-    for (size_t i = 0; i < w.size(); ++i) {
-        const auto c = colorMapLookup(ColorMapKind::Viridis, maxW > 0 ? w[i] / maxW : 0.0);
-        std::copy(c.begin(), c.end(), rgb.begin() + long(i * 3));
-    }
-    return encodePng(width, height, rgb);
 }
 
 json layerInfo(const LayeredImage& layers) {
@@ -541,7 +502,7 @@ void Server::Impl::routes() {
         const RenderResult r =
             a->render(spec.scene->volume(), spec.scene->makeCamera(), spec.options);
         res.set_header("X-Render-Seconds", std::to_string(r.seconds));
-        res.set_content(rgbaPng(r.image), "image/png");
+        res.set_content(encodeImagePng(r.image, {0.08, 0.08, 0.08}), "image/png");
     });
     http.Post("/api/uploads", [this](const httplib::Request& req, httplib::Response& res) {
         // An upload body can be hundreds of MiB: give the memory back to the system after it.
@@ -636,7 +597,9 @@ void Server::Impl::routeResults() {
                     sum += v;
                 }
                 const std::string png =
-                    contributionPng(w, r->result.layers.width(), r->result.layers.height(), maxW);
+                    report::cellProbePng(w, r->result.layers.width(), r->result.layers.height(),
+                                         name + " w of cell " + std::to_string(i) + "," +
+                                             std::to_string(j) + "," + std::to_string(k));
                 out[role] = {{"name", name},
                              {"max", maxW},
                              {"sum", sum},
