@@ -12,7 +12,7 @@ FUZZ_CI_SECONDS ?= 40
 FUZZ_CI_RUNS ?= 6000
 
 .PHONY: all deps deps-test deps-python build asan test test-release test-asan test-tsan test-fuzz fuzz demo \
-	paper format format-check clean bench bench-peers python test-python serve test-serve load-test
+	paper format format-check clean bench bench-peers judge-peers python test-python serve test-serve load-test data
 
 all: build
 
@@ -24,6 +24,12 @@ deps-test:
 
 deps-python:
 	@scripts/install-deps.sh python
+
+# The datasets the scenes use, into data/ (docs/inputs.md): from ../shared/data beside the clone or
+# DVRX_DATA_MIRROR=folder when there, else downloaded from their original sources; SHA-256 checked;
+# nothing to do when they are already there.
+data:
+	@python3 scripts/fetch-data.py
 
 build: deps
 	@cmake --preset release >/dev/null
@@ -94,14 +100,21 @@ load-test: build
 demo: build
 	@mkdir -p $(DEMO_OUT)
 	./build/dvrx render scenes/demo.json --algo ray-exact -o $(DEMO_OUT)/demo.exr --metric-pngs
-	@# compare exits 1 when the pair differs beyond tolerance, which is what the demo shows
+	@echo
+	@echo "== The paper's pair, expected to differ: proj-gouraud (colour interpolated across"
+	@echo "   projected polygons) against ray-face-data (face data integrated along each ray)."
+	@echo "   compare judges the image at idiff's tolerance 1e-6, so it says FAIL (exit 1) here."
 	./build/dvrx compare scenes/demo.json -o $(DEMO_OUT)/compare.exr --report $(DEMO_OUT)/report \
 	    || [ $$? -eq 1 ]
+	@echo
+	@echo "== A reciprocal pair, expected to agree: the same face-data model in both bases."
+	./build/dvrx compare scenes/demo.json --a proj-face-data --b ray-face-data \
+	    -o $(DEMO_OUT)/reciprocal.exr
 	@echo
 	@echo "Demo written to $(CURDIR)/$(DEMO_OUT):"
 	@ls -1 $(DEMO_OUT) | sed 's/^/  /'
 	@echo "Report (open in a browser): $(CURDIR)/$(DEMO_OUT)/report/index.html"
-	@echo "Inspect the layers with: exrheader $(DEMO_OUT)/compare.exr  (or open it in tev)"
+	@echo "Inspect the layers with: build/dvrx inspect $(DEMO_OUT)/compare.exr  (or exrheader, tev)"
 
 # The benchmark suite (docs/benchmarks.md): timings, errors against ray-exact, orders of
 # convergence; writes bench/results/ and bench/RESULTS.md. About 10-15 minutes on 2 cores.
@@ -112,8 +125,12 @@ bench: build
 bench-peers: build
 	bench/peers/run_peers.sh build/dvrx
 
+# VTK's fixed-point and GPU ray casters judged by `dvrx judge` (docs/judge-peers.md); installs VTK.
+judge-peers: build
+	bench/peers/run_judge_peers.sh build/dvrx
+
 # The paper's Figures 6.1-6.3 as self-contained HTML reports in paper-out/fig6-N/ (docs/report.md).
-paper: build
+paper: build data
 	@scripts/make-paper.sh paper-out
 	@echo
 	@echo "Open $(CURDIR)/paper-out/fig6-1/index.html (and fig6-2, fig6-3) in a browser."

@@ -1,12 +1,14 @@
 #include "apps/cli_common.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <regex>
 #include <sstream>
 #include <unistd.h>
 
 #include "apps/interrupt.h"
 #include "core/error.h"
+#include "core/progress.h"
 #include "io/reproduction.h"
 #include "renderers/renderers.h"
 
@@ -17,7 +19,10 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("--size", o.size, "Image size WxH (overrides the scene)");
     cmd.add_option("--view", o.view, "Orbit view AZ,EL[,ROLL] in degrees (overrides the scene)");
     cmd.add_option("--threshold", o.threshold,
-                   "Stopping condition A >= T for the metrics, T in (0,1]");
+                   "Stopping condition A >= T for the metrics, T in (0,1] (= --stop opacity:T)");
+    cmd.add_option("--stop", o.stop,
+                   "Stopping condition KIND:T for the metrics: opacity:T (A >= T, T in (0,1]) or "
+                   "intensity:T (luminance of the accumulated colour >= T, T > 0)");
     cmd.add_option("--step", o.step,
                    "Regular sampling step in world units (ray-regular*, proj-texture)");
     cmd.add_option("--projection", o.projection,
@@ -80,6 +85,12 @@ SceneOverrides makeOverrides(const CommonOptions& o) {
     if (o.threshold)
         validateThreshold(*o.threshold, "", "--threshold");
     ov.threshold = o.threshold;
+    if (!o.stop.empty()) {
+        if (o.threshold)
+            throw InputError("", "--stop", o.stop,
+                             "give either --stop or --threshold (its short form), not both");
+        ov.stop = parseStopText(o.stop, "--stop");
+    }
     ov.step = o.step;
     if (!o.projection.empty()) {
         if (o.projection == "orthographic")
@@ -152,6 +163,23 @@ bool progressWanted(const CommonOptions& o) {
     return !o.json && !o.quiet && ::isatty(STDERR_FILENO) == 1;
 }
 
+double slowNoticeDelay() {
+    // DVRX_NOTICE_DELAY (seconds) lets the tests see the line without a slow volume.
+    if (const char* e = std::getenv("DVRX_NOTICE_DELAY")) {
+        char* end = nullptr;
+        const double v = std::strtod(e, &end);
+        if (end != e && std::isfinite(v) && v >= 0)
+            return v;
+    }
+    return 0.5;
+}
+
+Scene loadSceneNoticed(const CommonOptions& o, const SceneOverrides& overrides) {
+    SlowStepNotice notice("dvrx: loading volume of " + o.scenePath, !o.json && !o.quiet,
+                          slowNoticeDelay());
+    return loadScene(o.scenePath, overrides);
+}
+
 std::string renderOptionsText(const CommonOptions& o) {
     std::ostringstream os;
     os.precision(17);
@@ -163,6 +191,8 @@ std::string renderOptionsText(const CommonOptions& o) {
         os << " --projection " << o.projection;
     if (o.threshold)
         os << " --threshold " << *o.threshold;
+    if (!o.stop.empty())
+        os << " --stop " << shellQuote(o.stop);
     if (o.step)
         os << " --step " << *o.step;
     if (o.nanAs)

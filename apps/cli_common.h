@@ -20,6 +20,7 @@ struct CommonOptions {
     std::string size; ///< "WxH"
     std::string view; ///< "AZ,EL[,ROLL]"
     std::optional<double> threshold;
+    std::string stop; ///< --stop KIND:T ("" when not given)
     std::optional<double> step;
     std::string projection; ///< "orthographic" | "perspective" | ""
     std::optional<double> nanAs;
@@ -59,9 +60,18 @@ void checkOutputPath(const std::filesystem::path& p, const std::string& option,
 /// Progress bars only on a TTY and not in --json / --quiet.
 bool progressWanted(const CommonOptions& o);
 
+/// loadScene(o.scenePath, overrides), with a "loading volume of SCENE ... done (2.1 s)" line on
+/// stderr when it takes more than slowNoticeDelay() (only on a TTY and not in --json / --quiet).
+Scene loadSceneNoticed(const CommonOptions& o, const SceneOverrides& overrides);
+
+/// How long a step may take before its SlowStepNotice appears: 0.5 s, or the environment's
+/// DVRX_NOTICE_DELAY in seconds (the tests set 0).
+double slowNoticeDelay();
+
 /// The options of `o` that change what is rendered (--size, --view, --projection, --threshold,
-/// --step, --nan-as, --traversal, --order, --no-early-exit, --no-empty-skip), as command-line
-/// text with a leading space, for the replay lines that crossval prints (STYLE point 8).
+/// --stop, --step, --nan-as, --traversal, --order, --no-early-exit, --no-empty-skip), as
+/// command-line text with a leading space, for the replay lines that crossval prints (STYLE point
+/// 8).
 std::string renderOptionsText(const CommonOptions& o);
 
 /// Removes the files it was given unless released: no partial output on failure (SPEC §10).

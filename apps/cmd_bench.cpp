@@ -18,12 +18,14 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
+#include "apps/interrupt.h"
 #include "bench/bench.h"
 #include "bench/bench_plot.h"
 #include "bench/suite.h"
 #include "core/error.h"
 #include "core/layered_image.h"
 #include "core/progress.h"
+#include "io/exr.h"
 #include "io/reproduction.h"
 
 namespace dvrx::app {
@@ -43,6 +45,7 @@ struct BenchArgs {
     std::string output;
     std::string view, projection, metrics = "none", errorMetrics = "ncells,vdist,pdepth";
     std::optional<double> threshold;
+    std::string stop;  ///< --stop KIND:T
     std::string peers; ///< JSON file from bench/peers (images + timings)
     std::string title;
     bool convergence = false;
@@ -94,11 +97,15 @@ std::pair<int, int> parseSize(const std::string& s, const std::string& option) {
 
 using bench::fmtNum;
 
+/// Under a temporary name, renamed when complete (io/exr.h): no partial file on a Ctrl-C.
 void writeFile(const fs::path& p, const std::string& text) {
-    std::ofstream f(p, std::ios::binary);
-    f << text;
-    if (!f)
-        throw InputError(p.string(), "-o", p.string(), "cannot write this file");
+    writeFileAtomically(p, [&](const fs::path& tmp) {
+        std::ofstream f(tmp, std::ios::binary);
+        f << text;
+        f.close();
+        if (!f)
+            throw InputError(p.string(), "-o", p.string(), "cannot write this file");
+    });
 }
 
 /// The output folder: created when missing (its parent must exist), must be writable.
@@ -165,6 +172,7 @@ int runConvergenceMode(const BenchArgs& args, const fs::path& dir) {
     opt.height = h;
     const auto threadList = splitList(args.threads);
     opt.threads = threadList.empty() ? 0 : std::stoi(threadList.back());
+    opt.cancel = &interruptToken(); // Ctrl-C stops the renders (apps/interrupt.h)
     Scene scene;
     std::function<Scene(int)> grid;
     if (args.scenePath.empty()) {
@@ -249,6 +257,7 @@ Scene loadBenchScene(const BenchArgs& args) {
     common.view = args.view;
     common.projection = args.projection;
     common.threshold = args.threshold;
+    common.stop = args.stop;
     common.metrics = args.metrics;
     common.maxVoxels = args.maxVoxels;
     return loadScene(args.scenePath, makeOverrides(common));
@@ -310,6 +319,7 @@ int runBench(const BenchArgs& args, const GlobalOptions&) {
     if (args.repeat < 1 || args.repeat > 1000)
         throw InputError("", "--repeat", std::to_string(args.repeat), "expected 1 to 1000");
     bench::SuiteRequest suite;
+    suite.cancel = &interruptToken(); // Ctrl-C stops the renders (apps/interrupt.h)
     suite.threads = parseThreadList(args.threads);
     if (args.convergence)
         return runConvergenceMode(args, dir);
@@ -379,6 +389,8 @@ Command addBenchCommand(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--view", a->view, "Orbit view AZ,EL[,ROLL] in degrees (overrides the scene)");
     cmd->add_option("--projection", a->projection, "orthographic or perspective");
     cmd->add_option("--threshold", a->threshold, "Stopping condition A >= T for the metrics");
+    cmd->add_option("--stop", a->stop,
+                    "Stopping condition KIND:T for the metrics (opacity:T or intensity:T)");
     cmd->add_option("--metrics", a->metrics,
                     "Metric layers computed in the timed runs (default none)");
     cmd->add_option("--error-metrics", a->errorMetrics,

@@ -3,8 +3,10 @@
 // reciprocal pairs, a.err/b.err with --reference), the summary table (and --json), idiff-style
 // tolerances and exit codes (0 pass, 1 over tolerance, 2 bad input). --contribution writes each
 // algorithm's contribution-factor volume (NRRD) and, with --iso, its isosurface (glTF);
-// --report writes the HTML report and the sculpted surfaces.
+// --report writes the HTML report and the sculpted surfaces. --image-metrics ssim,flip adds SSIM
+// and FLIP of a against b on the renders composited over --background (crossval/image_metrics.h).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -14,11 +16,13 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
+#include "apps/interrupt.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "crossval/comparison.h"
 #include "crossval/contribution.h"
 #include "io/exr.h"
+#include "io/output_set.h"
 #include "io/png_preview.h"
 #include "io/reproduction.h"
 #include "report/mesh_glb.h"
@@ -42,7 +46,29 @@ struct CompareArgs {
     bool noAgree = false;
     crossval::Tolerances tol;
     int64_t maxSegments = int64_t(1) << 24;
+    std::string imageMetrics = "none"; ///< --image-metrics: "none" or a list of ssim, flip
+    std::vector<double> background = {0.0, 0.0, 0.0};
 };
+
+/// The names of --image-metrics ("none" → none), each once; bad input names the option.
+std::vector<std::string> parseImageMetrics(const std::string& text) {
+    std::vector<std::string> names;
+    if (text == "none")
+        return names;
+    size_t start = 0;
+    while (true) {
+        const size_t comma = text.find(',', start);
+        const std::string name = text.substr(start, comma - start);
+        if (name != "ssim" && name != "flip")
+            throw InputError("", "--image-metrics", name.empty() ? "\"" + text + "\"" : name,
+                             "unknown image metric (expected ssim, flip, a list of both, or none)");
+        if (std::find(names.begin(), names.end(), name) == names.end())
+            names.push_back(name);
+        if (comma == std::string::npos)
+            return names;
+        start = comma + 1;
+    }
+}
 
 std::string fmt(double v) {
     return crossval::formatShort(v);
@@ -67,6 +93,13 @@ void checkArgs(const CompareArgs& args) {
     if (!(args.tol.fail >= 0) || !(args.tol.failPercent >= 0) || !(args.tol.hardFail >= 0) ||
         !(args.tol.failRelative >= 0))
         throw InputError("", "--fail", std::to_string(args.tol.fail), "tolerances must be >= 0");
+    parseImageMetrics(args.imageMetrics);
+    if (args.background.size() != 3)
+        throw InputError("", "--background", std::to_string(args.background.size()) + " values",
+                         "expected R,G,B");
+    for (double v : args.background)
+        if (!std::isfinite(v))
+            throw InputError("", "--background", std::to_string(v), "expected finite R,G,B");
 }
 
 /// The library request from the parsed arguments and the loaded scene.
@@ -93,12 +126,14 @@ crossval::CompareRequest makeRequest(const CompareArgs& args, const Scene& scene
     }
     if (!args.cell.empty())
         req.probeCell = cellIdOption(args.cell, scene.grid);
+    req.imageMetrics = parseImageMetrics(args.imageMetrics);
+    req.background = {args.background[0], args.background[1], args.background[2]};
     return req;
 }
 
 /// Each algorithm's contribution volume (NRRD) and, with --iso, its isosurface (glTF).
 void writeContributions(const CompareArgs& args, const Scene& scene,
-                        const crossval::CompareResult& r, nlohmann::json& j,
+                        const crossval::CompareResult& r, nlohmann::json& j, OutputSet& outputs,
                         const std::function<void(const std::filesystem::path&)>& wrote) {
     for (const crossval::AlgorithmRun* run : {&r.a, &r.b}) {
         const auto vol =
@@ -106,7 +141,7 @@ void writeContributions(const CompareArgs& args, const Scene& scene,
         const auto base = std::filesystem::path(args.contributionDir) / run->name;
         const auto nrrd = base.string() + ".contribution.nrrd";
         crossval::writeContributionNrrd(
-            vol, nrrd,
+            vol, outputs.file(nrrd, "--contribution"),
             {{"dvrx_algorithm", run->name},
              {"dvrx_scene", scene.path.string()},
              {"dvrx_field", "contribution factor w = T_before*alpha_k summed over pixels"}});
@@ -114,26 +149,68 @@ void writeContributions(const CompareArgs& args, const Scene& scene,
         if (args.iso) {
             const auto mesh = crossval::isosurface(vol, *args.iso);
             const auto glb = base.string() + ".iso.glb";
-            report::writeMeshGlb(mesh, glb, run->name + " contribution = " + fmt(*args.iso));
+            report::writeMeshGlb(mesh, outputs.file(glb, "--contribution"),
+                                 run->name + " contribution = " + fmt(*args.iso));
             wrote(glb);
             j["isosurface"][run->name] = {{"file", glb}, {"triangles", mesh.indices.size() / 3}};
         }
     }
 }
 
+/// What the verdict judged, in words: "image only (diff.R, diff.G, diff.B, diff.A), tolerance
+/// 1e-6" and the other tolerances where set (crossval::judgeImage judges the colour rows).
+std::string judgedText(const crossval::Tolerances& t) {
+    // "1e-6", not "1e-06": the form the options are written in.
+    auto tol = [](double v) {
+        std::string x = fmt(v);
+        for (const char* e : {"e-0", "e+0"})
+            if (const size_t at = x.find(e); at != std::string::npos)
+                x.erase(at + 2, 1);
+        return x;
+    };
+    std::string s = "image only (diff.R, diff.G, diff.B, diff.A), tolerance " + tol(t.fail);
+    if (t.failRelative > 0)
+        s += " and " + tol(t.failRelative) + " x max(|a|,|b|)";
+    s += t.failPercent > 0 ? ", up to " + fmt(t.failPercent) + "% of pixels over it"
+                           : ", no pixel over it";
+    if (t.hardFail > 0)
+        s += ", hard limit " + tol(t.hardFail);
+    return s;
+}
+
+/// The summary rows the verdict judges (crossval::judgeImage: the colour rows diff.R ... A).
+bool isJudgedRow(const crossval::ChannelDiff& d) {
+    return d.channel.rfind("diff.", 0) == 0 && d.channel.size() == 6;
+}
+
 void printSummary(const crossval::CompareResult& r, const std::vector<std::string>& written) {
-    std::printf("%s vs %s on %s (%dx%d): %s\n", r.a.name.c_str(), r.b.name.c_str(),
-                r.sceneName.c_str(), r.layers.width(), r.layers.height(),
-                r.verdict == crossval::Verdict::Pass ? "PASS" : "FAIL");
+    const bool pass = r.verdict == crossval::Verdict::Pass;
+    std::printf("%s vs %s on %s (%dx%d): %s, judged on the %s\n", r.a.name.c_str(),
+                r.b.name.c_str(), r.sceneName.c_str(), r.layers.width(), r.layers.height(),
+                pass ? "PASS" : "FAIL", judgedText(r.tolerances).c_str());
     std::printf("  %-14s %11s %11s %11s %11s %9s %9s\n", "layer", "RMS", "mean|d|", "max|d|",
                 "at pixel", "PSNR", ">tol");
     for (const auto& d : r.summary) {
-        const bool colour = d.channel.rfind("diff.", 0) == 0 && d.channel.size() == 6;
+        const bool judged = isJudgedRow(d);
         const bool err = d.channel.ends_with(".err");
         const std::string at = "(" + std::to_string(d.maxX) + "," + std::to_string(d.maxY) + ")";
-        std::printf("  %-14s %11s %11s %11s %11s %9s %9lld\n", d.channel.c_str(),
+        // Rows the verdict does not judge (metrics, .err) show no count over the tolerance.
+        std::printf("  %-14s %11s %11s %11s %11s %9s %9s\n", d.channel.c_str(),
                     fmt(d.rms).c_str(), fmt(d.meanAbs).c_str(), fmt(d.maxAbs).c_str(), at.c_str(),
-                    colour || err ? fmt(d.psnr).c_str() : "-", d.overTolerance);
+                    judged || err ? fmt(d.psnr).c_str() : "-",
+                    judged ? std::to_string(d.overTolerance).c_str() : "-");
+    }
+    if (r.summary.size() > 4)
+        std::printf("  (rows after diff.A are shown, not judged: the verdict is the image's)\n");
+    if (!pass) {
+        std::string failing;
+        for (const auto& d : r.summary)
+            if (isJudgedRow(d) && judge(d, r.tolerances) == crossval::Verdict::Fail)
+                failing += (failing.empty() ? "" : ", ") + d.channel + " " +
+                           std::to_string(d.overTolerance) + " (" +
+                           fmt(d.pixels ? 100.0 * double(d.overTolerance) / double(d.pixels) : 0) +
+                           "%)";
+        std::printf("  FAIL because of the pixels over the tolerance: %s\n", failing.c_str());
     }
     if (r.agreement)
         std::printf("  agreement: cell sequences agree on %lld of %lld pixels (%lld ties), "
@@ -141,6 +218,13 @@ void printSummary(const crossval::CompareResult& r, const std::vector<std::strin
                     (long long)r.agreement->cellsAgree, (long long)r.agreement->pixels,
                     (long long)r.agreement->ties, fmt(r.agreement->maxRgba).c_str(),
                     fmt(r.agreement->maxDepth).c_str());
+    if (r.ssim)
+        std::printf("  SSIM (a vs b, interior mean): %s (R %s, G %s, B %s)\n",
+                    fmt(r.ssim->meanAll).c_str(), fmt(r.ssim->mean[0]).c_str(),
+                    fmt(r.ssim->mean[1]).c_str(), fmt(r.ssim->mean[2]).c_str());
+    if (r.flip)
+        std::printf("  FLIP (a as reference, mean): %s at %s pixels per degree\n",
+                    fmt(r.flip->mean).c_str(), fmt(r.flip->pixelsPerDegree).c_str());
     for (const std::string& n : r.notes)
         std::printf("  %s\n", n.c_str());
     std::printf("Wrote:\n");
@@ -153,11 +237,10 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     checkArgs(args); // everything that needs no scene, before any work
     const Scene scene = loadScene(c.scenePath, makeOverrides(c));
     crossval::CompareRequest req = makeRequest(args, scene);
-    // The inputs are good: now create the output folders.
-    for (const auto& [name, dir] :
-         {std::pair{"--contribution", args.contributionDir}, std::pair{"--report", args.reportDir}})
-        if (!dir.empty())
-            prepareOutputFolder(dir, name);
+    // The inputs are good: now create the contribution folder (the report folder is built under
+    // a temporary name at the end).
+    if (!args.contributionDir.empty())
+        prepareOutputFolder(args.contributionDir, "--contribution");
 
     Progress progress("compare " + req.a + " / " + req.b,
                       (req.reference ? 3 : 2) * int64_t(scene.width) * scene.height,
@@ -168,24 +251,26 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     addCommandAttribute(r.layers, g.argc, g.argv);
     nlohmann::json j = crossval::toJson(r);
 
-    // Outputs; any failure removes what was written (SPEC §10).
-    PartialOutputs partial;
+    // Every output under a temporary name (the report in a temporary folder), renamed together
+    // at the end: an error or a Ctrl-C leaves no partial output, and the previous outputs (a
+    // whole previous report folder) stay as they were until the new ones are complete.
+    OutputSet outputs(&interruptToken());
     std::vector<std::string> written;
     auto wrote = [&](const std::filesystem::path& p) {
-        partial.add(p);
-        written.push_back(p.string());
+        written.push_back(outputs.finalPathOf(p).string());
     };
     if (!args.output.empty()) {
-        writeExr(r.layers, args.output);
+        writeExr(r.layers, outputs.file(args.output));
         wrote(args.output);
     }
     if (req.contributionVolume)
-        writeContributions(args, scene, r, j, wrote);
+        writeContributions(args, scene, r, j, outputs, wrote);
     if (!args.reportDir.empty()) {
-        for (const auto& p : report::writeCompareReport(args.reportDir, r, scene.json))
+        for (const auto& p :
+             report::writeCompareReport(outputs.folder(args.reportDir), r, scene.json))
             wrote(p);
     }
-    partial.release();
+    outputs.commit();
     j["outputs"] = written;
     if (c.json)
         std::cout << j.dump(2) << "\n";
@@ -222,6 +307,14 @@ Command addCompareCommand(CLI::App& app, const GlobalOptions& g) {
                     "Any pixel with |d| above this fails the comparison (default 0: off)");
     cmd->add_option("--max-segments", args->maxSegments,
                     "Most segments kept per algorithm for agree.* (default 2^24)");
+    cmd->add_option("--image-metrics", args->imageMetrics,
+                    "ssim, flip, ssim,flip or none (default): SSIM and FLIP of a against b on "
+                    "the images over --background (layers ssim.R/G/B, flip.error)");
+    cmd->add_option("--background", args->background,
+                    "Background R,G,B in [0,1] the images are composited over for "
+                    "--image-metrics (default 0,0,0)")
+        ->delimiter(',')
+        ->expected(3);
     return [args, &g]() { return runCompare(*args, g); };
 }
 

@@ -178,7 +178,7 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
     const SceneOverrides overrides = makeOverrides(c);
     const auto pairs = selectPairs(args);
     checkArgs(args);
-    const Scene scene = loadScene(c.scenePath, overrides);
+    const Scene scene = loadSceneNoticed(c, overrides);
     if (!args.reportDir.empty())
         prepareOutputFolder(args.reportDir, "--report"); // the inputs are good: now create it
     crossval::CompareRequest req;

@@ -59,6 +59,58 @@ void printProbes(const std::vector<crossval::PixelProbe>& probes, int x, int y) 
     }
 }
 
+/// "n cells only in X (m with alpha > 0: 12 (1,2,3), ...)".
+std::string unmatchedText(const std::vector<crossval::ProbeListComparison::Unmatched>& rows,
+                          const std::string& algorithm) {
+    size_t withAlpha = 0;
+    std::string cells;
+    for (const auto& u : rows)
+        if (u.alpha > 0 && ++withAlpha <= 8)
+            cells += (cells.empty() ? "" : ", ") + std::to_string(u.cell) + " (" +
+                     std::to_string(u.ijk.x) + "," + std::to_string(u.ijk.y) + "," +
+                     std::to_string(u.ijk.z) + ")";
+    std::string t = std::to_string(rows.size()) + " segment" + (rows.size() == 1 ? "" : "s") +
+                    " only in " + algorithm;
+    if (rows.empty())
+        return t;
+    if (withAlpha == 0)
+        return t + " (all with alpha = 0)";
+    return t + " (" + std::to_string(withAlpha) + " with alpha > 0: " + cells +
+           (withAlpha > 8 ? ", ..." : "") + ")";
+}
+
+/// What the two lists have in common: the same cells (then how far apart), or which cells
+/// differ and whether any of them has alpha > 0 (crossval::compareProbeLists).
+void printListComparison(const crossval::ProbeListComparison& c,
+                         const std::vector<crossval::PixelProbe>& probes, double tolerance) {
+    const std::string& a = probes[0].algorithm;
+    const std::string& b = probes[1].algorithm;
+    if (c.sameCells) {
+        std::printf("segment lists: the same %zu cells in the same order; max difference of t, "
+                    "s, alpha, colour %.3g (%s tolerance %.3g): %s\n",
+                    probes[0].rows.size(), *c.maxDifference,
+                    *c.maxDifference <= tolerance ? "within" : "over", tolerance,
+                    c.identical ? "identical" : "not identical");
+        return;
+    }
+    std::printf("segment lists: different cells: %s; %s\n", unmatchedText(c.onlyA, a).c_str(),
+                unmatchedText(c.onlyB, b).c_str());
+    if (c.onlyA.empty() && c.onlyB.empty())
+        std::printf("  the same cells in another order\n");
+    if (c.firstDifference)
+        std::printf("  first difference at segment %zu: cell %lld in %s, cell %lld in %s (-1: the "
+                    "list has ended)\n",
+                    *c.firstDifference, (long long)c.firstCellA, a.c_str(),
+                    (long long)c.firstCellB, b.c_str());
+    if (c.sameCellsWithAlpha)
+        std::printf("  without their alpha = 0 segments the lists hold the same cells; max "
+                    "difference there %.3g (%s tolerance %.3g)\n",
+                    *c.maxDifferenceWithAlpha,
+                    *c.maxDifferenceWithAlpha <= tolerance ? "within" : "over", tolerance);
+    else
+        std::printf("  they differ also in cells with alpha > 0\n");
+}
+
 int runPixelProbe(const ProbeArgs& args, const GlobalOptions&) {
     const auto& c = args.common;
     const SceneOverrides overrides = makeOverrides(c);
@@ -71,7 +123,7 @@ int runPixelProbe(const ProbeArgs& args, const GlobalOptions&) {
     if (!svg.empty())
         checkOutputPath(svg, "--svg", ".svg");
 
-    const Scene scene = loadScene(c.scenePath, overrides);
+    const Scene scene = loadSceneNoticed(c, overrides);
     const std::string a = args.a.empty() ? scene.compareA : args.a;
     const std::string b = args.b.empty() ? scene.compareB : args.b;
     requireAlgorithm(a, "--a");
@@ -89,6 +141,7 @@ int runPixelProbe(const ProbeArgs& args, const GlobalOptions&) {
     nlohmann::json j = crossval::pixelProbeJson(probes, args.tolerance);
     j["scene"] = scene.path.string();
     j["threshold"] = ro.threshold;
+    j["stop"] = stopJson(StopCondition{ro.stop, ro.threshold});
 
     PartialOutputs partial;
     std::vector<std::string> written;
@@ -112,8 +165,8 @@ int runPixelProbe(const ProbeArgs& args, const GlobalOptions&) {
         std::cout << j.dump(2) << "\n";
     } else if (!c.quiet) {
         printProbes(probes, x, y);
-        std::printf("identical segment lists: %s (max difference %.3g)\n",
-                    j["identical"].get<bool>() ? "yes" : "no", j["max_difference"].get<double>());
+        printListComparison(crossval::compareProbeLists(probes[0], probes[1], args.tolerance),
+                            probes, args.tolerance);
         for (const auto& w : written)
             std::printf("Wrote %s\n", w.c_str());
     }
@@ -127,7 +180,7 @@ int runCellProbe(const ProbeArgs& args, const GlobalOptions& g) {
     const std::filesystem::path out = args.output;
     checkOutputPath(out, "-o", ".exr");
 
-    const Scene scene = loadScene(c.scenePath, overrides);
+    const Scene scene = loadSceneNoticed(c, overrides);
     const std::string a = args.a.empty() ? scene.compareA : args.a;
     const std::string b = args.b.empty() ? scene.compareB : args.b;
     requireAlgorithm(a, "--a");
@@ -160,10 +213,15 @@ int runCellProbe(const ProbeArgs& args, const GlobalOptions& g) {
     partial.add(out);
     written.push_back(out.string());
     const auto stem = (out.parent_path() / out.stem()).string();
+    std::vector<std::pair<std::string, MetricPngOptions>> pngs; // one width for all three
     for (const char* layer : {"a.w", "b.w", "diff.w"}) {
         MetricPngOptions mo;
         mo.map = std::string(layer) == "diff.w" ? ColorMapKind::Diverging : ColorMapKind::Viridis;
         mo.title = std::string(layer) + " cell " + args.cell;
+        pngs.emplace_back(layer, mo);
+    }
+    alignMetricPngWidths(img, pngs);
+    for (const auto& [layer, mo] : pngs) {
         const std::string png = stem + "." + layer + ".png";
         writeMetricPng(img, layer, png, mo);
         partial.add(png);

@@ -11,11 +11,15 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
+#include "apps/interrupt.h"
 #include "bench/bench.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/progress.h"
 #include "io/colormap.h"
+#include "io/core_json.h"
 #include "io/exr.h"
+#include "io/output_set.h"
 #include "io/png_preview.h"
 #include "io/reproduction.h"
 #include "report/report.h"
@@ -35,22 +39,6 @@ struct RenderArgs {
     std::vector<double> background = {0.0, 0.0, 0.0};
 };
 
-/// Removes what it was given unless released: no partial output on failure (SPEC §10).
-class OutputGuard {
-public:
-    void add(const std::filesystem::path& p) { m_paths.push_back(p); }
-    void release() { m_paths.clear(); }
-    ~OutputGuard() {
-        for (const auto& p : m_paths) {
-            std::error_code ec;
-            std::filesystem::remove(p, ec);
-        }
-    }
-
-private:
-    std::vector<std::filesystem::path> m_paths;
-};
-
 /// Everything checked before the scene is loaded.
 void checkArgs(const RenderArgs& args) {
     requireAlgorithm(args.algo, "--algo");
@@ -59,6 +47,10 @@ void checkArgs(const RenderArgs& args) {
     if (args.background.size() != 3)
         throw InputError("", "--background", std::to_string(args.background.size()) + " values",
                          "expected R,G,B");
+    for (double v : args.background)
+        if (!(v >= 0.0 && v <= 1.0))
+            throw InputError("", "--background", nlohmann::json(args.background).dump(),
+                             "every component must lie in [0, 1] (linear colour)");
     if (args.repeat < 0 || args.repeat > 1000)
         throw InputError("", "--repeat", std::to_string(args.repeat), "expected 0 ... 1000");
     if (!args.reportDir.empty())
@@ -67,48 +59,53 @@ void checkArgs(const RenderArgs& args) {
 
 /// The EXR, its PNG preview and (--metric-pngs) one colour-mapped PNG per metric.
 void writeRenderFiles(const RenderArgs& args, const LayeredImage& img, const MetricSet& metrics,
-                      OutputGuard& guard, std::vector<std::string>& written) {
+                      OutputSet& outputs, std::vector<std::string>& written) {
     const std::filesystem::path out = args.output;
-    writeExr(img, out);
-    guard.add(out);
+    writeExr(img, outputs.file(out));
     written.push_back(out.string());
     const auto stem = out.parent_path() / out.stem();
     if (!args.noPng) {
         const auto png = stem.string() + ".png";
-        writeImagePng(img, png, {args.background[0], args.background[1], args.background[2]});
-        guard.add(png);
+        writeImagePng(img, outputs.file(png),
+                      {args.background[0], args.background[1], args.background[2]});
         written.push_back(png);
     }
-    if (args.metricPngs)
+    if (args.metricPngs) {
+        // One colour-mapped PNG per metric, all of one width (the widest colour-bar panel).
+        std::vector<std::pair<std::string, MetricPngOptions>> pngs;
         for (Metric m : metrics.list()) {
-            const std::string name(metricName(m));
-            const auto png = stem.string() + "." + name + ".png";
             MetricPngOptions mo;
             mo.map = (m == Metric::Reached) ? ColorMapKind::Grey : parseColorMap(args.colormap);
-            mo.title = name;
-            writeMetricPng(img, metricChannel(m), png, mo);
-            guard.add(png);
+            mo.title = std::string(metricName(m));
+            pngs.emplace_back(metricChannel(m), mo);
+        }
+        alignMetricPngWidths(img, pngs);
+        for (const auto& [channel, mo] : pngs) {
+            const auto png = stem.string() + "." + mo.title + ".png";
+            writeMetricPng(img, channel, outputs.file(png), mo);
             written.push_back(png);
         }
+    }
 }
 
-/// The report of one render: the image, every metric map, the run and its attributes.
-std::string writeRenderReport(const RenderArgs& args, const Scene& scene, const AlgorithmInfo& algo,
-                              const RenderResult& result, const nlohmann::json& j) {
+/// The report of one render into `dir`: the image, every metric map, the run and its attributes.
+void writeRenderReport(const std::filesystem::path& dir, const Scene& scene,
+                       const AlgorithmInfo& algo, const RenderResult& result,
+                       const nlohmann::json& j) {
     const LayeredImage& img = result.image;
     report::ReportInput in;
     in.layers = &img;
     in.summary.facts = {{"algorithm", algo.name},
                         {"render seconds", std::to_string(result.seconds)},
-                        {"threads", img.attributes().at("dvrx:threads")}};
-    for (const auto& [name, value] : result.stats)
-        in.summary.facts.emplace_back(name, nlohmann::json(value).dump());
+                        {"threads", img.attributes().at("dvrx:threads")},
+                        {"volume values", j.at("value_range").dump()}};
+    for (const auto& [name, value] : statsJson(result.stats).items())
+        in.summary.facts.emplace_back(name, value.dump());
     in.summary.json = j;
     in.title = algo.name + " on " + scene.name;
     in.command = img.attributes().at("dvrx:command");
     in.scene = scene.json;
-    report::writeReport(args.reportDir, in);
-    return (std::filesystem::path(args.reportDir) / "index.html").string();
+    report::writeReport(dir, in);
 }
 
 int runRender(const RenderArgs& args, const GlobalOptions& g) {
@@ -118,13 +115,11 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
     checkArgs(args);
     const AlgorithmInfo& algo = requireAlgorithm(args.algo, "--algo");
     const auto t0 = std::chrono::steady_clock::now();
-    const Scene scene = loadScene(c.scenePath, overrides);
+    const Scene scene = loadSceneNoticed(c, overrides);
     const double loadSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Camera camera = scene.makeCamera();
     RenderOptions ro = makeRenderOptions(c, scene);
-    if (!args.reportDir.empty())
-        prepareOutputFolder(args.reportDir, "--report"); // the inputs are good: now create it
 
     Progress progress(algo.name, int64_t(scene.width) * scene.height, progressWanted(c));
     ro.progress = &progress;
@@ -144,27 +139,37 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
     addCommandAttribute(img, g.argc, g.argv);
     img.attributes()["dvrx:timeLoadSeconds"] = nlohmann::json(loadSeconds).dump();
 
-    OutputGuard guard;
+    // Every output under a temporary name, renamed together at the end: an error or a Ctrl-C
+    // leaves no partial output and the previous outputs as they were (io/output_set.h).
+    OutputSet outputs(&interruptToken());
     std::vector<std::string> written;
-    writeRenderFiles(args, img, ro.metrics, guard, written);
-    nlohmann::json j = {{"algorithm", algo.name},    {"scene", scene.path.string()},
-                        {"width", img.width()},      {"height", img.height()},
-                        {"seconds", result.seconds}, {"load_seconds", loadSeconds},
-                        {"timed_runs", timed},       {"threads", img.attributes()["dvrx:threads"]},
-                        {"stats", result.stats},     {"channels", img.channelNames()},
+    writeRenderFiles(args, img, ro.metrics, outputs, written);
+    const auto [valueMin, valueMax] = scene.grid.valueRange();
+    nlohmann::json j = {{"algorithm", algo.name},
+                        {"scene", scene.path.string()},
+                        {"width", img.width()},
+                        {"height", img.height()},
+                        {"value_range", {valueMin, valueMax}},
+                        {"seconds", result.seconds},
+                        {"load_seconds", loadSeconds},
+                        {"timed_runs", timed},
+                        {"threads", resolveThreads(ro.threads)},
+                        {"stats", statsJson(result.stats)},
+                        {"channels", img.channelNames()},
                         {"outputs", written}};
     if (!args.reportDir.empty()) {
-        written.push_back(writeRenderReport(args, scene, algo, result, j));
+        writeRenderReport(outputs.folder(args.reportDir), scene, algo, result, j);
+        written.push_back((std::filesystem::path(args.reportDir) / "index.html").string());
         j["outputs"] = written;
     }
-    guard.release();
+    outputs.commit();
 
     if (c.json) {
         std::cout << j.dump(2) << "\n";
     } else if (!c.quiet) {
-        std::printf("%s on %s: %dx%d in %.3f s (%s threads)\n", algo.name.c_str(),
-                    scene.name.c_str(), img.width(), img.height(), result.seconds,
-                    img.attributes()["dvrx:threads"].c_str());
+        std::printf("%s on %s: %dx%d in %.3f s (%d threads); volume values %.6g ... %.6g\n",
+                    algo.name.c_str(), scene.name.c_str(), img.width(), img.height(),
+                    result.seconds, resolveThreads(ro.threads), double(valueMin), double(valueMax));
         if (c.stats)
             for (const auto& [k, v] : result.stats)
                 std::printf("  %-28s %.6g\n", k.c_str(), v);

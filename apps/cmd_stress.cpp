@@ -14,6 +14,7 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
+#include "apps/interrupt.h"
 #include "core/error.h"
 #include "core/layered_image.h"
 #include "core/progress.h"
@@ -109,6 +110,7 @@ int runStress(const StressArgs& args) {
     crossval::StressOptions options;
     options.threads = args.threads;
     options.progress = &progress;
+    options.cancel = &interruptToken(); // Ctrl-C stops the suite (apps/interrupt.h)
     crossval::StressSummary summary = crossval::runStressSuite(registry(), cases, options);
     summary.quick = args.quick;
     progress.done();

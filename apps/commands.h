@@ -23,5 +23,8 @@ Command addProbeCommand(CLI::App& app, const GlobalOptions& g);
 Command addBenchCommand(CLI::App& app, const GlobalOptions& g);
 Command addStressCommand(CLI::App& app, const GlobalOptions& g);
 Command addServeCommand(CLI::App& app, const GlobalOptions& g);
+Command addInfoCommand(CLI::App& app, const GlobalOptions& g);
+Command addInspectCommand(CLI::App& app, const GlobalOptions& g);
+Command addJudgeCommand(CLI::App& app, const GlobalOptions& g);
 
 } // namespace dvrx::app

@@ -1,7 +1,8 @@
 // dvrx: tells why two direct volume renderings differ. This file only dispatches to the
-// subcommands, turns bad input into one message and exit status 2 (SPEC §10), and a Ctrl-C
-// during a render into "dvrx: cancelled" and exit status 130 (apps/interrupt.h).
+// subcommands, turns bad input into one message and exit status 2 (SPEC §10), and a Ctrl-C or
+// SIGTERM into "dvrx: interrupted" and exit status 130 or 143 (apps/interrupt.h).
 
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -10,6 +11,7 @@
 
 #include "apps/commands.h"
 #include "apps/interrupt.h"
+#include "apps/unknown_command.h"
 #include "core/allocator.h"
 #include "core/error.h"
 #include "core/render_harness.h"
@@ -21,6 +23,7 @@ int main(int argc, char** argv) {
     CLI::App app{"dvrx — data-level comparison of direct volume rendering algorithms", "dvrx"};
     app.set_version_flag("--version", std::string("dvrx ") + dvrx::dvrxVersion());
     app.require_subcommand(1);
+    app.option_defaults()->always_capture_default(); // --help shows every option's default
     GlobalOptions g{argc, argv};
     std::map<CLI::App*, Command> commands;
     auto add = [&](Command (*fn)(CLI::App&, const GlobalOptions&)) {
@@ -38,7 +41,14 @@ int main(int argc, char** argv) {
     add(addBenchCommand);
     add(addStressCommand);
     add(addServeCommand);
+    add(addInfoCommand);
+    add(addInspectCommand);
+    add(addJudgeCommand);
 
+    if (const auto unknown = unknownCommandMessage(app, argc, argv)) {
+        std::cerr << "dvrx: error: " << *unknown << "\n";
+        return 2;
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::Success& e) {
@@ -53,9 +63,10 @@ int main(int argc, char** argv) {
             if (sub->parsed())
                 return cmd();
     } catch (const dvrx::Cancelled&) {
-        // Ctrl-C: the render stopped before its outputs were written.
-        std::cerr << "dvrx: cancelled\n";
-        return 130;
+        // Ctrl-C or SIGTERM: the run stopped, its staged outputs are removed, the previous ones
+        // are untouched; the progress bar has ended its line (apps/interrupt.h).
+        std::cerr << "dvrx: interrupted\n";
+        return 128 + (interruptSignal() ? interruptSignal() : SIGINT);
     } catch (const dvrx::InputError& e) {
         std::cerr << "dvrx: error: " << e.message() << "\n";
         return 2;

@@ -390,6 +390,7 @@ runConvergence(const AlgorithmRegistry& registry, const Scene& scene,
         throw InputError("", "--convergence", "ray-exact", "the reference renderer is not built");
     RenderOptions ro;
     ro.threads = options.threads;
+    ro.cancel = options.cancel;
     ro.metrics = MetricSet::none();
     auto timed = [](const AlgorithmInfo& a, const Scene& s, const Camera& c, const RenderOptions& o,
                     double* seconds) {

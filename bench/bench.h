@@ -136,6 +136,7 @@ struct ConvergenceSeries {
 struct ConvergenceOptions {
     int width = 32, height = 32;
     int threads = 0;
+    const CancelToken* cancel = nullptr; ///< read by every render (Ctrl-C: Cancelled)
     std::vector<double> steps = {0.8, 0.4, 0.2, 0.1, 0.05}; ///< in units of the smallest spacing
     std::vector<int> cells = {8, 16, 32, 64};               ///< cells per axis (grid refinement)
     std::vector<std::string> stepAlgorithms = {"ray-regular", "ray-regular-color", "proj-texture"};

@@ -58,9 +58,11 @@ std::vector<BenchRecord> runSuite(const AlgorithmInfo& exact, const Scene& base,
         const Camera camera = scene.makeCamera();
         // The reference: ray-exact with every core, RGBA and the metrics the error compares.
         RenderOptions refOpt;
+        refOpt.cancel = request.cancel;
         refOpt.threads = *std::max_element(request.threads.begin(), request.threads.end());
         refOpt.metrics = request.errorMetrics;
         refOpt.threshold = scene.render.threshold;
+        refOpt.stop = scene.render.stop;
         const RenderResult reference = exact.render(scene.volume(), camera, refOpt);
         if (progress)
             progress->add(1);
@@ -71,6 +73,7 @@ std::vector<BenchRecord> runSuite(const AlgorithmInfo& exact, const Scene& base,
             std::vector<BenchConfig> labels;
             for (int th : request.threads) {
                 RenderOptions ro = scene.render;
+                ro.cancel = request.cancel;
                 ro.threads = th;
                 ro.metrics = request.timedMetrics;
                 if (job.step > 0)

@@ -31,6 +31,7 @@ struct SuiteRequest {
     std::string view;                               ///< label of the view
     nlohmann::json peers = nlohmann::json::array(); ///< bench/peers runs
     std::filesystem::path peersDir;                 ///< where relative peer image paths start
+    const CancelToken* cancel = nullptr;            ///< read by every render (Ctrl-C: Cancelled)
 };
 
 /// A number in the tables and plots: printf format `f`, "-" when not finite.

@@ -74,7 +74,8 @@ struct ConvergenceOrder {
 struct RenderOptions {
     int threads = 0;                      ///< 0: all hardware threads
     MetricSet metrics = MetricSet::all(); ///< metric channels to compute and write
-    double threshold = 0.06;              ///< stopping condition A ≥ T (SPEC §6)
+    double threshold = 0.06;              ///< the stopping condition's T (SPEC §6)
+    StopKind stop = StopKind::Opacity;    ///< what reaches T: A (opacity) or I (intensity)
     double step = 0.0;                    ///< regular sampling step (world units); 0: default
     bool earlyExit = true;          ///< stop rays once A ≥ 1 − ε and no metric needs more
     bool emptySpaceSkipping = true; ///< skip bricks that are transparent under the TF

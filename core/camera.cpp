@@ -120,7 +120,16 @@ Camera Camera::fromOrbit(Projection proj, const OrbitView& view, glm::dvec3 lowe
     return fromExplicit(proj, ev, width, height);
 }
 
+Camera Camera::withPixelOffset(double dx, double dy) const {
+    Camera c = *this;
+    c.m_dx = m_dx + dx;
+    c.m_dy = m_dy + dy;
+    return c;
+}
+
 Ray Camera::rayAt(double sx, double sy) const {
+    sx += m_dx;
+    sy += m_dy;
     Ray ray;
     if (m_proj == Projection::Orthographic) {
         const double h = m_viewW * double(m_h) / double(m_w);
@@ -143,7 +152,8 @@ bool Camera::screenPosition(glm::dvec3 world, double& sx, double& sy) const {
     if (m_proj == Projection::Orthographic) {
         const double h = m_viewW * double(m_h) / double(m_w);
         sx = (glm::dot(q, m_r) / m_viewW + 0.5) * m_w;
-        sy = (0.5 - glm::dot(q, m_u) / h) * m_h;
+        sy = (0.5 - glm::dot(q, m_u) / h) * m_h - m_dy;
+        sx -= m_dx;
         return true;
     }
     const double z = glm::dot(q, m_f);
@@ -151,7 +161,8 @@ bool Camera::screenPosition(glm::dvec3 world, double& sx, double& sy) const {
         return false;
     const double aspect = double(m_w) / double(m_h);
     sx = (glm::dot(q, m_r) / z / (m_tanHalf * aspect) + 1.0) * 0.5 * m_w;
-    sy = (1.0 - glm::dot(q, m_u) / z / m_tanHalf) * 0.5 * m_h;
+    sy = (1.0 - glm::dot(q, m_u) / z / m_tanHalf) * 0.5 * m_h - m_dy;
+    sx -= m_dx;
     return true;
 }
 

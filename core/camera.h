@@ -48,9 +48,16 @@ public:
     static Camera fromOrbit(Projection proj, const OrbitView& view, glm::dvec3 lower,
                             glm::dvec3 upper, int width, int height);
 
+    /// The same camera with its pixel grid moved by (dx, dy) pixels: pixel (x, y) is then sampled
+    /// at (x + 0.5 + dx, y + 0.5 + dy) of this camera's screen, and every ray, screen position
+    /// and the projector's screen mapping move with it (supersampling, the judge's shift fit).
+    /// An offset of (0, 0) is this camera, bit for bit.
+    Camera withPixelOffset(double dx, double dy) const;
+    glm::dvec2 pixelOffset() const { return {m_dx, m_dy}; }
     /// Primary ray through the pixel centre (x + 0.5, y + 0.5).
     Ray pixelRay(int x, int y) const { return rayAt(x + 0.5, y + 0.5); }
-    /// Ray through an arbitrary screen position in pixel units (for supersampling).
+    /// Ray through an arbitrary screen position in pixel units (for supersampling), after the
+    /// pixel offset.
     Ray rayAt(double sx, double sy) const;
     /// The inverse: the screen position (pixel units, as rayAt takes them) whose ray passes
     /// through `world`. False for perspective when the point is not in front of the eye
@@ -74,6 +81,7 @@ private:
     int m_w = 1, m_h = 1;
     glm::dvec3 m_eye{0.0}, m_center{0.0}, m_f{0, 0, -1}, m_r{1, 0, 0}, m_u{0, 1, 0};
     double m_viewW = 1.0, m_fovY = 30.0, m_tanHalf = 0.0;
+    double m_dx = 0.0, m_dy = 0.0; ///< pixel offset (withPixelOffset)
 };
 
 } // namespace dvrx

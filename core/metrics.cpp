@@ -40,6 +40,18 @@ std::string_view metricName(Metric m) {
     return "?";
 }
 
+std::string_view stopKindName(StopKind k) {
+    return k == StopKind::Intensity ? "intensity" : "opacity";
+}
+
+std::optional<StopKind> parseStopKind(std::string_view name) {
+    if (name == "opacity")
+        return StopKind::Opacity;
+    if (name == "intensity")
+        return StopKind::Intensity;
+    return std::nullopt;
+}
+
 std::string_view metricDescription(Metric m) {
     switch (m) {
     case Metric::NCells:
@@ -48,7 +60,8 @@ std::string_view metricDescription(Metric m) {
     case Metric::VDist:
         return "distance from volume entry to the midpoint of that final cell's segment";
     case Metric::PDepth:
-        return "distance from volume entry to the exact point where A reaches T";
+        return "distance from volume entry to the exact point where the condition (A or I >= T) "
+               "first holds";
     case Metric::NSamples:
         return "distinct sample points used until the condition";
     case Metric::Reached:
@@ -116,8 +129,17 @@ double constantSigmaDepth(double tIn, double tOut, double alpha, double x) {
     return tIn + (tOut - tIn) * f;
 }
 
+double constantSigmaDepthAtLuminance(double tIn, double tOut, double alpha, double lum, double x) {
+    if (!(x > 0.0))
+        return tIn;
+    if (!(x < lum))
+        return tOut;
+    // Partial luminance (lum/α)·a(t) with a(t) the partial opacity: a = x·α/lum < α.
+    return constantSigmaDepth(tIn, tOut, alpha, x / lum * alpha);
+}
+
 void MetricAccumulator::beginRay(double tEntry) {
-    *this = MetricAccumulator(m_threshold);
+    *this = MetricAccumulator(m_threshold, m_kind);
     m_tEntry = tEntry;
 }
 
@@ -132,7 +154,11 @@ void MetricAccumulator::countSegment(const SegmentMetricInput& s) {
 }
 
 void MetricAccumulator::addSegment(const SegmentMetricInput& s, double aBefore) {
-    addSegment(s, aBefore, [&](double x) { return constantSigmaDepth(s.tIn, s.tOut, s.alpha, x); });
+    addSegment(s, aBefore, [&](StopKind kind, double x) {
+        return kind == StopKind::Opacity
+                   ? constantSigmaDepth(s.tIn, s.tOut, s.alpha, x)
+                   : constantSigmaDepthAtLuminance(s.tIn, s.tOut, s.alpha, s.luminance, x);
+    });
 }
 
 PixelMetrics MetricAccumulator::finish(double tExit) const {

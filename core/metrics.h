@@ -9,11 +9,37 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include <glm/vec3.hpp>
+
 namespace dvrx {
+
+/// What the stopping condition of SPEC §6 tests: the accumulated opacity A ≥ T (`--threshold
+/// T`, `--stop opacity:T`), or the luminance of the accumulated premultiplied colour I ≥ T
+/// (`--stop intensity:T`). Both grow monotonically front to back.
+enum class StopKind : uint8_t { Opacity, Intensity };
+/// "opacity", "intensity": the `--stop KIND:T` word and the scene's "stop.kind".
+std::string_view stopKindName(StopKind k);
+/// The kind of a name; nullopt when it is none.
+std::optional<StopKind> parseStopKind(std::string_view name);
+/// A whole stopping condition: `kind` reaches `value` (T).
+struct StopCondition {
+    StopKind kind = StopKind::Opacity;
+    double value = 0.06;
+};
+
+/// Rec. 709 luminance of a (premultiplied) colour, I = 0.2126·R + 0.7152·G + 0.0722·B: the
+/// quantity of the intensity condition (SPEC §6).
+inline double luminance(const glm::dvec3& c) {
+    return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+}
+inline double luminance(double r, double g, double b) {
+    return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+}
 
 enum class Metric : uint8_t { NCells, VDist, PDepth, NSamples, Reached, VMax, VMin, First };
 inline constexpr int kMetricCount = 8;
@@ -66,8 +92,10 @@ struct PixelMetrics {
 
 /// What the accumulator needs of one segment.
 struct SegmentMetricInput {
-    double tIn = 0, tOut = 0;  ///< world distance along the ray
-    double alpha = 0;          ///< segment opacity
+    double tIn = 0, tOut = 0; ///< world distance along the ray
+    double alpha = 0;         ///< segment opacity
+    /// luminance(C_k) of the segment's premultiplied colour; read only by the intensity condition
+    double luminance = 0;
     double vMin = 0, vMax = 0; ///< smallest / largest data value the algorithm met in it
     int samples = 0;           ///< distinct new sample points this segment used
 };
@@ -75,32 +103,52 @@ struct SegmentMetricInput {
 /// Accumulates the §6 metrics of one ray as its segments stream by. Stack object, no allocation.
 class MetricAccumulator {
 public:
-    /// threshold T in (0, 1]: the condition is A ≥ T, tested in float64.
-    explicit MetricAccumulator(double threshold) : m_threshold(threshold) {}
+    /// The condition A ≥ T (Opacity, T ∈ (0, 1]) or I ≥ T (Intensity, T > 0), tested in float64
+    /// with T as given. I is accumulated here from the segments' luminance,
+    /// I += (1 − A_before)·luminance(C_k), which is the luminance of the composited colour.
+    explicit MetricAccumulator(double threshold, StopKind kind = StopKind::Opacity)
+        : m_threshold(threshold), m_kind(kind) {}
 
     void beginRay(double tEntry);
     bool conditionHeld() const { return m_reached; }
+    StopKind stopKind() const { return m_kind; }
 
-    /// Feed one segment. `aBefore` is the accumulated opacity before it. `depthAtOpacity(x)` must
-    /// return the t in [tIn, tOut] at which the segment's own opacity (from tIn) reaches x ∈
-    /// (0, α]; it is called at most once, only on the segment where the condition is met.
+    /// Feed one segment. `aBefore` is the accumulated opacity before it. `depthAt(kind, x)` must
+    /// return the t in [tIn, tOut] where, on the segment's own model from tIn,
+    /// - kind Opacity: the segment's own opacity reaches x ∈ (0, α];
+    /// - kind Intensity: the luminance of the segment's own partial colour (from tIn to t,
+    ///   premultiplied, before the attenuation by 1 − aBefore) reaches x ∈ (0, luminance].
+    /// It is called at most once, only on the segment where the condition is met, and only
+    /// with the accumulator's own kind.
     template <class DepthFn>
-    void addSegment(const SegmentMetricInput& s, double aBefore, DepthFn&& depthAtOpacity) {
+    void addSegment(const SegmentMetricInput& s, double aBefore, DepthFn&& depthAt) {
         if (m_reached)
             return;
         countSegment(s);
-        const double aAfter = aBefore + (1.0 - aBefore) * s.alpha;
-        if (aAfter >= m_threshold) {
-            // Opacity needed inside this segment: 1 − (1−aBefore)(1−x) = T.
-            double x = 1.0 - (1.0 - m_threshold) / (1.0 - aBefore);
-            x = x < 0.0 ? 0.0 : (x > s.alpha ? s.alpha : x);
-            const double t = x <= 0.0 ? s.tIn : double(depthAtOpacity(x));
-            m_pdepth = (t < s.tIn ? s.tIn : (t > s.tOut ? s.tOut : t)) - m_tEntry;
-            m_reached = true;
+        if (m_kind == StopKind::Opacity) {
+            const double aAfter = aBefore + (1.0 - aBefore) * s.alpha;
+            if (aAfter >= m_threshold) {
+                // Opacity needed inside this segment: 1 − (1−aBefore)(1−x) = T.
+                double x = 1.0 - (1.0 - m_threshold) / (1.0 - aBefore);
+                x = x < 0.0 ? 0.0 : (x > s.alpha ? s.alpha : x);
+                reach(s, x <= 0.0 ? s.tIn : double(depthAt(StopKind::Opacity, x)));
+            }
+            return;
         }
+        const double gain = (1.0 - aBefore) * s.luminance;
+        const double iAfter = m_intensity + gain;
+        if (iAfter >= m_threshold) {
+            // Luminance needed from this segment alone: I_before + (1 − aBefore)·x = T. Here
+            // gain ≥ T − I_before > 0, so 1 − aBefore > 0.
+            double x = (m_threshold - m_intensity) / (1.0 - aBefore);
+            x = x < 0.0 ? 0.0 : (x > s.luminance ? s.luminance : x);
+            reach(s, x <= 0.0 ? s.tIn : double(depthAt(StopKind::Intensity, x)));
+        }
+        m_intensity = iAfter;
     }
-    /// Feed a segment whose opacity varies like a constant σ across it (the default model):
-    /// the depth where opacity x is reached is tIn + L·ln(1−x)/ln(1−α).
+    /// Feed a segment whose opacity varies like a constant σ across it and whose colour is
+    /// constant (the default model): the depth where opacity x is reached is
+    /// tIn + L·ln(1−x)/ln(1−α); its partial colour is C_k·(partial opacity)/α.
     void addSegment(const SegmentMetricInput& s, double aBefore);
 
     /// Close the ray at its volume exit and return the metrics.
@@ -108,9 +156,15 @@ public:
 
 private:
     void countSegment(const SegmentMetricInput& s);
+    void reach(const SegmentMetricInput& s, double t) {
+        m_pdepth = (t < s.tIn ? s.tIn : (t > s.tOut ? s.tOut : t)) - m_tEntry;
+        m_reached = true;
+    }
 
     double m_threshold;
+    double m_intensity = 0; ///< I accumulated so far (intensity condition)
     double m_tEntry = 0;
+    StopKind m_kind;
     bool m_reached = false;
     int64_t m_ncells = 0;
     int64_t m_nsamples = 0;
@@ -123,5 +177,8 @@ private:
 
 /// The depth t ∈ [tIn, tOut] where a constant-σ segment of opacity α reaches opacity x ≤ α.
 double constantSigmaDepth(double tIn, double tOut, double alpha, double x);
+/// The same for a constant-σ, constant-colour segment of opacity α and colour luminance `lum`
+/// whose partial colour's luminance reaches x ≤ lum (its partial colour is C·a(t)/α).
+double constantSigmaDepthAtLuminance(double tIn, double tOut, double alpha, double lum, double x);
 
 } // namespace dvrx

@@ -5,6 +5,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "core/metrics.h"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -474,6 +476,57 @@ double dataSegmentDepthAtOpacity(const TransferFunction& tf, double length, doub
     }
     part(v, sOut);
     return std::clamp(result, 0.0, length);
+}
+
+double linearPieceDepthAtLuminance(double length, double lum0, double sigma0, double lum1,
+                                   double sigma1, double x) {
+    if (!(x > 0.0) || !(length > 0.0))
+        return 0.0;
+    if (lum0 == lum1) // constant colour: the partial luminance is lum0·(1 − e^{−τ(d)})
+        return lum0 > 0.0 ? linearSigmaDepthAtOpacity(length, sigma0, sigma1, x / lum0) : length;
+    // The piece [0, d] is a linear piece of its own, from (lum0, σ0) to (lum(d), σ(d)).
+    auto partial = [&](double d, double& slope) {
+        const double u = d / length;
+        const double lumD = lum0 + (lum1 - lum0) * u, sigmaD = sigma0 + (sigma1 - sigma0) * u;
+        const SegmentColor c =
+            integrateLinearPiece(d, glm::dvec3(lum0), sigma0, glm::dvec3(lumD), sigmaD);
+        slope = std::max(0.0, lumD * sigmaD * (1.0 - c.alpha));
+        return c.color.x;
+    };
+    double slope = 0.0;
+    if (!(x < partial(length, slope)))
+        return length;
+    return std::clamp(solveNonDecreasing(partial, 0.0, length, x), 0.0, length);
+}
+
+double colorSegmentDepthAtLuminance(double length, const TfSample& in, const TfSample& out,
+                                    double x) {
+    return linearPieceDepthAtLuminance(length, luminance(in.r, in.g, in.b), in.sigma,
+                                       luminance(out.r, out.g, out.b), out.sigma, x);
+}
+
+double dataSegmentDepthAtLuminance(const TransferFunction& tf, double length, double sIn,
+                                   double sOut, double x) {
+    if (!(x > 0.0) || !(length > 0.0) || tf.points().empty())
+        return 0.0;
+    if (sIn == sOut) { // one constant sample: lum·(1 − e^{−σd})
+        const TfSample c = tf(sIn);
+        const double lum = luminance(c.r, c.g, c.b);
+        if (!(lum > 0.0) || !(c.sigma > 0.0) || !(x < lum))
+            return length;
+        return std::min(length, -std::log1p(-x / lum) / c.sigma);
+    }
+    auto partial = [&](double d, double& slope) {
+        const double sD = d >= length ? sOut : sIn + (sOut - sIn) * (d / length);
+        const SegmentColor c = integrateDataSegment(tf, d, sIn, sD);
+        const TfSample at = tf(sD);
+        slope = std::max(0.0, luminance(at.r, at.g, at.b) * at.sigma * (1.0 - c.alpha));
+        return luminance(c.color);
+    };
+    double slope = 0.0;
+    if (!(x < partial(length, slope)))
+        return length;
+    return std::clamp(solveNonDecreasing(partial, 0.0, length, x), 0.0, length);
 }
 
 } // namespace dvrx

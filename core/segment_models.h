@@ -7,6 +7,7 @@
 /// A segment of world length L is parametrised by its distance d ∈ [0, L] from the entry face.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 #include <glm/glm.hpp>
@@ -120,5 +121,58 @@ double dataSegmentDepthAtOpacity(const TransferFunction& tf, double length, doub
 
 /// The same for a linear-σ piece (colour model).
 double linearSigmaDepthAtOpacity(double length, double sigma0, double sigma1, double x);
+
+// Depth queries of the intensity condition (SPEC §6, `--stop intensity:T`): the d ∈ [0, L]
+// inside a segment where the luminance of its own partial colour — the premultiplied colour of
+// its part from the entry to d, C(d) = ∫₀ᵈ c·σ·e^{−τ} — reaches x ∈ (0, luminance(C(L))].
+// Luminance is linear, so luminance(C(d)) is the same integral with c replaced by its
+// luminance; it is non-decreasing in d (c, σ ≥ 0). Closed forms where the colour is constant,
+// else a safeguarded Newton iteration on the model's own integral (docs/segment_models.md).
+
+/// The d ∈ [0, L] where the partial luminance of a linear piece reaches x: σ and the colour's
+/// luminance linear in d, lum0 → lum1 and sigma0 → sigma1. Closed form for lum0 == lum1
+/// (lum0·(1 − e^{−τ(d)})); otherwise Newton on integrateLinearPiece of the piece [0, d] (itself
+/// a linear piece), derivative lum(d)·σ(d)·e^{−τ(d)}, kept inside a shrinking bracket.
+double linearPieceDepthAtLuminance(double length, double lum0, double sigma0, double lum1,
+                                   double sigma1, double x);
+
+/// ray-face-color / proj-face-color: linearPieceDepthAtLuminance of the classified ends.
+double colorSegmentDepthAtLuminance(double length, const TfSample& in, const TfSample& out,
+                                    double x);
+
+/// ray-face-data / proj-face-data: the partial colour of [0, d] is integrateDataSegment of the
+/// data segment from sIn to s(d) = sIn + (sOut − sIn)·d/L (the same parts, cut at the same
+/// control values); Newton with derivative luminance(c(s(d)))·σ(s(d))·e^{−τ(d)}.
+double dataSegmentDepthAtLuminance(const TransferFunction& tf, double length, double sIn,
+                                   double sOut, double x);
+
+/// The root d ∈ [lo, hi] of a non-decreasing f with f(lo) < x < f(hi): safeguarded Newton
+/// ("rtsafe": a step that leaves the bracket or does not halve the previous one is a
+/// bisection), until a step is below 1e-13·(hi − lo) or after 200 steps. `f(d, slope)` returns
+/// f(d) and writes f'(d) ≥ 0 (0 when unknown: bisection).
+template <class Fn> double solveNonDecreasing(Fn&& f, double lo, double hi, double x) {
+    const double tol = 1e-13 * (hi - lo);
+    double d = 0.5 * (lo + hi), step = hi - lo, prevStep = step;
+    for (int it = 0; it < 200; ++it) {
+        double slope = 0.0;
+        const double g = f(d, slope) - x;
+        if (g == 0.0)
+            return d;
+        if (g < 0.0)
+            lo = d;
+        else
+            hi = d;
+        const double newton = slope > 0.0 ? d - g / slope : lo - 1.0;
+        const bool useNewton =
+            newton > lo && newton < hi && std::abs(2.0 * g) <= std::abs(prevStep * slope);
+        prevStep = step;
+        const double next = useNewton ? newton : 0.5 * (lo + hi);
+        step = next - d;
+        if (std::abs(step) <= tol || !(hi > lo))
+            return next;
+        d = next;
+    }
+    return d;
+}
 
 } // namespace dvrx

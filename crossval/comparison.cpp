@@ -42,6 +42,43 @@ AlgorithmRun runOne(const AlgorithmInfo& info, const Scene& scene, const Camera&
     return run;
 }
 
+/// ssim.R, ssim.G, ssim.B and flip.error of a against b (CompareRequest::imageMetrics), on both
+/// renders composited over the request's background; the maps move into the layers.
+void addImageMetrics(CompareResult& r, const CompareRequest& req) {
+    const auto wants = [&](const char* m) {
+        return std::find(req.imageMetrics.begin(), req.imageMetrics.end(), m) !=
+               req.imageMetrics.end();
+    };
+    if (!wants("ssim") && !wants("flip"))
+        return;
+    r.background = req.background;
+    const int threads = req.options.threads;
+    const RgbImage a = compositeOver(r.layers, "a.", req.background);
+    const RgbImage b = compositeOver(r.layers, "b.", req.background);
+    if (wants("ssim")) {
+        r.ssim = ssim(a, b, threads);
+        for (size_t c = 0; c < 3; ++c)
+            r.layers.addChannel(std::string("ssim.") + "RGB"[c]) = std::move(r.ssim->map[c]);
+    }
+    if (wants("flip")) {
+        r.flip = flip(a, b, req.flipPixelsPerDegree, threads);
+        r.layers.addChannel("flip.error") = std::move(r.flip->map);
+    }
+}
+
+/// The parameters and means of the image metrics, for the JSON and the EXR header.
+nlohmann::json imageMetricsJson(const CompareResult& r) {
+    nlohmann::json j = {{"background", r.background}};
+    if (r.ssim)
+        j["ssim"] = {{"R", r.ssim->mean[0]},          {"G", r.ssim->mean[1]},
+                     {"B", r.ssim->mean[2]},          {"mean", r.ssim->meanAll},
+                     {"window", 2 * kSsimRadius + 1}, {"sigma", kSsimSigma},
+                     {"border", kSsimRadius}};
+    if (r.flip)
+        j["flip"] = {{"mean", r.flip->mean}, {"pixels_per_degree", r.flip->pixelsPerDegree}};
+    return j;
+}
+
 } // namespace
 
 CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scene,
@@ -54,6 +91,7 @@ CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scen
     // What each stream is reduced to.
     StreamRequest sr;
     sr.threshold = request.options.threshold;
+    sr.stop = request.options.stop;
     sr.cellCount = grid.cellCount();
     sr.contributions = request.similarity;
     sr.contributionVolume = request.contributionVolume;
@@ -168,6 +206,15 @@ CompareResult compare(const AlgorithmRegistry& registry, const Scene& scene,
     }
     if (req.probeCell && (*req.probeCell < 0 || *req.probeCell >= scene.grid.cellCount()))
         throw InputError("", "--cell", std::to_string(*req.probeCell), "not a cell of the grid");
+    for (const std::string& m : req.imageMetrics) {
+        if (m != "ssim" && m != "flip")
+            throw InputError("", "--image-metrics", m, "unknown image metric (ssim, flip)");
+        if (m == "ssim" &&
+            (scene.width < 2 * kSsimRadius + 1 || scene.height < 2 * kSsimRadius + 1))
+            throw InputError("", "--image-metrics", m,
+                             "SSIM needs an image of at least 11x11 pixels (its window), not " +
+                                 std::to_string(scene.width) + "x" + std::to_string(scene.height));
+    }
     // agree.* for reciprocal pairs, when both ray bases fit in memory.
     if (req.agreementIfReciprocal && isReciprocal(req.a, req.b)) {
         const glm::ivec3 d = scene.grid.dims();
@@ -183,6 +230,7 @@ CompareResult compare(const AlgorithmRegistry& registry, const Scene& scene,
     r.sceneName = scene.name;
     r.tolerances = req.tolerances;
     r.notes = std::move(notes);
+    addImageMetrics(r, req);
     r.summary = summarize(r.layers, req.options.metrics, req.tolerances);
     r.verdict = judgeImage(r.summary, req.tolerances);
 
@@ -197,6 +245,8 @@ CompareResult compare(const AlgorithmRegistry& registry, const Scene& scene,
     for (const ChannelDiff& d : r.summary)
         layers.push_back(toJson(d));
     img.attributes()["dvrx:summary"] = layers.dump();
+    if (r.ssim || r.flip)
+        img.attributes()["dvrx:imageMetrics"] = imageMetricsJson(r).dump();
 
     // The probes that explain the difference, rendered without progress (one more render of
     // each algorithm per probe).
@@ -265,6 +315,12 @@ nlohmann::json toJson(const CompareResult& r) {
     if (r.cellProbe)
         j["probe_cell"] = {{"cell", r.cellProbe->cell},
                            {"ijk", {r.cellProbe->ijk.x, r.cellProbe->ijk.y, r.cellProbe->ijk.z}}};
+    if (r.ssim)
+        j["ssim"] = r.ssim->meanAll;
+    if (r.flip)
+        j["flip"] = r.flip->mean;
+    if (r.ssim || r.flip)
+        j["image_metrics"] = imageMetricsJson(r);
     return j;
 }
 

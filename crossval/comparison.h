@@ -17,6 +17,7 @@
 #include "core/camera.h"
 #include "core/layered_image.h"
 #include "crossval/image_compare.h"
+#include "crossval/image_metrics.h"
 #include "crossval/pair_metrics.h"
 #include "crossval/probe.h"
 #include "crossval/streams.h"
@@ -54,6 +55,12 @@ struct CompareRequest {
     bool probePixel = false;
     std::optional<std::array<int, 2>> probeXY;
     std::optional<int64_t> probeCell; ///< data probe: this cell's w to every pixel, per algorithm
+    /// Image metrics of a (the reference) against b on their display colour, both composited
+    /// over `background` (crossval/image_metrics.h): "ssim" → ssim.R, ssim.G, ssim.B; "flip" →
+    /// flip.error. They do not change the verdict. Unknown names: InputError "--image-metrics".
+    std::vector<std::string> imageMetrics;
+    std::array<double, 3> background{0.0, 0.0, 0.0};
+    double flipPixelsPerDegree = kFlipDefaultPixelsPerDegree;
 };
 
 /// Both algorithms' segment lists at one pixel (crossval/probe.h).
@@ -96,6 +103,10 @@ struct CompareResult {
     std::vector<std::string> notes;   ///< what was skipped and why
     std::optional<PixelProbePair> pixelProbe;
     std::optional<CellProbePair> cellProbe;
+    // Image metrics (CompareRequest::imageMetrics), when asked:
+    std::optional<SsimResult> ssim; ///< means only (its maps are the ssim.* layers)
+    std::optional<FlipResult> flip; ///< mean only (its map is the flip.error layer)
+    std::array<double, 3> background{0.0, 0.0, 0.0}; ///< what both were composited over
 };
 
 /// Run both algorithms and build every requested layer. Throws InputError (field "--a"/"--b")
@@ -114,7 +125,9 @@ CompareResult compare(const AlgorithmRegistry& registry, const Scene& scene,
 /// The one JSON form of a comparison (`dvrx compare --json`, the report's JSON, the web API):
 /// a, b, scene, width, height, pass, tolerances, seconds {a, b[, reference]}, layers (toJson of
 /// each ChannelDiff), channels, agreement {pixels, cells_agree, ties, max_rgba, max_depth, pass},
-/// notes, probe_pixel.
+/// notes, probe_pixel; with image metrics `ssim` and `flip` (the means, as numbers) and
+/// image_metrics {background, ssim {R, G, B, mean, window, sigma, border}, flip {mean,
+/// pixels_per_degree}}.
 nlohmann::json toJson(const CompareResult& result);
 
 /// One reciprocal (or explicit) pair cross-validated: both ray bases compared segment by

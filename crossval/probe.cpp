@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <sstream>
 
 #include "core/error.h"
@@ -81,32 +83,128 @@ nlohmann::json pixelProbeJson(const std::vector<PixelProbe>& probes, double tole
                             {"color", {s.color.r, s.color.g, s.color.b}},
                             {"w", r.w},
                             {"A", r.alphaAfter},
-                            {"C", {r.colorAfter.r, r.colorAfter.g, r.colorAfter.b}}});
+                            {"C", {r.colorAfter.r, r.colorAfter.g, r.colorAfter.b}},
+                            {"I", dvrx::luminance(r.colorAfter)}});
         }
         j["algorithms"].push_back({{"name", p.algorithm}, {"segments", segs}});
     }
     if (probes.size() == 2) {
-        const auto& a = probes[0].rows;
-        const auto& b = probes[1].rows;
-        bool same = a.size() == b.size();
-        double worst = 0;
-        for (size_t k = 0; same && k < a.size(); ++k) {
-            const Segment& sa = a[k].segment;
-            const Segment& sb = b[k].segment;
-            same = sa.cell == sb.cell;
-            double d = std::max({std::abs(sa.tIn - sb.tIn), std::abs(sa.tOut - sb.tOut),
-                                 std::abs(sa.sIn - sb.sIn), std::abs(sa.sOut - sb.sOut),
-                                 std::abs(sa.alpha - sb.alpha)});
-            for (int c = 0; c < 3; ++c)
-                d = std::max(d, std::abs(sa.color[c] - sb.color[c]));
-            worst = std::max(worst, d);
-        }
-        j["identical"] = same && worst <= tolerance;
-        j["same_cells"] = same;
-        j["max_difference"] = worst;
+        const ProbeListComparison c = compareProbeLists(probes[0], probes[1], tolerance);
+        j["identical"] = c.identical;
+        j["same_cells"] = c.sameCells;
+        // A difference of t, s, α, C means something only between segments of the same cell.
+        j["max_difference"] = c.maxDifference ? nlohmann::json(*c.maxDifference) : nullptr;
         j["tolerance"] = tolerance;
+        if (!c.sameCells) {
+            auto cells = [](const std::vector<ProbeListComparison::Unmatched>& rows) {
+                nlohmann::json out = nlohmann::json::array();
+                for (const auto& u : rows)
+                    out.push_back({{"segment", u.segment},
+                                   {"cell", u.cell},
+                                   {"ijk", {u.ijk.x, u.ijk.y, u.ijk.z}},
+                                   {"alpha", u.alpha}});
+                return out;
+            };
+            nlohmann::json d = {{"only_a", cells(c.onlyA)},
+                                {"only_b", cells(c.onlyB)},
+                                {"any_alpha", c.unmatchedHaveAlpha},
+                                {"same_cells_with_alpha", c.sameCellsWithAlpha},
+                                {"max_difference_with_alpha",
+                                 c.maxDifferenceWithAlpha ? nlohmann::json(*c.maxDifferenceWithAlpha)
+                                                          : nullptr}};
+            if (c.firstDifference)
+                d["first"] = {{"segment", *c.firstDifference},
+                              {"cell_a", c.firstCellA},
+                              {"cell_b", c.firstCellB}};
+            j["cell_differences"] = d;
+        }
     }
     return j;
+}
+
+namespace {
+
+/// The largest |Δ| of t_in, t_out, s_in, s_out, α and colour between two segments.
+double segmentDifference(const Segment& sa, const Segment& sb) {
+    double d = std::max({std::abs(sa.tIn - sb.tIn), std::abs(sa.tOut - sb.tOut),
+                         std::abs(sa.sIn - sb.sIn), std::abs(sa.sOut - sb.sOut),
+                         std::abs(sa.alpha - sb.alpha)});
+    for (int c = 0; c < 3; ++c)
+        d = std::max(d, std::abs(sa.color[c] - sb.color[c]));
+    return d;
+}
+
+/// The largest segmentDifference when both lists hold the same cells in the same order.
+std::optional<double> matchedDifference(const std::vector<const ProbeRow*>& a,
+                                        const std::vector<const ProbeRow*>& b) {
+    if (a.size() != b.size())
+        return std::nullopt;
+    double worst = 0;
+    for (size_t k = 0; k < a.size(); ++k) {
+        if (a[k]->segment.cell != b[k]->segment.cell)
+            return std::nullopt;
+        worst = std::max(worst, segmentDifference(a[k]->segment, b[k]->segment));
+    }
+    return worst;
+}
+
+} // namespace
+
+ProbeListComparison compareProbeLists(const PixelProbe& pa, const PixelProbe& pb,
+                                      double tolerance) {
+    ProbeListComparison c;
+    std::vector<const ProbeRow*> a, b, alphaA, alphaB;
+    for (const ProbeRow& r : pa.rows) {
+        a.push_back(&r);
+        if (r.segment.alpha > 0)
+            alphaA.push_back(&r);
+    }
+    for (const ProbeRow& r : pb.rows) {
+        b.push_back(&r);
+        if (r.segment.alpha > 0)
+            alphaB.push_back(&r);
+    }
+    c.maxDifference = matchedDifference(a, b);
+    c.sameCells = c.maxDifference.has_value();
+    c.identical = c.sameCells && *c.maxDifference <= tolerance;
+    if (c.sameCells)
+        return c;
+
+    // Which segments have no counterpart of the same cell in the other list (counted, so a
+    // cell met twice on one side and once on the other leaves one unmatched).
+    auto unmatched = [](const std::vector<const ProbeRow*>& mine,
+                        const std::vector<const ProbeRow*>& other) {
+        std::map<int64_t, int> left;
+        for (const ProbeRow* r : other)
+            ++left[r->segment.cell];
+        std::vector<ProbeListComparison::Unmatched> out;
+        for (size_t k = 0; k < mine.size(); ++k) {
+            int& n = left[mine[k]->segment.cell];
+            if (n > 0)
+                --n;
+            else
+                out.push_back({k, mine[k]->segment.cell, mine[k]->ijk, mine[k]->segment.alpha});
+        }
+        return out;
+    };
+    c.onlyA = unmatched(a, b);
+    c.onlyB = unmatched(b, a);
+    for (const auto* list : {&c.onlyA, &c.onlyB})
+        for (const auto& u : *list)
+            c.unmatchedHaveAlpha = c.unmatchedHaveAlpha || u.alpha > 0;
+    for (size_t k = 0; k < std::max(a.size(), b.size()); ++k) {
+        const int64_t ca = k < a.size() ? a[k]->segment.cell : -1;
+        const int64_t cb = k < b.size() ? b[k]->segment.cell : -1;
+        if (ca != cb) {
+            c.firstDifference = k;
+            c.firstCellA = ca;
+            c.firstCellB = cb;
+            break;
+        }
+    }
+    c.maxDifferenceWithAlpha = matchedDifference(alphaA, alphaB);
+    c.sameCellsWithAlpha = c.maxDifferenceWithAlpha.has_value();
+    return c;
 }
 
 std::vector<float> probeCell(const AlgorithmRegistry& registry, const std::string& algorithm,
@@ -116,6 +214,7 @@ std::vector<float> probeCell(const AlgorithmRegistry& registry, const std::strin
     StreamRequest sr;
     sr.probeCell = cell;
     sr.threshold = options.threshold;
+    sr.stop = options.stop;
     SegmentStreams streams(camera.imageWidth(), camera.imageHeight(), sr,
                            info.basis == Basis::Ray || !options.backToFront);
     RenderOptions opt = options;

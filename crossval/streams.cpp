@@ -115,9 +115,13 @@ void SegmentStreams::reduce(size_t pixel, const Segment& s) {
                                            std::memory_order_relaxed);
     if (s.cell == m_request.probeCell)
         m_probe[pixel] += float(w);
-    st.alpha += w;
-    if (st.alpha >= m_request.threshold)
+    if (m_request.stop == StopKind::Intensity) {
+        st.intensity += (1.0 - st.alpha) * dvrx::luminance(s.color);
+        if (st.intensity >= m_request.threshold)
+            st.reached = true;
+    } else if (st.alpha + w >= m_request.threshold)
         st.reached = true;
+    st.alpha += w;
 }
 
 void SegmentStreams::finish() {

@@ -67,13 +67,14 @@ struct CellWeight {
 
 /// What a stream is reduced to. Everything is off by default.
 struct StreamRequest {
-    bool keepSegments = false;       ///< the full ray basis (probes, agreement, small images)
-    bool contributions = false;      ///< per pixel, (cell, w) of the contributing cells up to
-                                     ///< and including the one where A ≥ threshold
-    bool contributionVolume = false; ///< per cell, w summed over all pixels (whole rays)
-    int64_t probeCell = -1;          ///< ≥ 0: per pixel, w of this one cell (the data probe)
-    double threshold = 0.06;         ///< the stopping condition of SPEC §6
-    int64_t cellCount = 0;           ///< cells of the grid (for the contribution volume)
+    bool keepSegments = false;         ///< the full ray basis (probes, agreement, small images)
+    bool contributions = false;        ///< per pixel, (cell, w) of the contributing cells up to
+                                       ///< and including the one where the condition holds
+    bool contributionVolume = false;   ///< per cell, w summed over all pixels (whole rays)
+    int64_t probeCell = -1;            ///< ≥ 0: per pixel, w of this one cell (the data probe)
+    double threshold = 0.06;           ///< the stopping condition of SPEC §6: its T
+    StopKind stop = StopKind::Opacity; ///< ... and what reaches T: A or the luminance I
+    int64_t cellCount = 0;             ///< cells of the grid (for the contribution volume)
 };
 
 /// Collects one algorithm's stream of SegmentRecords. The visitor may be called from many
@@ -109,7 +110,8 @@ public:
 private:
     struct PixelState {
         double alpha = 0;     ///< accumulated opacity before the next segment
-        bool reached = false; ///< A ≥ threshold after some segment
+        double intensity = 0; ///< luminance of the accumulated colour (intensity condition)
+        bool reached = false; ///< the condition (A or I ≥ threshold) held after some segment
     };
     void reduce(size_t pixel, const Segment& s);
 

@@ -60,7 +60,7 @@ TransferFunction stressLinearSigma(double lo, double hi, double sigmaLo, double 
 }
 
 Scene stressScene(const std::string& name, Grid grid, TransferFunction tf, int w, int h,
-                  double threshold = 0.06) {
+                  double threshold = 0.06, StopKind stop = StopKind::Opacity) {
     Scene s;
     s.name = name;
     s.json = {{"stress_case", name}};
@@ -69,6 +69,7 @@ Scene stressScene(const std::string& name, Grid grid, TransferFunction tf, int w
     s.width = w;
     s.height = h;
     s.render.threshold = threshold;
+    s.render.stop = stop;
     return s;
 }
 
@@ -277,6 +278,161 @@ std::vector<std::array<double, 4>> stressClosedForm(const StressCase& c) {
             out[size_t(y) * w + x] = {in.r * a, in.g * a, in.b * a, a};
         }
     return out;
+}
+
+/// How much each pixel's chord changes when the box grows and shrinks by δ (float64): ≈ 2δ for
+/// a ray that crosses the box, up to the whole chord for one grazing a boundary face.
+std::vector<double> stressChordChange(const StressCase& c, double delta) {
+    const int w = c.camera.imageWidth(), h = c.camera.imageHeight();
+    std::vector<double> out(size_t(w) * size_t(h));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const Ray ray = c.camera.pixelRay(x, y);
+            out[size_t(y) * size_t(w) + size_t(x)] =
+                std::max(0.0, stressChord(c.scene.grid, ray, delta) -
+                                  stressChord(c.scene.grid, ray, -delta));
+        }
+    return out;
+}
+
+/// The stopping condition's metrics in closed form, for a field linear along the ray and σ
+/// linear in the value with constant colour c: along the chord τ(d) = σ_in·d +
+/// (σ_out − σ_in)·d²/(2L), A(d) = 1 − e^{−τ(d)} and I(d) = luminance(c)·A(d). The condition
+/// A ≥ T (I ≥ T) first holds where τ = −ln(1 − T) (−ln(1 − T/luminance(c))), the stable root
+/// of the quadratic; if it never holds pdepth is the chord. `slope` is dA/dd (dI/dd) there: a
+/// value error ε moves pdepth by about ε/slope.
+struct StressStopForm {
+    std::vector<double> pdepth, reached, slope, chord;
+};
+
+StressStopForm stressStopClosedForm(const StressCase& c) {
+    const Grid& g = c.scene.grid;
+    const int w = c.camera.imageWidth(), h = c.camera.imageHeight();
+    const size_t n = size_t(w) * size_t(h);
+    StressStopForm f{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0),
+                     std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
+    const bool intensity = c.scene.render.stop == StopKind::Intensity;
+    const double t = c.scene.render.threshold;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t i = size_t(y) * size_t(w) + size_t(x);
+            const Ray ray = c.camera.pixelRay(x, y);
+            const glm::dvec3 o = ray.origin - g.boundsLower();
+            double t0 = 0, t1 = 0;
+            if (!clipRayToBox(o, ray.dir, g.boundsUpper() - g.boundsLower(), t0, t1) || t1 <= t0)
+                continue;
+            const double len = t1 - t0;
+            const TfSample in = c.scene.tf(c.closedFormField(o + t0 * ray.dir));
+            const TfSample out = c.scene.tf(c.closedFormField(o + t1 * ray.dir));
+            const double lum = intensity ? dvrx::luminance(in.r, in.g, in.b) : 1.0;
+            f.chord[i] = len;
+            f.pdepth[i] = len;
+            if (!(t < lum))
+                continue; // I = lum·A < lum ≤ T: never
+            const double target = -std::log1p(-t / lum);
+            const double a = 0.5 * (out.sigma - in.sigma) / len, b = in.sigma;
+            if (target > len * (b + a * len))
+                continue; // τ(L) below the target: never reached
+            const double d =
+                std::min(len, 2.0 * target / (b + std::sqrt(b * b + 4.0 * a * target)));
+            f.pdepth[i] = d;
+            f.reached[i] = 1.0;
+            f.slope[i] = lum * (b + 2.0 * a * d) * std::exp(-target);
+        }
+    return f;
+}
+
+/// The metrics of `imgs` against the closed form: reached equal, |Δpdepth| ≤ the per-pixel
+/// bound `geometry[i] + valueTolerance/slope` (pixels whose chord is not sure to within the
+/// geometry budget, grazing a boundary face, are skipped: the condition may hold on one side of
+/// rounding only).
+StressRow stressStopAgainst(const std::string& caseName, const std::string& check,
+                            const std::vector<std::pair<std::string, const LayeredImage*>>& imgs,
+                            const StressStopForm& form, const std::vector<double>& chordChange,
+                            double delta, double valueTolerance) {
+    StressRow row;
+    row.caseName = caseName;
+    row.check = check;
+    row.maxAbs = 0;
+    int64_t reachedWrong = 0, over = 0, skipped = 0;
+    std::string worstAlgo;
+    double worstExcess = -std::numeric_limits<double>::infinity();
+    for (const auto& [name, img] : imgs) {
+        const std::vector<float>& pd = img->channel(metricChannel(Metric::PDepth));
+        const std::vector<float>& re = img->channel(metricChannel(Metric::Reached));
+        const int w = img->width();
+        for (size_t i = 0; i < form.pdepth.size(); ++i) {
+            row.nonFinite += std::isfinite(pd[i]) && std::isfinite(re[i]) ? 0 : 1;
+            const double dChord = chordChange[i];
+            if (form.chord[i] > 0.0 && dChord > 0.25 * form.chord[i]) {
+                ++skipped;
+                continue;
+            }
+            const double slack =
+                form.reached[i] > 0 && form.slope[i] > 0.0 ? valueTolerance / form.slope[i] : 0.0;
+            const double b = 4.0 * delta + dChord + slack +
+                             6e-8 * std::max(1.0, form.pdepth[i]); // float32 storage
+            const double err = std::abs(double(pd[i]) - form.pdepth[i]);
+            const bool wrongReach = double(re[i]) != form.reached[i];
+            reachedWrong += wrongReach ? 1 : 0;
+            over += err > b ? 1 : 0;
+            const double excess = wrongReach ? std::numeric_limits<double>::infinity() : err - b;
+            if (excess > worstExcess) {
+                worstExcess = excess;
+                row.worstX = int(i % size_t(w));
+                row.worstY = int(i / size_t(w));
+                row.bound = b;
+                worstAlgo = name;
+            }
+            row.maxAbs = std::max(row.maxAbs, err);
+        }
+    }
+    const bool fail = reachedWrong > 0 || over > 0 || row.nonFinite > 0;
+    row.verdict = fail ? StressVerdict::Fail : StressVerdict::Pass;
+    row.detail = "|dpdepth| (not RGBA); " + std::to_string(reachedWrong) + " reached wrong, " +
+                 std::to_string(over) + " over the bound, " + std::to_string(skipped) +
+                 " grazing skipped; worst: " + worstAlgo;
+    return row;
+}
+
+/// The two members of a pair: ncells and reached equal, |Δpdepth| within the bound of
+/// stressStopAgainst without the value term (both integrate the same model).
+StressRow stressStopPair(const std::string& caseName, const std::string& check,
+                         const LayeredImage& a, const LayeredImage& b,
+                         const std::vector<double>& chordChange, double delta) {
+    StressRow row;
+    row.caseName = caseName;
+    row.check = check;
+    int64_t countWrong = 0, over = 0;
+    const std::vector<float>& pa = a.channel(metricChannel(Metric::PDepth));
+    const std::vector<float>& pb = b.channel(metricChannel(Metric::PDepth));
+    const std::vector<float>& ra = a.channel(metricChannel(Metric::Reached));
+    const std::vector<float>& rb = b.channel(metricChannel(Metric::Reached));
+    const std::vector<float>& na = a.channel(metricChannel(Metric::NCells));
+    const std::vector<float>& nb = b.channel(metricChannel(Metric::NCells));
+    double worstExcess = -std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < pa.size(); ++i) {
+        const double bound = 4.0 * delta + chordChange[i] + 6e-8 * std::max(1.0, double(pa[i]));
+        const double err = std::abs(double(pa[i]) - double(pb[i]));
+        const bool wrong = ra[i] != rb[i] || na[i] != nb[i];
+        countWrong += wrong ? 1 : 0;
+        over += err > bound ? 1 : 0;
+        const double excess = wrong ? std::numeric_limits<double>::infinity() : err - bound;
+        if (excess > worstExcess) {
+            worstExcess = excess;
+            row.worstX = int(i % size_t(a.width()));
+            row.worstY = int(i / size_t(a.width()));
+            row.bound = bound;
+        }
+        row.maxAbs = std::max(row.maxAbs, err);
+    }
+    row.nonFinite = stressNonFinite(a) + stressNonFinite(b);
+    row.verdict =
+        countWrong > 0 || over > 0 || row.nonFinite > 0 ? StressVerdict::Fail : StressVerdict::Pass;
+    row.detail = "|dpdepth| (not RGBA); " + std::to_string(countWrong) +
+                 " pixels with other ncells or reached, " + std::to_string(over) +
+                 " over the bound";
+    return row;
 }
 
 } // namespace
@@ -602,6 +758,43 @@ std::vector<StressCase> stressCases(bool quick) {
         stressLinearCase(c, ramp5);
     }
 
+    // The intensity condition I ≥ T (SPEC §6): T near 0, in the middle, near the final
+    // intensity of every ray, above it, and above anything the colour can reach.
+    {
+        const double lum = dvrx::luminance(kStressColour[0], kStressColour[1], kStressColour[2]);
+        auto ramp = [&](const std::string& tag, double t, bool q) {
+            auto& c = b.add("stop", "intensity-" + tag, "metrics stop at I >= " + tag, q,
+                            stressScene("", rampGrid5(), tfLin(), 16, 16, t, StopKind::Intensity),
+                            stressOrbit(g5, Projection::Orthographic, 30, 20, 16, 16));
+            stressLinearCase(c, ramp5);
+            c.checkStop = true;
+        };
+        ramp("1e-6", 1e-6, true);
+        ramp("0.3", 0.3, true);
+        ramp("above-colour", 1.01 * lum, false); // I = lum·A < lum: never reached
+        // A constant field along -z: every ray has the chord 4 and the final intensity
+        // lum·(1 − e^{−4σ}).
+        const Grid gc = stressGrid(d5, s1, o0, stressConstant(0.25));
+        const double final = lum * -std::expm1(-4.0 * tfLin()(0.25).sigma);
+        for (const auto& [tag, t] :
+             {std::pair<std::string, double>{"final-1e-6", final * (1 - 1e-6)},
+              {"final+1e-6", final * (1 + 1e-6)}}) {
+            auto& c = b.add("stop", "intensity-" + tag,
+                            "I >= T with T a relative 1e-6 below / above every ray's final I", true,
+                            stressScene("", gc, tfLin(), 8, 8, t, StopKind::Intensity),
+                            stressLatticeOrtho(gc, {0, 0, -1}, {0, 1, 0}, 8, 8, 1.0, 0.5, 0.5));
+            stressLinearCase(c, stressConstant(0.25));
+            c.regularExact = true;
+            c.checkStop = true;
+        }
+        // The opacity form through the same checks.
+        auto& o = b.add("stop", "opacity-0.5", "metrics stop at A >= 0.5, closed form", false,
+                        stressScene("", rampGrid5(), tfLin(), 16, 16, 0.5, StopKind::Opacity),
+                        stressOrbit(g5, Projection::Orthographic, 30, 20, 16, 16));
+        stressLinearCase(o, ramp5);
+        o.checkStop = true;
+    }
+
     if (quick)
         std::erase_if(b.cases, [](const StressCase& c) { return !c.quick; });
     return b.cases;
@@ -612,8 +805,10 @@ std::vector<StressRow> runStressCase(const AlgorithmRegistry& registry, const St
     std::vector<StressRow> rows;
     RenderOptions ro;
     ro.threads = options.threads;
+    ro.cancel = options.cancel;
     ro.metrics = MetricSet::all();
     ro.threshold = c.scene.render.threshold;
+    ro.stop = c.scene.render.stop;
     ro.earlyExit = false; // as agreement renders: the whole ray, so the bounds need no ε
     const auto tick = [&] {
         if (options.progress)
@@ -635,6 +830,11 @@ std::vector<StressRow> runStressCase(const AlgorithmRegistry& registry, const St
     const AgreementTolerances tol; // those of `dvrx crossval` (docs/crossval.md)
     const StressBound bound = stressMakeBound(c, tol.rgba, tol.depthRelative * diagonal);
     std::vector<std::pair<std::string, LayeredImage>> unbounded; // checked for NaN/Inf only
+    // The stopping condition: closed form and the geometry budget (float32 members).
+    const double delta = tol.depthRelative * diagonal;
+    const StressStopForm stopForm = c.checkStop ? stressStopClosedForm(c) : StressStopForm{};
+    const std::vector<double> chordChange =
+        c.checkStop ? stressChordChange(c, delta) : std::vector<double>{};
 
     // The three reciprocal pairs, segment by segment.
     for (const auto& [a, b] : reciprocalPairs()) {
@@ -687,6 +887,14 @@ std::vector<StressRow> runStressCase(const AlgorithmRegistry& registry, const St
         const bool exactModel = pair == "face-data"    ? c.faceDataExact
                                 : pair == "face-color" ? c.faceColorExact
                                                        : c.regularExact;
+        if (c.checkStop) {
+            rows.push_back(stressStopPair(c.name, pair + " metrics", r.a.result.image,
+                                          r.b.result.image, chordChange, delta));
+            if (exactModel)
+                rows.push_back(stressStopAgainst(c.name, pair + " pdepth vs closed form",
+                                                 {{a, &r.a.result.image}, {b, &r.b.result.image}},
+                                                 stopForm, chordChange, delta, 1e-7));
+        }
         if (exactModel)
             rows.push_back(stressAgainst(c.name, pair + " vs exact",
                                          {{a, &r.a.result.image}, {b, &r.b.result.image}},
@@ -707,6 +915,14 @@ std::vector<StressRow> runStressCase(const AlgorithmRegistry& registry, const St
     unbounded.emplace_back("proj-gouraud", std::move(others[1].second.image));
 
     // ray-exact itself against the closed form (float64 geometry: δ = 1e-12 of the diagonal).
+    if (c.checkStop && c.regularExact)
+        rows.push_back(stressStopAgainst(c.name, "regular pdepth vs closed form",
+                                         {{"ray-regular", &others[0].second.image}}, stopForm,
+                                         chordChange, delta, 1e-7));
+    if (c.checkStop && c.closedFormField)
+        rows.push_back(stressStopAgainst(
+            c.name, "exact pdepth vs closed form", {{"ray-exact", &exact.image}}, stopForm,
+            stressChordChange(c, 1e-12 * diagonal), 1e-12 * diagonal, 1e-9));
     if (c.closedFormField) {
         const StressBound b64 = stressMakeBound(c, 1e-6, 1e-12 * diagonal);
         rows.push_back(stressAgainst(c.name, "exact vs closed form", {{"ray-exact", &exact.image}},

@@ -47,6 +47,10 @@ struct StressCase {
     /// When set, the analytic field at a point relative to the grid origin, for the closed form
     /// of ray-exact (linear σ along the ray and constant colour: A = 1 − e^{−L(σ_in+σ_out)/2}).
     std::function<double(glm::dvec3 relative)> closedFormField;
+    /// Check the metrics' stopping condition (pdepth, reached, ncells): the reciprocal pairs'
+    /// metrics against each other, and the algorithms that are exact here (those above)
+    /// against the closed form of pdepth and reached (needs closedFormField).
+    bool checkStop = false;
 };
 
 /// The generated cases: the full suite, or the short one of `--quick`.
@@ -71,6 +75,8 @@ struct StressRow {
 struct StressOptions {
     int threads = 0;
     Progress* progress = nullptr; ///< add(1) per finished render (may be null)
+    /// Every render reads it (RenderOptions::cancel; may be null): a cancel throws Cancelled.
+    const CancelToken* cancel = nullptr;
 };
 
 /// Renders one case needs (for progress totals).

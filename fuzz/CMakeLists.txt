@@ -11,7 +11,7 @@ target_compile_options(dvrx_sanitizers INTERFACE -fsanitize=fuzzer-no-link,addre
                        -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 target_link_options(dvrx_sanitizers INTERFACE -fsanitize=address,undefined)
 
-set(DVRX_FUZZ_TARGETS scene tf raw nrrd metaimage nifti vtk)
+set(DVRX_FUZZ_TARGETS scene tf raw nrrd metaimage nifti vtk outside)
 add_library(dvrx_fuzz_support STATIC fuzz_support.cpp)
 target_link_libraries(dvrx_fuzz_support PUBLIC dvrx::io)
 foreach(t ${DVRX_FUZZ_TARGETS})

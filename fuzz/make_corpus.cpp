@@ -6,7 +6,9 @@
 //  - raw/, nrrd/, metaimage/, nifti/, vtk/: for every NAME.json sidecar in DATA_DIR (which may
 //    be missing: then a built-in list), a 4×4×4 volume of its dtype and spacing in each format
 //    and encoding the reader knows, with samples from the start of its raw file when that is
-//    uncompressed (a ramp otherwise).
+//    uncompressed (a ramp otherwise);
+//  - outside/: four tiny outside-renderer images (.npy 1.0 RGBA float32 and 2.0 RGB float64,
+//    PFM RGB little-endian and grey big-endian).
 // Everything stays small (< 1 KiB a file), so a short run starts from many valid inputs.
 
 #include <algorithm>
@@ -336,6 +338,47 @@ void writeScenes(const fs::path& scenesDir, const fs::path& out) {
         R"({"alpha_points": [[0, 1, 1, 1, 0], [0.5, 1, 0, 0, 0.5], [0.5, 0, 1, 0, 1]], "unit_distance": 0.5})");
 }
 
+/// Four bytes of a float32, or eight of a float64, in the byte order asked for.
+template <class T> std::string floatBytes(T v, bool bigEndian) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    const uint16_t one = 1;
+    const bool hostBig = *reinterpret_cast<const unsigned char*>(&one) == 0;
+    if (hostBig != bigEndian)
+        std::reverse(b, b + sizeof(T));
+    return std::string(reinterpret_cast<const char*>(b), sizeof(T));
+}
+
+std::string npyFile(const std::string& dict, const std::string& data, int major) {
+    std::string header = dict;
+    const size_t fixed = major == 1 ? 10 : 12;
+    while ((fixed + header.size() + 1) % 64 != 0)
+        header += ' ';
+    header += '\n';
+    std::string out = std::string("\x93") + "NUMPY" + char(major) + char(0);
+    for (size_t i = 0; i < fixed - 8; ++i)
+        out += char((header.size() >> (8 * i)) & 0xff);
+    return out + header + data;
+}
+
+void writeOutside(const fs::path& out) {
+    std::string rgba, rgb, pfmRgb, pfmGrey;
+    for (int i = 0; i < 2 * 2 * 4; ++i)
+        rgba += floatBytes(float(i % 4 == 3 ? 0.5 : i / 16.0), false);
+    for (int i = 0; i < 1 * 2 * 3; ++i)
+        rgb += floatBytes(double(i) / 6.0, false);
+    for (int i = 0; i < 2 * 2 * 3; ++i)
+        pfmRgb += floatBytes(float(i) * 0.125f, false);
+    for (int i = 0; i < 2; ++i)
+        pfmGrey += floatBytes(float(i) + 0.5f, true);
+    put(out / "outside", "rgba-v1.npy",
+        npyFile("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2, 4), }", rgba, 1));
+    put(out / "outside", "rgb-f8-v2.npy",
+        npyFile("{'descr': '<f8', 'fortran_order': False, 'shape': (1, 2, 3), }", rgb, 2));
+    put(out / "outside", "rgb-little.pfm", "PF\n2 2\n-1.0\n" + pfmRgb);
+    put(out / "outside", "grey-big.pfm", "Pf\n2 1\n1.0\n" + pfmGrey);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -345,6 +388,7 @@ int main(int argc, char** argv) {
     }
     const fs::path out = argv[3];
     writeScenes(argv[1], out);
+    writeOutside(out);
     for (const Seed& s : seedsFrom(argv[2])) {
         writeRaw(out, s);
         writeNrrd(out, s);

@@ -16,7 +16,7 @@ targets=("$@")
 # the same on every machine; SECONDS still bounds it. Unset: run for SECONDS with a random seed.
 fixed=()
 [ -n "${FUZZ_RUNS:-}" ] && fixed=(-seed=1 -runs="$FUZZ_RUNS")
-[ ${#targets[@]} -gt 0 ] || targets=(scene tf raw nrrd metaimage nifti vtk)
+[ ${#targets[@]} -gt 0 ] || targets=(scene tf raw nrrd metaimage nifti vtk outside)
 
 rm -rf "$build/corpus"
 "$build/fuzz/dvrx_fuzz_corpus" scenes ../shared/data "$build/corpus" || exit 1

@@ -1,5 +1,8 @@
 #include "io/core_json.h"
 
+#include <cmath>
+#include <cstdint>
+
 namespace dvrx {
 
 nlohmann::json toJson(const Camera& camera) {
@@ -23,6 +26,19 @@ nlohmann::json toJson(const TransferFunction& tf) {
     for (const auto& p : tf.points())
         pts.push_back({p.v, p.r, p.g, p.b, p.sigma});
     return {{"points", pts}};
+}
+
+nlohmann::json statsJson(const std::map<std::string, double>& stats) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [name, v] : stats) {
+        if (!std::isfinite(v))
+            j[name] = nullptr;
+        else if (v == std::floor(v) && std::abs(v) < 9.007199254740992e15) // below 2^53: exact
+            j[name] = int64_t(v);
+        else
+            j[name] = v;
+    }
+    return j;
 }
 
 } // namespace dvrx

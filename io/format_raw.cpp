@@ -46,7 +46,20 @@ std::optional<Sidecar> readSidecar(const fs::path& dataFile) {
     }
     if (!s.doc.is_object())
         fail({s.file, "", ""}, "the sidecar must be a JSON object");
+    // A scene named like its volume (vol.json beside vol.raw) is not that volume's sidecar.
+    if (s.doc.contains("volume"))
+        return std::nullopt;
     return s;
+}
+
+/// True when NAME.json beside the data file is a scene (it has a "volume" key), not a sidecar.
+bool sidecarIsScene(const fs::path& dataFile) {
+    const fs::path path = sidecarPath(dataFile);
+    std::error_code ec;
+    if (path == dataFile || !fs::is_regular_file(path, ec))
+        return false;
+    const json doc = json::parse(readFilePrefix(path, size_t(16) << 20), nullptr, false);
+    return doc.is_object() && doc.contains("volume");
 }
 
 std::string jsonText(const json& j) {
@@ -98,7 +111,11 @@ DecodedVolume readRawVolume(const VolumeFileRequest& request) {
         fail({file, prefix + (request.dims ? ".dtype" : ".dims"), ""},
              "a raw volume needs dims and dtype: give them (volume.dims, volume.dtype) or put "
              "a sidecar " +
-                 sidecarPath(path).filename().string() + " next to it");
+                 sidecarPath(path).filename().string() + " next to it" +
+                 (sidecarIsScene(path) ? " (the " + sidecarPath(path).filename().string() +
+                                             " there is a scene, not a sidecar: it is not read "
+                                             "for dims and dtype)"
+                                       : ""));
 
     std::array<int64_t, 3> dims{};
     FieldRef dimsRef;

@@ -142,8 +142,9 @@ Layout computeLayout(const LayeredImage& image, const std::vector<float>& values
     p.barX0 = l.panelX + l.pad;
     p.barX1 = p.barX0 + barWidth;
     l.labelX = p.barX1 + 1 + l.tickLength + 3 * s; // a gap so a tick never reads as a minus
-    const int panelWidth = std::max(l.labelX + labelWidth + l.pad - l.panelX,
-                                    2 * l.pad + detail::textWidth(options.title, s));
+    const int panelWidth =
+        std::max({l.labelX + labelWidth + l.pad - l.panelX,
+                  2 * l.pad + detail::textWidth(options.title, s), options.minPanelWidth});
     p.barY0 = l.pad + titleBlock + labelHalf;
     const int bottomMargin = labelHalf + l.pad;
     p.width = image.width() + panelWidth;
@@ -198,6 +199,18 @@ std::string encodeImagePng(const LayeredImage& image, const std::array<double, 3
 MetricPngLayout metricPngLayout(const LayeredImage& image, const std::string& channel,
                                 const MetricPngOptions& options) {
     return computeLayout(image, requireChannel(image, channel), options).pub;
+}
+
+void alignMetricPngWidths(const LayeredImage& image,
+                          std::vector<std::pair<std::string, MetricPngOptions>>& pngs) {
+    int widest = 0;
+    for (auto& [channel, options] : pngs) {
+        MetricPngOptions natural = options;
+        natural.minPanelWidth = 0;
+        widest = std::max(widest, metricPngLayout(image, channel, natural).width - image.width());
+    }
+    for (auto& [channel, options] : pngs)
+        options.minPanelWidth = widest;
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <array>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/layered_image.h"
@@ -32,6 +33,9 @@ struct MetricPngOptions {
     double lo = 0.0, hi = 0.0;
     std::string title;    ///< printed above the colour bar, e.g. "ncells"
     bool colorBar = true; ///< append a vertical colour bar with min/max labels
+    /// The panel right of the image is at least this wide (pixels; its labels and title set the
+    /// natural width). alignMetricPngWidths sets it so that the PNGs of one run share a width.
+    int minPanelWidth = 0;
 };
 
 /// Write one channel through a colour map, with a colour bar and labels, as PNG.
@@ -59,5 +63,11 @@ struct MetricPngLayout {
 /// Throws InputError when the channel is missing.
 MetricPngLayout metricPngLayout(const LayeredImage& image, const std::string& channel,
                                 const MetricPngOptions& options);
+
+/// Several metric PNGs of one image (one run: `render --metric-pngs`, a data probe) made to
+/// share one width: every entry's minPanelWidth becomes the widest natural panel among them.
+/// Entries are {channel, options}. Throws InputError when a channel is missing.
+void alignMetricPngWidths(const LayeredImage& image,
+                          std::vector<std::pair<std::string, MetricPngOptions>>& pngs);
 
 } // namespace dvrx

@@ -46,11 +46,11 @@ void addRunAttributes(LayeredImage& image, const std::string& role, const std::s
                              {"metrics", options.metrics.toString()}};
     a[p + "parameters"] = params.dump();
     a["dvrx:threshold"] = nlohmann::json(options.threshold).dump();
+    a["dvrx:stop"] = stopJson(StopCondition{options.stop, options.threshold}).dump();
     a["dvrx:threads"] = std::to_string(resolveThreads(options.threads));
     a["dvrx:metrics"] = options.metrics.toString();
     a[p + "timeRenderSeconds"] = nlohmann::json(result.seconds).dump();
-    nlohmann::json stats(result.stats);
-    a[p + "stats"] = stats.dump();
+    a[p + "stats"] = statsJson(result.stats).dump(); // counters as integers
 }
 
 void addCommandAttribute(LayeredImage& image, int argc, char** argv) {

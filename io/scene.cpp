@@ -5,10 +5,12 @@
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <sstream>
 
 #include "core/algorithm.h"
 #include "core/error.h"
+#include "io/data_path.h"
 #include "io/generators.h"
 #include "io/json_text.h"
 
@@ -183,8 +185,15 @@ json applyOverrides(json j, const SceneOverrides& o) {
                 (*img)["height"] = *o.height;
         }
     }
-    if (o.threshold)
+    // --threshold T is --stop opacity:T: either replaces the scene's condition, in either form.
+    if (o.threshold) {
+        j.erase("stop");
         j["threshold"] = *o.threshold;
+    }
+    if (o.stop) {
+        j.erase("threshold");
+        j["stop"] = stopJson(*o.stop);
+    }
     if (o.step)
         j["step"] = *o.step;
     if (o.view) {
@@ -219,6 +228,13 @@ void checkOverrides(const SceneOverrides& o) {
                          "image width and height must be >= 1");
     if (o.threshold)
         validateThreshold(*o.threshold, "", "--threshold");
+    if (o.stop) {
+        const std::string text = std::string(stopKindName(o.stop->kind)) + ":" + num(o.stop->value);
+        if (o.threshold)
+            throw InputError("", "--stop", text,
+                             "give either --stop or --threshold (its short form), not both");
+        validateStop(*o.stop, "", "--stop", text);
+    }
     if (o.step && !(*o.step > 0 && std::isfinite(*o.step)))
         throw InputError("", "--step", num(*o.step), "must be a finite number > 0");
     if (o.nanAs && !std::isfinite(*o.nanAs))
@@ -392,6 +408,214 @@ CameraRequest readCamera(const Reader& r, const json& j) {
     return req;
 }
 
+// ---------------------------------------------------------------------------------------------
+// VTK's camera and transfer function (SPEC §11): the same view and TF in VTK's terms, converted
+// to dvrx's explicit camera and alpha_points. `prefix` is "vtk_camera" / "vtk_transfer_function"
+// in a scene and "camera" / "transfer_function" in a `--from-vtk` file.
+
+/// vtkCamera: position, focal_point, view_up; parallel_scale (half the view height) or
+/// view_angle (vertical, degrees). VTK's clipping range is not modelled: rays start at the eye.
+CameraSpec readVtkCamera(const Reader& r, const json& c, const std::string& prefix, int width,
+                         int height) {
+    r.requireObject(c, prefix);
+    r.rejectUnknown(c, prefix,
+                    {"position", "focal_point", "view_up", "parallel_projection", "parallel_scale",
+                     "view_angle"});
+    for (const char* k : {"position", "focal_point"})
+        if (!c.contains(k))
+            r.fail(join(prefix, k), "",
+                   "missing: a VTK camera needs position and focal_point (view_up defaults to "
+                   "[0, 1, 0], as in VTK)");
+    ExplicitView v;
+    v.eye = r.vec3(c["position"], join(prefix, "position"));
+    v.center = r.vec3(c["focal_point"], join(prefix, "focal_point"));
+    if (c.contains("view_up"))
+        v.up = r.vec3(c["view_up"], join(prefix, "view_up"));
+
+    // VTK's defaults: perspective, parallel scale 1, view angle 30. A camera dumped from VTK
+    // carries both parallel_scale and view_angle; the one its projection does not use is ignored.
+    bool parallel = c.contains("parallel_scale") && !c.contains("view_angle");
+    if (c.contains("parallel_projection")) {
+        const json& p = c["parallel_projection"];
+        if (!p.is_boolean())
+            r.fail(join(prefix, "parallel_projection"), shortDump(p), "must be true or false");
+        parallel = p.get<bool>();
+    }
+    double scale = 1.0, angle = 30.0;
+    if (c.contains("parallel_scale")) {
+        scale = r.number(c["parallel_scale"], join(prefix, "parallel_scale"));
+        if (!(scale > 0))
+            r.fail(join(prefix, "parallel_scale"), num(scale),
+                   "must be > 0 (VTK's parallel scale is half the view height in world units)");
+    }
+    if (c.contains("view_angle")) {
+        angle = r.number(c["view_angle"], join(prefix, "view_angle"));
+        if (!(angle > 0 && angle < 180))
+            r.fail(join(prefix, "view_angle"), num(angle),
+                   "must lie in (0, 180) degrees (VTK's vertical view angle)");
+    }
+
+    CameraSpec spec;
+    spec.projection = parallel ? Projection::Orthographic : Projection::Perspective;
+    if (parallel)
+        v.width = 2.0 * scale * double(width) / double(height); // view height 2·scale
+    else
+        v.fovYDeg = angle;
+    spec.view = v;
+
+    // A degenerate camera, named in VTK's terms.
+    try {
+        (void)Camera::fromExplicit(spec.projection, v, width, height);
+    } catch (const InputError& e) {
+        std::string field = e.field();
+        static const std::pair<const char*, const char*> kNames[] = {
+            {"camera.up", "view_up"},
+            {"camera.center", "focal_point"},
+            {"camera.width", "parallel_scale"},
+            {"camera.fov_y", "view_angle"}};
+        for (const auto& [ours, theirs] : kNames)
+            if (field == ours)
+                field = join(prefix, theirs);
+        if (field == "camera")
+            field = prefix;
+        throw InputError(r.file(), field, e.value(), e.reason());
+    }
+    return spec;
+}
+
+/// One VTK piecewise-linear function's nodes: [v, y...] with `width` numbers each, values
+/// strictly increasing (VTK keeps one node per value).
+std::vector<std::vector<double>> readVtkNodes(const Reader& r, const json& t,
+                                              const std::string& prefix, const char* key,
+                                              size_t width, const char* shape) {
+    const std::string field = join(prefix, key);
+    if (!t.contains(key))
+        r.fail(field, "",
+               "missing: a VTK transfer function needs color ([[v, r, g, b], ...], "
+               "vtkColorTransferFunction) and opacity ([[v, alpha], ...], vtkPiecewiseFunction)");
+    const json& a = t[key];
+    if (!a.is_array() || a.empty())
+        r.fail(field, shortDump(a),
+               std::string("must be a non-empty array of ") + shape + " nodes");
+    std::vector<std::vector<double>> nodes;
+    for (size_t i = 0; i < a.size(); ++i) {
+        const std::string f = indexed(field, i);
+        if (!a[i].is_array() || a[i].size() != width)
+            r.fail(f, shortDump(a[i]), std::string("a node is an array ") + shape);
+        std::vector<double> node;
+        for (size_t k = 0; k < width; ++k)
+            node.push_back(r.number(a[i][k], indexed(f, k)));
+        const double v = node[0];
+        if (std::fabs(v) > double(std::numeric_limits<float>::max()))
+            r.fail(indexed(f, 0), num(v),
+                   "node value outside the float32 range of the samples (|v| <= 3.4e38)");
+        if (i > 0 && !(v > nodes.back()[0]))
+            r.fail(indexed(f, 0), num(v),
+                   "node values must increase strictly (previous is " + num(nodes.back()[0]) + ")");
+        nodes.push_back(std::move(node));
+    }
+    return nodes;
+}
+
+/// A VTK piecewise-linear function at v: linear between nodes, constant outside their range.
+double vtkPiecewise(const std::vector<std::vector<double>>& nodes, size_t k, double v) {
+    if (v <= nodes.front()[0])
+        return nodes.front()[k];
+    for (size_t i = 0; i + 1 < nodes.size(); ++i) {
+        const auto& a = nodes[i];
+        const auto& b = nodes[i + 1];
+        if (v < b[0])
+            return a[k] + (v - a[0]) / (b[0] - a[0]) * (b[k] - a[k]);
+    }
+    return nodes.back()[k];
+}
+
+/// vtkColorTransferFunction + vtkPiecewiseFunction + scalar opacity unit distance d: at the
+/// union of both functions' node values, colour and α each interpolated linearly, then
+/// σ = −ln(1 − α)/d per control point (SPEC §2, §11; α = 1 clamped as for alpha_points).
+TransferFunction readVtkTransferFunction(const Reader& r, const json& t,
+                                         const std::string& prefix) {
+    r.requireObject(t, prefix);
+    r.rejectUnknown(t, prefix, {"color", "opacity", "scalar_opacity_unit_distance"});
+    const auto color = readVtkNodes(r, t, prefix, "color", 4, "[v, r, g, b]");
+    const auto opacity = readVtkNodes(r, t, prefix, "opacity", 2, "[v, alpha]");
+    for (size_t i = 0; i < color.size(); ++i)
+        for (size_t k = 1; k < 4; ++k)
+            if (color[i][k] < 0)
+                r.fail(indexed(indexed(join(prefix, "color"), i), k), num(color[i][k]),
+                       "colour must be >= 0");
+    for (size_t i = 0; i < opacity.size(); ++i)
+        if (!(opacity[i][1] >= 0 && opacity[i][1] <= 1))
+            r.fail(indexed(indexed(join(prefix, "opacity"), i), 1), num(opacity[i][1]),
+                   "opacity must lie in [0, 1]");
+    double d = 1.0; // VTK's default
+    const std::string dField = join(prefix, "scalar_opacity_unit_distance");
+    if (t.contains("scalar_opacity_unit_distance")) {
+        d = r.number(t["scalar_opacity_unit_distance"], dField);
+        if (!(d > 0))
+            r.fail(dField, num(d), "must be > 0 (world units)");
+    }
+
+    std::vector<double> values;
+    for (const auto& n : color)
+        values.push_back(n[0]);
+    for (const auto& n : opacity)
+        values.push_back(n[0]);
+    std::sort(values.begin(), values.end());
+    values.erase(std::unique(values.begin(), values.end()), values.end());
+    std::vector<TfPoint> points;
+    for (double v : values)
+        points.push_back({v, vtkPiecewise(color, 1, v), vtkPiecewise(color, 2, v),
+                          vtkPiecewise(color, 3, v), vtkPiecewise(opacity, 1, v)});
+    try {
+        return TransferFunction::fromAlpha(std::move(points), d);
+    } catch (const InputError& e) {
+        throw e.withFieldPrefix(prefix).withFile(r.file()); // checked above; kept for safety
+    }
+}
+
+/// The scene's TF: "transfer_function" or "vtk_transfer_function", not both.
+TfRequest readAnyTransferFunction(const Reader& r, const json& j) {
+    if (!j.contains("vtk_transfer_function"))
+        return readTransferFunction(r, j);
+    if (j.contains("transfer_function"))
+        r.fail("vtk_transfer_function", shortDump(j["vtk_transfer_function"]),
+               "a scene gives either transfer_function or vtk_transfer_function, not both "
+               "(transfer_function is given too)");
+    TfRequest req;
+    req.tf = readVtkTransferFunction(r, j["vtk_transfer_function"], "vtk_transfer_function");
+    return req;
+}
+
+/// The scene's camera: "camera" or "vtk_camera", not both. The image size is known by now.
+CameraRequest readAnyCamera(const Reader& r, const json& j, int width, int height) {
+    if (!j.contains("vtk_camera"))
+        return readCamera(r, j);
+    if (j.contains("camera"))
+        r.fail("vtk_camera", shortDump(j["vtk_camera"]),
+               "a scene gives either camera or vtk_camera, not both (camera is given too)");
+    CameraRequest req;
+    req.spec = readVtkCamera(r, j["vtk_camera"], "vtk_camera", width, height);
+    return req;
+}
+
+/// The command line's camera overrides on a vtk_camera, after applyOverrides (which wrote
+/// them into "camera"): --view switches to the orbit form (vtk_camera is dropped), --projection
+/// alone sets parallel_projection (the "camera" it made is dropped). A scene that had both
+/// camera keys is left for parseScene to refuse.
+json applyVtkOverrides(json j, const json& input, const SceneOverrides& o) {
+    if (!input.contains("vtk_camera") || input.contains("camera") || !(o.view || o.projection))
+        return j;
+    if (o.view) {
+        j.erase("vtk_camera");
+        return j;
+    }
+    j.erase("camera");
+    if (j["vtk_camera"].is_object())
+        j["vtk_camera"]["parallel_projection"] = *o.projection == Projection::Orthographic;
+    return j;
+}
+
 std::optional<SubVolume> readSubVolume(const Reader& r, const json& v) {
     if (!v.contains("subvolume"))
         return std::nullopt;
@@ -466,9 +690,9 @@ Grid readVolume(const Reader& r, const json& j, const std::filesystem::path& sce
     const std::string file = r.text(v["file"], "volume.file");
     if (file.empty())
         r.fail("volume.file", "\"\"", "must name a file");
-    // Relative paths are relative to the scene file's folder (SPEC §9).
-    const std::filesystem::path p(file);
-    req.file = p.is_absolute() || scenePath.empty() ? p : scenePath.parent_path() / p;
+    // A relative path is looked up next to the scene, in DVRX_DATA, then in the project's data
+    // folder (SPEC §9, io/data_path.h).
+    req.file = resolveDataFile(file, scenePath, r.file(), "volume.file");
     req.dims = dims;
     if (v.contains("dtype"))
         req.dtype = r.text(v["dtype"], "volume.dtype");
@@ -519,6 +743,43 @@ void validateThreshold(double t, const std::string& file, const std::string& fie
         throw InputError(file, field, num(t), "threshold must lie in (0, 1]");
 }
 
+void validateStop(const StopCondition& stop, const std::string& file, const std::string& field,
+                  const std::string& text) {
+    const double t = stop.value;
+    if (stop.kind == StopKind::Opacity && !(t > 0.0 && t <= 1.0))
+        throw InputError(file, field, text, "an opacity threshold must lie in (0, 1]");
+    if (stop.kind == StopKind::Intensity && !(t > 0.0 && std::isfinite(t)))
+        throw InputError(file, field, text,
+                         "an intensity threshold must be a finite number > 0 (the luminance "
+                         "0.2126 R + 0.7152 G + 0.0722 B of the accumulated colour)");
+}
+
+StopCondition parseStopText(const std::string& text, const std::string& field) {
+    const size_t colon = text.find(':');
+    const std::optional<StopKind> kind =
+        colon == std::string::npos ? std::nullopt : parseStopKind(text.substr(0, colon));
+    if (!kind)
+        throw InputError("", field, text,
+                         "expected KIND:T with KIND opacity or intensity, e.g. intensity:0.3");
+    const std::string value = text.substr(colon + 1);
+    StopCondition stop;
+    stop.kind = *kind;
+    try {
+        size_t used = 0;
+        stop.value = std::stod(value, &used);
+        if (used != value.size() || value.empty())
+            throw std::invalid_argument(value);
+    } catch (const std::exception&) {
+        throw InputError("", field, text, "the threshold T after KIND: must be a number");
+    }
+    validateStop(stop, "", field, text);
+    return stop;
+}
+
+nlohmann::json stopJson(const StopCondition& stop) {
+    return {{"kind", std::string(stopKindName(stop.kind))}, {"value", stop.value}};
+}
+
 Camera Scene::makeCamera() const {
     if (const auto* orbit = std::get_if<OrbitView>(&camera.view))
         return Camera::fromOrbit(camera.projection, *orbit, grid.boundsLower(), grid.boundsUpper(),
@@ -538,10 +799,11 @@ Scene parseScene(const nlohmann::json& input, const std::filesystem::path& path,
     checkOverrides(overrides);
     if (!input.is_object())
         r.fail("", shortDump(input), "a scene must be a JSON object");
-    const json j = applyOverrides(input, overrides);
+    const json j = applyVtkOverrides(applyOverrides(input, overrides), input, overrides);
     r.rejectUnknown(j, "",
                     {"name", "description", "volume", "transfer_function", "camera", "image",
-                     "threshold", "compare", "step"});
+                     "threshold", "stop", "compare", "step", "vtk_camera",
+                     "vtk_transfer_function"});
 
     Scene s;
     s.path = path;
@@ -554,9 +816,30 @@ Scene parseScene(const nlohmann::json& input, const std::filesystem::path& path,
         s.name = path.empty() ? std::string("scene") : path.stem().string();
     if (j.contains("description"))
         (void)r.text(j["description"], "description");
+    if (j.contains("threshold") && j.contains("stop"))
+        r.fail("stop", shortDump(j["stop"]),
+               "give either \"stop\" or \"threshold\" (its short form), not both");
     if (j.contains("threshold")) {
         s.render.threshold = r.number(j["threshold"], "threshold");
         validateThreshold(s.render.threshold, r.file(), "threshold");
+    }
+    if (j.contains("stop")) {
+        // {"kind": "opacity"|"intensity", "value": T} (SPEC §6); "threshold" is its short form.
+        const json& st = j["stop"];
+        r.requireObject(st, "stop");
+        r.rejectUnknown(st, "stop", {"kind", "value"});
+        for (const char* key : {"kind", "value"})
+            if (!st.contains(key))
+                r.fail(std::string("stop.") + key, shortDump(st),
+                       "missing (\"stop\": {\"kind\": \"opacity\"|\"intensity\", \"value\": T})");
+        const std::string kind = r.text(st["kind"], "stop.kind");
+        const std::optional<StopKind> k = parseStopKind(kind);
+        if (!k)
+            r.fail("stop.kind", shortDump(st["kind"]), "must be \"opacity\" or \"intensity\"");
+        const StopCondition stop{*k, r.number(st["value"], "stop.value")};
+        validateStop(stop, r.file(), "stop.value", num(stop.value));
+        s.render.stop = stop.kind;
+        s.render.threshold = stop.value;
     }
     if (j.contains("step")) {
         const double h = r.number(j["step"], "step");
@@ -611,8 +894,8 @@ Scene parseScene(const nlohmann::json& input, const std::filesystem::path& path,
     }
 
     // TF and camera as written, then the volume, then what needs the volume.
-    const TfRequest tf = readTransferFunction(r, j);
-    CameraRequest cam = readCamera(r, j);
+    const TfRequest tf = readAnyTransferFunction(r, j);
+    CameraRequest cam = readAnyCamera(r, j, s.width, s.height);
     auto read = [&] { return readVolume(r, j, path, overrides.limits); };
     s.grid = reader && j.contains("volume") ? reader(j["volume"], read) : read();
     s.tf = tf.preset ? buildPreset(r, tf, s.grid) : tf.tf;
@@ -630,41 +913,115 @@ Scene parseScene(const nlohmann::json& input, const std::filesystem::path& path,
     return s;
 }
 
-Scene loadScene(const std::filesystem::path& path, const SceneOverrides& overrides) {
+namespace {
+
+/// A JSON file read whole, with the scene file's limits: at most kMaxSceneBytes, one message
+/// per failure naming the file; `what` names the kind of file in them ("scene file").
+json readJsonFile(const std::filesystem::path& path, const std::string& what) {
     const std::string file = path.string();
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
     if (ec || !std::filesystem::exists(status))
-        throw InputError(file, "", "", "scene file not found");
+        throw InputError(file, "", "", what + " not found");
     if (std::filesystem::is_directory(status))
-        throw InputError(file, "", "", "is a directory, not a scene file");
+        throw InputError(file, "", "", "is a directory, not a " + what);
     const auto bytes = std::filesystem::file_size(path, ec);
     if (ec)
-        throw InputError(file, "", "", "cannot read scene file: " + ec.message());
+        throw InputError(file, "", "", "cannot read " + what + ": " + ec.message());
     if (bytes > kMaxSceneBytes)
         throw InputError(file, "", std::to_string(bytes) + " bytes",
-                         "too large for a scene file (volumes belong in their own files)");
+                         "too large for a " + what +
+                             (what == "scene file" ? " (volumes belong in their own files)" : ""));
     std::ifstream in(path, std::ios::binary);
     if (!in.is_open())
-        throw InputError(file, "", "", "cannot open scene file (permissions?)");
+        throw InputError(file, "", "", "cannot open " + what + " (permissions?)");
     std::stringstream text;
     text << in.rdbuf();
     if (in.bad())
-        throw InputError(file, "", "", "cannot read scene file");
+        throw InputError(file, "", "", "cannot read " + what);
 
-    json j;
     try {
-        j = json::parse(text.str());
+        return json::parse(text.str());
     } catch (const json::parse_error& e) {
         // nlohmann's message starts with "[json.exception.parse_error.101] "; keep the rest,
         // which gives the line and column.
-        std::string what = e.what();
-        const auto close = what.find("] ");
-        if (what.rfind("[json.exception.", 0) == 0 && close != std::string::npos)
-            what = what.substr(close + 2);
-        throw InputError(file, "", "", "malformed JSON: " + what);
+        std::string reason = e.what();
+        const auto close = reason.find("] ");
+        if (reason.rfind("[json.exception.", 0) == 0 && close != std::string::npos)
+            reason = reason.substr(close + 2);
+        throw InputError(file, "", "", "malformed JSON: " + reason);
     }
-    return parseScene(j, path, overrides);
+}
+
+} // namespace
+
+json readSceneJson(const std::filesystem::path& path) {
+    return readJsonFile(path, "scene file");
+}
+
+Scene loadScene(const std::filesystem::path& path, const SceneOverrides& overrides) {
+    return parseScene(readSceneJson(path), path, overrides);
+}
+
+json applyVtkConventions(json scene, const std::filesystem::path& vtkJson) {
+    const Reader r(vtkJson.string());
+    const json v = readJsonFile(vtkJson, "VTK conventions file");
+    if (!v.is_object())
+        r.fail("", shortDump(v),
+               "must be a JSON object {\"camera\", \"transfer_function\", \"image\"}");
+    r.rejectUnknown(v, "", {"camera", "transfer_function", "image"});
+
+    // The image size: the file's, else the scene's, else the default (it sets the orthographic
+    // width of the camera check below; parseScene converts again with the final size).
+    std::optional<int> width, height;
+    if (v.contains("image")) {
+        const json& img = v["image"];
+        r.requireObject(img, "image");
+        r.rejectUnknown(img, "image", {"width", "height"});
+        for (const auto& [key, out] : {std::pair{"width", &width}, std::pair{"height", &height}})
+            if (img.contains(key)) {
+                *out = r.integer(img[key], join("image", key));
+                if (**out < 1)
+                    r.fail(join("image", key), std::to_string(**out), "image size must be >= 1");
+            }
+    }
+    auto sceneSize = [&](const char* key, int fallback) {
+        if (!scene.is_object() || !scene.contains("image") || !scene["image"].is_object() ||
+            !scene["image"].contains(key))
+            return fallback;
+        const json& n = scene["image"][key];
+        const bool ok = n.is_number_unsigned() && n.get<uint64_t>() >= 1 &&
+                        n.get<uint64_t>() <= uint64_t(INT_MAX);
+        return ok ? int(n.get<uint64_t>()) : fallback; // a bad size is parseScene's to report
+    };
+    const int w = width.value_or(sceneSize("width", 256));
+    const int h = height.value_or(sceneSize("height", 256));
+
+    // Each part checked here, so that its errors name this file; parseScene reads it again.
+    if (v.contains("camera"))
+        (void)readVtkCamera(r, v["camera"], "camera", w, h);
+    if (v.contains("transfer_function"))
+        (void)readVtkTransferFunction(r, v["transfer_function"], "transfer_function");
+    if (!scene.is_object())
+        return scene; // parseScene names the scene file
+
+    if (v.contains("camera")) {
+        scene.erase("camera");
+        scene["vtk_camera"] = v["camera"];
+    }
+    if (v.contains("transfer_function")) {
+        scene.erase("transfer_function");
+        scene["vtk_transfer_function"] = v["transfer_function"];
+    }
+    if (width || height) {
+        if (!scene.contains("image") || !scene["image"].is_object())
+            scene["image"] = json::object();
+        if (width)
+            scene["image"]["width"] = *width;
+        if (height)
+            scene["image"]["height"] = *height;
+    }
+    return scene;
 }
 
 } // namespace dvrx

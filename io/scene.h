@@ -29,9 +29,10 @@ struct CameraSpec {
 /// Command-line options that override the scene (SPEC §9 last bullet).
 struct SceneOverrides {
     std::optional<int> width, height;
-    std::optional<OrbitView> view; ///< --view AZ,EL[,ROLL]: switches to the orbit form
-    std::optional<double> threshold;
-    std::optional<double> step; ///< --step H (world units, > 0)
+    std::optional<OrbitView> view;     ///< --view AZ,EL[,ROLL]: switches to the orbit form
+    std::optional<double> threshold;   ///< --threshold T: the same as stop = {opacity, T}
+    std::optional<StopCondition> stop; ///< --stop KIND:T (replaces the scene's stop/threshold)
+    std::optional<double> step;        ///< --step H (world units, > 0)
     std::optional<Projection> projection;
     std::optional<double> nanAs;
     ResourceLimits limits;
@@ -75,7 +76,33 @@ using VolumeReader =
 Scene parseScene(const nlohmann::json& json, const std::filesystem::path& path,
                  const SceneOverrides& overrides, const VolumeReader& reader);
 
+/// A scene file's JSON, read with the limits and messages of loadScene (at most 16 MiB; missing,
+/// folder, unreadable or malformed JSON: InputError naming the file). loadScene is
+/// parseScene(readSceneJson(path), path, overrides).
+nlohmann::json readSceneJson(const std::filesystem::path& path);
+
+/// `dvrx judge --from-vtk vtk.json` (SPEC §11): the scene with the view, TF and image size of an
+/// outside VTK run. `vtkJson` holds {"camera": {VTK camera keys}, "transfer_function": {VTK TF
+/// keys}, "image": {"width", "height"}}, each part optional (scenes/README.md, "vtk_camera",
+/// "vtk_transfer_function"); the result has "vtk_camera" / "vtk_transfer_function" in place of
+/// "camera" / "transfer_function", and "image" set. Each part is checked here: errors name
+/// vtk.json and its field ("camera.view_up"); parse the result with parseScene.
+nlohmann::json applyVtkConventions(nlohmann::json scene, const std::filesystem::path& vtkJson);
+
 /// Check a threshold (SPEC §10: must lie in (0, 1]); throws InputError with `field`.
 void validateThreshold(double t, const std::string& file, const std::string& field);
+
+/// Check a stopping condition: opacity T ∈ (0, 1] (validateThreshold), intensity T finite and
+/// > 0 with no upper bound (emitted colours are not bounded by 1, SPEC §2; a T above what a ray
+/// reaches leaves it unreached). Throws InputError with `field` and `text` (the value as given).
+void validateStop(const StopCondition& stop, const std::string& file, const std::string& field,
+                  const std::string& text);
+
+/// "KIND:T" (`--stop`, e.g. "intensity:0.3"; KIND opacity or intensity), checked by
+/// validateStop; throws InputError naming `field` and the text.
+StopCondition parseStopText(const std::string& text, const std::string& field);
+
+/// The scene's JSON form {"kind": ..., "value": T}.
+nlohmann::json stopJson(const StopCondition& stop);
 
 } // namespace dvrx

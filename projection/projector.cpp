@@ -45,13 +45,15 @@ struct PixelRay {
 struct FragmentRecord {
     double tIn = 0, tOut = 0, alpha = 0, vMin = 0, vMax = 0;
     double p0 = 0, p1 = 0; ///< model parameters of the depth query: sIn/sOut or σ_in/σ_out
+    double lum = 0;        ///< luminance of the fragment's colour (the intensity condition)
+    double q0 = 0, q1 = 0; ///< face-color: luminance of the classified colour at entry / exit
     int64_t cell = -1;
     int samples = 0;
     int32_t prev = -1; ///< back-to-front: the fragment behind this one
 };
 
 struct PixelState {
-    explicit PixelState(double threshold) : metrics(threshold) {}
+    PixelState(double threshold, StopKind stop) : metrics(threshold, stop) {}
     Rgba acc;
     MetricAccumulator metrics;
     double tLast = 0;     ///< end of the last fragment (front to back) / start (back to front)
@@ -69,8 +71,9 @@ struct Context {
     ProjectionOptions popt;
     const RenderOptions* opt = nullptr;
     const FragmentVisitor* visitor = nullptr;
-    bool measure = false;  ///< any metric requested
-    bool skipping = false; ///< transparent cells are not projected
+    bool measure = false;   ///< any metric requested
+    bool intensity = false; ///< the metrics stop at an intensity: fragments keep their luminance
+    bool skipping = false;  ///< transparent cells are not projected
     bool earlyExit = false;
     double step = 0; ///< proj-texture sample spacing h
     glm::ivec3 cellDims{0};
@@ -136,7 +139,7 @@ public:
         const int w = tile.x1 - tile.x0, h = tile.y1 - tile.y0;
         m_w = w;
         m_rays.resize(size_t(w) * size_t(h));
-        m_states.assign(size_t(w) * size_t(h), PixelState(ctx.opt->threshold));
+        m_states.assign(size_t(w) * size_t(h), PixelState(ctx.opt->threshold, ctx.opt->stop));
         for (int y = tile.y0; y < tile.y1; ++y)
             for (int x = tile.x0; x < tile.x1; ++x) {
                 PixelRay& pr = ray(x, y);
@@ -380,6 +383,10 @@ private:
                     seg = integrateColorSegment(len, in, out);
                     rec.p0 = in.sigma;
                     rec.p1 = out.sigma;
+                    if (c.intensity) {
+                        rec.q0 = luminance(in.r, in.g, in.b);
+                        rec.q1 = luminance(out.r, out.g, out.b);
+                    }
                     break;
                 }
                 case SegmentModel::RegularColor:
@@ -399,6 +406,8 @@ private:
                 frag.alpha = seg.alpha;
                 frag.color = seg.color;
                 rec.alpha = seg.alpha;
+                if (c.intensity)
+                    rec.lum = luminance(seg.color);
                 accept(x, y, frag, rec);
             }
         }
@@ -494,41 +503,59 @@ private:
         return out;
     }
 
-    /// The depth inside a fragment where its own opacity reaches x (pdepth).
-    double depthAt(const PixelRay& pr, const FragmentRecord& r, double x) const {
+    /// The depth inside a fragment where its own opacity (kind Opacity) or the luminance of its
+    /// own partial colour (Intensity) reaches x (pdepth; core/metrics.h).
+    double depthAt(const PixelRay& pr, const FragmentRecord& r, StopKind kind, double x) const {
         const double len = r.tOut - r.tIn;
+        const bool opacity = kind == StopKind::Opacity;
         switch (m_ctx.popt.model) {
         case SegmentModel::FaceData:
-            return r.tIn + dataSegmentDepthAtOpacity(*m_ctx.tf, len, r.p0, r.p1, x);
+            return r.tIn + (opacity ? dataSegmentDepthAtOpacity(*m_ctx.tf, len, r.p0, r.p1, x)
+                                    : dataSegmentDepthAtLuminance(*m_ctx.tf, len, r.p0, r.p1, x));
         case SegmentModel::FaceColor:
-            return r.tIn + linearSigmaDepthAtOpacity(len, r.p0, r.p1, x);
+            return r.tIn + (opacity ? linearSigmaDepthAtOpacity(len, r.p0, r.p1, x)
+                                    : linearPieceDepthAtLuminance(len, r.q0, r.p0, r.q1, r.p1, x));
         case SegmentModel::Gouraud:
-            return constantSigmaDepth(r.tIn, r.tOut, r.alpha, x);
+            return opacity ? constantSigmaDepth(r.tIn, r.tOut, r.alpha, x)
+                           : constantSigmaDepthAtLuminance(r.tIn, r.tOut, r.alpha, r.lum, x);
         case SegmentModel::Exact:
         case SegmentModel::Regular:
             break; // not the projector's (checked in renderProjection)
         case SegmentModel::RegularColor: {
-            // Through the fragment's samples: each part has constant σ.
+            // Through the fragment's samples: each part has constant σ and colour, composited
+            // front to back inside the fragment (a: opacity, l: luminance so far).
             const glm::ivec3 cell = m_ctx.grid->cellCoords(r.cell);
             const std::array<TfSample, 8> classified =
                 classifyCorners(*m_ctx.tf, m_ctx.grid->corners<double>(cell));
-            double a = 0.0, result = r.tOut;
+            double a = 0.0, l = 0.0, result = r.tOut;
             bool found = false;
             pr.samples.forEachOwned(
                 r.tIn, r.tOut, r.tOut == pr.tExit, [&](double t, double partStart, double partEnd) {
                     if (found)
                         return;
-                    const glm::dvec3 l =
+                    const glm::dvec3 lc =
                         glm::clamp((pr.o + t * pr.d) / m_ctx.spacing - glm::dvec3(cell),
                                    glm::dvec3(0.0), glm::dvec3(1.0));
                     const SegmentColor s =
-                        sampleSegment(partEnd - partStart, trilinearSample(classified, l));
+                        sampleSegment(partEnd - partStart, trilinearSample(classified, lc));
                     const double aAfter = a + (1.0 - a) * s.alpha;
-                    if (aAfter >= x && s.alpha > 0.0) {
-                        const double need = 1.0 - (1.0 - x) / (1.0 - a);
-                        result = constantSigmaDepth(partStart, partStart + (partEnd - partStart),
-                                                    s.alpha, need);
-                        found = true;
+                    if (opacity) {
+                        if (aAfter >= x && s.alpha > 0.0) {
+                            const double need = 1.0 - (1.0 - x) / (1.0 - a);
+                            result = constantSigmaDepth(
+                                partStart, partStart + (partEnd - partStart), s.alpha, need);
+                            found = true;
+                        }
+                    } else {
+                        const double lum = luminance(s.color);
+                        const double lAfter = l + (1.0 - a) * lum;
+                        if (lAfter >= x && lum > 0.0) {
+                            result = constantSigmaDepthAtLuminance(
+                                partStart, partStart + (partEnd - partStart), s.alpha, lum,
+                                (x - l) / (1.0 - a));
+                            found = true;
+                        }
+                        l = lAfter;
                     }
                     a = aAfter;
                 });
@@ -573,11 +600,13 @@ private:
         s.tIn = r.tIn;
         s.tOut = r.tOut;
         s.alpha = r.alpha;
+        s.luminance = r.lum;
         s.vMin = r.vMin;
         s.vMax = r.vMax;
         s.samples =
             m_ctx.popt.model == SegmentModel::RegularColor ? r.samples : (st.fedCells == 0 ? 2 : 1);
-        st.metrics.addSegment(s, aBefore, [&](double x) { return depthAt(pr, r, x); });
+        st.metrics.addSegment(s, aBefore,
+                              [&](StopKind kind, double x) { return depthAt(pr, r, kind, x); });
         ++st.fedCells;
     }
 
@@ -690,6 +719,7 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
     ctx.opt = &opt;
     ctx.visitor = &visitor;
     ctx.measure = !opt.metrics.empty();
+    ctx.intensity = ctx.measure && opt.stop == StopKind::Intensity;
     // vmin/vmax need every data value met: transparent cells are projected then.
     ctx.skipping = opt.emptySpaceSkipping && !opt.metrics.contains(Metric::VMin) &&
                    !opt.metrics.contains(Metric::VMax);

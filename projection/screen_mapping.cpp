@@ -15,16 +15,19 @@ ScreenMapping::ScreenMapping(const Camera& camera, glm::dvec3 gridOrigin)
     // The same expressions as core/camera.cpp, so both mappings round alike.
     m_tanHalf = std::tan(camera.fovYDeg() * std::numbers::pi / 360.0);
     m_aspect = double(m_w) / double(m_h);
+    m_offset = camera.pixelOffset();
 }
 
 glm::dvec2 ScreenMapping::toScreen(glm::dvec3 rel) const {
     const glm::dvec3 q = rel - m_eye;
     const double pr = glm::dot(q, m_r), pu = glm::dot(q, m_u);
     if (!m_persp)
-        return {(pr / m_viewW + 0.5) * m_w, (0.5 - pu / m_viewH) * m_h};
+        return glm::dvec2((pr / m_viewW + 0.5) * m_w, (0.5 - pu / m_viewH) * m_h) - m_offset;
     const double z = glm::dot(q, m_f);
     const double a = pr / z, b = pu / z;
-    return {(a / (m_tanHalf * m_aspect) + 1.0) * 0.5 * m_w, (1.0 - b / m_tanHalf) * 0.5 * m_h};
+    return glm::dvec2((a / (m_tanHalf * m_aspect) + 1.0) * 0.5 * m_w,
+                      (1.0 - b / m_tanHalf) * 0.5 * m_h) -
+           m_offset;
 }
 
 Ray ScreenMapping::rayRel(double sx, double sy) const {
@@ -35,7 +38,7 @@ Ray ScreenMapping::rayRel(double sx, double sy) const {
 
 void ScreenMapping::spanRays(int x0, int y, glm::dvec3& o0, glm::dvec3& dOrigin, glm::dvec3& d0,
                              glm::dvec3& dDir) const {
-    const double sx = x0 + 0.5, sy = y + 0.5;
+    const double sx = x0 + 0.5 + m_offset.x, sy = y + 0.5 + m_offset.y;
     if (!m_persp) {
         const double px = (sx / m_w - 0.5) * m_viewW;
         const double py = (0.5 - sy / m_h) * m_viewH;

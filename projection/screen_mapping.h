@@ -49,6 +49,7 @@ private:
     glm::dvec3 m_eye, m_f, m_r, m_u;
     double m_viewW = 1, m_viewH = 1; ///< orthographic w, h
     double m_tanHalf = 0, m_aspect = 1;
+    glm::dvec2 m_offset{0.0}; ///< Camera::pixelOffset()
 };
 
 } // namespace dvrx::projection

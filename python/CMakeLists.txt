@@ -37,7 +37,7 @@ set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 
 set(DVRX_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/dvrx)
 pybind11_add_module(dvrx_python MODULE module.cpp py_common.cpp py_scene.cpp py_render.cpp
-                    py_compare.cpp)
+                    py_compare.cpp py_image_metrics.cpp py_judge.cpp)
 set_target_properties(dvrx_python PROPERTIES OUTPUT_NAME _dvrx
                       LIBRARY_OUTPUT_DIRECTORY ${DVRX_PYTHON_PACKAGE_DIR}
                       # pybind11 headers are heavy: one object per file, not a unity build

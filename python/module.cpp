@@ -55,4 +55,6 @@ PYBIND11_MODULE(_dvrx, m) {
     bindScene(m);
     bindRender(m);
     bindCompare(m);
+    bindImageMetrics(m);
+    bindJudge(m);
 }

@@ -131,5 +131,7 @@ private:
 void bindScene(py::module_& m);
 void bindRender(py::module_& m);
 void bindCompare(py::module_& m);
+void bindImageMetrics(py::module_& m);
+void bindJudge(py::module_& m);
 
 } // namespace dvrx::python

@@ -404,9 +404,20 @@ compare: the default pair (a, b).)doc")
             "load",
             [](const std::string& path, const py::object& size, const py::object& view,
                const py::object& threshold, const py::object& step, const py::object& projection,
-               const py::object& nanAs, const py::object& maxVoxels, const py::object& maxPixels) {
-                const SceneOverrides ov = makeOverrides(size, view, threshold, step, projection,
-                                                        nanAs, maxVoxels, maxPixels);
+               const py::object& nanAs, const py::object& maxVoxels, const py::object& maxPixels,
+               const py::object& stop) {
+                SceneOverrides ov = makeOverrides(size, view, threshold, step, projection, nanAs,
+                                                  maxVoxels, maxPixels);
+                if (!stop.is_none()) {
+                    const std::string text = py::str(stop).cast<std::string>();
+                    if (!py::isinstance<py::str>(stop))
+                        throw InputError("", "stop", text, "expected a string KIND:T");
+                    if (ov.threshold)
+                        throw InputError(
+                            "", "stop", text,
+                            "give either stop or threshold (its short form), not both");
+                    ov.stop = parseStopText(text, "stop");
+                }
                 auto out = std::make_shared<PyScene>();
                 const auto t0 = std::chrono::steady_clock::now();
                 {
@@ -421,10 +432,11 @@ compare: the default pair (a, b).)doc")
             py::arg("view") = py::none(), py::arg("threshold") = py::none(),
             py::arg("step") = py::none(), py::arg("projection") = py::none(),
             py::arg("nan_as") = py::none(), py::arg("max_voxels") = py::none(),
-            py::arg("max_pixels") = py::none(), R"doc(
+            py::arg("max_pixels") = py::none(), py::arg("stop") = py::none(), R"doc(
 Load a scene file, as `dvrx render SCENE` does. The keywords are the command line's overrides:
 size=(W, H) (--size), view=(az, el[, roll]) (--view), threshold (--threshold), step (--step),
-projection ("orthographic"/"perspective"), nan_as, max_voxels, max_pixels.
+projection ("orthographic"/"perspective"), nan_as, max_voxels, max_pixels, stop="KIND:T"
+(--stop: "opacity:T" or "intensity:T").
 Raises dvrx.InputError naming the file, field and value.)doc")
         .def_static(
             "from_dict",

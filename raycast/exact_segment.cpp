@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/metrics.h"
+#include "core/segment_models.h"
 #include "raycast/exact_quadrature.h"
 
 namespace dvrx::raycast {
@@ -58,6 +60,7 @@ ExactSegmentResult ExactSegmentIntegrator::integrate(const Cubic& f, double len,
     ExactSegmentResult res;
     auto& splits = scratch.splits;
     scratch.pieces.clear();
+    scratch.lums.clear();
     splits.clear();
 
     // Monotone intervals: the ends and the extrema of f inside. Their values bound f exactly.
@@ -131,10 +134,13 @@ ExactSegmentResult ExactSegmentIntegrator::integrate(const Cubic& f, double len,
                        tfl.sigmaSlope * g.c[2], tfl.sigmaSlope * g.c[3]};
         piece.tau = std::max(0.0, quarticIntegral(piece.sigma, l));
         const double tBefore = std::exp(-tauAcc);
+        const bool keepLuminance = scratch.luminance;
+        const double lumBefore = keepLuminance ? luminance(res.color) : 0.0;
         // Constant part of the colour: ∫ c0·σ·e^{−τ} = c0·(1 − e^{−τ}) exactly.
         res.color += tBefore * -std::expm1(-piece.tau) * tfl.color0;
         // Colour-varying part by quadrature, scaled by the largest slope so that each channel's
         // error stays within the tolerance; tBefore relaxes it where the piece is hidden.
+        double varying = 0.0; // ∫ g·σ·e^{−τ} over the piece
         const double kMax = std::max(
             {std::abs(tfl.colorSlope.x), std::abs(tfl.colorSlope.y), std::abs(tfl.colorSlope.z)});
         if (kMax > 0.0 && tBefore > 0.0) {
@@ -146,7 +152,12 @@ ExactSegmentResult ExactSegmentIntegrator::integrate(const Cubic& f, double len,
             const double tol = colorTolerance * (l / len) / tBefore;
             const double h = gaussKronrod15(integrand, 0.0, l, tol, res.quadratureEvals);
             res.color += tBefore * h * (tfl.colorSlope / kMax);
+            if (keepLuminance)
+                varying = h / kMax;
         }
+        if (keepLuminance)
+            scratch.lums.push_back({g, luminance(tfl.color0), luminance(tfl.colorSlope), lumBefore,
+                                    luminance(res.color) - lumBefore, varying});
         scratch.pieces.push_back(piece);
         tauAcc += piece.tau;
     }
@@ -178,6 +189,49 @@ double ExactSegmentIntegrator::depthAtOpacity(const std::vector<ExactPiece>& pie
         return p.s0 + r;
     }
     // Rounding put x past the last piece's opacity: opacity stops growing where σ ends.
+    return pieces.back().s0 + pieces.back().len;
+}
+
+double ExactSegmentIntegrator::depthAtLuminance(const std::vector<ExactPiece>& pieces,
+                                                const std::vector<ExactPieceLuminance>& lums,
+                                                double x) {
+    if (pieces.empty() || lums.size() != pieces.size() || !(x > 0.0))
+        return pieces.empty() ? 0.0 : pieces.front().s0;
+    for (size_t i = 0; i < pieces.size(); ++i) {
+        const ExactPiece& p = pieces[i];
+        const ExactPieceLuminance& q = lums[i];
+        const double rem = x - q.lumBefore;
+        if (rem <= 0.0)
+            return p.s0;
+        if (!(q.lum >= rem))
+            continue;
+        const double tBefore = std::exp(-p.tauBefore);
+        // The piece's partial luminance from its start: constant part in closed form, the
+        // colour-varying part ∫₀ʳ g·σ·e^{−τ} by Gauss–Kronrod to 1e-13 of the whole piece's.
+        const double tol = 1e-13 * std::abs(q.lumVarying) + 1e-300;
+        auto partial = [&](double r, double& slope) {
+            const double tau = quarticIntegral(p.sigma, r);
+            const double sigma = std::max(0.0, cubicValue(p.sigma, r));
+            slope =
+                std::max(0.0, tBefore * (q.lum0 + q.lumSlope * q.g(r)) * sigma * std::exp(-tau));
+            double varying = 0.0;
+            if (q.lumSlope != 0.0 && r > 0.0) {
+                int64_t evals = 0;
+                varying = gaussKronrod15(
+                    [&](double u) {
+                        return q.g(u) * std::max(0.0, cubicValue(p.sigma, u)) *
+                               std::exp(-quarticIntegral(p.sigma, u));
+                    },
+                    0.0, r, tol, evals);
+            }
+            return tBefore * (q.lum0 * -std::expm1(-tau) + q.lumSlope * varying);
+        };
+        double slope = 0.0;
+        if (!(rem < partial(p.len, slope)))
+            return p.s0 + p.len;
+        return p.s0 + std::clamp(solveNonDecreasing(partial, 0.0, p.len, rem), 0.0, p.len);
+    }
+    // Rounding put x past the last piece's luminance.
     return pieces.back().s0 + pieces.back().len;
 }
 

@@ -21,7 +21,7 @@
 
 namespace dvrx::raycast {
 
-/// One piece of a segment, kept for the exact depth search.
+/// One piece of a segment, kept for the exact depth searches.
 struct ExactPiece {
     double s0 = 0, len = 0;        ///< start (from the segment entry) and length, world units
     double tauBefore = 0;          ///< optical depth of the segment before this piece
@@ -29,10 +29,24 @@ struct ExactPiece {
     std::array<double, 4> sigma{}; ///< σ(r) = Σ sigma[i]·r^i, r = s − s0 ∈ [0, len]
 };
 
+/// The luminance terms of a piece, for the intensity condition (kept only when asked:
+/// ExactScratch::luminance): the colour's luminance along the piece is lum0 + lumSlope·g(r).
+struct ExactPieceLuminance {
+    Cubic g;              ///< the data value along the piece minus the TF piece's v0
+    double lum0 = 0;      ///< luminance of the TF piece's colour at v0
+    double lumSlope = 0;  ///< luminance of its colour slope (per unit value)
+    double lumBefore = 0; ///< luminance of the segment's colour before this piece
+    double lum = 0;       ///< luminance of this piece's contribution (attenuated)
+    double lumVarying = 0; ///< ∫₀ᴸ g·σ·e^{−τ} of this piece (its colour-varying integral)
+};
+
 /// Reused per-thread buffers (no allocation per ray once warmed up).
 struct ExactScratch {
     std::vector<double> splits;
     std::vector<ExactPiece> pieces; ///< pieces of the last integrated segment with σ ≠ 0
+    /// Keep the pieces' luminance terms for depthAtLuminance (the intensity condition).
+    bool luminance = false;
+    std::vector<ExactPieceLuminance> lums; ///< lums[i] belongs to pieces[i] (luminance only)
 };
 
 /// The integral of one segment.
@@ -59,6 +73,13 @@ public:
     /// The s (from the segment entry) at which the segment's own opacity reaches x ∈ (0, α]:
     /// solves τ(s) = −ln(1 − x) on the monotone piecewise quartic of the last integrate().
     static double depthAtOpacity(const std::vector<ExactPiece>& pieces, double x);
+
+    /// The s at which the luminance of the segment's own partial colour (from its entry)
+    /// reaches x ∈ (0, luminance(C)]: Newton (safeguarded) on the partial colour of the piece
+    /// where it is reached, e^{−τ_before}·(lum0·(1 − e^{−τ(r)}) + lumSlope·∫₀ʳ g·σ·e^{−τ}), the
+    /// integral by the same Gauss–Kronrod rule as the segment's colour.
+    static double depthAtLuminance(const std::vector<ExactPiece>& pieces,
+                                   const std::vector<ExactPieceLuminance>& lums, double x);
 
 private:
     const TransferFunction& m_tf;

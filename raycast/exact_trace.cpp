@@ -14,8 +14,10 @@ ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& int
     if (!walk.hit())
         return out;
     out.hit = true;
-    MetricAccumulator acc(opt.threshold);
+    MetricAccumulator acc(opt.threshold, opt.stop);
     acc.beginRay(walk.tEntry());
+    const bool intensity = opt.stop == StopKind::Intensity && !opt.metrics.empty();
+    scratch.luminance = intensity;
     const double chord = walk.tExit() - walk.tEntry();
     const glm::dvec3 invSpacing = 1.0 / grid.spacing();
 
@@ -40,12 +42,17 @@ ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& int
         in.tIn = step.tIn;
         in.tOut = step.tOut;
         in.alpha = seg.alpha;
+        if (intensity)
+            in.luminance = luminance(seg.color);
         in.vMin = seg.vMin;
         in.vMax = seg.vMax;
         in.samples = (firstSegment ? 2 : 1) + seg.interiorSplits;
         firstSegment = false;
-        acc.addSegment(in, aBefore, [&](double x) {
-            return step.tIn + ExactSegmentIntegrator::depthAtOpacity(scratch.pieces, x);
+        acc.addSegment(in, aBefore, [&](StopKind kind, double x) {
+            return step.tIn + (kind == StopKind::Opacity
+                                   ? ExactSegmentIntegrator::depthAtOpacity(scratch.pieces, x)
+                                   : ExactSegmentIntegrator::depthAtLuminance(scratch.pieces,
+                                                                              scratch.lums, x));
         });
         compositeFrontToBack(out.rgba, seg.alpha, seg.color);
         if (segmentsOut)

@@ -33,6 +33,7 @@ RayCaster::RayCaster(const Volume& volume, const Camera& camera, const RenderOpt
     m_step = opt.step > 0.0 ? opt.step : defaultRegularStep(volume.grid);
     m_measure = !opt.metrics.empty();
     m_needValues = opt.metrics.contains(Metric::VMin) || opt.metrics.contains(Metric::VMax);
+    m_intensity = m_measure && opt.stop == StopKind::Intensity;
     DVRX_CHECK(rayCasterModel(model));
     // The face mesh, the brick ranges and the brick BVH each take a pass over the volume: a
     // cancelled render stops before and between them.
@@ -262,7 +263,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     out.hit = true;
     const Grid& grid = m_volume.grid;
     const TransferFunction& tf = m_volume.tf;
-    MetricAccumulator acc(m_opt.threshold);
+    MetricAccumulator acc(m_opt.threshold, m_opt.stop);
     acc.beginRay(walk.tEntry());
     const bool regular = m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor;
     RegularSamples planes;
@@ -328,7 +329,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
         SegmentMetricInput in;
         in.tIn = step.tIn;
         in.tOut = step.tOut;
-        double sIn = 0, sOut = 0, sigmaIn = 0, sigmaOut = 0;
+        double sIn = 0, sOut = 0, sigmaIn = 0, sigmaOut = 0, lumIn = 0, lumOut = 0;
         switch (m_model) {
         case SegmentModel::FaceData: {
             sIn = havePrev ? prevValue
@@ -351,6 +352,10 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             prevSample = b;
             sigmaIn = a.sigma;
             sigmaOut = b.sigma;
+            if (kMeasured && m_intensity) {
+                lumIn = luminance(a.r, a.g, a.b);
+                lumOut = luminance(b.r, b.g, b.b);
+            }
             in.samples = firstStep ? 2 : 1;
             in.vMin = std::min(sIn, sOut);
             in.vMax = std::max(sIn, sOut);
@@ -385,7 +390,8 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
                 compositeFrontToBack(cell, sc.alpha, sc.color);
                 seg.tau += sc.tau;
                 if (feedMetrics)
-                    scratch.pieces.push_back({lo, hi, sc.alpha});
+                    scratch.pieces.push_back(
+                        {lo, hi, sc.alpha, m_intensity ? luminance(sc.color) : 0.0});
                 in.vMin = std::min(in.vMin, v);
                 in.vMax = std::max(in.vMax, v);
                 ++samples;
@@ -407,20 +413,39 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
 
         if (kMeasured && feedMetrics) {
             in.alpha = seg.alpha;
-            acc.addSegment(in, aBefore, [&](double x) {
+            if (m_intensity)
+                in.luminance = luminance(seg.color);
+            acc.addSegment(in, aBefore, [&](StopKind kind, double x) {
+                const bool opacity = kind == StopKind::Opacity;
                 if (m_model == SegmentModel::FaceData)
-                    return step.tIn + dataSegmentDepthAtOpacity(tf, len, sIn, sOut, x);
+                    return step.tIn + (opacity
+                                           ? dataSegmentDepthAtOpacity(tf, len, sIn, sOut, x)
+                                           : dataSegmentDepthAtLuminance(tf, len, sIn, sOut, x));
                 if (m_model == SegmentModel::FaceColor)
-                    return step.tIn + linearSigmaDepthAtOpacity(len, sigmaIn, sigmaOut, x);
-                // Regular samples: constant σ over each sample's part of the ray.
-                double a = 0.0;
+                    return step.tIn + (opacity
+                                           ? linearSigmaDepthAtOpacity(len, sigmaIn, sigmaOut, x)
+                                           : linearPieceDepthAtLuminance(len, lumIn, sigmaIn,
+                                                                         lumOut, sigmaOut, x));
+                // Regular samples: constant σ and colour over each sample's part of the ray,
+                // composited front to back inside the cell (a: opacity, l: luminance so far).
+                double a = 0.0, l = 0.0;
                 for (const RegularPiece& piece : scratch.pieces) {
-                    const double after = a + (1.0 - a) * piece.alpha;
-                    if (after >= x) {
-                        const double y = 1.0 - (1.0 - x) / (1.0 - a);
-                        return constantSigmaDepth(piece.tLo, piece.tHi, piece.alpha, y);
+                    if (opacity) {
+                        const double after = a + (1.0 - a) * piece.alpha;
+                        if (after >= x) {
+                            const double y = 1.0 - (1.0 - x) / (1.0 - a);
+                            return constantSigmaDepth(piece.tLo, piece.tHi, piece.alpha, y);
+                        }
+                        a = after;
+                    } else {
+                        const double after = l + (1.0 - a) * piece.luminance;
+                        if (after >= x && piece.luminance > 0.0)
+                            return constantSigmaDepthAtLuminance(piece.tLo, piece.tHi, piece.alpha,
+                                                                 piece.luminance,
+                                                                 (x - l) / (1.0 - a));
+                        l = after;
+                        a += (1.0 - a) * piece.alpha;
                     }
-                    a = after;
                 }
                 return step.tOut;
             });

@@ -35,6 +35,7 @@ std::string_view algorithmName(SegmentModel model);
 /// One sample of the regular models, kept for the pdepth query of its cell.
 struct RegularPiece {
     double tLo = 0, tHi = 0, alpha = 0;
+    double luminance = 0; ///< of the sample's premultiplied colour (the intensity condition)
 };
 
 /// Per-thread buffers (reused by every ray of a tile; no allocation per ray once warm).
@@ -117,6 +118,7 @@ private:
     double m_step = 0;
     bool m_measure = false;    ///< some metric requested
     bool m_needValues = false; ///< vmin / vmax requested: no skipping before the condition
+    bool m_intensity = false;  ///< metrics stop at an intensity: segments need their luminance
     std::unique_ptr<BrickMap> m_bricks;
     std::unique_ptr<FaceMesh> m_faces;
     double m_bvhMs = 0, m_faceMs = 0;

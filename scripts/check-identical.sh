@@ -94,8 +94,8 @@ START=$SECONDS
 # --- the comparator ---------------------------------------------------------------------------
 CMP="$OUTDIR/exr_identical"
 # shellcheck disable=SC2046  # pkg-config prints several words on purpose
-g++ -O2 -std=c++20 "$SCRIPT_DIR/exr_identical.cpp" -o "$CMP" \
-    $(pkg-config --cflags --libs OpenEXR)
+g++ -O2 -std=c++20 -I"$REPO" "$SCRIPT_DIR/exr_identical.cpp" "$REPO/io/exr_names.cpp" \
+    -o "$CMP" $(pkg-config --cflags --libs OpenEXR)
 "$CMP" --self-test >/dev/null || {
     echo "check-identical: exr_identical --self-test failed" >&2
     "$CMP" --self-test >&2 || true

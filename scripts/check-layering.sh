@@ -27,7 +27,7 @@ apps        core io raycast projection renderers crossval report bench serve app
 serve       core io renderers crossval report serve
 python      core io renderers crossval report python
 fuzz        core io fuzz
-scripts     scripts
+scripts     io scripts
 '
 # tests/<part>_<feature>_test.cpp may include what <part> may, plus TESTS_PLUS; tests of the
 # parts in TESTS_WITH_RENDERERS may also include renderers/ (the real algorithms are their input).

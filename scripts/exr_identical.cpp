@@ -2,8 +2,8 @@
 //
 // Standalone tool for scripts/check-identical.sh (not part of the CMake build):
 //
-//   g++ -O2 -std=c++20 scripts/exr_identical.cpp -o exr_identical $(pkg-config --cflags
-//       --libs OpenEXR)                   # (one line)
+//   g++ -O2 -std=c++20 -I. scripts/exr_identical.cpp io/exr_names.cpp -o exr_identical
+//       $(pkg-config --cflags --libs OpenEXR)   # one line, from the repository root
 //   exr_identical BEFORE.exr AFTER.exr    # compare
 //   exr_identical --self-test             # check the renaming rules
 //
@@ -44,53 +44,18 @@
 #include <string_view>
 #include <vector>
 
+#include "io/exr_names.h"
+
 namespace {
 
-// ---------------------------------------------------------------------------------------------
-// Legacy -> current channel names (SPEC §7; dvrx wrote the legacy form until 2026-12).
-//
-//   Comparison file (the file has at least one channel whose name starts with "a."):
-//     <m>.a    -> a.<m>          e.g. ncells.a -> a.ncells, err.a -> a.err
-//     <m>.b    -> b.<m>          e.g. vdist.b  -> b.vdist,  err.b -> b.err
-//     <m>.diff -> diff.<m>       e.g. pdepth.diff -> diff.pdepth
-//     for any prefix <m> (everything before the last '.') that is not itself one of the
-//     layer names a, b, diff, sim, agree. So names already in the current form (a.ncells,
-//     diff.A, b.err, agree.tie, ...) are left alone, and the mapping is idempotent.
-//   Single render (no channel starts with "a."):
-//     a bare metric name <m> (ncells vdist pdepth nsamples reached vmax vmin first)
-//       -> metrics.<m>
-//   Everything else is unchanged: R G B A, a.R, diff.A, sim.*, agree.*, a.w, metrics.*, ...
-// ---------------------------------------------------------------------------------------------
-constexpr std::array<std::string_view, 8> kMetricNames = {"ncells",  "vdist", "pdepth", "nsamples",
-                                                          "reached", "vmax",  "vmin",   "first"};
-constexpr std::array<std::string_view, 5> kLayerNames = {"a", "b", "diff", "sim", "agree"};
-
-template <std::size_t N>
-bool isOneOf(std::string_view s, const std::array<std::string_view, N>& set) {
-    return std::find(set.begin(), set.end(), s) != set.end();
-}
-
-std::string canonicalChannelName(const std::string& name, bool isComparison) {
-    if (isComparison) {
-        const auto dot = name.rfind('.');
-        if (dot == std::string::npos || dot == 0)
-            return name;
-        const std::string prefix = name.substr(0, dot);
-        const std::string suffix = name.substr(dot + 1);
-        if (isOneOf(prefix, kLayerNames))
-            return name; // already "<layer>.<x>"
-        if (suffix == "a" || suffix == "b" || suffix == "diff")
-            return suffix + "." + prefix;
-        return name;
-    }
-    if (isOneOf(name, kMetricNames))
-        return "metrics." + name;
-    return name;
-}
+// Legacy -> current channel names (SPEC §7; dvrx wrote the legacy form until 2026-12): the
+// mapping lives in the library (io/exr_names.h, also used by `dvrx inspect`) and is compiled
+// beside this file: <m>.a -> a.<m>, <m>.b -> b.<m>, <m>.diff -> diff.<m> in a comparison file,
+// a bare metric name <m> -> metrics.<m> in a single render, everything else unchanged.
+using dvrx::canonicalChannelName;
 
 bool isComparisonFile(const std::vector<std::string>& names) {
-    return std::any_of(names.begin(), names.end(),
-                       [](const std::string& n) { return n.starts_with("a."); });
+    return dvrx::isComparisonChannelSet(names);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -313,8 +278,7 @@ int selfTest() {
         }
     };
     // Comparison files: legacy -> current.
-    for (std::string_view m : kMetricNames) {
-        const std::string s(m);
+    for (const std::string& s : dvrx::legacyMetricNames()) {
         expect(s + ".a", true, "a." + s);
         expect(s + ".b", true, "b." + s);
         expect(s + ".diff", true, "diff." + s);
@@ -336,8 +300,7 @@ int selfTest() {
           "ncells",      "x.y",         ".a"})
         expect(keep, true, keep);
     // Single renders.
-    for (std::string_view m : kMetricNames) {
-        const std::string s(m);
+    for (const std::string& s : dvrx::legacyMetricNames()) {
         expect(s, false, "metrics." + s);
         expect("metrics." + s, false, "metrics." + s);
     }

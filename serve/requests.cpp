@@ -4,6 +4,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "io/data_path.h"
 #include "io/sha256.h"
 #include "renderers/renderers.h"
 
@@ -99,6 +100,21 @@ LoadedScene loadScene(const json& body, Datasets& datasets) {
         o.threshold = number(body, "threshold");
         validateThreshold(*o.threshold, "", "threshold");
     }
+    if (body.contains("stop")) {
+        // As the scene key: {"kind": "opacity"|"intensity", "value": T} (SPEC §6).
+        const json& st = body["stop"];
+        const char* form = "must be {\"kind\": \"opacity\"|\"intensity\", \"value\": T}";
+        if (!st.is_object() || st.size() != 2 || !st.contains("kind") || !st.contains("value") ||
+            !st["kind"].is_string() || !st["value"].is_number())
+            bad("stop", st, form);
+        const std::optional<StopKind> kind = parseStopKind(st["kind"].get<std::string>());
+        if (!kind)
+            bad("stop", st, form);
+        if (o.threshold)
+            bad("stop", st, "give either stop or threshold (its short form), not both");
+        o.stop = StopCondition{*kind, st["value"].get<double>()};
+        validateStop(*o.stop, "", "stop", st.dump());
+    }
     if (body.contains("step")) {
         o.step = number(body, "step");
         if (!(*o.step > 0))
@@ -139,7 +155,7 @@ RenderOptions renderOptions(const json& body, const Scene& scene) {
 
 JobSpec parseJob(const json& body, Datasets& datasets) {
     rejectUnknown(body, {"dataset", "a", "b", "width", "height", "view", "zoom", "projection",
-                         "threshold", "step", "threads", "metrics", "transfer_function",
+                         "threshold", "stop", "step", "threads", "metrics", "transfer_function",
                          "reference", "crossval"});
     LoadedScene loaded = loadScene(body, datasets);
     const Scene& scene = *loaded.scene;
@@ -177,7 +193,7 @@ JobSpec parseJob(const json& body, Datasets& datasets) {
 
 PreviewSpec parsePreview(const json& body, Datasets& datasets) {
     rejectUnknown(body, {"dataset", "algo", "width", "height", "view", "zoom", "projection",
-                         "threshold", "step", "threads", "transfer_function"});
+                         "threshold", "stop", "step", "threads", "transfer_function"});
     for (const char* k : {"width", "height"})
         if (body.contains(k) && (!body[k].is_number_integer() || body[k].get<int64_t>() > 128))
             bad(k, body[k],
@@ -206,7 +222,8 @@ json sceneWithVolumePath(const Scene& scene, bool absolute) {
         j["volume"]["file"].is_string()) {
         std::filesystem::path f = j["volume"]["file"].get<std::string>();
         if (absolute && f.is_relative() && !scene.path.empty())
-            f = (std::filesystem::absolute(scene.path).parent_path() / f).lexically_normal();
+            if (const auto found = findDataFile(f, scene.path)) // where the scene's volume came from
+                f = std::filesystem::absolute(*found).lexically_normal();
         j["volume"]["file"] = absolute ? f.string() : f.filename().string();
     }
     return j;

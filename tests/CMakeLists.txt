@@ -6,7 +6,7 @@
 # Tests that read ../shared/data get its path from DVRX_SHARED_DATA (skipped when absent).
 set(DVRX_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real volumes")
 set(DVRX_TEST_LIBS_core dvrx::core)
-set(DVRX_TEST_LIBS_io dvrx::io)
+set(DVRX_TEST_LIBS_io dvrx::io OpenEXR::OpenEXR) # OpenEXR: io_exr_inspect_test writes its own files
 set(DVRX_TEST_LIBS_raycast dvrx::raycast dvrx::io)
 set(DVRX_TEST_LIBS_projection dvrx::projection dvrx::io)
 set(DVRX_TEST_LIBS_renderers dvrx::renderers dvrx::io)
@@ -71,3 +71,13 @@ add_test(NAME meta:every-catch-test-is-registered
 add_test(NAME meta:layering COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layering.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME meta:layering-catches-bad-includes
          COMMAND ${PROJECT_SOURCE_DIR}/tests/layering_test.sh ${PROJECT_SOURCE_DIR})
+
+# make data (scripts/fetch-data.py), offline: the manifest against ../shared/data, a local mirror,
+# downloads from a loopback HTTP server (corrupted and missing files too). The short form, a few
+# seconds; `tests/fetch_data_test.py --shared DIR --full` covers every dataset.
+find_program(DVRX_PYTHON3 python3)
+if(DVRX_PYTHON3)
+    add_test(NAME meta:fetch-data
+             COMMAND ${DVRX_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/fetch_data_test.py
+                     --shared ${DVRX_SHARED_DATA})
+endif()

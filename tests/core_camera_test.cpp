@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "core/camera.h"
 #include "core/error.h"
@@ -223,4 +224,34 @@ TEST_CASE("camera: screenPosition inverts rayAt", "[core][camera]") {
         Camera::fromOrbit(Projection::Perspective, {0, 0, 0, 1}, lower, upper, 64, 48);
     double sx = 0, sy = 0;
     CHECK_FALSE(persp.screenPosition(persp.eye() - persp.forward(), sx, sy));
+}
+
+TEST_CASE("camera: a pixel offset moves every ray and screen position by that many pixels",
+          "[core][camera]") {
+    const glm::dvec3 lower(-3, 1, 2), upper(5, 4, 9);
+    for (Projection proj : {Projection::Orthographic, Projection::Perspective}) {
+        const Camera cam = Camera::fromOrbit(proj, {35, -20, 10, 1.3}, lower, upper, 64, 48);
+        const Camera same = cam.withPixelOffset(0.0, 0.0);
+        const Camera moved = cam.withPixelOffset(0.25, -0.5);
+        for (auto [x, y] : {std::pair{0, 0}, std::pair{63, 47}, std::pair{17, 30}}) {
+            // Offset 0 is the camera itself, bit for bit.
+            CHECK(same.pixelRay(x, y).origin == cam.pixelRay(x, y).origin);
+            CHECK(same.pixelRay(x, y).dir == cam.pixelRay(x, y).dir);
+            // Offset (dx, dy): the ray of the unmoved camera at (x + 0.5 + dx, y + 0.5 + dy).
+            const Ray a = moved.pixelRay(x, y), b = cam.rayAt(x + 0.75, y + 0.0);
+            checkVec(a.origin, b.origin);
+            checkVec(a.dir, b.dir);
+            // screenPosition is in the moved camera's pixels: that ray's points map to the centre.
+            double sx = 0, sy = 0;
+            REQUIRE(moved.screenPosition(a.origin + 3.0 * a.dir, sx, sy));
+            CHECK(sx == Approx(x + 0.5).margin(1e-9));
+            CHECK(sy == Approx(y + 0.5).margin(1e-9));
+        }
+        // Offsets add up.
+        const Ray twice = moved.withPixelOffset(0.25, -0.5).pixelRay(5, 6);
+        const Ray once = cam.withPixelOffset(0.5, -1.0).pixelRay(5, 6);
+        checkVec(twice.origin, once.origin);
+        checkVec(twice.dir, once.dir);
+        CHECK(moved.pixelOffset() == glm::dvec2(0.25, -0.5));
+    }
 }

@@ -60,7 +60,8 @@ TEST_CASE("metrics: a custom depth functor is called once with the needed opacit
     acc.beginRay(0.0);
     int calls = 0;
     double asked = 0;
-    auto depth = [&](double x) {
+    auto depth = [&](StopKind kind, double x) {
+        CHECK(kind == StopKind::Opacity);
         ++calls;
         asked = x;
         return 0.75;

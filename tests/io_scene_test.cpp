@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "io/data_path.h"
 #include "io/scene.h"
 #include "tests/catch_support.h"
 #include "tests/test_support.h"
@@ -464,11 +465,15 @@ TEST_CASE("relative volume paths are resolved against the scene folder", "[io][s
     on.nanAs = -1.0;
     CHECK(dvrx::loadScene(scenePath, on).json["volume"]["nan_as"] == -1.0);
 
-    // A missing volume file: the loader's error passes through naming that file.
+    // A missing volume file: the scene's volume.file names it, with the folders searched
+    // (SPEC §9; tests/io_data_path_test.cpp).
     s["volume"]["file"] = "../data/absent.raw";
     dvrx::test::writeText(scenePath, s.dump());
     const InputError e = catchInputError([&] { dvrx::loadScene(scenePath); });
-    CHECK_THAT(e.file(), Catch::Contains("absent.raw"));
+    CHECK(e.file() == scenePath.string());
+    CHECK(e.field() == "volume.file");
+    CHECK(e.value() == "../data/absent.raw");
+    CHECK_THAT(e.reason(), Catch::Contains((root / "scenes").string()));
 }
 
 TEST_CASE("overrides apply after parsing and show in Scene::json", "[io][scene]") {
@@ -544,11 +549,10 @@ TEST_CASE("every scene in scenes/ parses and shows something", "[io][scene]") {
         INFO(entry.path().string());
         const json j = json::parse(dvrx::test::readText(entry.path()));
         if (j["volume"].contains("file")) {
-            const fs::path file =
-                entry.path().parent_path() / j["volume"]["file"].get<std::string>();
-            if (!fs::exists(file)) {
-                WARN("skipped " << entry.path().filename().string() << ": " << file.string()
-                                << " is absent");
+            const std::string file = j["volume"]["file"].get<std::string>();
+            if (!dvrx::findDataFile(file, entry.path())) {
+                WARN("skipped " << entry.path().filename().string() << ": " << file
+                                << " is in no data folder");
                 ++skipped;
                 continue;
             }

@@ -22,6 +22,16 @@ bool haveSharedData() {
     return !sharedData().empty();
 }
 
+namespace {
+/// Scenes name their data files by plain name, found through DVRX_DATA (SPEC §9, io/data_path.h):
+/// every test binary, and every dvrx it runs, finds ../shared/data there unless DVRX_DATA is set.
+[[maybe_unused]] const bool g_dataPathSet = [] {
+    if (!std::getenv("DVRX_DATA") && haveSharedData())
+        ::setenv("DVRX_DATA", sharedData().c_str(), 0);
+    return true;
+}();
+} // namespace
+
 std::filesystem::path dvrxBinary() {
     return DVRX_BINARY;
 }

@@ -11,7 +11,8 @@ The typed library API of the dvrx command (docs/python.md) with numpy arrays in 
 
 Renders release the GIL, honour ``threads`` and stop on Ctrl-C (KeyboardInterrupt) or a
 :class:`CancelToken`; bad input raises :class:`InputError` with the command line's one-line
-message. ``dvrx.judge`` (SPEC §11) is not here yet: the judge issue has not landed.
+message. ``dvrx.judge(scene, image)`` judges an outside renderer's image against the exact
+reference (SPEC §11, docs/judge.md).
 """
 
 from __future__ import annotations
@@ -26,12 +27,16 @@ from ._dvrx import (  # noqa: F401  (re-exported)
     Cancelled,
     Comparison,
     InputError,
+    Judgement,
     PairVerdict,
     Render,
     Scene,
     algorithms,
     compare,
+    flip,
+    judge,
     render,
+    ssim,
     version,
 )
 from . import _dvrx
@@ -45,6 +50,7 @@ __all__ = [
     "CrossvalResult",
     "ExrImage",
     "InputError",
+    "Judgement",
     "PairVerdict",
     "PixelProbe",
     "Render",
@@ -52,10 +58,13 @@ __all__ = [
     "algorithms",
     "compare",
     "crossval",
+    "flip",
+    "judge",
     "probe_cell",
     "probe_pixel",
     "read_exr",
     "render",
+    "ssim",
     "version",
 ]
 
@@ -156,7 +165,7 @@ class PixelProbe:
     segments_b: List[Dict[str, Any]]
     identical: bool
     same_cells: bool
-    max_difference: float
+    max_difference: Optional[float]  # None when the cell lists differ
     json: Dict[str, Any] = field(repr=False)
 
     def to_numpy(self, which: str = "a") -> np.ndarray:
@@ -207,7 +216,7 @@ def probe_pixel(
         segments_b=algos[1]["segments"],
         identical=bool(j["identical"]),
         same_cells=bool(j["same_cells"]),
-        max_difference=float(j["max_difference"]),
+        max_difference=None if j["max_difference"] is None else float(j["max_difference"]),
         json=j,
     )
 

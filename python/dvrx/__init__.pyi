@@ -14,7 +14,11 @@ from ._dvrx import Render as Render
 from ._dvrx import Scene as Scene
 from ._dvrx import algorithms as algorithms
 from ._dvrx import compare as compare
+from ._dvrx import flip as flip
+from ._dvrx import judge as judge
+from ._dvrx import Judgement as Judgement
 from ._dvrx import render as render
+from ._dvrx import ssim as ssim
 from ._dvrx import version as version
 from ._dvrx import Metrics, Progress
 
@@ -52,7 +56,7 @@ class PixelProbe:
     segments_b: List[Dict[str, Any]]
     identical: bool
     same_cells: bool
-    max_difference: float
+    max_difference: Optional[float]
     json: Dict[str, Any]
     def to_numpy(self, which: str = "a") -> npt.NDArray[np.void]: ...
 

@@ -222,6 +222,71 @@ def compare(
     progress: Progress = None,
     cancel: Optional[CancelToken] = None,
 ) -> Comparison: ...
+def ssim(
+    a: npt.ArrayLike,
+    b: npt.ArrayLike,
+    *,
+    background: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+    threads: int = 0,
+) -> Tuple[float, npt.NDArray[np.float32]]: ...
+def flip(
+    reference: npt.ArrayLike,
+    test: npt.ArrayLike,
+    *,
+    background: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+    pixels_per_degree: float = 67.0,
+    threads: int = 0,
+) -> Tuple[float, npt.NDArray[np.float32]]: ...
+class Judgement:
+    """An outside image judged against dvrx's reference (dvrx.judge, SPEC §11)."""
+
+    @property
+    def verdict(self) -> str: ...
+    @property
+    def passed(self) -> bool: ...
+    @property
+    def summary(self) -> str: ...
+    @property
+    def rms(self) -> float: ...
+    @property
+    def ssim(self) -> float: ...
+    @property
+    def flip(self) -> float: ...
+    @property
+    def residual_rms(self) -> float: ...
+    @property
+    def conventions(self) -> Dict[str, Any]: ...
+    @property
+    def json(self) -> Dict[str, Any]: ...
+    @property
+    def layers(self) -> Dict[str, npt.NDArray[np.float32]]: ...
+
+def judge(
+    scene: Scene,
+    image: Union[str, npt.ArrayLike],
+    reference: str = "ray-exact",
+    *,
+    fit: bool = True,
+    linear: bool = False,
+    srgb: bool = False,
+    straight_alpha: bool = False,
+    background: Optional[Tuple[float, float, float]] = None,
+    layer: str = "",
+    ppd: float = 67.0,
+    fail_rms: Optional[float] = None,
+    fail_flip: Optional[float] = None,
+    fail_max: Optional[float] = None,
+    fail_residual: Optional[float] = None,
+    fail_percent: Optional[float] = None,
+    fail: float = 1e-6,
+    worst: int = 10,
+    metrics: Metrics = "all",
+    threads: int = 0,
+    threshold: Optional[float] = None,
+    step: Optional[float] = None,
+    progress: Progress = None,
+    cancel: Optional[CancelToken] = None,
+) -> Judgement: ...
 def _crossval(scene: Scene, pair: Optional[str] = None, **kwargs: Any) -> List[PairVerdict]: ...
 def _probe_pixel(
     scene: Scene, a: Optional[str], b: Optional[str], x: int, y: int, **kwargs: Any
