@@ -126,7 +126,7 @@ bench-peers: build
 	bench/peers/run_peers.sh build/dvrx
 
 # VTK's fixed-point and GPU ray casters judged by `dvrx judge` (docs/judge-peers.md); installs VTK.
-judge-peers: build
+judge-peers: build data
 	bench/peers/run_judge_peers.sh build/dvrx
 
 # The paper's Figures 6.1-6.3 as self-contained HTML reports in paper-out/fig6-N/ (docs/report.md).

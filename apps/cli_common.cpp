@@ -9,6 +9,7 @@
 #include "apps/interrupt.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "core/supersample.h"
 #include "io/reproduction.h"
 #include "renderers/renderers.h"
 
@@ -23,6 +24,9 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("--stop", o.stop,
                    "Stopping condition KIND:T for the metrics: opacity:T (A >= T, T in (0,1]) or "
                    "intensity:T (luminance of the accumulated colour >= T, T > 0)");
+    cmd.add_option("--spp", o.spp,
+                   "Supersampling: N x N stratified sub-pixel rays per pixel, box-filtered; "
+                   "metrics stay those of the centre ray (default 1)");
     cmd.add_option("--step", o.step,
                    "Regular sampling step in world units (ray-regular*, proj-texture)");
     cmd.add_option("--projection", o.projection,
@@ -112,6 +116,10 @@ SceneOverrides makeOverrides(const CommonOptions& o) {
     ov.limits.maxPixels = o.maxPixels;
     if (o.threads < 0)
         throw InputError("", "--threads", std::to_string(o.threads), "must be >= 0");
+    if (o.spp < 1 || o.spp > kMaxSpp)
+        throw InputError("", "--spp", std::to_string(o.spp),
+                         "must be an integer from 1 to " + std::to_string(kMaxSpp) +
+                             " (N x N rays per pixel)");
     if (o.step && !(*o.step > 0 && std::isfinite(*o.step)))
         throw InputError("", "--step", std::to_string(*o.step), "must be a finite number > 0");
     if (!o.traversal.empty() && !parseRayTraversal(o.traversal))
@@ -126,6 +134,7 @@ RenderOptions makeRenderOptions(const CommonOptions& o, const Scene& scene) {
     RenderOptions r = scene.render; // threshold and step: the scene's, after --threshold/--step
     r.cancel = &interruptToken();   // Ctrl-C stops the render (apps/interrupt.h)
     r.threads = o.threads;
+    r.spp = o.spp;
     r.metrics = MetricSet::parse(o.metrics);
     r.earlyExit = !o.noEarlyExit;
     r.emptySpaceSkipping = !o.noSkip;
@@ -193,6 +202,8 @@ std::string renderOptionsText(const CommonOptions& o) {
         os << " --threshold " << *o.threshold;
     if (!o.stop.empty())
         os << " --stop " << shellQuote(o.stop);
+    if (o.spp != 1)
+        os << " --spp " << o.spp;
     if (o.step)
         os << " --step " << *o.step;
     if (o.nanAs)

@@ -21,6 +21,7 @@ struct CommonOptions {
     std::string view; ///< "AZ,EL[,ROLL]"
     std::optional<double> threshold;
     std::string stop; ///< --stop KIND:T ("" when not given)
+    int spp = 1;      ///< --spp N: N×N sub-pixel rays per pixel (core/supersample.h)
     std::optional<double> step;
     std::string projection; ///< "orthographic" | "perspective" | ""
     std::optional<double> nanAs;
@@ -69,7 +70,7 @@ Scene loadSceneNoticed(const CommonOptions& o, const SceneOverrides& overrides);
 double slowNoticeDelay();
 
 /// The options of `o` that change what is rendered (--size, --view, --projection, --threshold,
-/// --stop, --step, --nan-as, --traversal, --order, --no-early-exit, --no-empty-skip), as
+/// --stop, --spp, --step, --nan-as, --traversal, --order, --no-early-exit, --no-empty-skip), as
 /// command-line text with a leading space, for the replay lines that crossval prints (STYLE point
 /// 8).
 std::string renderOptionsText(const CommonOptions& o);

@@ -113,6 +113,7 @@ crossval::CompareRequest makeRequest(const CompareArgs& args, const Scene& scene
     req.similarity = !args.noSim;
     req.reference = args.reference;
     req.contributionVolume = !args.contributionDir.empty();
+    req.contributionColor = req.contributionVolume; // w_R, w_G, w_B beside w
     req.maxSegments = args.maxSegments;
     req.agreementIfReciprocal = !args.noAgree;
     req.tolerances = args.tol;
@@ -131,28 +132,45 @@ crossval::CompareRequest makeRequest(const CompareArgs& args, const Scene& scene
     return req;
 }
 
-/// Each algorithm's contribution volume (NRRD) and, with --iso, its isosurface (glTF).
+/// Each algorithm's contribution volume (NRRD) and, with --iso, its isosurface (glTF); the same
+/// for each colour channel (`<algo>.contribution.R.nrrd`, `<algo>.iso.R.glb`, ...).
 void writeContributions(const CompareArgs& args, const Scene& scene,
                         const crossval::CompareResult& r, nlohmann::json& j, OutputSet& outputs,
                         const std::function<void(const std::filesystem::path&)>& wrote) {
     for (const crossval::AlgorithmRun* run : {&r.a, &r.b}) {
-        const auto vol =
-            crossval::makeContributionVolume(scene.grid, run->streams->contributionVolume());
         const auto base = std::filesystem::path(args.contributionDir) / run->name;
-        const auto nrrd = base.string() + ".contribution.nrrd";
-        crossval::writeContributionNrrd(
-            vol, outputs.file(nrrd, "--contribution"),
-            {{"dvrx_algorithm", run->name},
-             {"dvrx_scene", scene.path.string()},
-             {"dvrx_field", "contribution factor w = T_before*alpha_k summed over pixels"}});
-        wrote(nrrd);
-        if (args.iso) {
-            const auto mesh = crossval::isosurface(vol, *args.iso);
-            const auto glb = base.string() + ".iso.glb";
-            report::writeMeshGlb(mesh, outputs.file(glb, "--contribution"),
-                                 run->name + " contribution = " + fmt(*args.iso));
-            wrote(glb);
-            j["isosurface"][run->name] = {{"file", glb}, {"triangles", mesh.indices.size() / 3}};
+        // "" is w itself; then w_R, w_G, w_B.
+        for (int c = -1; c < 3; ++c) {
+            const std::string channel = c < 0 ? "" : crossval::kContributionChannels[c];
+            const std::string dot = c < 0 ? "" : "." + channel;
+            const std::string what =
+                c < 0 ? "w = T_before*alpha_k summed over pixels"
+                      : "w_" + channel + " = T_before*C_k," + channel + " summed over pixels";
+            const auto vol = crossval::makeContributionVolume(
+                scene.grid, c < 0 ? run->streams->contributionVolume()
+                                  : run->streams->contributionColorVolume(c));
+            const auto nrrd = base.string() + ".contribution" + dot + ".nrrd";
+            crossval::writeContributionNrrd(vol, outputs.file(nrrd, "--contribution"),
+                                            {{"dvrx_algorithm", run->name},
+                                             {"dvrx_scene", scene.path.string()},
+                                             {"dvrx_field", "contribution factor " + what}},
+                                            "per cell, " + what);
+            wrote(nrrd);
+            if (c >= 0)
+                j["contribution_color"][run->name][channel] = {{"file", nrrd}};
+            if (args.iso) {
+                const auto mesh = crossval::isosurface(vol, *args.iso);
+                const auto glb = base.string() + ".iso" + dot + ".glb";
+                report::writeMeshGlb(mesh, outputs.file(glb, "--contribution"),
+                                     run->name + " contribution" + (c < 0 ? "" : " " + channel) +
+                                         " = " + fmt(*args.iso));
+                wrote(glb);
+                const nlohmann::json iso = {{"file", glb}, {"triangles", mesh.indices.size() / 3}};
+                if (c < 0)
+                    j["isosurface"][run->name] = iso;
+                else
+                    j["contribution_color"][run->name][channel]["isosurface"] = iso;
+            }
         }
     }
 }
@@ -195,8 +213,8 @@ void printSummary(const crossval::CompareResult& r, const std::vector<std::strin
         const bool err = d.channel.ends_with(".err");
         const std::string at = "(" + std::to_string(d.maxX) + "," + std::to_string(d.maxY) + ")";
         // Rows the verdict does not judge (metrics, .err) show no count over the tolerance.
-        std::printf("  %-14s %11s %11s %11s %11s %9s %9s\n", d.channel.c_str(),
-                    fmt(d.rms).c_str(), fmt(d.meanAbs).c_str(), fmt(d.maxAbs).c_str(), at.c_str(),
+        std::printf("  %-14s %11s %11s %11s %11s %9s %9s\n", d.channel.c_str(), fmt(d.rms).c_str(),
+                    fmt(d.meanAbs).c_str(), fmt(d.maxAbs).c_str(), at.c_str(),
                     judged || err ? fmt(d.psnr).c_str() : "-",
                     judged ? std::to_string(d.overTolerance).c_str() : "-");
     }
@@ -290,8 +308,10 @@ Command addCompareCommand(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("-o,--output", args->output, "Output EXR with every layer");
     cmd->add_flag("--reference", args->reference, "Also a.err / b.err against ray-exact");
     cmd->add_option("--contribution", args->contributionDir,
-                    "Folder for each algorithm's contribution-factor volume (NRRD)");
-    cmd->add_option("--iso", args->iso, "Isosurface of the contribution volume at V (glTF .glb)");
+                    "Folder for each algorithm's contribution-factor volumes (NRRD): w and its "
+                    "colour channels w_R, w_G, w_B");
+    cmd->add_option("--iso", args->iso,
+                    "Isosurfaces of the contribution volumes (w, w_R, w_G, w_B) at V (glTF .glb)");
     cmd->add_option("--report", args->reportDir, "Folder for the HTML report and surfaces");
     cmd->add_option("--pixel", args->pixel,
                     "Report: pixel probe at x,y (default: the pixel of the largest |dA|)");

@@ -12,11 +12,13 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
+#include "apps/interrupt.h"
 #include "core/error.h"
 #include "core/layered_image.h"
 #include "core/progress.h"
 #include "crossval/comparison.h"
 #include "io/exr.h"
+#include "io/output_set.h"
 #include "io/reproduction.h"
 #include "report/report.h"
 
@@ -162,13 +164,14 @@ void printPair(const CrossvalArgs& args, const Scene& scene, const crossval::Pai
 
 /// The pair's EXR (several pairs: OUT.<pair>.exr), with the pair's JSON as an attribute.
 std::filesystem::path writePairExr(const CrossvalArgs& args, size_t pairCount,
-                                   crossval::PairVerdict& v, const nlohmann::json& pj) {
+                                   crossval::PairVerdict& v, const nlohmann::json& pj,
+                                   OutputSet& outputs) {
     std::filesystem::path file = args.output;
     if (pairCount > 1)
         file = file.parent_path() /
                (file.stem().string() + "." + v.pairName + file.extension().string());
     v.result.layers.attributes()["dvrx:crossval"] = pj.dump();
-    writeExr(v.result.layers, file);
+    writeExr(v.result.layers, outputs.file(file));
     return file;
 }
 
@@ -179,8 +182,6 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
     const auto pairs = selectPairs(args);
     checkArgs(args);
     const Scene scene = loadSceneNoticed(c, overrides);
-    if (!args.reportDir.empty())
-        prepareOutputFolder(args.reportDir, "--report"); // the inputs are good: now create it
     crossval::CompareRequest req;
     req.options = makeRenderOptions(c, scene);
     req.agreementSkipping = args.emptySkip;
@@ -195,7 +196,12 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
                              {"rgba_tolerance", args.rgbaTolerance},
                              {"depth_tolerance_relative", args.depthTolerance},
                              {"pairs", nlohmann::json::array()}};
-    PartialOutputs partial;
+    // Every output under a temporary name (the report in a temporary folder), renamed together
+    // at the end: an error or a Ctrl-C leaves nothing partial and the previous outputs as they
+    // were (io/output_set.h).
+    OutputSet outputs(&interruptToken());
+    const std::filesystem::path reportDir =
+        args.reportDir.empty() ? std::filesystem::path() : outputs.folder(args.reportDir);
     std::vector<std::string> written;
     bool allPass = true;
     std::vector<PairPage> pairPages;
@@ -215,24 +221,21 @@ int runCrossval(const CrossvalArgs& args, const GlobalOptions& g) {
         if (!c.json && !c.quiet)
             printPair(args, scene, v, replay);
         if (!args.reportDir.empty()) {
-            written.push_back(
-                report::writePairReport(std::filesystem::path(args.reportDir) / v.pairName, v, pj,
-                                        replay, scene.json)
-                    .string());
+            written.push_back(outputs
+                                  .finalPathOf(report::writePairReport(reportDir / v.pairName, v,
+                                                                       pj, replay, scene.json))
+                                  .string());
             pairPages.push_back({v.pairName, a + " vs " + b, v.pass()});
         }
         if (!args.output.empty()) {
-            const std::filesystem::path file = writePairExr(args, pairs.size(), v, pj);
-            partial.add(file);
-            written.push_back(file.string());
+            written.push_back(writePairExr(args, pairs.size(), v, pj, outputs).string());
         }
     }
     if (!args.reportDir.empty()) {
-        const auto page = std::filesystem::path(args.reportDir) / "index.html";
-        writeCrossvalIndex(page, scene.name, pairPages);
-        written.push_back(page.string());
+        writeCrossvalIndex(reportDir / "index.html", scene.name, pairPages);
+        written.push_back((std::filesystem::path(args.reportDir) / "index.html").string());
     }
-    partial.release();
+    outputs.commit();
     report["pass"] = allPass;
     report["outputs"] = written;
     if (c.json)

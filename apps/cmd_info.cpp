@@ -84,8 +84,7 @@ Grid loadInfoVolume(const InfoArgs& args) {
     } catch (const InputError& e) {
         // The reader speaks in scene terms (volume.dims); on the command line they are options.
         if (e.field() == "volume.dims" || e.field() == "volume.dtype")
-            throw InputError(e.file(), e.field() == "volume.dims" ? "--dims" : "--dtype",
-                             e.value(),
+            throw InputError(e.file(), e.field() == "volume.dims" ? "--dims" : "--dtype", e.value(),
                              e.value().empty()
                                  ? "a raw volume needs dims and dtype: give --dims NX,NY,NZ and "
                                    "--dtype T, or put a sidecar " +
@@ -157,8 +156,8 @@ int runInfo(const InfoArgs& args, const GlobalOptions&) {
     std::vector<std::string> written;
     if (!args.png.empty()) {
         HistogramPngOptions po;
-        po.title = (s ? s->name : std::filesystem::path(args.input).filename().string()) +
-                   ": " + std::to_string(args.bins) + " bins";
+        po.title = (s ? s->name : std::filesystem::path(args.input).filename().string()) + ": " +
+                   std::to_string(args.bins) + " bins";
         po.logScale = args.logScale;
         po.tf = s ? &s->tf : nullptr;
         writeHistogramPng(info.histogram, args.png, po);

@@ -57,8 +57,8 @@ std::string statText(double v) {
 
 std::string windowText(const ExrWindow& w) {
     return "(" + std::to_string(w.minX) + "," + std::to_string(w.minY) + ")-(" +
-           std::to_string(w.maxX) + "," + std::to_string(w.maxY) + ") = " +
-           std::to_string(w.width()) + "x" + std::to_string(w.height());
+           std::to_string(w.maxX) + "," + std::to_string(w.maxY) +
+           ") = " + std::to_string(w.width()) + "x" + std::to_string(w.height());
 }
 
 void printPart(const ExrPart& p, bool stats) {
@@ -90,15 +90,13 @@ void printPart(const ExrPart& p, bool stats) {
                 for (const std::string& name : *group) {
                     const ExrChannel* c = p.findChannel(name);
                     if (!c->read) {
-                        std::printf("  %-22s %-6s %13s (sampling %dx%d: not read)\n",
-                                    name.c_str(), c->type.c_str(), "", c->xSampling,
-                                    c->ySampling);
+                        std::printf("  %-22s %-6s %13s (sampling %dx%d: not read)\n", name.c_str(),
+                                    c->type.c_str(), "", c->xSampling, c->ySampling);
                         continue;
                     }
                     std::printf("  %-22s %-6s %13s %13s %13s %9lld %9lld\n", name.c_str(),
-                                c->type.c_str(), statText(c->min).c_str(),
-                                statText(c->max).c_str(), statText(c->mean).c_str(),
-                                (long long)c->nan, (long long)c->inf);
+                                c->type.c_str(), statText(c->min).c_str(), statText(c->max).c_str(),
+                                statText(c->mean).c_str(), (long long)c->nan, (long long)c->inf);
                 }
     }
     std::printf("  %zu attributes:\n", p.attributes.size());
@@ -163,7 +161,15 @@ int runInspect(const InspectArgs& args) {
     nlohmann::json j = toJson(info);
     std::vector<ExrPixelValue> values;
     if (pixel) {
-        values = readExrPixel(args.file, args.part, (*pixel)[0], (*pixel)[1]);
+        // In the order of the listing: layer by layer, R, G, B, A first.
+        std::vector<ExrPixelValue> stored =
+            readExrPixel(args.file, args.part, (*pixel)[0], (*pixel)[1]);
+        for (const ExrLayer& l : part.layers)
+            for (const auto* group : {&l.colour, &l.others})
+                for (const std::string& name : *group)
+                    for (const ExrPixelValue& pv : stored)
+                        if (pv.canonical == name)
+                            values.push_back(pv);
         nlohmann::json v = nlohmann::json::array();
         for (const ExrPixelValue& pv : values) {
             nlohmann::json e = {{"name", pv.canonical}, {"type", pv.type}};
@@ -203,7 +209,8 @@ int runInspect(const InspectArgs& args) {
             const std::string stored =
                 pv.canonical != pv.name ? "  (stored as " + pv.name + ")" : "";
             std::printf("  %-22s %-6s %s%s\n", pv.canonical.c_str(), pv.type.c_str(),
-                        pv.sampled ? valueText(pv.value, pv.type).c_str() : "(subsampled: not read)",
+                        pv.sampled ? valueText(pv.value, pv.type).c_str()
+                                   : "(subsampled: not read)",
                         stored.c_str());
         }
     }

@@ -100,13 +100,16 @@ void printListComparison(const crossval::ProbeListComparison& c,
     if (c.firstDifference)
         std::printf("  first difference at segment %zu: cell %lld in %s, cell %lld in %s (-1: the "
                     "list has ended)\n",
-                    *c.firstDifference, (long long)c.firstCellA, a.c_str(),
-                    (long long)c.firstCellB, b.c_str());
+                    *c.firstDifference, (long long)c.firstCellA, a.c_str(), (long long)c.firstCellB,
+                    b.c_str());
     if (c.sameCellsWithAlpha)
         std::printf("  without their alpha = 0 segments the lists hold the same cells; max "
                     "difference there %.3g (%s tolerance %.3g)\n",
                     *c.maxDifferenceWithAlpha,
                     *c.maxDifferenceWithAlpha <= tolerance ? "within" : "over", tolerance);
+    else if (!c.unmatchedHaveAlpha)
+        std::printf("  the cells with alpha > 0 are the same, but their segments differ in number "
+                    "or order\n");
     else
         std::printf("  they differ also in cells with alpha > 0\n");
 }

@@ -99,7 +99,8 @@ void writeRenderReport(const std::filesystem::path& dir, const Scene& scene,
                         {"render seconds", std::to_string(result.seconds)},
                         {"threads", img.attributes().at("dvrx:threads")},
                         {"volume values", j.at("value_range").dump()}};
-    for (const auto& [name, value] : statsJson(result.stats).items())
+    const nlohmann::json stats = statsJson(result.stats); // items() refers into it
+    for (const auto& [name, value] : stats.items())
         in.summary.facts.emplace_back(name, value.dump());
     in.summary.json = j;
     in.title = algo.name + " on " + scene.name;

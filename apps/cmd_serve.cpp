@@ -1,5 +1,6 @@
 // `dvrx serve`: the web workbench (docs/serve.md). Parses the options, starts serve::Server on
-// loopback unless told otherwise, prints the URL and serves until Ctrl-C.
+// loopback unless told otherwise, prints the URL (the start URL with the access token when one
+// is required) and serves until Ctrl-C.
 
 #include <atomic>
 #include <chrono>
@@ -17,7 +18,7 @@ namespace {
 struct ServeArgs {
     serve::ServeOptions options;
     std::vector<std::string> dataDirs;
-    std::string sceneDir, webDir, stateDir;
+    std::string sceneDir, webDir, workDir;
     double maxUploadMb = 512, cacheMb = 1024;
 };
 
@@ -28,8 +29,7 @@ int runServe(ServeArgs& args) {
     o.sceneDir =
         args.sceneDir == "none" ? std::filesystem::path() : std::filesystem::path(args.sceneDir);
     o.webDir = args.webDir;
-    o.stateDir =
-        args.stateDir.empty() ? serve::defaultStateDir() : std::filesystem::path(args.stateDir);
+    o.workDir = args.workDir; // "": a fresh temporary folder, removed at exit
     if (!(args.maxUploadMb > 0))
         throw InputError("", "--max-upload-mb", std::to_string(args.maxUploadMb), "must be > 0");
     if (!(args.cacheMb > 0))
@@ -40,8 +40,13 @@ int runServe(ServeArgs& args) {
     serve::Server server(o);
     server.bind();
     std::printf("dvrx serve: listening on %s\n", server.url().c_str());
-    std::printf("  state (uploads, result files): %s\n  Ctrl-C stops it.\n",
-                o.stateDir.string().c_str());
+    if (!server.token().empty())
+        std::printf("  open %s\n  (every request needs this access token: the link sets it as a "
+                    "cookie; or send \"Authorization: Bearer %s\")\n",
+                    server.startUrl().c_str(), server.token().c_str());
+    std::printf("  workdir (uploads, result files): %s%s\n  Ctrl-C stops it.\n",
+                server.workDir().string().c_str(),
+                server.workDirIsTemporary() ? " (temporary: removed at exit)" : "");
     std::fflush(stdout);
     // Ctrl-C cancels the process-wide token (apps/interrupt.h): stop serving then.
     std::atomic<bool> finished{false};
@@ -78,9 +83,12 @@ Command addServeCommand(CLI::App& app, const GlobalOptions&) {
         "Folder of scene files offered (default: the source tree's scenes/; none: no scenes)");
     cmd->add_option("--web", args->webDir,
                     "Folder of the page (default: the source tree's serve/web/)");
-    cmd->add_option("--state", args->stateDir,
-                    "Folder for uploads and result files (default $XDG_CACHE_HOME/dvrx-serve or "
-                    "~/.cache/dvrx-serve)");
+    cmd->add_option("--token", o.token,
+                    "Access token every request must carry (default: none on loopback, a "
+                    "generated one, printed, on any other --host)");
+    cmd->add_option("--workdir,--state", args->workDir,
+                    "Folder for uploads and result files, and nothing else (default: a fresh "
+                    "temporary folder, removed at exit)");
     cmd->add_option("--workers", o.workers, "Renders that run at the same time (default 1)");
     cmd->add_option("--queue", o.maxQueued, "Jobs that may wait; more get HTTP 429 (default 8)");
     cmd->add_option("--max-upload-mb", args->maxUploadMb, "Largest upload in MiB (default 512)");

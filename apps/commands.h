@@ -26,5 +26,6 @@ Command addServeCommand(CLI::App& app, const GlobalOptions& g);
 Command addInfoCommand(CLI::App& app, const GlobalOptions& g);
 Command addInspectCommand(CLI::App& app, const GlobalOptions& g);
 Command addJudgeCommand(CLI::App& app, const GlobalOptions& g);
+Command addTurntableCommand(CLI::App& app, const GlobalOptions& g);
 
 } // namespace dvrx::app

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
     add(addInfoCommand);
     add(addInspectCommand);
     add(addJudgeCommand);
+    add(addTurntableCommand);
 
     if (const auto unknown = unknownCommandMessage(app, argc, argv)) {
         std::cerr << "dvrx: error: " << *unknown << "\n";

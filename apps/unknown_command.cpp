@@ -38,8 +38,8 @@ std::optional<std::string> unknownCommandMessage(const CLI::App& app, int argc, 
         }
     }
     return "unknown command '" + word + "'" +
-           (nearest.empty() ? "" : "; did you mean '" + nearest + "'?") + " Commands are: " +
-           names + " (see 'dvrx --help')";
+           (nearest.empty() ? "" : "; did you mean '" + nearest + "'?") +
+           " Commands are: " + names + " (see 'dvrx --help')";
 }
 
 } // namespace dvrx::app

@@ -38,7 +38,7 @@ ELAPSED=$(cat "$OUT/suite_seconds.txt" 2>/dev/null || echo "?")
     if [ -f "$OUT/peers-neghip/bench.md" ] || [ -f "$OUT/peers-engine/bench.md" ]; then
         echo "## Peers (make bench-peers)"
         echo
-        for p in peers-blobs peers-neghip peers-engine; do
+        for p in peers-blobs peers-neghip peers-engine peers-marschner-lobb-dense peers-lidc2-dense; do
             [ -f "$OUT/$p/bench.md" ] || continue
             echo "![$p](results/$p/error_vs_time.svg)"
             echo

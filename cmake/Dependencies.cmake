@@ -10,6 +10,7 @@ find_package(ZLIB REQUIRED)            # ZLIB::ZLIB
 find_package(TinyGLTF REQUIRED)        # TinyGLTF::TinyGLTF (header <tiny_gltf.h>, shared library)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb) # PkgConfig::STB
+pkg_check_modules(GIFLIB REQUIRED IMPORTED_TARGET libgif) # PkgConfig::GIFLIB (io/gif.h)
 # cpp-httplib (serve/): declarations in httplib.h, code in libcpp-httplib.so; the target carries
 # the -DCPPHTTPLIB_*_SUPPORT flags the library was built with (they change its ABI).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib) # PkgConfig::HTTPLIB

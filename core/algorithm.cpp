@@ -1,6 +1,7 @@
 #include "core/algorithm.h"
 
 #include "core/error.h"
+#include "core/supersample.h"
 
 namespace dvrx {
 
@@ -149,7 +150,11 @@ bool isReciprocal(std::string_view a, std::string_view b) {
 void AlgorithmRegistry::provide(std::string_view name, RenderFunction fn) {
     for (auto& a : m_algorithms)
         if (a.name == name) {
-            a.render = std::move(fn);
+            // Supersampling (RenderOptions::spp) in one place for every algorithm.
+            a.render = [fn = std::move(fn)](const Volume& v, const Camera& c,
+                                            const RenderOptions& o) {
+                return o.spp > 1 ? renderSupersampled(fn, v, c, o) : fn(v, c, o);
+            };
             return;
         }
     DVRX_CHECK(!"provide(): not an algorithm of SPEC §4");

@@ -76,7 +76,10 @@ struct RenderOptions {
     MetricSet metrics = MetricSet::all(); ///< metric channels to compute and write
     double threshold = 0.06;              ///< the stopping condition's T (SPEC §6)
     StopKind stop = StopKind::Opacity;    ///< what reaches T: A (opacity) or I (intensity)
-    double step = 0.0;                    ///< regular sampling step (world units); 0: default
+    /// N: N×N stratified sub-pixel rays per pixel, box-filtered (`--spp N`, core/supersample.h);
+    /// the metrics stay those of the primary ray. 1: one ray per pixel (SPEC §3).
+    int spp = 1;
+    double step = 0.0;              ///< regular sampling step (world units); 0: default
     bool earlyExit = true;          ///< stop rays once A ≥ 1 − ε and no metric needs more
     bool emptySpaceSkipping = true; ///< skip bricks that are transparent under the TF
     /// Count every statistic, also those that cost time when no metric needs them (the ray

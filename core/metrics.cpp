@@ -153,12 +153,14 @@ void MetricAccumulator::countSegment(const SegmentMetricInput& s) {
         m_first = s.tIn - m_tEntry;
 }
 
+double MetricAccumulator::constantModelDepth(StopKind kind, const SegmentMetricInput& s, double x) {
+    return kind == StopKind::Opacity
+               ? constantSigmaDepth(s.tIn, s.tOut, s.alpha, x)
+               : constantSigmaDepthAtLuminance(s.tIn, s.tOut, s.alpha, s.luminance, x);
+}
+
 void MetricAccumulator::addSegment(const SegmentMetricInput& s, double aBefore) {
-    addSegment(s, aBefore, [&](StopKind kind, double x) {
-        return kind == StopKind::Opacity
-                   ? constantSigmaDepth(s.tIn, s.tOut, s.alpha, x)
-                   : constantSigmaDepthAtLuminance(s.tIn, s.tOut, s.alpha, s.luminance, x);
-    });
+    addSegment(s, aBefore, [&](StopKind kind, double x) { return constantModelDepth(kind, s, x); });
 }
 
 PixelMetrics MetricAccumulator::finish(double tExit) const {

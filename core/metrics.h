@@ -122,10 +122,20 @@ public:
     /// with the accumulator's own kind.
     template <class DepthFn>
     void addSegment(const SegmentMetricInput& s, double aBefore, DepthFn&& depthAt) {
+        if (m_kind == StopKind::Opacity)
+            addSegmentAs<StopKind::Opacity>(s, aBefore, depthAt);
+        else
+            addSegmentAs<StopKind::Intensity>(s, aBefore, depthAt);
+    }
+    /// addSegment for an accumulator whose kind is known to be K where the caller compiles its
+    /// per-segment loop once per kind (the ray casters), so that the opacity loop carries
+    /// nothing of the intensity condition.
+    template <StopKind K, class DepthFn>
+    void addSegmentAs(const SegmentMetricInput& s, double aBefore, DepthFn&& depthAt) {
         if (m_reached)
             return;
         countSegment(s);
-        if (m_kind == StopKind::Opacity) {
+        if constexpr (K == StopKind::Opacity) {
             const double aAfter = aBefore + (1.0 - aBefore) * s.alpha;
             if (aAfter >= m_threshold) {
                 // Opacity needed inside this segment: 1 − (1−aBefore)(1−x) = T.
@@ -133,28 +143,33 @@ public:
                 x = x < 0.0 ? 0.0 : (x > s.alpha ? s.alpha : x);
                 reach(s, x <= 0.0 ? s.tIn : double(depthAt(StopKind::Opacity, x)));
             }
-            return;
+        } else {
+            const double gain = (1.0 - aBefore) * s.luminance;
+            const double iAfter = m_intensity + gain;
+            if (iAfter >= m_threshold) {
+                // Luminance needed from this segment alone: I_before + (1 − aBefore)·x = T.
+                // Here gain ≥ T − I_before > 0, so 1 − aBefore > 0.
+                double x = (m_threshold - m_intensity) / (1.0 - aBefore);
+                x = x < 0.0 ? 0.0 : (x > s.luminance ? s.luminance : x);
+                reach(s, x <= 0.0 ? s.tIn : double(depthAt(StopKind::Intensity, x)));
+            }
+            m_intensity = iAfter;
         }
-        const double gain = (1.0 - aBefore) * s.luminance;
-        const double iAfter = m_intensity + gain;
-        if (iAfter >= m_threshold) {
-            // Luminance needed from this segment alone: I_before + (1 − aBefore)·x = T. Here
-            // gain ≥ T − I_before > 0, so 1 − aBefore > 0.
-            double x = (m_threshold - m_intensity) / (1.0 - aBefore);
-            x = x < 0.0 ? 0.0 : (x > s.luminance ? s.luminance : x);
-            reach(s, x <= 0.0 ? s.tIn : double(depthAt(StopKind::Intensity, x)));
-        }
-        m_intensity = iAfter;
     }
     /// Feed a segment whose opacity varies like a constant σ across it and whose colour is
     /// constant (the default model): the depth where opacity x is reached is
     /// tIn + L·ln(1−x)/ln(1−α); its partial colour is C_k·(partial opacity)/α.
     void addSegment(const SegmentMetricInput& s, double aBefore);
+    template <StopKind K> void addSegmentAs(const SegmentMetricInput& s, double aBefore) {
+        addSegmentAs<K>(s, aBefore,
+                        [&](StopKind, double x) { return constantModelDepth(K, s, x); });
+    }
 
     /// Close the ray at its volume exit and return the metrics.
     PixelMetrics finish(double tExit) const;
 
 private:
+    static double constantModelDepth(StopKind kind, const SegmentMetricInput& s, double x);
     void countSegment(const SegmentMetricInput& s);
     void reach(const SegmentMetricInput& s, double t) {
         m_pdepth = (t < s.tIn ? s.tIn : (t > s.tOut ? s.tOut : t)) - m_tEntry;

@@ -93,14 +93,19 @@ std::string progressLine(const std::string& label, double fraction, double elaps
 }
 
 SlowStepNotice::SlowStepNotice(std::string text, bool enabled, double delaySeconds, Sink sink)
-    : m_text(std::move(text)), m_sink(std::move(sink)),
-      m_start(std::chrono::steady_clock::now()) {
+    : m_text(std::move(text)), m_sink(std::move(sink)), m_start(std::chrono::steady_clock::now()) {
     if (!m_sink && !(enabled && ::isatty(STDERR_FILENO) == 1))
         return;
+    if (!(delaySeconds > 0)) { // no delay: say it now (no thread to race the step's end)
+        m_printed = true;
+        emit(m_text + " ...");
+        return;
+    }
     m_waiter = std::thread([this, delaySeconds] {
         std::unique_lock lock(m_mutex);
-        const auto until = m_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                         std::chrono::duration<double>(delaySeconds));
+        const auto until =
+            m_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double>(delaySeconds));
         if (m_wake.wait_until(lock, until, [this] { return m_done; }))
             return; // ended in time: nothing to say
         m_printed = true;
@@ -109,14 +114,14 @@ SlowStepNotice::SlowStepNotice(std::string text, bool enabled, double delaySecon
 }
 
 SlowStepNotice::~SlowStepNotice() {
-    if (!m_waiter.joinable())
-        return;
-    {
-        std::lock_guard lock(m_mutex);
-        m_done = true;
+    if (m_waiter.joinable()) {
+        {
+            std::lock_guard lock(m_mutex);
+            m_done = true;
+        }
+        m_wake.notify_all();
+        m_waiter.join();
     }
-    m_wake.notify_all();
-    m_waiter.join();
     if (m_printed) {
         const double secs =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - m_start).count();

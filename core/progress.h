@@ -56,7 +56,8 @@ private:
 /// A note on stderr for a step that turns out slow: if the step is still running after
 /// `delaySeconds`, "<text> ..." is printed, and when it ends (the destructor) " done (1.2 s)"
 /// follows on that line; a step that ends sooner prints nothing. Only when `enabled` and stderr
-/// is a TTY (SPEC §8) — or always, with a `sink` (tests), which then receives both texts.
+/// is a TTY (SPEC §8) — or always, with a `sink` (tests), which then receives both texts. A
+/// delay ≤ 0 prints "<text> ..." at once.
 /// Used for loading a volume (`dvrx render`, `info`, ...).
 class SlowStepNotice {
 public:

@@ -202,7 +202,7 @@ double depthAtTau(double length, double sigma0, double sigma1, double tauTarget)
 
 /// The TF's linear piece i (as TransferFunction::pieceIndex numbers them) evaluated at v,
 /// without the step rule: used at the ends of a part of a segment that lies inside piece i.
-TfSample evalPiece(const std::vector<TfPoint>& p, int i, double v) {
+[[gnu::always_inline]] inline TfSample evalPiece(const std::vector<TfPoint>& p, int i, double v) {
     const int n = int(p.size());
     auto sample = [](const TfPoint& q) { return TfSample{q.r, q.g, q.b, q.sigma}; };
     if (i < 0)
@@ -243,8 +243,21 @@ enum class DataShape { Clear, OnePiece, Pieces };
 /// integrateDataSegment's first decision: Clear (the result is {}), OnePiece (the TF is one
 /// linear piece over the segment's values; the result is integrateLinearPiece between the
 /// samples `a` and `b` at its ends), or Pieces (control values lie strictly inside).
+/// Whether v lies in piece i as TransferFunction::pieceIndex numbers them, i.e. whether
+/// pieceIndex(v) == i (the empty piece of a step holds no v).
+bool inPiece(const std::vector<TfPoint>& p, int i, double v) {
+    const int n = int(p.size());
+    if (i < 0)
+        return v < p.front().v;
+    if (i >= n - 1)
+        return v >= p.back().v;
+    return p[size_t(i)].v <= v && v < p[size_t(i) + 1].v;
+}
+
+/// `hint`: a piece index from an earlier call (or anything outside [−1, n−1]); the piece of
+/// the segment's lower value is looked up only when it is not that one, and stored back.
 DataShape dataSegmentShape(const TransferFunction& tf, double length, double sIn, double sOut,
-                           TfSample& a, TfSample& b) {
+                           TfSample& a, TfSample& b, int& hint) {
     const std::vector<TfPoint>& p = tf.points();
     if (!(length > 0.0) || p.empty())
         return DataShape::Clear;
@@ -258,8 +271,11 @@ DataShape dataSegmentShape(const TransferFunction& tf, double length, double sIn
     }
     // One linear piece holds the whole segment (the common case): no control value strictly
     // between sIn and sOut (the general loop would make one part of it).
-    const int first = tf.pieceIndex(lo);
-    if (first + 1 >= int(p.size()) || p[size_t(first) + 1].v >= hi) {
+    const int n = int(p.size());
+    if (!(hint >= -1 && hint < n && inPiece(p, hint, lo)))
+        hint = tf.pieceIndex(lo);
+    const int first = hint;
+    if (first + 1 >= n || p[size_t(first) + 1].v >= hi) {
         a = evalPiece(p, first, sIn);
         b = evalPiece(p, first, sOut);
         return DataShape::OnePiece;
@@ -282,7 +298,7 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
             seriesOneMinusTransmittance(sigma0 * length, 0.5 * (sigma1 - sigma0) * length);
         return fromSeries(out.tau, c0, c1, s.mean, s.alpha);
     }
-    out.alpha = -std::expm1(-out.tau);
+    out.alpha = oneMinusExpNeg(out.tau);
     if (c0 == c1) {
         out.color = c0 * out.alpha; // ∫c·σ·e^{−τ} = c·(1 − e^{−τ}) exactly
         return out;
@@ -322,7 +338,8 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
 SegmentColor integrateDataSegment(const TransferFunction& tf, double length, double sIn,
                                   double sOut) {
     TfSample atIn, atOut;
-    switch (dataSegmentShape(tf, length, sIn, sOut, atIn, atOut)) {
+    int hint = -2;
+    switch (dataSegmentShape(tf, length, sIn, sOut, atIn, atOut, hint)) {
     case DataShape::Clear:
         return {};
     case DataShape::OnePiece:
@@ -372,7 +389,7 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
 bool DataSegmentBatch::add(double length, double sIn, double sOut) {
     assert(!full());
     TfSample a, b;
-    const DataShape shape = dataSegmentShape(*m_tf, length, sIn, sOut, a, b);
+    const DataShape shape = dataSegmentShape(*m_tf, length, sIn, sOut, a, b, m_piece);
     // {} also for one piece with σ = 0 at both ends (integrateLinearPiece's first test).
     if (shape == DataShape::Clear ||
         (shape == DataShape::OnePiece && a.sigma <= 0.0 && b.sigma <= 0.0))
@@ -414,14 +431,37 @@ SegmentColor integrateColorSegment(double length, const TfSample& in, const TfSa
     return integrateLinearPiece(length, rgb(in), in.sigma, rgb(out), out.sigma);
 }
 
-SegmentColor sampleSegment(double length, const TfSample& s) {
-    SegmentColor out;
-    if (!(length > 0.0) || s.sigma <= 0.0)
-        return out;
-    out.tau = s.sigma * length;
-    out.alpha = -std::expm1(-out.tau);
-    out.color = rgb(s) * out.alpha;
-    return out;
+void TfCursor::select(double v) {
+    // TransferFunction::operator()'s piece: below the first point and at or above the last
+    // one constant, else [p[i].v, p[i+1].v) with p[i].v < p[i+1].v (pieceIndex never returns
+    // the empty piece of a step).
+    const std::vector<TfPoint>& p = m_tf->points();
+    const int n = int(p.size());
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    if (n == 0) {
+        m_lo = -inf;
+        m_hi = inf;
+        m_constant = true;
+        m_a = {};
+        return;
+    }
+    const int i = m_tf->pieceIndex(v);
+    if (i < 0 || i >= n - 1) {
+        const TfPoint& q = i < 0 ? p.front() : p.back();
+        m_lo = i < 0 ? -inf : q.v;
+        m_hi = i < 0 ? q.v : inf;
+        m_constant = true;
+        m_a = {q.r, q.g, q.b, q.sigma};
+        return;
+    }
+    const TfPoint &a = p[size_t(i)], &b = p[size_t(i) + 1];
+    m_lo = a.v;
+    m_hi = b.v;
+    m_constant = false;
+    m_av = a.v;
+    m_width = b.v - a.v;
+    m_a = {a.r, a.g, a.b, a.sigma};
+    m_d = {b.r - a.r, b.g - a.g, b.b - a.b, b.sigma - a.sigma};
 }
 
 double linearSigmaDepthAtOpacity(double length, double sigma0, double sigma1, double x) {

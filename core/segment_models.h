@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include <glm/glm.hpp>
 
@@ -78,6 +79,7 @@ private:
     };
     const TransferFunction* m_tf;
     int m_size = 0, m_deferredCount = 0;
+    int m_piece = -2; ///< the TF piece of the last segment's lower value (a lookup hint)
     std::array<SegmentColor, kCapacity> m_result{};
     std::array<Deferred, kCapacity> m_deferred{};
     // The deferred pieces' series arguments, padded to whole groups of four.
@@ -110,9 +112,79 @@ inline TfSample trilinearSample(const std::array<TfSample, 8>& c, glm::dvec3 p) 
 /// (bilinear on faces), linear between entry and exit: one linear piece.
 SegmentColor integrateColorSegment(double length, const TfSample& in, const TfSample& out);
 
+/// 1 − e^{−τ} for τ ≥ 0, to about one rounding: up to τ = 1/16 the Taylor polynomial of nine
+/// terms, evaluated by Estrin's scheme (four multiply-adds deep instead of nine), up to 1/4 of
+/// twelve terms (Horner), above −expm1(−τ); truncation < 1e-17 relative (docs/segment_models.md,
+/// "The sample's opacity"). Inline: the regular models call it once per sample.
+inline double oneMinusExpNeg(double tau) {
+    // 1 − e^{−τ} = τ·Σ_{k≥0} cₖ·xᵏ with x = −τ and cₖ = 1/(k+1)!.
+    constexpr double c[12] = {1.0,
+                              1.0 / 2.0,
+                              1.0 / 6.0,
+                              1.0 / 24.0,
+                              1.0 / 120.0,
+                              1.0 / 720.0,
+                              1.0 / 5040.0,
+                              1.0 / 40320.0,
+                              1.0 / 362880.0,
+                              1.0 / 3628800.0,
+                              1.0 / 39916800.0,
+                              1.0 / 479001600.0};
+    const double x = -tau;
+    if (tau <= 0.0625) {
+        const double x2 = x * x, x4 = x2 * x2;
+        const double p01 = c[0] + c[1] * x, p23 = c[2] + c[3] * x;
+        const double p45 = c[4] + c[5] * x, p67 = c[6] + c[7] * x;
+        const double p03 = p01 + p23 * x2, p47 = p45 + p67 * x2;
+        return tau * ((p03 + p47 * x4) + c[8] * (x4 * x4));
+    }
+    if (tau <= 0.25) {
+        double r = c[11];
+        for (int k = 10; k >= 0; --k)
+            r = c[k] + x * r;
+        return tau * r;
+    }
+    return -std::expm1(-tau);
+}
+
 /// Regular sampling (ray-regular, ray-regular-color, proj-texture): one sample standing for a
 /// piece of length `length` with colour c and extinction σ: α = 1 − e^{−σ·L}, C = c·α.
-SegmentColor sampleSegment(double length, const TfSample& s);
+/// Inline (once per sample); one definition for both renderer families.
+inline SegmentColor sampleSegment(double length, const TfSample& s) {
+    SegmentColor out;
+    if (!(length > 0.0) || s.sigma <= 0.0)
+        return out;
+    out.tau = s.sigma * length;
+    out.alpha = oneMinusExpNeg(out.tau);
+    out.color = glm::dvec3(s.r, s.g, s.b) * out.alpha;
+    return out;
+}
+
+/// TransferFunction::operator() with the linear piece of the last value remembered: the same
+/// result bit for bit (the same piece, the same expression), without the search while values
+/// stay inside one piece — as the samples along a ray mostly do. Not thread-safe (one per ray
+/// or per thread); keeps a pointer to the TF, which must outlive it.
+class TfCursor {
+public:
+    explicit TfCursor(const TransferFunction& tf) : m_tf(&tf) {}
+    TfSample operator()(double v) {
+        if (!(v >= m_lo && v < m_hi))
+            select(v);
+        if (m_constant)
+            return m_a;
+        const double f = (v - m_av) / m_width;
+        return {m_a.r + f * m_d.r, m_a.g + f * m_d.g, m_a.b + f * m_d.b, m_a.sigma + f * m_d.sigma};
+    }
+
+private:
+    void select(double v);
+    const TransferFunction* m_tf;
+    // The piece [m_lo, m_hi): constant m_a, or m_a + f·m_d with f = (v − m_av) / m_width.
+    double m_lo = std::numeric_limits<double>::infinity(), m_hi = -m_lo;
+    double m_av = 0, m_width = 1;
+    bool m_constant = true;
+    TfSample m_a, m_d;
+};
 
 /// Depth d ∈ [0, L] inside a data segment where its own opacity reaches x ∈ (0, α]
 /// (for the pdepth metric under the data model).

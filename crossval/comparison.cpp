@@ -33,7 +33,8 @@ AlgorithmRun runOne(const AlgorithmInfo& info, const Scene& scene, const Camera&
     run.streams = std::make_unique<SegmentStreams>(camera.imageWidth(), camera.imageHeight(),
                                                    request, streamsFrontToBack(info, base));
     const bool wantStream = request.keepSegments || request.contributions ||
-                            request.contributionVolume || request.probeCell >= 0;
+                            request.contributionVolume || request.contributionColor ||
+                            request.probeCell >= 0;
     RenderOptions opt = base;
     if (wantStream)
         opt.segmentVisitor = run.streams->visitor();
@@ -95,6 +96,9 @@ CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scen
     sr.cellCount = grid.cellCount();
     sr.contributions = request.similarity;
     sr.contributionVolume = request.contributionVolume;
+    sr.contributionColor = request.contributionColor;
+    for (const TfPoint& p : scene.tf.points())
+        sr.maxColor = std::max({sr.maxColor, p.r, p.g, p.b});
     sr.keepSegments = request.agreement;
     RenderOptions opt = request.options;
     opt.segmentVisitor = nullptr;

@@ -39,7 +39,10 @@ struct CompareRequest {
     bool agreementSkipping = false;
     bool footprints = false;         ///< also compare in the projection basis (needs agreement)
     bool contributionVolume = false; ///< Σw per cell per algorithm
-    bool reference = false;          ///< a.err, b.err: max |ΔRGBA| against ray-exact
+    /// Σ w_c = T_before·C_k,c per cell and channel R, G, B per algorithm (SegmentStreams::
+    /// contributionColorVolume): three more volumes of the grid's cells.
+    bool contributionColor = false;
+    bool reference = false; ///< a.err, b.err: max |ΔRGBA| against ray-exact
     AgreementTolerances agreementTolerances;
     /// The most segments a kept ray basis may hold (per algorithm); above it the comparison is
     /// refused with InputError (field "--size") before rendering.

@@ -38,12 +38,13 @@ std::string exactNum(double x) {
 } // namespace
 
 void writeContributionNrrd(const ContributionVolume& volume, const fs::path& path,
-                           const std::map<std::string, std::string>& keyValues) {
+                           const std::map<std::string, std::string>& keyValues,
+                           const std::string& field) {
     // The header, then the raw little-endian float32 samples (x fastest) right after the blank
     // line that ends it: an attached-data NRRD.
     std::ostringstream h;
     h << "NRRD0005\n"
-      << "# dvrx contribution factor: per cell, w = T_before*alpha_k summed over pixels\n"
+      << "# dvrx contribution factor: " << field << "\n"
       << "type: float\n"
       << "dimension: 3\n"
       << "space: 3D-right-handed\n"

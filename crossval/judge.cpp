@@ -205,9 +205,9 @@ template <class F> double goldenMin(F&& f, double lo, double hi, int iterations)
 class Fitter {
 public:
     Fitter(ModelRenderer& renderer, const JudgedImage& test, const Planes& base,
-           const JudgeRequest& request, double cell, int w, int h)
-        : m_renderer(renderer), m_test(test), m_request(request), m_cell(cell), m_w(w), m_h(h),
-          m_channels(test.hasAlpha ? 4 : 3) {
+           const JudgeRequest& request, double cell, double longestChord, int w, int h)
+        : m_renderer(renderer), m_test(test), m_request(request), m_cell(cell),
+          m_longestChord(longestChord), m_w(w), m_h(h), m_channels(test.hasAlpha ? 4 : 3) {
         m_model = comparable(base);
     }
 
@@ -261,7 +261,8 @@ public:
 
     /// k from the optical depths of the model at k = 1 (exact: τ ∝ 1/k), then one render at k.
     void fitUnitDistance(bool refine) {
-        if (!m_test.hasAlpha)
+        // A refinement only moves a factor that was kept: it needs no 0.8 rule then.
+        if (!m_test.hasAlpha || (refine && m_current.k == 1.0))
             return;
         Model at1 = m_current;
         at1.k = 1.0;
@@ -290,6 +291,8 @@ public:
     /// Gauss–Newton (Lucas–Kanade) on the signal: test − model ≈ dx·∂x model + dy·∂y model,
     /// re-rendering the model at each new shift.
     void fitShift(bool refine) {
+        if (refine && m_current.shift == glm::dvec2(0.0))
+            return;
         const std::vector<double> t = testSignal();
         const double before = rmsSignal(t, signalOf(m_model, m_test.hasAlpha));
         Model cand = m_current;
@@ -376,6 +379,44 @@ public:
         std::vector<double> hs;
         for (double f = 0.08; f < 4.5; f *= 1.5)
             hs.push_back(f * m_cell);
+        // An estimate from two sums at small steps: the sum's error against the exact integral is
+        // a·h + b·h² + … per pixel (a from the entry and exit values, b from the curvature; on
+        // a field that vanishes at the volume's faces a is small), so sums at h1 and h2 give a
+        // and b per pixel, and h is where Σ (test − exact − a·h − b·h²)² is least.
+        {
+            const double h1 = 0.25 * m_cell, h2 = 0.5 * m_cell;
+            Model m = m_current;
+            m.step = h1;
+            const std::vector<double> s1 = signalOf(renderModel(m), m_test.hasAlpha);
+            m.step = h2;
+            const std::vector<double> s2 = signalOf(renderModel(m), m_test.hasAlpha);
+            renders += 2;
+            const std::vector<double> s0 = signalOf(m_model, m_test.hasAlpha);
+            std::vector<double> ca(t.size()), cb(t.size());
+            const double det = h1 * h2 * h2 - h2 * h1 * h1;
+            for (size_t i = 0; i < t.size(); ++i) {
+                const double d1 = s1[i] - s0[i], d2 = s2[i] - s0[i];
+                ca[i] = (d1 * h2 * h2 - d2 * h1 * h1) / det;
+                cb[i] = (h1 * d2 - h2 * d1) / det;
+            }
+            double bestJ = std::numeric_limits<double>::infinity(), est = 0;
+            for (int k = 0; k <= 400; ++k) {
+                const double h = m_cell * 0.05 * std::pow(120.0, k / 400.0);
+                double j = 0;
+                for (size_t i = 0; i < t.size(); ++i) {
+                    const double r = t[i] - s0[i] - ca[i] * h - cb[i] * h * h;
+                    j += r * r;
+                }
+                if (j < bestJ) {
+                    bestJ = j;
+                    est = h;
+                }
+            }
+            hs.push_back(est);
+            log("  sample step, estimate from two small steps: h = " + fmtNum(est / m_cell) +
+                " cells");
+        }
+        std::sort(hs.begin(), hs.end());
         std::vector<double> r(hs.size());
         Model bestModel;
         Planes bestImg;
@@ -394,8 +435,36 @@ public:
         }
         log("  sample step scan: best h = " + fmtNum(hs[bi] / m_cell) + " cells, RMS " +
             fmtNum(best));
-        const double lo = std::log(hs[bi > 0 ? bi - 1 : 0]);
-        const double hi = std::log(hs[std::min(bi + 1, hs.size() - 1)]);
+        // Refine about the best point. The residual is a narrow valley in h (the sample
+        // positions t_entry + k·h drift apart with k, so h 1 % off is off by a whole step after
+        // 100 samples) with ripples beside it: a dense scan within a factor 1.12 first, then
+        // golden section between the best dense point's neighbours.
+        double centre = hs[bi];
+        // Spacing: a third of the valley's width, h / (samples on the longest ray).
+        const double step = std::clamp(0.3 * centre / std::max(m_longestChord, centre), 1e-3, 0.01);
+        {
+            const int n = std::min(40, int(std::ceil(2.0 * 0.06 / step)));
+            double bestDense = best;
+            for (int i = 0; i <= n; ++i) {
+                const double h = centre * std::exp(-0.06 + step * i);
+                Model m;
+                Planes img;
+                const double v = evaluate(h, m, img);
+                if (v < bestDense) {
+                    bestDense = v;
+                    hs.push_back(h);
+                    bi = hs.size() - 1;
+                }
+                if (v < best) {
+                    best = v;
+                    bestModel = m;
+                    bestImg = std::move(img);
+                }
+            }
+            centre = hs[bi];
+        }
+        const double lo = std::log(centre) - step;
+        const double hi = std::log(centre) + step;
         if (hi > lo) {
             const double lh = goldenMin(
                 [&](double x) {
@@ -501,7 +570,7 @@ private:
     ModelRenderer& m_renderer;
     const JudgedImage& m_test;
     const JudgeRequest& m_request;
-    double m_cell;
+    double m_cell, m_longestChord;
     int m_w, m_h, m_channels;
     Model m_current;
     Conventions m_conv;
@@ -792,7 +861,9 @@ JudgeResult judge(const AlgorithmRegistry& registry, const Scene& scene, const J
     const Planes ref = planesOf(base.image);
 
     ModelRenderer renderer(info, scene, request);
-    Fitter fitter(renderer, test, ref, request, cell, w, h);
+    const DataLayers data = dataLayers(scene, camera, ref[3], grazing, steep);
+    const double longest = *std::max_element(data.chord.begin(), data.chord.end());
+    Fitter fitter(renderer, test, ref, request, cell, longest, w, h);
     const Planes refCmp = fitter.comparable(ref);
     fitter.run(request.fit);
     res.conventions = fitter.conventions();
@@ -808,7 +879,6 @@ JudgeResult judge(const AlgorithmRegistry& registry, const Scene& scene, const J
     for (Metric m : request.options.metrics.list())
         if (const auto* ch = base.image.find(metricChannel(m)))
             L.addChannel("ref." + std::string(metricName(m))) = *ch;
-    const DataLayers data = dataLayers(scene, camera, ref[3], grazing, steep);
     L.addChannel("ref.chord") = data.chord;
     if (rayOrder)
         L.addChannel("ref.grazing") = data.grazing;

@@ -52,6 +52,7 @@ PixelProbe probePixel(const AlgorithmRegistry& registry, const std::string& algo
     // Only this pixel's records are kept; they all come from one thread.
     std::vector<Segment> kept;
     RenderOptions opt = options;
+    opt.spp = 1; // a probe follows the primary ray (supersampling changes only the image)
     opt.segmentVisitor = [&kept, x, y](const SegmentRecord& r) {
         if (r.x == x && r.y == y && r.segment.tOut > r.segment.tIn)
             kept.push_back(r.segment);
@@ -105,13 +106,13 @@ nlohmann::json pixelProbeJson(const std::vector<PixelProbe>& probes, double tole
                                    {"alpha", u.alpha}});
                 return out;
             };
-            nlohmann::json d = {{"only_a", cells(c.onlyA)},
-                                {"only_b", cells(c.onlyB)},
-                                {"any_alpha", c.unmatchedHaveAlpha},
-                                {"same_cells_with_alpha", c.sameCellsWithAlpha},
-                                {"max_difference_with_alpha",
-                                 c.maxDifferenceWithAlpha ? nlohmann::json(*c.maxDifferenceWithAlpha)
-                                                          : nullptr}};
+            nlohmann::json d = {
+                {"only_a", cells(c.onlyA)},
+                {"only_b", cells(c.onlyB)},
+                {"any_alpha", c.unmatchedHaveAlpha},
+                {"same_cells_with_alpha", c.sameCellsWithAlpha},
+                {"max_difference_with_alpha",
+                 c.maxDifferenceWithAlpha ? nlohmann::json(*c.maxDifferenceWithAlpha) : nullptr}};
             if (c.firstDifference)
                 d["first"] = {{"segment", *c.firstDifference},
                               {"cell_a", c.firstCellA},
@@ -126,9 +127,9 @@ namespace {
 
 /// The largest |Δ| of t_in, t_out, s_in, s_out, α and colour between two segments.
 double segmentDifference(const Segment& sa, const Segment& sb) {
-    double d = std::max({std::abs(sa.tIn - sb.tIn), std::abs(sa.tOut - sb.tOut),
-                         std::abs(sa.sIn - sb.sIn), std::abs(sa.sOut - sb.sOut),
-                         std::abs(sa.alpha - sb.alpha)});
+    double d =
+        std::max({std::abs(sa.tIn - sb.tIn), std::abs(sa.tOut - sb.tOut), std::abs(sa.sIn - sb.sIn),
+                  std::abs(sa.sOut - sb.sOut), std::abs(sa.alpha - sb.alpha)});
     for (int c = 0; c < 3; ++c)
         d = std::max(d, std::abs(sa.color[c] - sb.color[c]));
     return d;
@@ -218,6 +219,7 @@ std::vector<float> probeCell(const AlgorithmRegistry& registry, const std::strin
     SegmentStreams streams(camera.imageWidth(), camera.imageHeight(), sr,
                            info.basis == Basis::Ray || !options.backToFront);
     RenderOptions opt = options;
+    opt.spp = 1;
     opt.segmentVisitor = streams.visitor();
     info.render(scene.volume(), camera, opt);
     streams.finish();

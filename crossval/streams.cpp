@@ -69,8 +69,8 @@ SegmentStreams::SegmentStreams(int width, int height, const StreamRequest& reque
                                bool frontToBack)
     : m_width(width), m_height(height), m_request(request), m_frontToBack(frontToBack) {
     const size_t n = size_t(width) * size_t(height);
-    const bool reducing =
-        request.contributions || request.contributionVolume || request.probeCell >= 0;
+    const bool reducing = request.contributions || request.contributionVolume ||
+                          request.contributionColor || request.probeCell >= 0;
     m_buffer = request.keepSegments || (reducing && !frontToBack);
     if (m_buffer) {
         m_rays.width = width;
@@ -86,6 +86,17 @@ SegmentStreams::SegmentStreams(int width, int height, const StreamRequest& reque
         m_volume = std::make_unique<std::atomic<int64_t>[]>(size_t(request.cellCount));
         for (int64_t c = 0; c < request.cellCount; ++c)
             m_volume[size_t(c)].store(0, std::memory_order_relaxed);
+    }
+    if (request.contributionColor) {
+        DVRX_CHECK(request.cellCount > 0);
+        m_colorVolume = std::make_unique<std::atomic<int64_t>[]>(3 * size_t(request.cellCount));
+        for (size_t c = 0; c < 3 * size_t(request.cellCount); ++c)
+            m_colorVolume[c].store(0, std::memory_order_relaxed);
+        // w_c ≤ max colour per pixel: the scale of w divided by the power of two at or above it,
+        // so the same 2^23 pixels per cell fit (exact: a power of two).
+        m_colorScale = kFixedScale;
+        for (double room = 1.0; room < request.maxColor && m_colorScale > 1.0; room *= 2.0)
+            m_colorScale *= 0.5;
     }
     if (request.probeCell >= 0)
         m_probe.assign(n, 0.0f);
@@ -113,6 +124,15 @@ void SegmentStreams::reduce(size_t pixel, const Segment& s) {
     if (m_volume && w > 0.0 && s.cell >= 0 && s.cell < m_request.cellCount)
         m_volume[size_t(s.cell)].fetch_add(int64_t(std::llround(w * kFixedScale)),
                                            std::memory_order_relaxed);
+    if (m_colorVolume && s.cell >= 0 && s.cell < m_request.cellCount) {
+        const double transmit = 1.0 - st.alpha;
+        for (int c = 0; c < 3; ++c) {
+            const double wc = transmit * s.color[c];
+            if (wc > 0.0)
+                m_colorVolume[3 * size_t(s.cell) + size_t(c)].fetch_add(
+                    int64_t(std::llround(wc * m_colorScale)), std::memory_order_relaxed);
+        }
+    }
     if (s.cell == m_request.probeCell)
         m_probe[pixel] += float(w);
     if (m_request.stop == StopKind::Intensity) {
@@ -136,6 +156,18 @@ void SegmentStreams::finish() {
                     reduce(p, s);
         }
     }
+}
+
+std::vector<double> SegmentStreams::contributionColorVolume(int channel) const {
+    DVRX_CHECK(channel >= 0 && channel < 3);
+    std::vector<double> v;
+    if (!m_colorVolume)
+        return v;
+    v.resize(size_t(m_request.cellCount));
+    for (size_t c = 0; c < v.size(); ++c)
+        v[c] = double(m_colorVolume[3 * c + size_t(channel)].load(std::memory_order_relaxed)) /
+               m_colorScale;
+    return v;
 }
 
 std::vector<double> SegmentStreams::contributionVolume() const {

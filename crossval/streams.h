@@ -67,10 +67,18 @@ struct CellWeight {
 
 /// What a stream is reduced to. Everything is off by default.
 struct StreamRequest {
-    bool keepSegments = false;         ///< the full ray basis (probes, agreement, small images)
-    bool contributions = false;        ///< per pixel, (cell, w) of the contributing cells up to
-                                       ///< and including the one where the condition holds
-    bool contributionVolume = false;   ///< per cell, w summed over all pixels (whole rays)
+    bool keepSegments = false;       ///< the full ray basis (probes, agreement, small images)
+    bool contributions = false;      ///< per pixel, (cell, w) of the contributing cells up to
+                                     ///< and including the one where the condition holds
+    bool contributionVolume = false; ///< per cell, w summed over all pixels (whole rays)
+    /// Per cell and colour channel c, w_c = T_before·C_k,c summed over all pixels (whole rays):
+    /// the contribution factor per channel of the paper's §8.3 item 3 (T_before = 1 − A before
+    /// the segment, C_k its premultiplied colour). Σ over cells of w_c is the image's channel c
+    /// summed over pixels.
+    bool contributionColor = false;
+    /// The largest emitted colour component of the TF (values below 1 count as 1): the colour
+    /// volume's fixed point leaves room for it (T_before·C_k,c ≤ max colour per pixel).
+    double maxColor = 1.0;
     int64_t probeCell = -1;            ///< ≥ 0: per pixel, w of this one cell (the data probe)
     double threshold = 0.06;           ///< the stopping condition of SPEC §6: its T
     StopKind stop = StopKind::Opacity; ///< ... and what reaches T: A or the luminance I
@@ -104,6 +112,8 @@ public:
     }
     /// Σ w per cell id (contributionVolume only).
     std::vector<double> contributionVolume() const;
+    /// Σ w_c per cell id for channel c = 0, 1, 2 (R, G, B; contributionColor only).
+    std::vector<double> contributionColorVolume(int channel) const;
     /// w of the probe cell per pixel, row-major (probeCell ≥ 0 only).
     const std::vector<float>& probeImage() const { return m_probe; }
 
@@ -123,6 +133,8 @@ private:
     std::vector<PixelState> m_state;
     std::vector<std::vector<CellWeight>> m_contrib;
     std::unique_ptr<std::atomic<int64_t>[]> m_volume;
+    std::unique_ptr<std::atomic<int64_t>[]> m_colorVolume; ///< 3 per cell: R, G, B
+    double m_colorScale = 0;                               ///< fixed-point scale of m_colorVolume
     std::vector<float> m_probe;
 };
 

@@ -7,7 +7,7 @@ dvrx_precompile(dvrx_io)
 add_library(dvrx::io ALIAS dvrx_io)
 target_link_libraries(dvrx_io
     PUBLIC dvrx::core nlohmann_json::nlohmann_json
-    PRIVATE OpenEXR::OpenEXR Imath::Imath PkgConfig::STB ZLIB::ZLIB dvrx_nifti dvrx_teem dvrx_options)
+    PRIVATE OpenEXR::OpenEXR Imath::Imath PkgConfig::STB PkgConfig::GIFLIB ZLIB::ZLIB dvrx_nifti dvrx_teem dvrx_options)
 # The project's own data folder, the last place a scene's relative volume.file is looked for
 # (SPEC §9, io/data_path.h; `make data` fills it). An installed dvrx is configured with the folder
 # it ships its data in, e.g. -DDVRX_DATA_DIR=/usr/local/share/dvrx/data. Set on the one file that

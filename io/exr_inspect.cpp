@@ -59,7 +59,7 @@ const char* pixelTypeName(Imf::PixelType t) {
 }
 
 const char* compressionName(Imf::Compression c) {
-    static const char* const kNames[] = {"none", "rle",   "zips", "zip",  "piz",
+    static const char* const kNames[] = {"none",  "rle", "zips", "zip",  "piz",
                                          "pxr24", "b44", "b44a", "dwaa", "dwab"};
     const int i = int(c);
     return i >= 0 && i < int(std::size(kNames)) ? kNames[i] : "unknown";
@@ -150,8 +150,7 @@ std::string attributeText(const Imf::Attribute& a) {
         return std::to_string(n) + " channels";
     }
     if (auto* t = dynamic_cast<const Imf::TileDescriptionAttribute*>(&a))
-        return std::to_string(t->value().xSize) + "x" + std::to_string(t->value().ySize) +
-               " tiles";
+        return std::to_string(t->value().xSize) + "x" + std::to_string(t->value().ySize) + " tiles";
     if (auto* v = dynamic_cast<const Imf::FloatVectorAttribute*>(&a)) {
         std::string out = "[";
         for (size_t i = 0; i < v->value().size(); ++i)
@@ -224,8 +223,8 @@ void computeStatistics(Imf::MultiPartInputFile& file, ExrPart& part, int64_t ban
     if (readable.empty() || width <= 0 || dw.height() <= 0)
         return;
     // At most bandBytes of buffers (one row at least), whatever the image size.
-    const int64_t bandRows = std::clamp<int64_t>(
-        bandBytes / (width * int64_t(readable.size()) * 4), 1, dw.height());
+    const int64_t bandRows =
+        std::clamp<int64_t>(bandBytes / (width * int64_t(readable.size()) * 4), 1, dw.height());
     std::vector<std::vector<uint32_t>> buffers(readable.size(),
                                                std::vector<uint32_t>(size_t(width * bandRows)));
     struct Sum {
@@ -307,14 +306,14 @@ ExrPart readPartHeader(const Imf::Header& h, int index) {
     ExrPart part;
     part.index = index;
     part.name = h.hasName() ? h.name() : "";
-    part.type = h.hasType() ? h.type()
-                            : (h.hasTileDescription() ? Imf::TILEDIMAGE : Imf::SCANLINEIMAGE);
+    part.type =
+        h.hasType() ? h.type() : (h.hasTileDescription() ? Imf::TILEDIMAGE : Imf::SCANLINEIMAGE);
     part.dataWindow = exrWindow(h.dataWindow());
     part.displayWindow = exrWindow(h.displayWindow());
     part.compression = compressionName(h.compression());
     for (auto it = h.begin(); it != h.end(); ++it)
-        part.attributes.push_back({it.name(), it.attribute().typeName(),
-                                   attributeText(it.attribute())});
+        part.attributes.push_back(
+            {it.name(), it.attribute().typeName(), attributeText(it.attribute())});
     std::sort(part.attributes.begin(), part.attributes.end(),
               [](const ExrAttribute& a, const ExrAttribute& b) { return a.name < b.name; });
     for (auto it = h.channels().begin(); it != h.channels().end(); ++it) {
@@ -345,13 +344,12 @@ ExrPart readPartHeader(const Imf::Header& h, int index) {
 
 const ExrPart& requirePart(const ExrInspection& info, int part) {
     if (part < 0 || part >= int(info.parts.size()))
-        throw InputError(info.file, "--part", std::to_string(part),
-                         "the file has " + std::to_string(info.parts.size()) +
-                             (info.parts.size() == 1 ? " part (0)" : " parts (0 ... " +
-                                                                         std::to_string(
-                                                                             info.parts.size() -
-                                                                             1) +
-                                                                         ")"));
+        throw InputError(
+            info.file, "--part", std::to_string(part),
+            "the file has " + std::to_string(info.parts.size()) +
+                (info.parts.size() == 1
+                     ? " part (0)"
+                     : " parts (0 ... " + std::to_string(info.parts.size() - 1) + ")"));
     const ExrPart& p = info.parts[size_t(part)];
     if (isDeepPart(p.type))
         throw InputError(info.file, "--part", std::to_string(part),
@@ -517,7 +515,8 @@ LayeredImage readExrChannels(const std::filesystem::path& file, const ExrPart& p
         if (c->xSampling != 1 || c->ySampling != 1)
             throw InputError(file.string(), "--layer", c->name,
                              "a subsampled channel (sampling " + std::to_string(c->xSampling) +
-                                 "x" + std::to_string(c->ySampling) + "), which dvrx does not read");
+                                 "x" + std::to_string(c->ySampling) +
+                                 "), which dvrx does not read");
     return withExrFile(file, [&](Imf::MultiPartInputFile& mp) {
         Imf::InputPart in(mp, part.index);
         LayeredImage image{int(width), int(height)};

@@ -110,8 +110,8 @@ std::vector<ExrPixelValue> readExrPixel(const std::filesystem::path& file, int p
 /// R, G, B (and A) are present — a colour image. Throws InputError (field "--layer") naming the
 /// layers and channels there are.
 struct ExrSelection {
-    bool colour = false;             ///< a colour layer: channels are its R, G, B[, A]
-    std::string prefix;              ///< colour: "a." for layer "a", "" for the base layer
+    bool colour = false; ///< a colour layer: channels are its R, G, B[, A]
+    std::string prefix;  ///< colour: "a." for layer "a", "" for the base layer
     std::vector<const ExrChannel*> channels;
 };
 ExrSelection selectExrLayer(const ExrPart& part, const std::string& layer);

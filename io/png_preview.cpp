@@ -273,4 +273,26 @@ std::string encodeMetricPng(const LayeredImage& image, const std::string& channe
     return canvasPngBytes(metricCanvas(image, channel, options));
 }
 
+namespace {
+RgbPicture toPicture(RgbCanvas&& canvas) {
+    RgbPicture p;
+    p.width = canvas.width;
+    p.height = canvas.height;
+    p.rgb = std::move(canvas.rgb);
+    return p;
+}
+} // namespace
+
+RgbPicture imagePicture(const LayeredImage& image, const std::array<double, 3>& background,
+                        const std::string& prefix) {
+    requireNonEmpty(image, "");
+    return toPicture(imageCanvas(image, background, prefix));
+}
+
+RgbPicture metricPicture(const LayeredImage& image, const std::string& channel,
+                         const MetricPngOptions& options) {
+    requireNonEmpty(image, "");
+    return toPicture(metricCanvas(image, channel, options));
+}
+
 } // namespace dvrx

@@ -12,6 +12,7 @@
 #include "core/layered_image.h"
 #include "io/colormap.h"
 #include "io/exr.h"
+#include "io/rgb_picture.h"
 
 namespace dvrx {
 
@@ -63,6 +64,14 @@ struct MetricPngLayout {
 /// Throws InputError when the channel is missing.
 MetricPngLayout metricPngLayout(const LayeredImage& image, const std::string& channel,
                                 const MetricPngOptions& options);
+
+/// The pixels writeImagePng and writeMetricPng write, as a picture (the frames of an animated
+/// GIF, io/gif.h). Throws InputError when a channel is missing or the image is empty.
+RgbPicture imagePicture(const LayeredImage& image,
+                        const std::array<double, 3>& background = {0.0, 0.0, 0.0},
+                        const std::string& prefix = "");
+RgbPicture metricPicture(const LayeredImage& image, const std::string& channel,
+                         const MetricPngOptions& options);
 
 /// Several metric PNGs of one image (one run: `render --metric-pngs`, a data probe) made to
 /// share one width: every entry's minPanelWidth becomes the widest natural panel among them.

@@ -42,6 +42,7 @@ void addRunAttributes(LayeredImage& image, const std::string& role, const std::s
     const std::string p = role.empty() ? "dvrx:" : "dvrx:" + role + ".";
     a[p + "algorithm"] = algorithm;
     nlohmann::json params = {{"step", options.step},
+                             {"spp", options.spp},
                              {"early_exit", options.earlyExit},
                              {"metrics", options.metrics.toString()}};
     a[p + "parameters"] = params.dump();

@@ -2,8 +2,8 @@
 /// \file reproduction.h
 /// The EXR header attributes that record what is needed to reproduce a run (SPEC §7): dvrx
 /// version, algorithm and parameters, volume source and its SHA-256, dims, spacing, origin, TF,
-/// camera, threshold and stopping condition, thread count, timings. All are strings named "dvrx:<key>"; JSON where the
-/// value is structured. docs/outputs.md lists them.
+/// camera, stopping condition (threshold and kind), thread count, timings. All are strings
+/// named "dvrx:<key>"; JSON where the value is structured. docs/outputs.md lists them.
 
 #include <map>
 #include <string>

@@ -105,9 +105,8 @@ PresetSuggestion suggestPreset(const VolumeInfo& info, const Grid& grid) {
     s.lo = info.min;
     s.hi = info.max;
     const Histogram& h = info.histogram;
-    const double lowShare = info.voxels && !h.counts.empty()
-                                ? double(h.counts.front()) / double(info.voxels)
-                                : 0.0;
+    const double lowShare =
+        info.voxels && !h.counts.empty() ? double(h.counts.front()) / double(info.voxels) : 0.0;
     char share[32];
     std::snprintf(share, sizeof share, "%.0f%%", 100.0 * lowShare);
     if (h.counts.size() > 1 && info.max > info.min && lowShare >= 0.25) {
@@ -213,7 +212,7 @@ HistogramPngLayout histogramPngLayout(const Histogram& h, const HistogramPngOpti
     l.height = kHistHeight;
     l.plotX0 = 100;
     l.plotX1 = kHistWidth - 24;
-    l.plotY0 = 44;
+    l.plotY0 = 72; // below the title (row 8) and the count axis's name (row 36)
     l.plotY1 = kHistHeight - 64;
     l.countMax = h.counts.empty() ? 0 : *std::max_element(h.counts.begin(), h.counts.end());
     return l;
@@ -285,11 +284,11 @@ void writeHistogramPng(const Histogram& h, const std::filesystem::path& path,
     }
     detail::drawText(canvas, 8, 8, options.title, s, kHistText);
     const std::string countName = options.logScale ? "voxels (log)" : "voxels";
-    detail::drawText(canvas, 8, l.plotY0 - cap - 6, countName, s, kHistText);
+    detail::drawText(canvas, 8, 36, countName, s, kHistText);
     if (options.tf) {
         const std::string legend = "sigma / max sigma";
-        detail::drawText(canvas, l.width - 8 - detail::textWidth(legend, s), l.plotY0 - cap - 6,
-                         legend, s, kHistSigma);
+        detail::drawText(canvas, l.width - 8 - detail::textWidth(legend, s), 36, legend, s,
+                         kHistSigma);
     }
 
     writeFileAtomically(path, [&](const std::filesystem::path& tmp) {

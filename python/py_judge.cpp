@@ -188,6 +188,28 @@ explanation by the reference's data-level layers, the gate's verdict and every l
                    j.result.summary + ">";
         });
 
+    m.def(
+        "riemann_sum",
+        [](const PyScene& ps, double step, int threads) {
+            const Scene& scene = ps.scene;
+            if (!(step > 0) || !std::isfinite(step))
+                throw InputError("", "step", std::to_string(step), "must be a finite number > 0");
+            std::array<std::vector<float>, 4> planes;
+            {
+                py::gil_scoped_release release;
+                planes = crossval::riemannSum(scene.volume(), scene.makeCamera(), step, threads);
+            }
+            LayeredImage img(scene.width, scene.height);
+            const char* names[4] = {"R", "G", "B", "A"};
+            for (int c = 0; c < 4; ++c)
+                img.addChannel(names[c]) = std::move(planes[size_t(c)]);
+            return rgbaArray(img, "");
+        },
+        py::arg("scene"), py::arg("step"), py::kw_only(), py::arg("threads") = 0, R"doc(
+The left Riemann sum of the emission-absorption integral at `step` (world units) along every
+pixel's ray: dvrx.judge's model of a plain sampling ray caster (docs/judge.md), as a (height,
+width, 4) premultiplied RGBA array.)doc");
+
     m.def("judge", &judge, py::arg("scene"), py::arg("image"), py::arg("reference") = "ray-exact",
           py::kw_only(), py::arg("fit") = true, py::arg("linear") = false, py::arg("srgb") = false,
           py::arg("straight_alpha") = false, py::arg("background") = py::none(),

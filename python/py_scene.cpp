@@ -314,7 +314,9 @@ std::string sceneRepr(const PyScene& p) {
     std::ostringstream os;
     os << "<dvrx.Scene '" << s.name << "': volume " << d.x << "x" << d.y << "x" << d.z << " "
        << s.grid.provenance().dtype << " from " << s.grid.provenance().source << ", image "
-       << s.width << "x" << s.height << ", threshold " << s.render.threshold << ">";
+       << s.width << "x" << s.height
+       << (s.render.stop == StopKind::Intensity ? ", stop intensity:" : ", threshold ")
+       << s.render.threshold << ">";
     return os.str();
 }
 

@@ -155,15 +155,34 @@ bool BrickMap::runInterval(Run run, glm::dvec3 o, glm::dvec3 d, double& tEnter,
     return tExit >= tEnter;
 }
 
+double BrickMap::brickExit(glm::ivec3 cell, glm::dvec3 o, glm::dvec3 d) const {
+    const glm::ivec3 b = brickOf(cell);
+    const glm::ivec3 n = m_grid.dims();
+    double t = kInf;
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0)
+            continue;
+        const int lo = b[a] * m_brickCells, hi = std::min(n[a] - 1, lo + m_brickCells);
+        t = std::min(t, planeCrossingT(m_grid, o, d, a, d[a] > 0.0 ? hi : lo));
+    }
+    return t;
+}
+
 double BrickMap::rebuild(const TransferFunction& tf, int threads) {
     const auto start = std::chrono::steady_clock::now();
     // Flag, then list the non-empty bricks in index order (deterministic primitive ids).
     parallelFor(int64_t(m_nonEmpty.size()), threads, [&](int64_t i) {
-        m_nonEmpty[size_t(i)] = tf.maxSigma(m_min[size_t(i)], m_max[size_t(i)]) > 0.0 ? 1 : 0;
+        const float lo = m_min[size_t(i)], hi = m_max[size_t(i)];
+        m_nonEmpty[size_t(i)] = uint8_t(!(tf.maxSigma(lo, hi) > 0.0) ? State::Empty
+                                        : lo == hi                   ? State::Uniform
+                                                                     : State::Varying);
     });
     m_nonEmptyList.clear();
     m_runs.clear();
-    for (size_t i = 0; i < m_nonEmpty.size(); ++i)
+    m_anyEmpty = m_anyUniform = false;
+    for (size_t i = 0; i < m_nonEmpty.size(); ++i) {
+        m_anyEmpty = m_anyEmpty || State(m_nonEmpty[i]) == State::Empty;
+        m_anyUniform = m_anyUniform || State(m_nonEmpty[i]) == State::Uniform;
         if (m_nonEmpty[i]) {
             m_nonEmptyList.push_back(uint32_t(i));
             // Runs along x within one row of bricks: the union of adjacent boxes is a box, and
@@ -176,6 +195,7 @@ double BrickMap::rebuild(const TransferFunction& tf, int threads) {
             else
                 m_runs.push_back({uint32_t(i), 1});
         }
+    }
 
     if (m_scene)
         rtcReleaseScene(m_scene);

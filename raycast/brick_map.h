@@ -52,12 +52,30 @@ public:
     double rebuild(const TransferFunction& tf, int threads = 0);
 
     /// True when every cell of the brick holding `cell` is transparent under the TF.
-    bool cellEmpty(glm::ivec3 cell) const {
-        // Asked once per cell step: a shift for power-of-two bricks (three integer divisions
-        // were a tenth of the walk).
-        const glm::ivec3 b = m_brickShift >= 0 ? cell >> m_brickShift : cell / m_brickCells;
-        return m_nonEmpty[flatIndex(b)] == 0;
+    bool cellEmpty(glm::ivec3 cell) const { return m_nonEmpty[flatIndex(brickOf(cell))] == 0; }
+
+    /// What a brick holds under the TF: nothing visible (Empty), or visible values, all equal
+    /// (Uniform: every vertex of the brick, its boundary included, has the same value, so the
+    /// field is that constant in all its cells) or not (Varying).
+    enum class State : uint8_t { Empty = 0, Varying = 1, Uniform = 2 };
+    State cellState(glm::ivec3 cell) const { return State(m_nonEmpty[flatIndex(brickOf(cell))]); }
+    /// The brick holding a cell. Asked once per cell step: a shift for power-of-two bricks
+    /// (three integer divisions were a tenth of the walk).
+    glm::ivec3 brickOf(glm::ivec3 cell) const {
+        return m_brickShift >= 0 ? cell >> m_brickShift : cell / m_brickCells;
     }
+    /// True when every brick is Varying (no empty and no uniform brick under the TF).
+    bool allVarying() const { return !m_anyEmpty && !m_anyUniform; }
+    /// Whether some brick is Empty / Uniform under the TF (without empty bricks a walk has
+    /// nothing to skip, and need not ask).
+    bool anyEmpty() const { return m_anyEmpty; }
+    bool anyUniform() const { return m_anyUniform; }
+    /// The value of a Uniform brick (its vertices' common value).
+    double uniformValue(glm::ivec3 cell) const { return m_min[flatIndex(brickOf(cell))]; }
+    /// Where the ray o + t·d (o relative to the grid origin) leaves the box of the brick holding
+    /// `cell` going forward: the least crossing, with planeCrossingT, of the brick's far planes
+    /// on the axes the ray moves along (+inf when it moves along none).
+    double brickExit(glm::ivec3 cell, glm::dvec3 o, glm::dvec3 d) const;
 
     /// The earliest t ≥ tFrom at which the ray o + t·d (o relative to the grid origin) enters a
     /// non-empty brick whose exact float64 interval along the ray ends after tFrom + eps and
@@ -98,10 +116,11 @@ private:
     int m_brickCells;
     int m_brickShift = -1; ///< log2(m_brickCells) when a power of two, else −1
     glm::ivec3 m_bricks{0};
-    std::vector<float> m_min, m_max;      ///< per brick value range
-    std::vector<uint8_t> m_nonEmpty;      ///< per brick flag under the current TF
-    std::vector<uint32_t> m_nonEmptyList; ///< flat indices of the non-empty bricks
-    std::vector<Run> m_runs;              ///< the Embree primitives
+    std::vector<float> m_min, m_max;              ///< per brick value range
+    std::vector<uint8_t> m_nonEmpty;              ///< per brick State under the current TF
+    std::vector<uint32_t> m_nonEmptyList;         ///< flat indices of the non-empty bricks
+    std::vector<Run> m_runs;                      ///< the Embree primitives
+    bool m_anyEmpty = true, m_anyUniform = false; ///< some brick is Empty / Uniform
     double m_rangeMs = 0;
     RTCDevice m_device = nullptr;
     RTCScene m_scene = nullptr;

@@ -57,6 +57,9 @@ public:
     double tEntry() const { return m_t0; }
     double tExit() const { return m_t1; }
     double tieTolerance() const { return m_eps; }
+    /// The ray: origin relative to the grid origin, unit direction.
+    glm::dvec3 origin() const { return m_o; }
+    glm::dvec3 direction() const { return m_d; }
 
     /// Skipping may be switched per step (a metric that needs every data value turns it off
     /// until its condition holds).
@@ -75,6 +78,13 @@ public:
 
     /// Embree queries made so far (statistics).
     int64_t queries() const { return m_queries; }
+
+    /// Continue the path at boundary t, after the step just returned: a plane crossing computed
+    /// with planeCrossingT (the walk's own boundaries bit for bit), or tExit(). The next step
+    /// starts there as after a gap — for a caller that has integrated the path up to t itself
+    /// (the ray caster's uniform bricks, docs/raycast.md). t is snapped to the exit within the
+    /// tie tolerance.
+    inline void skipTo(double t);
 
 private:
     double planeT(int axis, int index) const;
@@ -251,21 +261,27 @@ inline void CellWalk::gapTo(WalkStep& step, glm::ivec3 firstCell, double tStart,
     step.tOut = tGap;
     step.cells = cc.cells;
     step.tLastIn = cc.tLastIn;
-    m_tCur = tGap;
+    skipTo(tGap);
+}
+
+inline void CellWalk::skipTo(double t) {
+    if (t >= m_t1 - m_eps)
+        t = m_t1;
+    m_tCur = t;
     m_boxEntry = false;
     m_havePrevOut = false;
     m_enteredAxes = 0;
-    if (tGap == m_t1) {
+    if (t == m_t1) {
         m_done = true;
         return;
     }
-    restartAt(tGap);
-    // The gap ends on a cell boundary (a plane crossing, bit for bit): the next cell's entry
-    // sample lies on the planes through tGap, like any other entry.
+    restartAt(t);
+    // t is a cell boundary (a plane crossing, bit for bit): the next cell's entry sample lies
+    // on the planes through t, like any other entry.
     for (int a = 0; a < 3; ++a) {
         const int prev = m_nextPlane[a] - m_step[a];
         if (m_step[a] != 0 && prev >= 1 && prev <= m_grid.dims()[a] - 2 &&
-            std::abs(planeT(a, prev) - tGap) <= m_eps)
+            std::abs(planeT(a, prev) - t) <= m_eps)
             m_enteredAxes |= 1 << a;
     }
 }
@@ -292,8 +308,8 @@ inline bool CellWalk::startInEmptySpace(WalkStep& step) {
     return false;
 }
 
-inline glm::dvec3 CellWalk::onFaces(glm::dvec3 local, glm::ivec3 cell, int planes, bool boxFace,
-                                    bool exit) const {
+[[gnu::always_inline]] inline glm::dvec3
+CellWalk::onFaces(glm::dvec3 local, glm::ivec3 cell, int planes, bool boxFace, bool exit) const {
     for (int a = 0; a < 3; ++a) {
         if (m_step[a] == 0 && m_d[a] == 0.0)
             continue;

@@ -3,10 +3,14 @@
 #include "raycast/exact_walk.h"
 
 namespace dvrx::raycast {
+namespace {
 
-ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& integrator,
-                             const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
-                             std::vector<Segment>* segmentsOut) {
+/// traceExactRay for one stopping condition, compiled once per kind: the opacity loop carries
+/// nothing of the intensity condition.
+template <StopKind kStop>
+ExactRayResult traceExactRayAs(const Grid& grid, const ExactSegmentIntegrator& integrator,
+                               const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
+                               std::vector<Segment>* segmentsOut) {
     ExactRayResult out;
     // Geometry relative to the grid origin: origins of 1e6 are normal input (SPEC §4).
     const glm::dvec3 o = ray.origin - grid.origin();
@@ -14,10 +18,10 @@ ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& int
     if (!walk.hit())
         return out;
     out.hit = true;
-    MetricAccumulator acc(opt.threshold, opt.stop);
+    MetricAccumulator acc(opt.threshold, kStop);
     acc.beginRay(walk.tEntry());
-    const bool intensity = opt.stop == StopKind::Intensity && !opt.metrics.empty();
-    scratch.luminance = intensity;
+    constexpr bool kIntensity = kStop == StopKind::Intensity;
+    scratch.luminance = kIntensity;
     const double chord = walk.tExit() - walk.tEntry();
     const glm::dvec3 invSpacing = 1.0 / grid.spacing();
 
@@ -42,13 +46,13 @@ ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& int
         in.tIn = step.tIn;
         in.tOut = step.tOut;
         in.alpha = seg.alpha;
-        if (intensity)
+        if constexpr (kIntensity)
             in.luminance = luminance(seg.color);
         in.vMin = seg.vMin;
         in.vMax = seg.vMax;
         in.samples = (firstSegment ? 2 : 1) + seg.interiorSplits;
         firstSegment = false;
-        acc.addSegment(in, aBefore, [&](StopKind kind, double x) {
+        acc.addSegmentAs<kStop>(in, aBefore, [&](StopKind kind, double x) {
             return step.tIn + (kind == StopKind::Opacity
                                    ? ExactSegmentIntegrator::depthAtOpacity(scratch.pieces, x)
                                    : ExactSegmentIntegrator::depthAtLuminance(scratch.pieces,
@@ -68,6 +72,19 @@ ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& int
     }
     out.metrics = acc.finish(walk.tExit());
     return out;
+}
+
+} // namespace
+
+ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& integrator,
+                             const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
+                             std::vector<Segment>* segmentsOut) {
+    // The intensity condition only where a metric is measured.
+    return opt.stop == StopKind::Intensity && !opt.metrics.empty()
+               ? traceExactRayAs<StopKind::Intensity>(grid, integrator, ray, opt, scratch,
+                                                      segmentsOut)
+               : traceExactRayAs<StopKind::Opacity>(grid, integrator, ray, opt, scratch,
+                                                    segmentsOut);
 }
 
 } // namespace dvrx::raycast

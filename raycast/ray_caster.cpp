@@ -20,6 +20,10 @@
 #include "core/render_image.h"
 #include "core/segment_models.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace dvrx::raycast {
 
 std::string_view algorithmName(SegmentModel model) {
@@ -63,7 +67,9 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
         return measured ? traceWith<true>(walk, ray, scratch, segments, steps)
                         : traceWith<false>(walk, ray, scratch, nullptr, nullptr);
     }
-    CellWalk walk(m_volume.grid, m_box, o, ray.dir, m_bricks.get());
+    // Without an empty brick there is nothing to skip: the walk need not ask (the same steps).
+    CellWalk walk(m_volume.grid, m_box, o, ray.dir,
+                  m_bricks && m_bricks->anyEmpty() ? m_bricks.get() : nullptr);
     if (m_model == SegmentModel::FaceData && !measured && !countsSkipped()) {
         walk.setCounting(false);
         return traceDataImage(walk);
@@ -76,6 +82,126 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
                     : traceWith<false>(walk, ray, scratch, nullptr, nullptr);
 }
 
+namespace {
+
+/// The cell of each regular sample along one ray, followed plane by plane: per axis the t at
+/// which the ray leaves the current cell (planeCrossingT of the plane ahead, the walk's own
+/// boundaries), so a sample moves on to the next cell when its point reaches that t — the
+/// walk's ownership rule, tIn ≤ t < tOut — with one comparison per sample instead of a floor
+/// per axis. restart() places it at a point from its coordinates (floor going +, ceil − 1
+/// going −: Grid::cellEntered).
+class SampleCells {
+public:
+    SampleCells(const Grid& grid, glm::dvec3 o, glm::dvec3 d) : m_grid(grid), m_o(o), m_d(d) {
+        for (int a = 0; a < 3; ++a)
+            m_step[a] = d[a] > 0.0 ? 1 : (d[a] < 0.0 ? -1 : 0);
+    }
+    void restart(glm::dvec3 g) {
+        cell = m_grid.cellEntered(g, m_d);
+        for (int a = 0; a < 3; ++a)
+            m_next[a] = crossing(a);
+        m_nextMin = std::min({m_next.x, m_next.y, m_next.z});
+    }
+    /// Move to the cell owning a sample at t (≥ the last one); true when the cell changed.
+    bool moveTo(double t) {
+        if (!(t >= m_nextMin))
+            return false;
+        for (int a = 0; a < 3; ++a)
+            while (t >= m_next[a]) {
+                cell[a] += m_step[a];
+                m_next[a] = crossing(a);
+            }
+        m_nextMin = std::min({m_next.x, m_next.y, m_next.z});
+        return true;
+    }
+    glm::ivec3 cell{0};
+
+private:
+    /// The crossing of the interior plane ahead of `cell` on axis a (+inf: none ahead).
+    double crossing(int a) const {
+        if (m_step[a] == 0)
+            return kInf;
+        const int plane = cell[a] + (m_step[a] > 0 ? 1 : 0);
+        return plane >= 1 && plane <= m_grid.dims()[a] - 2
+                   ? planeCrossingT(m_grid, m_o, m_d, a, plane)
+                   : kInf;
+    }
+    const Grid& m_grid;
+    glm::dvec3 m_o, m_d;
+    glm::ivec3 m_step{0};
+    glm::dvec3 m_next{kInf};
+    double m_nextMin = kInf;
+};
+
+/// One cell's trilinear interpolant for the samples inside it: trilinear() (core/grid.h) with
+/// the corner differences of its first level taken once per cell, and on x86-64 two of its
+/// lerps at a time in SSE2 lanes — the same operations on the same operands in the same order,
+/// so the same bits. p: the local coordinates, clamped to [0, 1]³ (also the same bits as
+/// glm::clamp for the finite values they are).
+class CellInterpolant {
+public:
+    /// The cell whose lowest vertex is at `v` (rows `sy`, slices `sz` floats apart), with
+    /// base = o/s − cell: Grid::corners' values, converted to double.
+    void set(const float* v, size_t sy, size_t sz, glm::dvec3 base) {
+#if defined(__SSE2__)
+        auto pair = [](const float* f) { // (f[0], f[1]) as doubles
+            return _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(f))));
+        };
+        const __m128d c01 = pair(v), c23 = pair(v + sy), c45 = pair(v + sz),
+                      c67 = pair(v + sz + sy);
+        m_a0 = _mm_unpacklo_pd(c01, c45); // (c0, c4)
+        m_d0 = _mm_sub_pd(_mm_unpackhi_pd(c01, c45), m_a0);
+        m_a1 = _mm_unpacklo_pd(c23, c67); // (c2, c6)
+        m_d1 = _mm_sub_pd(_mm_unpackhi_pd(c23, c67), m_a1);
+        m_baseXY = _mm_set_pd(base.y, base.x);
+        m_baseZ = _mm_set_sd(base.z);
+#else
+        m_c = {double(v[0]),  double(v[1]),      double(v[sy]),      double(v[sy + 1]),
+               double(v[sz]), double(v[sz + 1]), double(v[sz + sy]), double(v[sz + sy + 1])};
+        m_base = base;
+#endif
+    }
+    void setDirection(glm::dvec3 dIndex) {
+#if defined(__SSE2__)
+        m_dXY = _mm_set_pd(dIndex.y, dIndex.x);
+        m_dZ = _mm_set_sd(dIndex.z);
+#else
+        m_d = dIndex;
+#endif
+    }
+    /// The value at the sample point t: local p = clamp(base + dIndex·t, 0, 1).
+    double at(double t, glm::dvec3& p) const {
+#if defined(__SSE2__)
+        const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0), tt = _mm_set1_pd(t);
+        const __m128d xy =
+            _mm_min_pd(_mm_max_pd(_mm_add_pd(m_baseXY, _mm_mul_pd(m_dXY, tt)), zero), one);
+        const __m128d z =
+            _mm_min_sd(_mm_max_sd(_mm_add_sd(m_baseZ, _mm_mul_sd(m_dZ, tt)), zero), one);
+        const __m128d uu = _mm_unpacklo_pd(xy, xy), vv = _mm_unpackhi_pd(xy, xy);
+        const __m128d lo = _mm_add_pd(m_a0, _mm_mul_pd(m_d0, uu));            // (c00, c01)
+        const __m128d hi = _mm_add_pd(m_a1, _mm_mul_pd(m_d1, uu));            // (c10, c11)
+        const __m128d r = _mm_add_pd(lo, _mm_mul_pd(_mm_sub_pd(hi, lo), vv)); // (c0, c1)
+        const double r0 = _mm_cvtsd_f64(r), r1 = _mm_cvtsd_f64(_mm_unpackhi_pd(r, r));
+        const double w = _mm_cvtsd_f64(z);
+        p = glm::dvec3(_mm_cvtsd_f64(xy), _mm_cvtsd_f64(vv), w);
+        return r0 + (r1 - r0) * w;
+#else
+        p = glm::clamp(m_base + m_d * t, glm::dvec3(0.0), glm::dvec3(1.0));
+        return trilinear(m_c, p.x, p.y, p.z);
+#endif
+    }
+
+private:
+#if defined(__SSE2__)
+    __m128d m_a0, m_d0, m_a1, m_d1, m_baseXY, m_baseZ, m_dXY, m_dZ;
+#else
+    CellCorners<double> m_c{};
+    glm::dvec3 m_base{0.0}, m_d{0.0};
+#endif
+};
+
+} // namespace
+
 CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     CasterRayResult out;
     const Grid& grid = m_volume.grid;
@@ -86,46 +212,88 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     RayChord chord;
     if (!m_box.clip(o, d, chord))
         return out;
-    const double t0 = chord.t0, t1 = chord.t1, eps = chord.eps;
+    const double t1 = chord.t1, eps = chord.eps;
     out.hit = true;
     const RegularSamples planes(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
-                                glm::dot(d, m_camera.forward()), t0, t1);
+                                glm::dot(d, m_camera.forward()), chord.t0, t1);
     const glm::dvec3 invSpacing = 1.0 / grid.spacing();
+    // A sample's local coordinates in its cell, (o + d·t)/s − cell, as base + dIndex·t with
+    // base = o/s − cell set per cell (the walked path's expression to rounding).
+    const glm::dvec3 oIndex = o * invSpacing;
+    const float* values = grid.values().data();
+    const size_t rowStride = size_t(grid.dims().x), sliceStride = rowStride * size_t(grid.dims().y);
+    // Bricks matter only when some are empty or uniform (a dense volume has neither).
+    const BrickMap* bricks = m_bricks && !m_bricks->allVarying() ? m_bricks.get() : nullptr;
+    CellInterpolant field;
+    field.setDirection(d * invSpacing);
     const bool color = m_model == SegmentModel::RegularColor;
-    glm::ivec3 current(-1);
-    CellCorners<double> corners{};
-    CellCorners<TfSample> classified{};
+    TfCursor classify(tf);
+    CellCorners<TfSample> classified;
+    SampleCells cells(grid, o, d);
     RegularSamples::Cursor s = planes.cursor(planes.first());
+    bool fresh = true; // the cell is not loaded (first sample, or after a jump)
+    auto jumpTo = [&](int64_t k) {
+        s = planes.cursor(k);
+        fresh = true;
+    };
     while (s.m <= planes.last()) {
         const double tp = s.point;
-        const glm::dvec3 g = (o + d * tp) * invSpacing;
-        // The cell the walk would give the sample: the one its point lies in, and on a face
-        // the one the ray enters there.
-        const glm::ivec3 cell = grid.cellEntered(g, d);
-        if (m_bricks && m_bricks->cellEmpty(cell)) {
-            // Empty space: σ = 0 at every point of the brick. Jump to the first sample at or
-            // after the next non-empty brick (Embree), or just past this one when that brick
-            // begins at this very point.
-            ++out.queries;
-            const double tNext = m_bricks->nextNonEmpty(o, d, tp, t1, eps);
-            if (!(tNext <= t1))
-                break;
-            const int64_t k = tNext > tp ? planes.firstAtOrAfter(s.m, tNext) : s.m + 1;
-            if (k > planes.last())
-                break;
-            s = planes.cursor(k);
-            continue;
-        }
-        if (cell != current) {
-            current = cell;
-            corners = grid.corners<double>(cell);
-            if (color)
-                classified = classifyCorners(tf, corners);
+        if (fresh)
+            cells.restart((o + d * tp) * invSpacing);
+        if (cells.moveTo(tp) || fresh) {
+            fresh = false;
+            const glm::ivec3 cell = cells.cell;
+            const BrickMap::State state =
+                bricks ? bricks->cellState(cell) : BrickMap::State::Varying;
+            if (state == BrickMap::State::Empty) {
+                // Empty space: σ = 0 at every point of the brick. Jump to the first sample at
+                // or after the next non-empty brick (Embree), or just past this one when that
+                // brick begins at this very point.
+                ++out.queries;
+                const double tNext = m_bricks->nextNonEmpty(o, d, tp, t1, eps);
+                if (!(tNext <= t1))
+                    break;
+                jumpTo(tNext > tp ? planes.firstAtOrAfter(s.m, tNext) : s.m + 1);
+                continue;
+            }
+            if (state == BrickMap::State::Uniform) {
+                // One value in the whole brick: every sample up to where the ray leaves it has
+                // the same σ and colour, and their parts are contiguous, so together they are
+                // one constant piece from this sample's part's start to the last one's end
+                // (exact emission–absorption; compositing them one by one differs only by
+                // rounding).
+                const double tLeave = m_bricks->brickExit(cell, o, d);
+                const int64_t k =
+                    tLeave >= t1 ? planes.last() + 1 : planes.firstAtOrAfter(s.m, tLeave);
+                if (k > s.m) {
+                    const RegularSamples::Cursor after = planes.cursor(k);
+                    const double end = k > planes.last() ? t1 : after.lo;
+                    const TfSample ts = classify(m_bricks->uniformValue(cell));
+                    out.samples += k - s.m;
+                    ++out.cellsVisited;
+                    const SegmentColor sc = sampleSegment(end - s.lo, ts);
+                    compositeFrontToBack(out.rgba, sc.alpha, sc.color);
+                    if (m_opt.earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon) {
+                        out.terminatedEarly = k <= planes.last();
+                        break;
+                    }
+                    s = after;
+                    fresh = true;
+                    continue;
+                }
+            }
+            if (color) {
+                const CellCorners<double> corners = grid.corners<double>(cell);
+                for (int c = 0; c < 8; ++c)
+                    classified[size_t(c)] = classify(corners[size_t(c)]);
+            }
+            field.set(values + grid.vertexIndex(cell.x, cell.y, cell.z), rowStride, sliceStride,
+                      oIndex - glm::dvec3(cell));
             ++out.cellsVisited;
         }
-        const glm::dvec3 p = glm::clamp(g - glm::dvec3(cell), glm::dvec3(0.0), glm::dvec3(1.0));
-        const TfSample ts =
-            color ? trilinearSample(classified, p) : tf(trilinear(corners, p.x, p.y, p.z));
+        glm::dvec3 p;
+        const double v = field.at(tp, p);
+        const TfSample ts = color ? trilinearSample(classified, p) : classify(v);
         ++out.samples;
         if (ts.sigma > 0.0) {
             const SegmentColor sc = sampleSegment(s.hi - s.lo, ts);
@@ -165,6 +333,13 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
     };
     bool havePrev = false, opaque = false;
     double prevValue = 0;
+    // Uniform bricks (one value at all their vertices): the field is that constant along the
+    // whole chord through the brick, so the chord is one constant segment — the exact
+    // emission–absorption of the cells' segments composited, which differ from it only by
+    // rounding. The walk then continues where the ray leaves the brick (a plane crossing, the
+    // walk's own boundary bit for bit).
+    const BrickMap* uniform = m_bricks && m_bricks->anyUniform() ? m_bricks.get() : nullptr;
+    const glm::dvec3 o = walk.origin(), d = walk.direction();
     WalkStep step;
     while (walk.next(step)) {
         if (step.kind == WalkStep::Kind::Gap) {
@@ -172,6 +347,22 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
             continue;
         }
         ++out.cellsVisited;
+        if (uniform && uniform->cellState(step.cell) == BrickMap::State::Uniform) {
+            double tLeave = uniform->brickExit(step.cell, o, d);
+            if (tLeave >= walk.tExit() - walk.tieTolerance())
+                tLeave = walk.tExit(); // as the walk snaps its last boundary
+            if (tLeave > step.tOut) {
+                const double v = uniform->uniformValue(step.cell);
+                walk.skipTo(tLeave);
+                havePrev = false;
+                if (!batch.add(tLeave - step.tIn, v, v))
+                    continue;
+                tOut[size_t(batch.size() - 1)] = tLeave;
+                if (batch.full() && (opaque = composite()))
+                    break;
+                continue;
+            }
+        }
         const CellCorners<double> corners = grid.corners<double>(step.cell);
         const double sIn = havePrev
                                ? prevValue
@@ -195,6 +386,10 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
 
 std::vector<uint8_t> RayCaster::coverage() const {
     if (!m_bricks || countsSkipped() || m_faces || m_opt.segmentVisitor)
+        return {};
+    // Without an empty brick the mask is the box's projection, whose misses the clip finds
+    // as cheaply; projecting every brick (135 168 on a 256×256×133 CT) would only cost.
+    if (!m_bricks->anyEmpty())
         return {};
     const Grid& grid = m_volume.grid;
     const int width = m_camera.imageWidth(), height = m_camera.imageHeight();

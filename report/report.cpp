@@ -10,10 +10,12 @@
 #include <set>
 #include <sstream>
 #include <string_view>
+#include <tuple>
 
 #include "core/error.h"
 #include "io/exr.h"
 #include "io/png_preview.h"
+#include "io/signed_difference.h"
 #include "report/probe_plot.h"
 #include "report/surface.h"
 
@@ -278,6 +280,18 @@ public:
         return {file, caption, layout.width * zoom, zoom > 1};
     }
 
+    /// The paper's signed, hue-coded RGB difference of `prefix`R, G, B with its legend
+    /// (io/signed_difference.h), enlarged like a metric map.
+    Picture signedDifference(const std::string& prefix, const std::string& file,
+                             const std::string& caption) {
+        SignedDifferenceOptions options;
+        options.prefix = prefix;
+        const SignedDifferenceLayout layout =
+            writeSignedDifferencePng(m_layers, m_dir / file, options);
+        const int zoom = std::clamp(320 / std::max(1, layout.height), 1, m_zoom);
+        return {file, caption, layout.width * zoom, zoom > 1};
+    }
+
     /// A <figure> with the PNG inlined as a data: URI.
     std::string figure(const Picture& p) const {
         const std::string data = base64Encode(readBytes(m_dir / p.file));
@@ -331,6 +345,23 @@ std::string captionFor(const std::string& channel, const std::string& what) {
 // ---------------------------------------------------------------------------------------------
 // Sections
 
+/// The paper's difference image (§2, Figure 2.1), beside the per-channel maps: one RGB picture,
+/// diff.rgb.png, whose every bank is 128 + 127·Δ/s (io/signed_difference.h).
+std::string signedDifferenceSection(ReportPage& page) {
+    if (!page.has("diff.R") || !page.has("diff.G") || !page.has("diff.B"))
+        return "";
+    const Picture p = page.signedDifference("diff.", "diff.rgb.png",
+                                            "<b>diff.R, diff.G, diff.B</b> <small>signed, "
+                                            "hue-coded (the paper's Figure 2.1)</small>");
+    return "<h3 id=\"signed-difference\">Signed colour difference a − b</h3>\n"
+           "<p class=\"note\">The paper's difference image: each colour bank of the picture is "
+           "that bank's signed difference, 128 + 127·Δ/s (s = the largest |Δ| of R, G, B). Grey: "
+           "no difference; towards red, green or blue: a larger in that bank; towards cyan, "
+           "magenta or yellow: b larger; white: a brighter in every bank, black: b brighter. The "
+           "legend in the picture shows each bank at ±s.</p>\n" +
+           page.row({p}, false);
+}
+
 std::string imagesSection(ReportPage& page, const LayeredImage& layers) {
     std::string out;
     const std::string aName = layers.attributes().count("dvrx:a.algorithm")
@@ -379,6 +410,7 @@ std::string imagesSection(ReportPage& page, const LayeredImage& layers) {
                "larger, red where a is larger, white where they agree.</p>\n";
         out += page.row(diffs);
     }
+    out += signedDifferenceSection(page);
     return out + "</section>\n";
 }
 
@@ -576,11 +608,17 @@ std::string summarySection(const ReportSummary& summary) {
     for (const auto& [label, value] : summary.facts)
         facts += "<tr><th class=\"l\">" + escapeHtml(label) + "</th><td class=\"v\">" +
                  escapeHtml(value) + "</td></tr>\n";
+    for (const ReportSummary::LinkedFact& f : summary.linkedFacts)
+        facts += "<tr><th class=\"l\">" + escapeHtml(f.label) + "</th><td class=\"v\">" +
+                 escapeHtml(f.text) + " <a href=\"" + escapeHtml(f.href) + "\">" +
+                 escapeHtml(f.href) + "</a></td></tr>\n";
     if (!facts.empty())
         out += "<table class=\"facts\">\n" + facts + "</table>\n";
     if (!summary.json.is_null())
-        out += "<details><summary>summary as JSON (the same as --json)</summary><pre>" +
-               escapeHtml(summary.json.dump(2)) + "</pre></details>\n";
+        out += std::string("<details><summary>summary as JSON (") +
+               (summary.linkedFacts.empty() ? "the same as --json"
+                                            : "as --json, with long lists in the linked files") +
+               ")</summary><pre>" + escapeHtml(summary.json.dump(2)) + "</pre></details>\n";
     return out + "</section>\n";
 }
 
@@ -778,6 +816,94 @@ namespace dvrx::report {
 
 using crossval::formatShort;
 
+namespace {
+
+/// The linked fact of a pixel probe, from its summary (probeSummaryJson): one line of numbers.
+ReportSummary::LinkedFact probeFact(const json& summary) {
+    std::string text;
+    if (summary.contains("pixel") && summary["pixel"].is_array() && summary["pixel"].size() == 2)
+        text = "(" + summary["pixel"][0].dump() + ", " + summary["pixel"][1].dump() + "):";
+    for (const json& a : summary.value("algorithms", json::array())) {
+        text += " " + a.value("name", std::string("?")) + " " +
+                std::to_string(a.value("segments", 0)) + " segments";
+        if (a.contains("A") && a["A"].is_number())
+            text += ", A " + formatShort(a["A"].get<double>());
+        text += ";";
+    }
+    if (summary.contains("same_cells"))
+        text += std::string(" same cells: ") + (summary.value("same_cells", false) ? "yes" : "no");
+    if (summary.contains("max_difference") && summary["max_difference"].is_number())
+        text += ", max |Δ| " + formatShort(summary["max_difference"].get<double>());
+    if (summary.contains("cell_differences")) {
+        const json& d = summary["cell_differences"];
+        text += " (" + std::to_string(d.value("only_a", 0)) + " only in a, " +
+                std::to_string(d.value("only_b", 0)) + " only in b" +
+                (d.value("any_alpha", false) ? ", some with α > 0" : ", all with α = 0") + ")";
+    }
+    return {"pixel probe", text + ". Both segment lists:", summary.value("file", "probe.json")};
+}
+
+} // namespace
+
+json probeSummaryJson(const json& probe, const std::string& file) {
+    json out = json::object();
+    for (const auto& [key, value] : probe.items()) {
+        if (key == "algorithms") {
+            json algorithms = json::array();
+            for (const json& a : value) {
+                const json segments = a.value("segments", json::array());
+                json s = {{"name", a.value("name", std::string())}, {"segments", segments.size()}};
+                if (!segments.empty()) {
+                    s["A"] = segments.back().value("A", json());
+                    s["C"] = segments.back().value("C", json());
+                }
+                algorithms.push_back(s);
+            }
+            out["algorithms"] = algorithms;
+        } else if (key == "cell_differences" && value.is_object()) {
+            json d = value;
+            for (const char* side : {"only_a", "only_b"})
+                if (d.contains(side) && d[side].is_array())
+                    d[side] = d[side].size();
+            out[key] = d;
+        } else {
+            out[key] = value;
+        }
+    }
+    out["file"] = file;
+    return out;
+}
+
+fs::path writeProbeJson(const fs::path& dir, const crossval::CompareResult& r) {
+    if (!r.pixelProbe && !r.cellProbe)
+        return {};
+    json j = json::object();
+    if (r.pixelProbe) {
+        j["pixel_probe"] = crossval::pixelProbeJson(r.pixelProbe->probes, 1e-9);
+        j["pixel_probe"]["at_largest_difference"] = r.pixelProbe->atLargestDiff;
+    }
+    if (const auto& c = r.cellProbe) {
+        json cell = {{"cell", c->cell}, {"ijk", {c->ijk.x, c->ijk.y, c->ijk.z}}};
+        for (const auto& [role, w, name] :
+             {std::tuple{"a", &c->a, r.a.name}, std::tuple{"b", &c->b, r.b.name}}) {
+            double sum = 0;
+            int64_t reached = 0;
+            for (float v : *w) {
+                sum += v;
+                reached += v > 0 ? 1 : 0;
+            }
+            cell[role] = {{"algorithm", name},
+                          {"sum_w", sum},
+                          {"pixels_with_w", reached},
+                          {"map", std::string("probe.cell.") + role + ".png"}};
+        }
+        j["cell_probe"] = cell;
+    }
+    const fs::path path = dir / "probe.json";
+    writeReportFile(path, j.dump(1) + "\n");
+    return path;
+}
+
 ReportSummary reportSummary(const crossval::CompareResult& r) {
     ReportSummary s;
     s.layers = r.summary;
@@ -803,6 +929,11 @@ ReportSummary reportSummary(const crossval::CompareResult& r) {
     for (const std::string& n : r.notes)
         s.facts.emplace_back("note", n);
     s.json = crossval::toJson(r);
+    // Numbers only: the segment lists go to probe.json (writeProbeJson), linked from here.
+    if (s.json.contains("probe_pixel")) {
+        s.json["probe_pixel"] = probeSummaryJson(s.json["probe_pixel"], "probe.json");
+        s.linkedFacts.push_back(probeFact(s.json["probe_pixel"]));
+    }
     return s;
 }
 
@@ -853,6 +984,8 @@ std::vector<fs::path> writeCompareReport(const fs::path& dir, const crossval::Co
     in.extras = writeProbePictures(dir, r);
     for (const auto& [file, caption] : in.extras)
         written.push_back(file);
+    if (const fs::path probe = writeProbeJson(dir, r); !probe.empty())
+        written.push_back(probe);
     const auto command = img.attributes().find("dvrx:command");
     in.layers = &r.layers;
     in.summary = reportSummary(r);
@@ -896,7 +1029,11 @@ fs::path writePairReport(const fs::path& dir, const crossval::PairVerdict& v,
         in.extras.emplace_back(svg, "Pixel probe " + where +
                                         ", the worst disagreement: data value, α_k and A "
                                         "along the ray");
-        in.summary.json["probe_pixel"] = crossval::pixelProbeJson(p->probes, 1e-9);
+        // Numbers in the page; both segment lists in probe.json, linked.
+        const nlohmann::json full = crossval::pixelProbeJson(p->probes, 1e-9);
+        writeReportFile(dir / "probe.json", nlohmann::json{{"pixel_probe", full}}.dump(1) + "\n");
+        in.summary.json["probe_pixel"] = probeSummaryJson(full, "probe.json");
+        in.summary.linkedFacts.push_back(probeFact(in.summary.json["probe_pixel"]));
     }
     writeReport(dir, in);
     return dir / "index.html";

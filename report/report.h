@@ -26,6 +26,12 @@ struct ReportSummary {
     std::optional<bool> pass;                  ///< the verdict, when there is one
     /// Facts shown beside the table, in order: tolerances, timings, agreement, notes.
     std::vector<std::pair<std::string, std::string>> facts;
+    /// Facts with a link to a file beside the page (e.g. the pixel probe and probe.json), shown
+    /// after `facts`.
+    struct LinkedFact {
+        std::string label, text, href; ///< href: a file name relative to the page
+    };
+    std::vector<LinkedFact> linkedFacts;
     /// The run's --json output (from crossval::toJson), shown folded under the table; null: none.
     nlohmann::json json;
 };
@@ -46,8 +52,23 @@ struct ReportInput {
 };
 
 /// The summary of a comparison as the report shows it: the summary rows, the verdict, the
-/// tolerances, timings, agreement and notes, and toJson(result) folded under them.
+/// tolerances, timings, agreement and notes, and toJson(result) folded under them — numbers
+/// only: the pixel probe's segment lists are replaced by their counts (probeSummaryJson) and a
+/// linked fact points to probe.json, which writeCompareReport writes (writeProbeJson).
 ReportSummary reportSummary(const crossval::CompareResult& result);
+
+/// The pixel probe of crossval::pixelProbeJson without its segment lists: the pixel, per
+/// algorithm its name, segment count and final accumulated A and colour, the comparison's verdict
+/// (identical, same_cells, max_difference, tolerance; cell_differences with counts for only_a /
+/// only_b), and "file": `file`.
+nlohmann::json probeSummaryJson(const nlohmann::json& pixelProbe, const std::string& file);
+
+/// The probe data of a comparison as DIR/probe.json (atomic): "pixel_probe" (pixelProbeJson:
+/// both segment lists, plotted in probe.pixel.svg) and, with a data probe, "cell_probe" (cell,
+/// ijk, per algorithm the sum of w and the pixels with w > 0; the maps are the PNGs). Returns
+/// the file, or "" when the comparison has no probe.
+std::filesystem::path writeProbeJson(const std::filesystem::path& dir,
+                                     const crossval::CompareResult& result);
 
 /// The probe pictures of a comparison, written into `dir`: probe.pixel.svg (both segment lists
 /// along the ray) and probe.cell.a.png / probe.cell.b.png (the cell's w over the image), each
@@ -57,8 +78,8 @@ writeProbePictures(const std::filesystem::path& dir, const crossval::CompareResu
 
 /// A comparison's whole report: the sculpted surfaces of both algorithms (sculpted.a.wrl/.glb,
 /// sculpted.b.*, SPEC §7, when pdepth, ncells and reached were computed), writeProbePictures,
-/// then writeReport with the layers, the summary, the layers' dvrx:command and `scene`. Returns
-/// every file written (index.html last).
+/// writeProbeJson, then writeReport with the layers, the summary, the layers' dvrx:command and
+/// `scene`. Returns every file written (index.html last).
 std::vector<std::filesystem::path> writeCompareReport(const std::filesystem::path& dir,
                                                       const crossval::CompareResult& result,
                                                       const nlohmann::json& scene);

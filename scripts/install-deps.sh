@@ -8,7 +8,7 @@ PACKAGES=(cmake g++ make pkg-config zlib1g-dev
           catch2 libcli11-dev nlohmann-json3-dev libstb-dev
           libnifti2-dev libteem-dev openexr
           libtinygltf-dev openimageio-tools
-          libcpp-httplib-dev libjs-three)
+          libcpp-httplib-dev libjs-three libgif-dev)
 # `install-deps.sh test` (make test): also clang with its sanitizer and libFuzzer runtimes, for
 # the fuzz pass (fuzz/have_libfuzzer.sh). clang-format is on every machine of this kind.
 # `install-deps.sh python` (make python): the Python module's build and run-time packages.

@@ -22,6 +22,10 @@ fi
 
 export PYTHONPATH="$BUILD/python${PYTHONPATH:+:$PYTHONPATH}"
 export DVRX_BUILD_DIR="$BUILD"
+# The scenes' data files through the data search path (docs/inputs.md), as the ctest suites do.
+if [[ -z "${DVRX_DATA:-}" && -d "$ROOT/../shared/data" ]]; then
+    export DVRX_DATA="$ROOT/../shared/data"
+fi
 export MPLBACKEND=Agg
 export PYTHONDONTWRITEBYTECODE=1
 OUT="$BUILD/python-out"

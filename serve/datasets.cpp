@@ -126,8 +126,8 @@ const char* datasetKindName(DatasetKind k) {
 }
 
 Datasets::Datasets(const fs::path& sceneDir, const std::vector<fs::path>& dataDirs,
-                   const fs::path& stateDir, ResourceLimits limits, int64_t gridCacheBytes)
-    : m_uploadDir(stateDir / "uploads"), m_limits(limits), m_gridCacheBytes(gridCacheBytes) {
+                   const fs::path& workDir, ResourceLimits limits, int64_t gridCacheBytes)
+    : m_uploadDir(workDir / "uploads"), m_limits(limits), m_gridCacheBytes(gridCacheBytes) {
     fs::create_directories(m_uploadDir);
     if (!sceneDir.empty())
         scanScenes(sceneDir);

@@ -47,10 +47,10 @@ struct UploadError {
 class Datasets {
 public:
     /// Scan `sceneDir` (*.json), every folder of `dataDirs` (volume files; a .raw needs its
-    /// NAME.json sidecar) and `stateDir`/uploads (earlier uploads).
+    /// NAME.json sidecar) and `workDir`/uploads (earlier uploads).
     Datasets(const std::filesystem::path& sceneDir,
              const std::vector<std::filesystem::path>& dataDirs,
-             const std::filesystem::path& stateDir, ResourceLimits limits, int64_t gridCacheBytes);
+             const std::filesystem::path& workDir, ResourceLimits limits, int64_t gridCacheBytes);
 
     std::vector<Dataset> list() const;
     std::optional<Dataset> find(const std::string& id) const;

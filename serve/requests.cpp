@@ -222,7 +222,8 @@ json sceneWithVolumePath(const Scene& scene, bool absolute) {
         j["volume"]["file"].is_string()) {
         std::filesystem::path f = j["volume"]["file"].get<std::string>();
         if (absolute && f.is_relative() && !scene.path.empty())
-            if (const auto found = findDataFile(f, scene.path)) // where the scene's volume came from
+            if (const auto found =
+                    findDataFile(f, scene.path)) // where the scene's volume came from
                 f = std::filesystem::absolute(*found).lexically_normal();
         j["volume"]["file"] = absolute ? f.string() : f.filename().string();
     }

@@ -1,8 +1,10 @@
 #include "serve/server.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <semaphore>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <sys/socket.h>
+#include <unistd.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -27,6 +30,7 @@
 #include "renderers/renderers.h"
 #include "report/report.h"
 #include "report/surface.h"
+#include "serve/access.h"
 #include "serve/datasets.h"
 #include "serve/jobs.h"
 #include "serve/requests.h"
@@ -44,13 +48,6 @@ fs::path defaultSceneDir() {
 }
 fs::path defaultWebDir() {
     return fs::path(DVRX_SOURCE_DIR) / "serve" / "web";
-}
-fs::path defaultStateDir() {
-    if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
-        return fs::path(x) / "dvrx-serve";
-    if (const char* h = std::getenv("HOME"); h && *h)
-        return fs::path(h) / ".cache" / "dvrx-serve";
-    return fs::current_path() / "dvrx-serve-state";
 }
 
 namespace {
@@ -138,7 +135,38 @@ const std::vector<std::string>& downloadNames() {
 
 } // namespace
 
+/// The work folder when it is a temporary one: removed when the server goes, after everything
+/// that writes into it (so it is the first member of Server::Impl).
+struct OwnedFolder {
+    fs::path path; ///< "": none owned
+    OwnedFolder() = default;
+    OwnedFolder(const OwnedFolder&) = delete;
+    OwnedFolder& operator=(const OwnedFolder&) = delete;
+    ~OwnedFolder() {
+        std::error_code ec;
+        if (!path.empty())
+            fs::remove_all(path, ec);
+    }
+};
+
+namespace {
+/// A fresh folder $TMPDIR/dvrx-serve-XXXXXX (mode 0700, mkdtemp).
+fs::path makeTemporaryFolder() {
+    std::error_code ec;
+    fs::path base = fs::temp_directory_path(ec);
+    if (ec)
+        base = "/tmp";
+    std::string pattern = (base / "dvrx-serve-XXXXXX").string();
+    if (!mkdtemp(pattern.data()))
+        throw InputError("", "--workdir", "",
+                         "cannot create a temporary folder under " + base.string() + ": " +
+                             std::strerror(errno) + " (give --workdir DIR)");
+    return pattern;
+}
+} // namespace
+
 struct Server::Impl {
+    OwnedFolder ownedWorkDir;
     ServeOptions opt;
     std::unique_ptr<Datasets> datasets;
     ResultCache results;
@@ -185,7 +213,7 @@ struct Server::Impl {
         return text;
     }
 
-    fs::path resultDir(const StoredResult& r) const { return opt.stateDir / "results" / r.id; }
+    fs::path resultDir(const StoredResult& r) const { return opt.workDir / "results" / r.id; }
 
     std::shared_ptr<StoredResult> runJob(Job& job);
     void routes();
@@ -194,6 +222,7 @@ struct Server::Impl {
     void sendEvents(const std::shared_ptr<Job>& job, httplib::Response& res);
     void sendFile(StoredResult& r, const std::string& name, httplib::Response& res);
     void upload(const httplib::Request& req, httplib::Response& res);
+    bool checkAccess(const httplib::Request& req, httplib::Response& res) const;
     std::shared_ptr<StoredResult> result(const std::string& id) {
         auto r = results.byId(id);
         if (!r)
@@ -387,6 +416,40 @@ void Server::Impl::upload(const httplib::Request& req, httplib::Response& res) {
     } catch (const InputError&) {
     }
     sendJson(res, j, 201);
+}
+
+/// true: on to the routes. false: answered here (401, or the start URL's cookie and redirect).
+bool Server::Impl::checkAccess(const httplib::Request& req, httplib::Response& res) const {
+    if (opt.token.empty())
+        return true;
+    AccessRequest a;
+    a.method = req.method;
+    a.path = req.path;
+    a.hasQueryToken = req.has_param("token");
+    if (a.hasQueryToken)
+        a.queryToken = req.get_param_value("token");
+    a.authorization = req.get_header_value("Authorization");
+    for (size_t i = 0, n = req.get_header_value_count("Cookie"); i < n; ++i)
+        a.cookieHeaders.push_back(req.get_header_value("Cookie", i));
+    switch (decideAccess(opt.token, a)) {
+    case Access::Allowed:
+        return true;
+    case Access::StartUrl:
+        // The token moves into an HttpOnly cookie and out of the address bar and history.
+        res.status = 303;
+        res.set_header("Set-Cookie", tokenCookieHeader(opt.token));
+        res.set_header("Location", "/");
+        res.set_header("Cache-Control", "no-store");
+        res.set_header("Referrer-Policy", "no-referrer");
+        return false;
+    case Access::Denied:
+        break;
+    }
+    res.status = 401;
+    res.set_header("WWW-Authenticate", "Bearer");
+    // Its body (if any) is not read: the connection closes after the answer.
+    res.set_header("Connection", "close");
+    return false;
 }
 
 void Server::Impl::routes() {
@@ -660,16 +723,26 @@ Server::Server(ServeOptions options) : m(std::make_unique<Impl>(std::move(option
     if (!fs::exists(o.webDir / "index.html"))
         throw InputError("", "--web", o.webDir.string(),
                          "has no index.html (the page of serve/web/)");
+    if (!o.token.empty())
+        validateToken(o.token);
+    else if (tokenRequired(o.host, o.token))
+        o.token = generateToken(); // not loopback: never without a token
+
+    // Uploads and result files live only here; no client-supplied name becomes a path.
+    if (o.workDir.empty()) {
+        o.workDir = makeTemporaryFolder();
+        m->ownedWorkDir.path = o.workDir;
+    }
     std::error_code ec;
-    fs::create_directories(o.stateDir / "results", ec);
+    fs::create_directories(o.workDir / "results", ec);
     if (ec)
-        throw InputError("", "--state", o.stateDir.string(),
+        throw InputError("", "--workdir", o.workDir.string(),
                          "cannot create the folder: " + ec.message());
-    fs::remove_all(o.stateDir / "results", ec); // results live in memory; their files go with them
-    fs::create_directories(o.stateDir / "results", ec);
+    fs::remove_all(o.workDir / "results", ec); // results live in memory; their files go with them
+    fs::create_directories(o.workDir / "results", ec);
 
     m->datasets =
-        std::make_unique<Datasets>(o.sceneDir, o.dataDirs, o.stateDir, o.limits, o.cacheBytes / 2);
+        std::make_unique<Datasets>(o.sceneDir, o.dataDirs, o.workDir, o.limits, o.cacheBytes / 2);
     m->jobs = std::make_unique<JobQueue>(o.workers, o.maxQueued,
                                          [this](Job& job) { return m->runJob(job); });
     m->three = fs::exists(o.threeDir / "build" / "three.module.js") &&
@@ -708,7 +781,14 @@ Server::Server(ServeOptions options) : m(std::make_unique<Impl>(std::move(option
                 sendError(res, 500, e.what(), "");
             }
         });
+    // The access check comes before the routes, the static files and reading any body.
+    http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+        return m->checkAccess(req, res) ? httplib::Server::HandlerResponse::Unhandled
+                                        : httplib::Server::HandlerResponse::Handled;
+    });
     http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+        if (res.status == 401)
+            return; // 401 and nothing else
         if (res.status == 404 && res.body.empty())
             sendError(res, 404, "no such resource: " + req.path, "path");
         else if (res.status == 413 && res.body.empty())
@@ -756,9 +836,23 @@ void Server::stop() {
 }
 
 std::string Server::url() const {
-    const std::string host =
-        m->opt.host.find(':') != std::string::npos ? "[" + m->opt.host + "]" : m->opt.host;
-    return "http://" + host + ":" + std::to_string(m->port) + "/";
+    return serve::startUrl(m->opt.host, m->port, "");
+}
+
+std::string Server::startUrl() const {
+    return serve::startUrl(m->opt.host, m->port, m->opt.token);
+}
+
+const std::string& Server::token() const {
+    return m->opt.token;
+}
+
+const fs::path& Server::workDir() const {
+    return m->opt.workDir;
+}
+
+bool Server::workDirIsTemporary() const {
+    return !m->ownedWorkDir.path.empty();
 }
 
 } // namespace dvrx::serve

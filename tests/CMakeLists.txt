@@ -6,14 +6,14 @@
 # Tests that read ../shared/data get its path from DVRX_SHARED_DATA (skipped when absent).
 set(DVRX_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real volumes")
 set(DVRX_TEST_LIBS_core dvrx::core)
-set(DVRX_TEST_LIBS_io dvrx::io OpenEXR::OpenEXR) # OpenEXR: io_exr_inspect_test writes its own files
+set(DVRX_TEST_LIBS_io dvrx::io OpenEXR::OpenEXR PkgConfig::GIFLIB) # OpenEXR: io_exr_inspect_test writes its own files; giflib: io_gif_test decodes
 set(DVRX_TEST_LIBS_raycast dvrx::raycast dvrx::io)
 set(DVRX_TEST_LIBS_projection dvrx::projection dvrx::io)
 set(DVRX_TEST_LIBS_renderers dvrx::renderers dvrx::io)
 set(DVRX_TEST_LIBS_crossval dvrx::crossval dvrx::renderers)
 set(DVRX_TEST_LIBS_report dvrx::report dvrx::renderers)
 set(DVRX_TEST_LIBS_bench dvrx::bench dvrx::renderers)
-set(DVRX_TEST_LIBS_apps dvrx::report dvrx::bench dvrx::renderers)
+set(DVRX_TEST_LIBS_apps dvrx::report dvrx::bench dvrx::renderers PkgConfig::GIFLIB) # giflib: the turntable GIFs decoded
 set(DVRX_TEST_LIBS_serve dvrx::serve dvrx::renderers)
 set(DVRX_TEST_HELPERS_core test_support.cpp)
 set(DVRX_TEST_HELPERS_io test_support.cpp test_scene.cpp)
@@ -25,6 +25,11 @@ set(DVRX_TEST_HELPERS_report ${DVRX_TEST_HELPERS_renderers})
 set(DVRX_TEST_HELPERS_bench ${DVRX_TEST_HELPERS_renderers})
 set(DVRX_TEST_HELPERS_apps ${DVRX_TEST_HELPERS_renderers})
 set(DVRX_TEST_HELPERS_serve ${DVRX_TEST_HELPERS_renderers})
+# These tests compile on their own, outside the unity batches, so that adding them regrouped none
+# of the other files of their binaries (two files of one batch cannot share an anonymous-namespace
+# name, docs/testing.md).
+set_source_files_properties(io_data_path_test.cpp io_output_set_test.cpp apps_interrupt_test.cpp
+    apps_demo_report_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 foreach(part core io raycast projection renderers crossval report bench apps serve)
     file(GLOB part_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}_*_test.cpp)
     if(NOT part_tests)

@@ -44,7 +44,7 @@ void writeRawVolume(const fs::path& dir, bool sidecar) {
                   R"({"dims": [4, 3, 2], "dtype": "uint16", "spacing": [1, 2, 3]})");
 }
 
-std::string q(const fs::path& p) {
+std::string infoQ(const fs::path& p) {
     return "'" + p.string() + "'";
 }
 
@@ -53,7 +53,7 @@ std::string q(const fs::path& p) {
 TEST_CASE("info: a raw volume's dims, stored type, range and histogram", "[apps][info]") {
     const fs::path dir = scratchDir("info-raw");
     writeRawVolume(dir, true);
-    const CommandResult r = runDvrx("info " + q(dir / "v.raw") + " --bins 4 --json");
+    const CommandResult r = runDvrx("info " + infoQ(dir / "v.raw") + " --bins 4 --json");
     INFO(r.err);
     REQUIRE(r.exitCode == 0);
     const auto j = nlohmann::json::parse(r.out);
@@ -72,7 +72,7 @@ TEST_CASE("info: a raw volume's dims, stored type, range and histogram", "[apps]
 
     // The text form, and the histogram PNG with axes.
     const CommandResult t =
-        runDvrx("info " + q(dir / "v.raw") + " --bins 4 --png " + q(dir / "h.png"));
+        runDvrx("info " + infoQ(dir / "v.raw") + " --bins 4 --png " + infoQ(dir / "h.png"));
     INFO(t.err);
     REQUIRE(t.exitCode == 0);
     CHECK(t.out.find("4 x 3 x 2 (24 voxels), stored as uint16") != std::string::npos);
@@ -82,20 +82,20 @@ TEST_CASE("info: a raw volume's dims, stored type, range and histogram", "[apps]
 
     // Without a sidecar: --dims and --dtype, or a message that names them.
     fs::remove(dir / "v.json");
-    const CommandResult bare = runDvrx("info " + q(dir / "v.raw"));
+    const CommandResult bare = runDvrx("info " + infoQ(dir / "v.raw"));
     CHECK(bare.exitCode == 2);
     CHECK(bare.err.find("--dims") != std::string::npos);
     CHECK(bare.err.find("--dtype") != std::string::npos);
     const CommandResult given =
-        runDvrx("info " + q(dir / "v.raw") + " --dims 4,3,2 --dtype uint16 --json");
+        runDvrx("info " + infoQ(dir / "v.raw") + " --dims 4,3,2 --dtype uint16 --json");
     REQUIRE(given.exitCode == 0);
     CHECK(nlohmann::json::parse(given.out)["volume"]["max"] == 230.0);
     // A sidecar given as the input is not a scene.
     writeRawVolume(dir, true);
-    const CommandResult side = runDvrx("info " + q(dir / "v.json"));
+    const CommandResult side = runDvrx("info " + infoQ(dir / "v.json"));
     CHECK(side.exitCode == 2);
     CHECK(side.err.find("not a scene") != std::string::npos);
-    CHECK(runDvrx("info " + q(dir / "v.raw") + " --bins 0").exitCode == 2);
+    CHECK(runDvrx("info " + infoQ(dir / "v.raw") + " --bins 0").exitCode == 2);
     fs::remove_all(dir);
 }
 
@@ -110,7 +110,7 @@ TEST_CASE("info: a scene's TF coverage of the value range, and render's summary 
                   "transfer_function": {"points": [[0, 1, 1, 1, 0], [0.5, 1, 1, 1, 0],
                                                    [1, 1, 1, 1, 2]]},
                   "image": {"width": 8, "height": 8}})");
-    const CommandResult r = runDvrx("info " + q(dir / "s.json") + " --json");
+    const CommandResult r = runDvrx("info " + infoQ(dir / "s.json") + " --json");
     INFO(r.err);
     REQUIRE(r.exitCode == 0);
     const auto j = nlohmann::json::parse(r.out);
@@ -119,15 +119,15 @@ TEST_CASE("info: a scene's TF coverage of the value range, and render's summary 
     CHECK(j["tf_coverage"]["voxel_share"].get<double>() == Approx(0.4));
     CHECK(j["tf_coverage"]["intervals"] == nlohmann::json{{0.5, 1.0}});
     CHECK(j["volume"]["dtype"] == "float32");
-    const CommandResult t = runDvrx("info " + q(dir / "s.json"));
+    const CommandResult t = runDvrx("info " + infoQ(dir / "s.json"));
     CHECK(t.out.find("sigma > 0 on 50.0% of the value range") != std::string::npos);
     CHECK(t.out.find("on 40.0% of the voxels") != std::string::npos);
     // --dims is for volume files only.
-    CHECK(runDvrx("info " + q(dir / "s.json") + " --dims 2,2,2").exitCode == 2);
+    CHECK(runDvrx("info " + infoQ(dir / "s.json") + " --dims 2,2,2").exitCode == 2);
 
     // render prints the value range in its summary and its --json.
-    const std::string render = "render " + q(dir / "s.json") + " --algo ray-face-data -o " +
-                               q(dir / "r.exr") + " --threads 2";
+    const std::string render = "render " + infoQ(dir / "s.json") + " --algo ray-face-data -o " +
+                               infoQ(dir / "r.exr") + " --threads 2";
     const CommandResult text = runDvrx(render);
     REQUIRE(text.exitCode == 0);
     CHECK(text.out.find("volume values 0 ... 1") != std::string::npos);
@@ -143,14 +143,14 @@ TEST_CASE("inspect: layers, statistics and one pixel of a render and a compariso
               R"({"volume": {"generator": "sphere", "dims": [9, 9, 9]},
                   "transfer_function": {"points": [[0, 1, 0.5, 0.2, 0.5], [8, 1, 1, 1, 0]]},
                   "image": {"width": 12, "height": 10}})");
-    REQUIRE(runDvrx("render " + q(dir / "s.json") + " -o " + q(dir / "r.exr") + " --no-png")
+    REQUIRE(runDvrx("render " + infoQ(dir / "s.json") + " -o " + infoQ(dir / "r.exr") + " --no-png")
                 .exitCode == 0);
-    REQUIRE(runDvrx("compare " + q(dir / "s.json") + " -o " + q(dir / "c.exr") + " --quiet")
+    REQUIRE(runDvrx("compare " + infoQ(dir / "s.json") + " -o " + infoQ(dir / "c.exr") + " --quiet")
                 .exitCode <= 1);
 
     // Statistics against the file read with readExr.
     const LayeredImage img = readExr(dir / "r.exr");
-    const CommandResult r = runDvrx("inspect " + q(dir / "r.exr") + " --json");
+    const CommandResult r = runDvrx("inspect " + infoQ(dir / "r.exr") + " --json");
     INFO(r.err);
     REQUIRE(r.exitCode == 0);
     const auto j = nlohmann::json::parse(r.out);
@@ -179,46 +179,46 @@ TEST_CASE("inspect: layers, statistics and one pixel of a render and a compariso
     CHECK(part["layers"][1]["name"] == "metrics");
 
     // The text listing groups them the same way.
-    const CommandResult t = runDvrx("inspect " + q(dir / "r.exr"));
+    const CommandResult t = runDvrx("inspect " + infoQ(dir / "r.exr"));
     CHECK(t.out.find("R,G,B,A (colour)") != std::string::npos);
     CHECK(t.out.find("metrics.ncells") != std::string::npos);
     CHECK(t.out.find("dvrx:algorithm (string): \"ray-exact\"") != std::string::npos);
 
     // --pixel: every channel's value there, as readExr reads it.
-    const auto p = nlohmann::json::parse(runDvrx("inspect " + q(dir / "r.exr") +
-                                                 " --pixel 6,4 --json")
-                                             .out);
+    const auto p = nlohmann::json::parse(
+        runDvrx("inspect " + infoQ(dir / "r.exr") + " --pixel 6,4 --json").out);
     for (const auto& v : p["pixel"]["values"]) {
         INFO(v["name"]);
         CHECK(v["value"].get<double>() == img.at(v["name"].get<std::string>(), 6, 4));
     }
-    const CommandResult outside = runDvrx("inspect " + q(dir / "r.exr") + " --pixel 12,0");
+    const CommandResult outside = runDvrx("inspect " + infoQ(dir / "r.exr") + " --pixel 12,0");
     CHECK(outside.exitCode == 2);
     CHECK(outside.err.find("--pixel") != std::string::npos);
 
     // --layer --png: a metric through its colour map, diff.* through the diverging map, a colour
     // layer of the comparison.
-    const CommandResult m = runDvrx("inspect " + q(dir / "r.exr") + " --layer metrics.ncells --png " +
-                                    q(dir / "n.png"));
+    const CommandResult m = runDvrx("inspect " + infoQ(dir / "r.exr") +
+                                    " --layer metrics.ncells --png " + infoQ(dir / "n.png"));
     REQUIRE(m.exitCode == 0);
     CHECK(m.out.find("viridis") != std::string::npos);
     CHECK(pngSize(dir / "n.png").second >= 10);
-    const CommandResult d =
-        runDvrx("inspect " + q(dir / "c.exr") + " --layer diff.A --png " + q(dir / "d.png"));
+    const CommandResult d = runDvrx("inspect " + infoQ(dir / "c.exr") + " --layer diff.A --png " +
+                                    infoQ(dir / "d.png"));
     REQUIRE(d.exitCode == 0);
     CHECK(d.out.find("diverging") != std::string::npos);
     const CommandResult a =
-        runDvrx("inspect " + q(dir / "c.exr") + " --layer a --png " + q(dir / "a.png"));
+        runDvrx("inspect " + infoQ(dir / "c.exr") + " --layer a --png " + infoQ(dir / "a.png"));
     REQUIRE(a.exitCode == 0);
     CHECK(pngSize(dir / "a.png") == std::pair{12, 10});
     const CommandResult bad =
-        runDvrx("inspect " + q(dir / "c.exr") + " --layer nope --png " + q(dir / "x.png"));
+        runDvrx("inspect " + infoQ(dir / "c.exr") + " --layer nope --png " + infoQ(dir / "x.png"));
     CHECK(bad.exitCode == 2);
     CHECK(bad.err.find("a.ncells") != std::string::npos); // the message lists what there is
     CHECK_FALSE(fs::exists(dir / "x.png"));
-    CHECK(runDvrx("inspect " + q(dir / "c.exr") + " --png " + q(dir / "x.png")).exitCode == 2);
+    CHECK(runDvrx("inspect " + infoQ(dir / "c.exr") + " --png " + infoQ(dir / "x.png")).exitCode ==
+          2);
     writeText(dir / "t.exr", "not an image");
-    const CommandResult notExr = runDvrx("inspect " + q(dir / "t.exr"));
+    const CommandResult notExr = runDvrx("inspect " + infoQ(dir / "t.exr"));
     CHECK(notExr.exitCode == 2);
     CHECK(notExr.err.find("t.exr") != std::string::npos);
     fs::remove_all(dir);
@@ -231,12 +231,13 @@ TEST_CASE("inspect: a dvrx file with the channel names of before 2026-12", "[app
         old.addChannel(c, 2.0f);
     old.attributes()["dvrx:version"] = "0.0.9";
     writeExr(old, dir / "old.exr");
-    const CommandResult t = runDvrx("inspect " + q(dir / "old.exr"));
+    const CommandResult t = runDvrx("inspect " + infoQ(dir / "old.exr"));
     INFO(t.err);
     REQUIRE(t.exitCode == 0);
     CHECK(t.out.find("before 2026-12") != std::string::npos);
     CHECK(t.out.find("ncells.a -> a.ncells") != std::string::npos);
-    const auto j = nlohmann::json::parse(runDvrx("inspect " + q(dir / "old.exr") + " --json").out);
+    const auto j =
+        nlohmann::json::parse(runDvrx("inspect " + infoQ(dir / "old.exr") + " --json").out);
     bool found = false;
     for (const auto& c : j["parts"][0]["channels"])
         if (c["name"] == "diff.ncells") {
@@ -245,9 +246,11 @@ TEST_CASE("inspect: a dvrx file with the channel names of before 2026-12", "[app
         }
     CHECK(found);
     // Either name selects the channel.
-    CHECK(runDvrx("inspect " + q(dir / "old.exr") + " --layer a.ncells --png " + q(dir / "1.png"))
+    CHECK(runDvrx("inspect " + infoQ(dir / "old.exr") + " --layer a.ncells --png " +
+                  infoQ(dir / "1.png"))
               .exitCode == 0);
-    CHECK(runDvrx("inspect " + q(dir / "old.exr") + " --layer ncells.a --png " + q(dir / "2.png"))
+    CHECK(runDvrx("inspect " + infoQ(dir / "old.exr") + " --layer ncells.a --png " +
+                  infoQ(dir / "2.png"))
               .exitCode == 0);
     fs::remove_all(dir);
 }

@@ -1,6 +1,6 @@
 // Ctrl-C and SIGTERM leave no debris (docs/outputs.md, "Atomic outputs and interrupts"): a
-// `dvrx render` (EXR, PNG, metric PNGs) and a `dvrx compare --report` are sent SIGINT after k ms
-// for k spread over their whole run (loading, rendering, writing each file, the report, the
+// `dvrx render` (EXR, PNG, metric PNGs, --report) and a `dvrx compare --report` get SIGINT after k
+// ms for k spread over their whole run (loading, rendering, writing each file, the report, the
 // renames). After each: no `.tmp-*` anywhere, no report folder without index.html, and either
 // the run finished (every output complete and new) or it exited 130 with "interrupted" on a line
 // of its own and every previous output byte for byte as it was (a previous report folder
@@ -170,10 +170,11 @@ TEST_CASE("SIGINT at any point of render and compare --report leaves no debris",
 
     const fs::path r = root / "render";
     fs::create_directories(r);
-    const Sweep render = sweep(r,
-                               {"render", scene, "--algo", "ray-exact", "--size", "96x96",
-                                "--metric-pngs", "-o", "out.exr"},
-                               24, {"out.exr", "out.png", "out.ncells.png"}, "");
+    const Sweep render =
+        sweep(r,
+              {"render", scene, "--algo", "ray-exact", "--size", "96x96", "--metric-pngs", "-o",
+               "out.exr", "--report", "rep"},
+              24, {"out.exr", "out.png", "out.ncells.png", "rep/index.html"}, "rep");
 
     const fs::path c = root / "compare";
     fs::create_directories(c);

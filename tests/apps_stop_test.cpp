@@ -37,7 +37,7 @@ std::string stopQ(const fs::path& p) {
 
 } // namespace
 
-TEST_CASE("--stop on the command line: bad values exit 2 naming --stop", "[apps][stop]") {
+TEST_CASE("stop option on the command line: bad values exit 2 naming --stop", "[apps][stop]") {
     const fs::path dir = dvrx::test::scratchDir("stop-bad");
     const fs::path scene = writeStopScene(dir);
     const fs::path out = dir / "out.exr";
@@ -70,7 +70,7 @@ TEST_CASE("--stop on the command line: bad values exit 2 naming --stop", "[apps]
     fs::remove_all(dir);
 }
 
-TEST_CASE("--stop intensity renders, records the condition and changes where metrics stop",
+TEST_CASE("stop option intensity renders, records the condition and changes where metrics stop",
           "[apps][stop]") {
     const fs::path dir = dvrx::test::scratchDir("stop-render");
     const fs::path scene = writeStopScene(dir);

@@ -32,7 +32,7 @@ TEST_CASE("progress line: percent, seconds and the time left at the rate so far"
     CHECK(durationText(-3) == "0s");
 }
 
-TEST_CASE("slow step notice: printed after its delay, with the time taken; silent when quick",
+TEST_CASE("slow step notice: printed after its delay, with the time taken, silent when quick",
           "[core]") {
     std::vector<std::string> said;
     {
@@ -50,4 +50,10 @@ TEST_CASE("slow step notice: printed after its delay, with the time taken; silen
                          [&](const std::string& s) { said.push_back(s); });
     } // ends at once: nothing printed, and the destructor does not wait 30 s
     CHECK(said.empty());
+    {
+        SlowStepNotice n("now", false, 0.0, [&](const std::string& s) { said.push_back(s); });
+        REQUIRE(said.size() == 1); // a delay of 0: at once
+        CHECK(said[0] == "now ...");
+    }
+    CHECK(said.size() == 2);
 }

@@ -109,7 +109,7 @@ TEST_CASE("stop intensity: the accumulator stops where the composited luminance 
           Approx(1.0 + 2.0 * std::log(1.0 - (1.0 - 0.5 / 0.8)) / std::log(0.5)).epsilon(1e-14));
 }
 
-TEST_CASE("stop intensity: the depth functor is asked for the segment's own luminance",
+TEST_CASE("stop intensity: the depth functor is asked for the luminance of the segment alone",
           "[core][metrics][stop]") {
     MetricAccumulator acc(0.3, StopKind::Intensity);
     acc.beginRay(0.0);

@@ -26,8 +26,8 @@ Segment seg(int64_t cell, double tIn, double alpha) {
 }
 
 PixelProbe probe(const std::string& name, const std::vector<Segment>& segs) {
-    const Grid g = test::makeGrid({4, 4, 4}, glm::dvec3(1), glm::dvec3(0),
-                                  [](int, int, int) { return 0.0; });
+    const Grid g =
+        test::makeGrid({4, 4, 4}, glm::dvec3(1), glm::dvec3(0), [](int, int, int) { return 0.0; });
     return crossval::makePixelProbe(g, name, 3, 2, segs);
 }
 
@@ -52,8 +52,7 @@ TEST_CASE("probe lists: the same cells, compared segment by segment", "[crossval
 
 TEST_CASE("probe lists: lists that differ only by transparent cells say so", "[crossval][probe]") {
     // a walks the transparent cells 1 and 4 that b skips; the cells with α > 0 are equal.
-    const PixelProbe a =
-        probe("a", {seg(1, 0, 0), seg(2, 1, 0.5), seg(3, 2, 0.25), seg(4, 3, 0)});
+    const PixelProbe a = probe("a", {seg(1, 0, 0), seg(2, 1, 0.5), seg(3, 2, 0.25), seg(4, 3, 0)});
     const PixelProbe b = probe("b", {seg(2, 1, 0.5), seg(3, 2, 0.25)});
     const auto c = crossval::compareProbeLists(a, b, 1e-9);
     CHECK_FALSE(c.sameCells);
@@ -93,7 +92,7 @@ TEST_CASE("probe lists: a cell with alpha > 0 in one list only", "[crossval][pro
     REQUIRE(c.onlyB.size() == 1);
     CHECK(c.onlyB[0].cell == 7);
     CHECK(c.onlyB[0].ijk == glm::ivec3(1, 2, 0)); // 7 = 1 + 3·2 in a 3×3×3-cell grid
-    CHECK(c.onlyA.empty()); // cell 3 is in both (with α 0.25 and 0)
+    CHECK(c.onlyA.empty());                       // cell 3 is in both (with α 0.25 and 0)
     CHECK(c.unmatchedHaveAlpha);
     CHECK_FALSE(c.sameCellsWithAlpha);
     CHECK_FALSE(c.maxDifferenceWithAlpha);

@@ -57,7 +57,7 @@ json rawScene(const std::string& file) {
 
 } // namespace
 
-TEST_CASE("data path: the scene's folder, then DVRX_DATA in order, then the project's data/",
+TEST_CASE("data path: the scene folder, then DVRX_DATA in order, then the project data folder",
           "[io][data]") {
     const fs::path root = dvrx::test::scratchDir("data-path");
     const fs::path scene = root / "scenes" / "s.json";

@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 
+#include <Imath/half.h>
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -19,7 +20,6 @@
 #include <ImfStringAttribute.h>
 #include <ImfTiledOutputPart.h>
 #include <ImfVecAttribute.h>
-#include <Imath/half.h>
 
 #include "core/error.h"
 #include "io/exr.h"
@@ -80,8 +80,7 @@ void writeTestFile(const fs::path& file) {
         Imf::FrameBuffer fb;
         const long shift = kX0 + long(kY0) * kW;
         auto slice = [&](Imf::PixelType t, void* data, size_t bytes) {
-            return Imf::Slice(t, static_cast<char*>(data) - shift * long(bytes), bytes,
-                              bytes * kW);
+            return Imf::Slice(t, static_cast<char*>(data) - shift * long(bytes), bytes, bytes * kW);
         };
         fb.insert("R", slice(Imf::HALF, r.data(), sizeof(half)));
         fb.insert("G", slice(Imf::HALF, g.data(), sizeof(half)));
@@ -99,8 +98,8 @@ void writeTestFile(const fs::path& file) {
                 m[size_t(y * kMW + x)] = float(x * y);
         Imf::TiledOutputPart part(out, 1);
         Imf::FrameBuffer fb;
-        fb.insert("mask.Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(m.data()),
-                                       sizeof(float), sizeof(float) * kMW));
+        fb.insert("mask.Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(m.data()), sizeof(float),
+                                       sizeof(float) * kMW));
         part.setFrameBuffer(fb);
         part.writeTiles(0, part.numXTiles() - 1, 0, part.numYTiles() - 1);
     }
@@ -151,7 +150,8 @@ TEST_CASE("inspect: a two-part file of half, uint and float channels, with close
         CHECK(z.inf == 1);
         CHECK(z.min == 30);
         CHECK(z.max == 38);
-        const double sumAll = double(kH) * (10 + 11 + 12 + 13 + 14 + 15) + double(kW) * (20 + 21 + 22 + 23);
+        const double sumAll =
+            double(kH) * (10 + 11 + 12 + 13 + 14 + 15) + double(kW) * (20 + 21 + 22 + 23);
         CHECK(z.mean == Approx((sumAll - 33 - 35) / 22.0).epsilon(1e-12));
         // Layers: the base layer's R, G, B, A together (in that order) and id; depth with Z.
         REQUIRE(p.layers.size() == 2);

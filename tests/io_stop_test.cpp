@@ -97,7 +97,7 @@ TEST_CASE("scene stop: bad input names the field and the value", "[io][scene][st
     CHECK(e.reason().find("threshold") != std::string::npos);
 }
 
-TEST_CASE("scene stop: --stop and --threshold replace either form of the scene's",
+TEST_CASE("scene stop: --stop and --threshold replace either form in the scene",
           "[io][scene][stop]") {
     json s = stopBaseScene();
     s["threshold"] = 0.1;

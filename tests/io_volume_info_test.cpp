@@ -51,8 +51,8 @@ TEST_CASE("info: range, mean and histogram bins of a ramp", "[io][info]") {
     CHECK(volumeInfo(g, 1).histogram.counts == std::vector<int64_t>{20});
     CHECK(volumeInfo(g, 5).histogram.counts == std::vector<int64_t>{4, 4, 4, 4, 4});
     // A constant volume: every voxel in bin 0.
-    const Grid flat = test::makeGrid({2, 2, 2}, glm::dvec3(1), glm::dvec3(0),
-                                     [](int, int, int) { return 7.0; });
+    const Grid flat =
+        test::makeGrid({2, 2, 2}, glm::dvec3(1), glm::dvec3(0), [](int, int, int) { return 7.0; });
     CHECK(volumeInfo(flat, 3).histogram.counts == std::vector<int64_t>{8, 0, 0});
     CHECK_THROWS_AS(volumeInfo(g, 0), InputError);
     const nlohmann::json j = toJson(info);
@@ -109,9 +109,8 @@ TEST_CASE("info: TF coverage of the range and of the voxels, exact", "[io][info]
 
 TEST_CASE("info: the suggested preset skips a dominant background", "[io][info]") {
     // 4×4×4 vertices: the value is 0 where i < 2 (half of them) and 1 + j + k elsewhere.
-    const Grid g = test::makeGrid({4, 4, 4}, glm::dvec3(1), glm::dvec3(0), [](int i, int j, int k) {
-        return i < 2 ? 0.0 : 1.0 + j + k;
-    });
+    const Grid g = test::makeGrid({4, 4, 4}, glm::dvec3(1), glm::dvec3(0),
+                                  [](int i, int j, int k) { return i < 2 ? 0.0 : 1.0 + j + k; });
     const VolumeInfo info = volumeInfo(g, 7); // [0, 7], bins of width 1
     REQUIRE(info.histogram.counts.front() == 32);
     const PresetSuggestion s = suggestPreset(info, g);

@@ -206,8 +206,9 @@ TEST_CASE("report: one offline page, every image inlined", "[report][report]") {
             INFO(tag.substr(0, 80));
             CHECK(src[0].rfind("data:image/", 0) == 0);
         }
-        // a, b over black and white, 4 diffs, ncells a/b colour + grey + diff, sim, agree.
-        CHECK(images == 4 + 4 + 5 + 2);
+        // a, b over black and white, 4 diffs, the signed RGB difference, ncells a/b colour +
+        // grey + diff, sim, agree.
+        CHECK(images == 4 + 4 + 1 + 5 + 2);
 
         // The image of a: its data URI decodes to the bytes of a.png.
         const std::regex aRe("alt=\"a\\.png\"[^>]*src=\"data:image/png;base64,([^\"]*)\"");

@@ -1,23 +1,29 @@
 // The web workbench's JSON API (docs/serve.md), through a real HTTP client on loopback: every
 // endpoint, every error status, hostile uploads and paths, cancellation, the bounded queue,
-// concurrent submissions, and that a job's layers are bit for bit crossval::compare's.
+// concurrent submissions, that a job's layers are bit for bit crossval::compare's, and the
+// access token (SPEC §8): 401 without it on every route class, the header, the start URL's
+// cookie. Traffic goes to 127.0.0.1 only; the non-loopback decisions are tested as functions.
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <thread>
 
 #include <catch2/catch.hpp>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include "core/error.h"
 #include "crossval/comparison.h"
 #include "io/reproduction.h"
 #include "io/scene.h"
 #include "renderers/renderers.h"
+#include "serve/access.h"
 #include "serve/server.h"
 
 namespace fs = std::filesystem;
@@ -26,10 +32,12 @@ using namespace dvrx;
 
 namespace {
 
-/// A server on 127.0.0.1, any free port, with its own state folder; stopped and removed at the
-/// end of the test.
+/// A server on 127.0.0.1, any free port, with its own work folder; stopped and removed at the
+/// end of the test. With a token in the options, client() sends it as a Bearer header and
+/// bareClient() sends nothing.
 struct TestServer {
     fs::path state;
+    std::string token;
     std::unique_ptr<serve::Server> server;
     std::thread thread;
     int port = 0;
@@ -37,7 +45,8 @@ struct TestServer {
     explicit TestServer(serve::ServeOptions o = {}) {
         std::random_device rd;
         state = fs::temp_directory_path() / ("dvrx-serve-test-" + std::to_string(rd()));
-        o.stateDir = state;
+        o.workDir = state;
+        token = o.token;
         o.port = 0;
         o.host = "127.0.0.1";
         o.sceneDir = fs::path(DVRX_SOURCE_DIR) / "scenes";
@@ -59,10 +68,16 @@ struct TestServer {
         std::error_code ec;
         fs::remove_all(state, ec);
     }
-    httplib::Client client() const {
+    httplib::Client bareClient() const {
         httplib::Client c("127.0.0.1", port);
         c.set_read_timeout(120);
         c.set_connection_timeout(5);
+        return c;
+    }
+    httplib::Client client() const {
+        httplib::Client c = bareClient();
+        if (!token.empty())
+            c.set_bearer_token_auth(token.c_str());
         return c;
     }
     httplib::Result post(const std::string& path, const json& body) const {
@@ -548,4 +563,252 @@ TEST_CASE("serve: the volume files of a data folder are offered with a default s
     for (const auto& j : getJson(s, "/api/jobs"))
         listed = listed || j["id"] == done["id"];
     CHECK(listed);
+}
+
+TEST_CASE("serve: the access decisions, token generation and the start URL, as functions",
+          "[serve]") {
+    using serve::Access;
+    // Loopback: the only hosts that go without a token.
+    for (const std::string h : {"127.0.0.1", "127.1.2.3", "localhost", "::1", "::ffff:127.0.0.1"})
+        CHECK(serve::isLoopbackHost(h));
+    for (const std::string h : {"0.0.0.0", "::", "192.168.1.10", "128.0.0.1", "10.0.0.1", "",
+                                "example.org", "localhost.example.org", "::2", "::ffff:10.0.0.1"})
+        CHECK_FALSE(serve::isLoopbackHost(h));
+    CHECK_FALSE(serve::tokenRequired("127.0.0.1", ""));
+    CHECK(serve::tokenRequired("127.0.0.1", "a-token-of-16-chars"));
+    CHECK(serve::tokenRequired("0.0.0.0", ""));
+    CHECK(serve::tokenRequired("::", ""));
+    CHECK(serve::tokenRequired("192.168.1.10", ""));
+
+    // Generated tokens: 32 hex digits (128 bits), never the same twice; every hex digit is
+    // drawn at each position with probability 1/16, so over 400 tokens each digit appears
+    // 800 times in expectation (sd 27.4): a bound of ±6 sd cannot fail by chance.
+    std::set<std::string> seen;
+    std::array<int, 16> counts{};
+    for (int i = 0; i < 400; ++i) {
+        const std::string t = serve::generateToken();
+        REQUIRE(t.size() == 32);
+        REQUIRE(t.find_first_not_of("0123456789abcdef") == std::string::npos);
+        seen.insert(t);
+        for (char c : t)
+            ++counts[size_t(c <= '9' ? c - '0' : c - 'a' + 10)];
+    }
+    CHECK(seen.size() == 400);
+    for (int n : counts) {
+        CHECK(n > 800 - 165);
+        CHECK(n < 800 + 165);
+    }
+    CHECK_NOTHROW(serve::validateToken(serve::generateToken()));
+    CHECK_NOTHROW(serve::validateToken("Abc.def_ghi~jkl-0123"));
+    CHECK_THROWS_AS(serve::validateToken("short-token"), InputError);
+    CHECK_THROWS_AS(serve::validateToken("a token with spaces"), InputError);
+    CHECK_THROWS_AS(serve::validateToken("semicolon;in-a-cookie"), InputError);
+
+    // Constant-time equality: right only for the same bytes and the same length.
+    const std::string t = "0123456789abcdef0123456789abcdef";
+    CHECK(serve::tokensEqual(t, t));
+    CHECK_FALSE(serve::tokensEqual("1123456789abcdef0123456789abcdef", t)); // first byte
+    CHECK_FALSE(serve::tokensEqual("0123456789abcdef0123456789abcdee", t)); // last byte
+    CHECK_FALSE(serve::tokensEqual(t.substr(0, 31), t));                    // a prefix
+    CHECK_FALSE(serve::tokensEqual(t + "0", t));                            // longer
+    CHECK_FALSE(serve::tokensEqual("", t));
+    CHECK_FALSE(serve::tokensEqual(std::string(1000, '0'), t));
+
+    // The start URL's text.
+    CHECK(serve::startUrl("0.0.0.0", 8080, t) == "http://0.0.0.0:8080/?token=" + t);
+    CHECK(serve::startUrl("::", 9000, t) == "http://[::]:9000/?token=" + t);
+    CHECK(serve::startUrl("127.0.0.1", 8080, "") == "http://127.0.0.1:8080/");
+    CHECK(serve::tokenCookieHeader(t) == "dvrx_token=" + t + "; Path=/; HttpOnly; SameSite=Strict");
+
+    // Header and cookie parsing.
+    CHECK(serve::bearerToken("Bearer " + t) == t);
+    CHECK(serve::bearerToken("bearer  " + t + " ") == t);
+    CHECK(serve::bearerToken("Basic " + t).empty());
+    CHECK(serve::bearerToken("Bearer").empty());
+    CHECK(serve::tokenCookies({"a=1; dvrx_token=" + t + "; b=2"}) == std::vector<std::string>{t});
+    CHECK(serve::tokenCookies({"x=1", "dvrx_token=\"" + t + "\""}) == std::vector<std::string>{t});
+    CHECK(serve::tokenCookies({"my_dvrx_token=" + t, "dvrx_tokens=" + t}).empty());
+
+    // The decision.
+    auto decide = [&](const std::string& token, const std::string& method, const std::string& path,
+                      const char* query, const std::string& auth,
+                      std::vector<std::string> cookies = {}) {
+        serve::AccessRequest r;
+        r.method = method;
+        r.path = path;
+        r.hasQueryToken = query != nullptr;
+        r.queryToken = query ? query : "";
+        r.authorization = auth;
+        r.cookieHeaders = std::move(cookies);
+        return serve::decideAccess(token, r);
+    };
+    const std::string other = "0123456789abcdef0123456789abcdeX"; // same length, last byte
+    CHECK(decide("", "GET", "/api/health", nullptr, "") == Access::Allowed);
+    CHECK(decide("", "GET", "/", "whatever", "") == Access::Allowed);
+    CHECK(decide(t, "GET", "/api/health", nullptr, "") == Access::Denied);
+    CHECK(decide(t, "GET", "/api/health", nullptr, "Bearer " + t) == Access::Allowed);
+    CHECK(decide(t, "GET", "/api/health", nullptr, "Bearer " + other) == Access::Denied);
+    CHECK(decide(t, "GET", "/api/health", nullptr, "", {"dvrx_token=" + t}) == Access::Allowed);
+    CHECK(decide(t, "GET", "/api/health", nullptr, "", {"dvrx_token=" + other}) == Access::Denied);
+    CHECK(decide(t, "GET", "/", t.c_str(), "") == Access::StartUrl);
+    CHECK(decide(t, "GET", "/", other.c_str(), "") == Access::Denied);
+    CHECK(decide(t, "GET", "/", other.c_str(), "Bearer " + t) == Access::Denied);
+    // The query counts on the start URL only.
+    CHECK(decide(t, "GET", "/api/health", t.c_str(), "") == Access::Denied);
+    CHECK(decide(t, "GET", "/web/main.js", t.c_str(), "") == Access::Denied);
+    CHECK(decide(t, "POST", "/", t.c_str(), "") == Access::Denied);
+
+    // A server configured for a non-loopback address (never bound: no traffic leaves this
+    // test) generates its token and prints it in the start URL.
+    serve::ServeOptions o;
+    o.host = "192.0.2.1"; // TEST-NET-1
+    o.sceneDir = "";
+    o.webDir = fs::path(DVRX_SOURCE_DIR) / "serve" / "web";
+    fs::path temporary;
+    {
+        serve::Server server(o);
+        const std::string generated = server.token();
+        CHECK(generated.size() == 32);
+        CHECK(server.startUrl() == "http://192.0.2.1:0/?token=" + generated);
+        CHECK(server.url() == "http://192.0.2.1:0/");
+        // No --workdir: a fresh temporary folder of the server's own, removed with it.
+        CHECK(server.workDirIsTemporary());
+        temporary = server.workDir();
+        CHECK(fs::is_directory(temporary / "uploads"));
+        CHECK(fs::is_directory(temporary / "results"));
+        serve::Server again(o);
+        CHECK(again.token() != generated);
+        CHECK(again.workDir() != temporary);
+    }
+    CHECK_FALSE(fs::exists(temporary));
+    // Loopback: no token unless one is given; a given one is checked.
+    o.host = "127.0.0.1";
+    CHECK(serve::Server(o).token().empty());
+    o.token = "short";
+    CHECK_THROWS_AS(serve::Server(o), InputError);
+    o.token = t;
+    CHECK(serve::Server(o).token() == t);
+    // A given --workdir is kept.
+    const fs::path given =
+        fs::temp_directory_path() / ("dvrx-serve-given-" + serve::generateToken());
+    o.workDir = given;
+    {
+        serve::Server s(o);
+        CHECK_FALSE(s.workDirIsTemporary());
+        CHECK(s.workDir() == given);
+    }
+    CHECK(fs::is_directory(given / "uploads"));
+    fs::remove_all(given);
+}
+
+TEST_CASE("serve: with a token, every route class answers 401 and nothing else without it",
+          "[serve]") {
+    serve::ServeOptions o;
+    o.token = "s3cret-token-0123456789abcdef";
+    TestServer s(o); // waits for /api/health with the Bearer header
+    const std::string& t = s.token;
+    const std::string sameLength = "s3cret-token-0123456789abcdeF";
+    const std::string otherLength = "s3cret-token-0123456789";
+
+    // A job, run with the header, so that results, layers, files and events exist.
+    const json done = s.runJob(small());
+    REQUIRE(done["status"] == "done");
+    const std::string rid = done["result"], jid = done["id"];
+    const std::vector<std::string> gets = {"/",
+                                           "/web/api.js",
+                                           "/three/build/three.module.js",
+                                           "/api/health",
+                                           "/api/scenes",
+                                           "/api/scenes/scene:demo",
+                                           "/api/algorithms",
+                                           "/api/jobs",
+                                           "/api/jobs/" + jid,
+                                           "/api/jobs/" + jid + "/events",
+                                           "/api/results/" + rid,
+                                           "/api/results/" + rid + "/layers/a.A",
+                                           "/api/results/" + rid + "/pixel?x=1&y=1",
+                                           "/api/results/" + rid + "/files/result.exr",
+                                           "/api/no-such-route",
+                                           "/api/health?token=" + t, // the query counts on / only
+                                           "/web/main.js?token=" + t,
+                                           "/?token=" + sameLength,
+                                           "/?token=" + otherLength,
+                                           "/?token="};
+    auto expect401 = [](const httplib::Result& r, const std::string& what) {
+        REQUIRE(r);
+        INFO(what << " -> " << r->status << " " << r->body.substr(0, 200));
+        CHECK(r->status == 401);
+        CHECK(r->body.empty());
+        CHECK(r->get_header_value("WWW-Authenticate") == "Bearer");
+    };
+    for (const std::string& path : gets) {
+        expect401(s.bareClient().Get(path.c_str()), "GET " + path);
+        // A wrong token of the same length, or of another length, in the header or the cookie.
+        for (const std::string& wrong : {sameLength, otherLength}) {
+            httplib::Client c = s.bareClient();
+            c.set_bearer_token_auth(wrong.c_str());
+            expect401(c.Get(path.c_str()), "GET " + path + " with Bearer " + wrong);
+            expect401(s.bareClient().Get(path.c_str(), {{"Cookie", "dvrx_token=" + wrong}}),
+                      "GET " + path + " with the cookie " + wrong);
+        }
+    }
+    // Writes: nothing happens without the token.
+    const size_t jobsBefore = getJson(s, "/api/jobs").size();
+    expect401(
+        s.bareClient().Post("/api/jobs", small({{"view", {77, 7}}}).dump(), "application/json"),
+        "POST /api/jobs");
+    expect401(s.bareClient().Post("/api/preview", json{{"dataset", "scene:demo"}}.dump(),
+                                  "application/json"),
+              "POST /api/preview");
+    const auto [bytes, sidecar] = tinyRaw();
+    expect401(s.bareClient().Post("/api/uploads", uploadItems("ramp.raw", bytes, sidecar)),
+              "POST /api/uploads");
+    expect401(s.bareClient().Delete(("/api/jobs/" + jid).c_str()), "DELETE /api/jobs/ID");
+    CHECK(getJson(s, "/api/jobs").size() == jobsBefore);
+    CHECK(uploadDirs(s).empty());
+    CHECK(getJson(s, "/api/jobs/" + jid)["status"] == "done");
+
+    // With the header: 200 on every route class.
+    for (const std::string& path : std::vector<std::string>{
+             "/", "/web/api.js", "/api/health", "/api/jobs/" + jid + "/events",
+             "/api/results/" + rid + "/layers/a.A", "/api/results/" + rid + "/files/result.exr"}) {
+        auto r = s.client().Get(path.c_str());
+        REQUIRE(r);
+        INFO(path);
+        CHECK(r->status == 200);
+        CHECK(!r->body.empty());
+    }
+
+    // The start URL: the cookie (HttpOnly, SameSite=Strict) and a redirect to / without the
+    // token; the cookie then opens every route class.
+    auto start = s.bareClient().Get(("/?token=" + t).c_str());
+    REQUIRE(start);
+    CHECK(start->status == 303);
+    CHECK(start->get_header_value("Location") == "/");
+    const std::string cookie = start->get_header_value("Set-Cookie");
+    CHECK(cookie == "dvrx_token=" + t + "; Path=/; HttpOnly; SameSite=Strict");
+    const httplib::Headers withCookie = {{"Cookie", "theme=dark; dvrx_token=" + t}};
+    auto page = s.bareClient().Get("/", withCookie);
+    REQUIRE(page);
+    CHECK(page->status == 200);
+    CHECK(page->body.find("<html") != std::string::npos);
+    CHECK(json::parse(s.bareClient().Get("/api/health", withCookie)->body)["ok"] == true);
+    auto ev = s.bareClient().Get(("/api/jobs/" + jid + "/events").c_str(), withCookie);
+    REQUIRE(ev);
+    CHECK(ev->status == 200);
+    CHECK(ev->body.find("event: done") != std::string::npos);
+    auto layer = s.bareClient().Get(("/api/results/" + rid + "/layers/a.A").c_str(), withCookie);
+    REQUIRE(layer);
+    CHECK(layer->status == 200);
+    CHECK(layer->body.size() == 24 * 20 * sizeof(float));
+    auto up =
+        s.bareClient().Post("/api/uploads", withCookie, uploadItems("ramp.raw", bytes, sidecar));
+    REQUIRE(up);
+    CHECK(up->status == 201);
+    CHECK(uploadDirs(s).size() == 1);
+    // A wrong token in the start URL never sets the cookie.
+    auto wrongStart = s.bareClient().Get(("/?token=" + sameLength).c_str());
+    REQUIRE(wrongStart);
+    CHECK(wrongStart->status == 401);
+    CHECK(!wrongStart->has_header("Set-Cookie"));
 }

@@ -27,6 +27,18 @@ DTYPES = {"uint8": "<u1", "uint16": "<u2", "int16": "<i2", "float32": "<f4", "fl
           "int8": "<i1", "uint32": "<u4", "int32": "<i4"}
 
 
+def find_data_file(base, name):
+    """SPEC §9's search path: next to the scene, each folder of DVRX_DATA, the project's data/
+    (filled by `make data`), then ../shared/data beside the project."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    folders = [base] + [d for d in os.environ.get("DVRX_DATA", "").split(":") if d]
+    folders += [os.path.join(root, "data"), os.path.join(root, "..", "shared", "data")]
+    for d in folders:
+        if os.path.exists(os.path.join(d, name)):
+            return os.path.join(d, name)
+    raise SystemExit("peers.py: %s not found in %s (run `make data`)" % (name, ", ".join(folders)))
+
+
 def load_volume(scene_path, vol):
     """Vertex samples (x fastest) as float32 [nz, ny, nx], spacing, origin."""
     base = os.path.dirname(os.path.abspath(scene_path))
@@ -49,10 +61,20 @@ def load_volume(scene_path, vol):
             for c in ((0.35, 0.4, 0.5), (0.65, 0.55, 0.45), (0.5, 0.7, 0.6)):
                 s += np.exp(-sum((p[a] - c[a]) ** 2 for a in range(3)) / 0.02)
             data = np.minimum(1.0, s).astype(np.float32)
+        elif name == "marschner-lobb":
+            # docs/generators.md: Marschner & Lobb eq. 1 on the box mapped to q in [-1, 1]^3
+            # (float64, then float32 like io/generators.cpp).
+            fm, alpha = float(params.get("fm", 6.0)), float(params.get("alpha", 0.25))
+            k, j, i = np.indices((nz, ny, nx)).astype(float)
+            x, y, z = -1.0 + 2.0 * i / (nx - 1), -1.0 + 2.0 * j / (ny - 1), -1.0 + 2.0 * k / (nz - 1)
+            rho = np.cos(2.0 * math.pi * fm * np.cos(math.pi * np.sqrt(x * x + y * y) / 2.0))
+            data = ((1.0 - np.sin(math.pi * z / 2.0) + alpha * (1.0 + rho)) /
+                    (2.0 * (1.0 + alpha))).astype(np.float32)
         else:
-            raise SystemExit("peers.py: generator %r not reproduced here (constant, ramp, blobs)" % name)
+            raise SystemExit("peers.py: generator %r not reproduced here "
+                             "(constant, ramp, blobs, marschner-lobb)" % name)
         return data, spacing, origin
-    path = os.path.join(base, vol["file"])
+    path = find_data_file(base, vol["file"])
     dims, dtype = vol.get("dims"), vol.get("dtype")
     sidecar = path[:-7] if path.endswith(".raw.gz") else path[:-4]
     if (dims is None or dtype is None) and os.path.exists(sidecar + ".json"):

@@ -28,6 +28,7 @@ fi
 
 peers() { xvfb-run -a -s "-screen 0 1280x1024x24" "$PY" bench/peers/peers.py "$@"; }
 
+if [ "${DVRX_PEERS_DENSE_ONLY:-0}" != 1 ]; then
 # 1. The mapping check: a constant field, where every renderer has the closed form.
 peers bench/peers/constant.json --dvrx "$BIN" --size 256x256 --repeat 1 -o "$OUT/peers-constant/peers"
 "$BIN" bench bench/peers/constant.json --algos ray-face-data,ray-regular,proj-texture --sizes 256 \
@@ -51,4 +52,25 @@ if [ -f ../shared/data/engine_256x256x128_uint8.raw.gz ]; then
         --error-metrics none --quiet --title "engine with peers" \
         --peers "$OUT/peers-engine/peers/peers.json" -o "$OUT/peers-engine"
 fi
+fi # DVRX_PEERS_DENSE_ONLY
+# 3. Dense volumes (issue 16): every cell visible, so skipping saves nothing — the
+#    Marschner–Lobb signal on 128³ float32 and the LIDC2 chest CT (256×256×133, anisotropic,
+#    uniform regions) under TFs over their whole value range; fixed-point and yt.
+#    DVRX_PEERS_DENSE_ONLY=1 runs only this part (bench/RESULTS.md is then not rewritten);
+#    DVRX_PEERS_DENSE_MAPPERS=fixed-point leaves yt out (minutes per frame on these).
+dense() {
+    local name=$1 steps=$2
+    peers "scenes/$name.json" --dvrx "$BIN" --size 512x512 --repeat "$REPEAT" \
+        --mappers "${DVRX_PEERS_DENSE_MAPPERS:-fixed-point,yt}" \
+        --pairs fixed-point:ray-regular,fixed-point:ray-face-data,yt:ray-regular \
+        -o "$OUT/peers-$name/peers"
+    "$BIN" bench "scenes/$name.json" --sizes 512 --threads 2 --repeat 2 --steps "$steps" \
+        --error-metrics none --quiet --title "$name with peers" \
+        --peers "$OUT/peers-$name/peers/peers.json" -o "$OUT/peers-$name"
+}
+dense marschner-lobb-dense 1,0.5
+if [ -f ../shared/data/lidc2_256x256x133_uint8.raw.gz ] || [ -f data/lidc2_256x256x133_uint8.raw.gz ]; then
+    dense lidc2-dense 1.40625,0.703125
+fi
+[ "${DVRX_PEERS_DENSE_ONLY:-0}" = 1 ] && exit 0
 bench/write_results.sh "$BIN"

@@ -3,7 +3,7 @@
 
     PYTHONPATH=build/python python3 examples/python/compare_plot.py [OUT_DIR]
 
-Uses scenes/bucky.json (the C60 buckyball from ../shared/data) when its data file is there,
+Uses scenes/bucky.json (the C60 buckyball; `make data` or DVRX_DATA finds its file) when it loads,
 else scenes/demo.json (a built-in generator). Writes OUT_DIR/compare.png (default: the current
 folder). Headless: set MPLBACKEND=Agg (the test script does).
 """

@@ -36,6 +36,7 @@ from ._dvrx import (  # noqa: F401  (re-exported)
     flip,
     judge,
     render,
+    riemann_sum,
     ssim,
     version,
 )
@@ -64,6 +65,7 @@ __all__ = [
     "probe_pixel",
     "read_exr",
     "render",
+    "riemann_sum",
     "ssim",
     "version",
 ]

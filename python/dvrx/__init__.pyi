@@ -16,6 +16,7 @@ from ._dvrx import algorithms as algorithms
 from ._dvrx import compare as compare
 from ._dvrx import flip as flip
 from ._dvrx import judge as judge
+from ._dvrx import riemann_sum as riemann_sum
 from ._dvrx import Judgement as Judgement
 from ._dvrx import render as render
 from ._dvrx import ssim as ssim

@@ -261,6 +261,7 @@ class Judgement:
     @property
     def layers(self) -> Dict[str, npt.NDArray[np.float32]]: ...
 
+def riemann_sum(scene: Scene, step: float, *, threads: int = 0) -> npt.NDArray[np.float32]: ...
 def judge(
     scene: Scene,
     image: Union[str, npt.ArrayLike],

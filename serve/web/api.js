@@ -1,5 +1,7 @@
 // The JSON API of docs/serve.md. Every call throws an ApiError carrying the server's one-line
-// "error" text (and "field"), so the page can show it.
+// "error" text (and "field"), so the page can show it. When the server needs its access token,
+// the start URL (/?token=T) has set it as an HttpOnly cookie: every same-origin call here, the
+// EventSource of a job and the downloads carry it; the page never sees the token itself.
 
 export class ApiError extends Error {
     constructor(message, status, field) {
@@ -10,6 +12,9 @@ export class ApiError extends Error {
 }
 
 async function errorFrom(response) {
+    if (response.status === 401)
+        return new ApiError('401: this server needs its access token: open the start URL that ' +
+            'dvrx serve printed (http://HOST:PORT/?token=...) again', 401, 'token');
     let message = `${response.status} ${response.statusText}`;
     let field = '';
     try {
@@ -26,7 +31,7 @@ async function errorFrom(response) {
 }
 
 async function call(method, url, body, as = 'json') {
-    const init = { method, headers: {} };
+    const init = { method, headers: {}, credentials: 'same-origin' };
     if (body instanceof FormData) {
         init.body = body;
     } else if (body !== undefined) {

@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Real-browser test of the dvrx serve workbench page (serve/web/), docs/serve.md "The page".
 
-Starts `BUILD/dvrx serve --port 0` on a fresh state folder, drives headless Chromium through
-the page with Selenium and checks what a user sees: a comparison run with progress, layer
+Starts `BUILD/dvrx serve --port 0 --token T` on a fresh work folder, opens the page through its
+start URL (`/?token=T`: the token becomes an HttpOnly cookie, every later call carries it), drives
+headless Chromium through the page with Selenium and checks what a user sees: a comparison run
+with progress, layer
 switching on the cached result (timed), hover values of every layer, the pixel and cell
 probes, an upload and a broken upload, cancelling a long job, and the time from Run to the
 first image at 256². Screenshots go to BUILD/serve-screens/NN-step.png and each is checked to
@@ -16,6 +18,7 @@ import argparse
 import json
 import os
 import re
+import secrets
 import shutil
 import signal
 import subprocess
@@ -238,7 +241,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--build", default="build", help="build folder holding dvrx (default: build)")
     ap.add_argument("--server-command", help="run this instead of BUILD/dvrx serve (it must print the "
-                    "'listening on URL' line first; {state} and {scenes} are filled in)")
+                    "'listening on URL' line first; {workdir}, {scenes} and {token} are filled in)")
     ap.add_argument("--docs-images", action="store_true",
                     help="also copy three screenshots to docs/images/serve-*.png")
     ap.add_argument("--deadline", type=float, default=115, help="watchdog in seconds (default 115)")
@@ -251,14 +254,16 @@ def main():
     shutil.rmtree(screens, ignore_errors=True)
     os.makedirs(screens, exist_ok=True)
     tmp = tempfile.mkdtemp(prefix="dvrx-browser-test-")
-    state = os.path.join(tmp, "state")
+    state = os.path.join(tmp, "workdir")
     os.makedirs(state)
     server_log = os.path.join(tmp, "server.log")
     scenes = os.path.join(ROOT, "scenes")
+    token = secrets.token_hex(16)  # the page must work through the start URL's cookie
     if args.server_command:
-        command = args.server_command.format(state=state, scenes=scenes).split()
+        command = args.server_command.format(workdir=state, state=state, scenes=scenes, token=token).split()
     else:
-        command = [os.path.join(build, "dvrx"), "serve", "--port", "0", "--state", state, "--scenes", scenes]
+        command = [os.path.join(build, "dvrx"), "serve", "--port", "0", "--workdir", state, "--scenes", scenes,
+                   "--token", token]
     steps = None
     measured = {}
     try:
@@ -267,9 +272,21 @@ def main():
         driver = start_browser(os.path.join(tmp, "profile"))
         steps = Steps(driver, screens)
 
-        # 1. The page loads with good defaults: scene:demo and its compare pair, nothing run.
-        driver.get(url + "/")
+        # 1. The page loads through the start URL with good defaults: scene:demo and its compare
+        # pair, nothing run. The token moved into an HttpOnly, SameSite=Strict cookie and out of
+        # the address bar; a call without the cookie gets 401.
+        driver.get(url + "/?token=" + token)
         wait(driver, 20, lambda d: d.execute_script("return document.body.dataset.ready === '1'"), "the page to start")
+        steps.check(driver.current_url == url + "/", f"the start URL redirects to / ({driver.current_url})")
+        cookie = driver.get_cookie("dvrx_token") or {}
+        steps.check(cookie.get("value") == token and cookie.get("httpOnly") is True and
+                    cookie.get("sameSite") == "Strict", f"the token is an HttpOnly, SameSite=Strict cookie ({cookie!r})")
+        steps.check(token not in driver.execute_script("return document.cookie"),
+                    "the page's scripts cannot read the token")
+        bare = driver.execute_async_script(
+            "fetch('/api/health', {credentials: 'omit'}).then(r => r.text().then(t => arguments[0]([r.status, t])),"
+            " e => arguments[0]([0, String(e)]))")
+        steps.check(bare == [401, ""], f"without the cookie: 401 and nothing else ({bare!r})")
         steps.check(Select(driver.find_element(By.ID, "dataset")).first_selected_option.get_attribute("value") == "scene:demo",
                     "scene:demo is selected on load")
         steps.check(driver.find_element(By.ID, "algo-a").get_attribute("value") == "proj-gouraud" and
@@ -398,13 +415,18 @@ def main():
 
         # 5b. Cross-validation of every reciprocal pair (the job's "crossval" option).
         driver.execute_script("window.scrollTo(0, 0)")
-        driver.find_element(By.ID, "crossval").click()
+        # The checkbox sits low in the left column, where the sticky Run box can cover it.
+        crossval = driver.find_element(By.ID, "crossval")
+        driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", crossval)
+        crossval.click()
         run_and_wait(driver, 60, "the comparison with every reciprocal pair cross-validated")
         wait(driver, 10, lambda d: len(d.find_elements(By.CSS_SELECTOR, "#crossval-verdicts tr")) >= 4,
              "the cross-validation table")
         verdicts = driver.find_elements(By.CSS_SELECTOR, "#crossval-verdicts tr")
         steps.check(len(verdicts) == 4, f"one cross-validation row per reciprocal pair: {text(driver, 'crossval-verdicts')!r}")
-        driver.find_element(By.ID, "crossval").click()
+        crossval = driver.find_element(By.ID, "crossval")
+        driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", crossval)
+        crossval.click()
         steps.shot("crossval")
 
         # 6. Run to first image: scenes/demo.json at 256², its own pair.

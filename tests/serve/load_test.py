@@ -759,7 +759,7 @@ def start_server(build, state, repo, logdir):
     exe = os.path.join(build, "dvrx")
     if not os.access(exe, os.X_OK):
         raise SystemExit("load test: %s is not an executable" % exe)
-    cmd = [exe, "serve", "--port", "0", "--state", state, "--scenes",
+    cmd = [exe, "serve", "--port", "0", "--workdir", state, "--scenes",
            os.path.join(repo, "scenes"), "--workers", "1", "--queue", "8",
            "--max-upload-mb", str(MAX_UPLOAD_MB), "--cache-mb", str(CACHE_MB)]
     out = open(os.path.join(logdir, "server.stdout"), "wb")
