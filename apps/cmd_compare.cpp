@@ -98,8 +98,9 @@ void checkArgs(const CompareArgs& args) {
         throw InputError("", "--background", std::to_string(args.background.size()) + " values",
                          "expected R,G,B");
     for (double v : args.background)
-        if (!std::isfinite(v))
-            throw InputError("", "--background", std::to_string(v), "expected finite R,G,B");
+        if (!(v >= 0.0 && v <= 1.0))
+            throw InputError("", "--background", std::to_string(v),
+                             "each of R,G,B must lie in [0, 1]");
 }
 
 /// The library request from the parsed arguments and the loaded scene.

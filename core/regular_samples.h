@@ -31,6 +31,10 @@
 
 #include "core/grid.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace dvrx {
 
 /// Default regular-sampling step when RenderOptions::step is 0: half the smallest grid spacing
@@ -90,9 +94,22 @@ public:
     void advance(Cursor& c) const {
         ++c.m;
         c.lo = std::max(m_t0, c.upperPlane); // double(m) − 0.5 == double(m − 1) + 0.5 exactly
-        c.upperPlane = planeT(double(c.m) + 0.5);
+        const double m = double(c.m);
+#if defined(__SSE2__) && !defined(__FMA__)
+        // planeT(m + ½) and planeT(m): the same operations, two lanes, one division. (Not where
+        // the compiler may fuse the scalar planeT's multiply and subtract: the projector's
+        // planes must stay these very bits.)
+        const __m128d t = _mm_div_pd(
+            _mm_sub_pd(_mm_mul_pd(_mm_set_pd(m, m + 0.5), _mm_set1_pd(m_h)), _mm_set1_pd(m_q)),
+            _mm_set1_pd(m_df));
+        c.upperPlane = _mm_cvtsd_f64(t);
+        const double tm = _mm_cvtsd_f64(_mm_unpackhi_pd(t, t));
+#else
+        c.upperPlane = planeT(m + 0.5);
+        const double tm = planeT(m);
+#endif
         c.hi = std::min(m_t1, c.upperPlane);
-        c.point = pointIn(planeT(double(c.m)), c.lo, c.hi);
+        c.point = pointIn(tm, c.lo, c.hi);
     }
 
     /// The first sample index ≥ m whose point is ≥ t (last() + 1 when none).

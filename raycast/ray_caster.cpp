@@ -59,7 +59,8 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
                                  std::vector<Segment>* segments,
                                  std::vector<WalkStep>* steps) const {
     if (samplesDirectly() && !segments && !steps)
-        return traceSamples(ray);
+        return m_model == SegmentModel::RegularColor ? traceSamples<true>(ray)
+                                                     : traceSamples<false>(ray);
     const glm::dvec3 o = ray.origin - m_volume.grid.origin();
     const bool measured = m_measure || segments || steps;
     if (m_faces) {
@@ -170,6 +171,10 @@ public:
 #endif
     }
     /// The value at the sample point t: local p = clamp(base + dIndex·t, 0, 1).
+    double at(double t) const {
+        glm::dvec3 p;
+        return at(t, p);
+    }
     double at(double t, glm::dvec3& p) const {
 #if defined(__SSE2__)
         const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0), tt = _mm_set1_pd(t);
@@ -202,7 +207,7 @@ private:
 
 } // namespace
 
-CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
+template <bool kColor> CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     CasterRayResult out;
     const Grid& grid = m_volume.grid;
     const TransferFunction& tf = m_volume.tf;
@@ -226,7 +231,7 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     const BrickMap* bricks = m_bricks && !m_bricks->allVarying() ? m_bricks.get() : nullptr;
     CellInterpolant field;
     field.setDirection(d * invSpacing);
-    const bool color = m_model == SegmentModel::RegularColor;
+    const bool earlyExit = m_opt.earlyExit;
     TfCursor classify(tf);
     CellCorners<TfSample> classified;
     SampleCells cells(grid, o, d);
@@ -273,7 +278,7 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
                     ++out.cellsVisited;
                     const SegmentColor sc = sampleSegment(end - s.lo, ts);
                     compositeFrontToBack(out.rgba, sc.alpha, sc.color);
-                    if (m_opt.earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon) {
+                    if (earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon) {
                         out.terminatedEarly = k <= planes.last();
                         break;
                     }
@@ -282,7 +287,7 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
                     continue;
                 }
             }
-            if (color) {
+            if constexpr (kColor) {
                 const CellCorners<double> corners = grid.corners<double>(cell);
                 for (int c = 0; c < 8; ++c)
                     classified[size_t(c)] = classify(corners[size_t(c)]);
@@ -291,14 +296,19 @@ CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
                       oIndex - glm::dvec3(cell));
             ++out.cellsVisited;
         }
-        glm::dvec3 p;
-        const double v = field.at(tp, p);
-        const TfSample ts = color ? trilinearSample(classified, p) : classify(v);
+        TfSample ts;
+        if constexpr (kColor) {
+            glm::dvec3 p;
+            field.at(tp, p);
+            ts = trilinearSample(classified, p);
+        } else {
+            ts = classify(field.at(tp));
+        }
         ++out.samples;
         if (ts.sigma > 0.0) {
             const SegmentColor sc = sampleSegment(s.hi - s.lo, ts);
             compositeFrontToBack(out.rgba, sc.alpha, sc.color);
-            if (m_opt.earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon) {
+            if (earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon) {
                 out.terminatedEarly = s.m < planes.last();
                 break;
             }

@@ -93,7 +93,8 @@ private:
         return (m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) &&
                !m_measure && !m_opt.fullStats && !m_faces && !m_opt.segmentVisitor;
     }
-    CasterRayResult traceSamples(const Ray& ray) const;
+    /// kColor: ray-regular-color (classified corners interpolated), else ray-regular.
+    template <bool kColor> CasterRayResult traceSamples(const Ray& ray) const;
     /// ray-face-data when only the image is asked for (no metric, segment list or exact
     /// counters): the walk's segments are integrated in batches (core DataSegmentBatch), the
     /// image bit for bit traceWith's (docs/raycast.md, "Batched segments").

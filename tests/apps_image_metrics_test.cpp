@@ -111,6 +111,7 @@ TEST_CASE("compare --image-metrics bad input: exit 2, option and value named, no
              {"--image-metrics ssim,psnr", {"--image-metrics", "psnr"}},
              {"--image-metrics ''", {"--image-metrics"}},
              {"--image-metrics flip --background 0,nan,0", {"--background"}},
+             {"--image-metrics flip --background 0,2,0", {"--background", "[0, 1]"}},
              {"--image-metrics flip --background 1,1", {"--background"}},
              {"--image-metrics ssim --size 10x10", {"--image-metrics", "ssim", "11x11"}},
          }) {

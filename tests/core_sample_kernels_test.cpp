@@ -63,6 +63,7 @@ TEST_CASE("oneMinusExpNeg is 1 - exp(-tau) to a few roundings for every tau",
         }
     }
     INFO("worst relative error " << worst << " at tau " << worstTau);
+    WARN("oneMinusExpNeg: worst relative error " << worst << " at tau " << worstTau);
     CHECK(worst <= 4.0 * std::numeric_limits<double>::epsilon()); // 8.9e-16
     CHECK(oneMinusExpNeg(0.0) == 0.0);
     // Monotone across the two switch points (no step where the formula changes).
