@@ -254,7 +254,7 @@ void printSummary(const crossval::CompareResult& r, const std::vector<std::strin
 int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     const auto& c = args.common;
     checkArgs(args); // everything that needs no scene, before any work
-    const Scene scene = loadScene(c.scenePath, makeOverrides(c));
+    const Scene scene = loadSceneNoticed(c, makeOverrides(c));
     crossval::CompareRequest req = makeRequest(args, scene);
     // The inputs are good: now create the contribution folder (the report folder is built under
     // a temporary name at the end).

@@ -90,7 +90,7 @@ std::optional<std::array<double, 3>> parseJudgeBackground(const std::string& tex
 Scene loadJudgeScene(const JudgeArgs& args) {
     const SceneOverrides ov = makeOverrides(args.common);
     if (args.fromVtk.empty())
-        return loadScene(args.common.scenePath, ov);
+        return loadSceneNoticed(args.common, ov);
     const std::filesystem::path path(args.common.scenePath);
     nlohmann::json j = readSceneJson(path);
     return parseScene(applyVtkConventions(std::move(j), args.fromVtk), path, ov);
