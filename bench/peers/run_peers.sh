@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # `make bench-peers`: dvrx beside VTK 9 and yt 4 (bench/peers/README.md). Installs the peers'
 # Debian packages when run as root (they are never part of `make test` or install-deps.sh),
-# checks the TF/camera mapping on a constant field, then neghip (every peer) and engine (the
-# peers that take a 256×256×128 grid: VTK fixed-point and yt), and refreshes bench/RESULTS.md.
+# checks the TF/camera mapping on a constant field, then neghip (every peer), engine (the
+# peers that take a 256×256×128 grid: VTK fixed-point and yt) and two dense volumes, and
+# refreshes bench/RESULTS.md.
 #
 #   bench/peers/run_peers.sh [DVRX_BINARY]
 set -euo pipefail
