@@ -7,6 +7,7 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
@@ -146,7 +147,9 @@ public:
     void set(const float* v, size_t sy, size_t sz, glm::dvec3 base) {
 #if defined(__SSE2__)
         auto pair = [](const float* f) { // (f[0], f[1]) as doubles
-            return _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(f))));
+            double bits;                 // the two floats' 8 bytes, loaded unaligned
+            std::memcpy(&bits, f, sizeof bits);
+            return _mm_cvtps_pd(_mm_castpd_ps(_mm_set_sd(bits)));
         };
         const __m128d c01 = pair(v), c23 = pair(v + sy), c45 = pair(v + sz),
                       c67 = pair(v + sz + sy);
