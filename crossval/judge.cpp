@@ -80,6 +80,7 @@ public:
     }
     int renders() const { return m_renders; }
     const Camera& camera() const { return m_camera; }
+    const Scene& scene() const { return m_scene; }
 
 private:
     const AlgorithmInfo& m_info;
@@ -176,6 +177,30 @@ double tauRatio(const std::vector<double>& model, const std::vector<double>& tes
     return r.size() >= 8 ? median(std::move(r)) : std::numeric_limits<double>::quiet_NaN();
 }
 
+/// One ray's left Riemann sum at `step` from the volume's entry (riemannSum's model).
+Rgba riemannRay(const Volume& volume, const Ray& ray, double step) {
+    const Grid& g = volume.grid;
+    const glm::dvec3 upper = g.boundsUpper() - g.origin();
+    const glm::dvec3 o = ray.origin - g.origin();
+    Rgba acc;
+    double t0 = 0, t1 = 0;
+    if (!clipRayToBox(o, ray.dir, upper, t0, t1))
+        return acc;
+    for (int64_t k = 0;; ++k) {
+        const double ts = t0 + double(k) * step;
+        if (!(ts < t1))
+            break;
+        const double len = std::min(step, t1 - ts);
+        const glm::dvec3 p = glm::clamp(o + ts * ray.dir, glm::dvec3(0.0), upper);
+        const TfSample s = volume.tf(g.sampleRelative(p));
+        const double a = -std::expm1(-s.sigma * len);
+        compositeFrontToBack(acc, a, glm::dvec3(s.r, s.g, s.b) * a);
+        if (acc.alpha >= 1.0 - kOpaqueEpsilon)
+            break;
+    }
+    return acc;
+}
+
 /// Golden-section minimisation of f on [lo, hi].
 template <class F> double goldenMin(F&& f, double lo, double hi, int iterations) {
     const double g = 0.5 * (std::sqrt(5.0) - 1.0);
@@ -205,9 +230,10 @@ template <class F> double goldenMin(F&& f, double lo, double hi, int iterations)
 class Fitter {
 public:
     Fitter(ModelRenderer& renderer, const JudgedImage& test, const Planes& base,
-           const JudgeRequest& request, double cell, double longestChord, int w, int h)
-        : m_renderer(renderer), m_test(test), m_request(request), m_cell(cell),
-          m_longestChord(longestChord), m_w(w), m_h(h), m_channels(test.hasAlpha ? 4 : 3) {
+           const JudgeRequest& request, double cell, const std::vector<float>& chord, int w, int h)
+        : m_renderer(renderer), m_test(test), m_request(request), m_cell(cell), m_chord(chord),
+          m_longestChord(*std::max_element(chord.begin(), chord.end())), m_w(w), m_h(h),
+          m_channels(test.hasAlpha ? 4 : 3) {
         m_model = comparable(base);
     }
 
@@ -350,8 +376,75 @@ public:
         }
     }
 
-    /// A left Riemann sum at step h instead of the exact integral: a log-spaced scan of h, then a
-    /// golden-section refinement around the best; k refitted at each h (τ ∝ 1/k exactly).
+    /// J(h) of the step fit on a few pixels: Σ (test − Riemann sum at h)² of the signal, with the
+    /// current shift and k, ray by ray (riemannRay), so a scan of thousands of h stays cheap.
+    struct StepProbe {
+        std::vector<Ray> rays;
+        std::vector<double> target;
+        double longest = 0; ///< the longest chord among them (world units)
+    };
+
+    StepProbe stepProbe(const std::vector<double>& t) const {
+        const std::vector<double> s0 = signalOf(m_model, m_test.hasAlpha);
+        // The pixels where the sum's error shows: the 32 largest residuals, and 16 spread over
+        // the pixels the volume covers (they keep the other ripples in view).
+        std::vector<size_t> covered;
+        for (size_t i = 0; i < t.size(); ++i)
+            if (m_chord[i] > 0 && (std::abs(t[i]) > 1e-4 || std::abs(s0[i]) > 1e-4))
+                covered.push_back(i);
+        StepProbe probe;
+        if (covered.size() < 8)
+            return probe;
+        std::vector<size_t> byResidual = covered;
+        const size_t top = std::min<size_t>(32, byResidual.size());
+        std::partial_sort(
+            byResidual.begin(), byResidual.begin() + ptrdiff_t(top), byResidual.end(),
+            [&](size_t a, size_t b) { return std::abs(t[a] - s0[a]) > std::abs(t[b] - s0[b]); });
+        std::vector<size_t> chosen(byResidual.begin(), byResidual.begin() + ptrdiff_t(top));
+        for (size_t j = 0; j < 16; ++j)
+            chosen.push_back(covered[j * covered.size() / 16]);
+        std::sort(chosen.begin(), chosen.end());
+        chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+        const Camera cam =
+            m_renderer.camera().withPixelOffset(m_current.shift.x, m_current.shift.y);
+        for (size_t i : chosen) {
+            probe.rays.push_back(cam.pixelRay(int(i % size_t(m_w)), int(i / size_t(m_w))));
+            probe.target.push_back(t[i]);
+            probe.longest = std::max(probe.longest, double(m_chord[i]));
+        }
+        return probe;
+    }
+
+    /// J at step h. With alpha, k is refitted at h as the whole-image evaluation does: the
+    /// median τ ratio, and A at k is 1 − (1 − A₁)^(1/k) exactly (τ ∝ 1/k).
+    double probeResidual(const StepProbe& probe, const Volume& vol, double h) const {
+        std::vector<double> v(probe.rays.size());
+        for (size_t i = 0; i < probe.rays.size(); ++i) {
+            const Rgba a = riemannRay(vol, probe.rays[i], h);
+            const double rest = 1.0 - a.alpha;
+            const auto& bg = m_request.background;
+            v[i] = m_test.hasAlpha ? a.alpha
+                                   : luminance(a.color.r + rest * bg[0], a.color.g + rest * bg[1],
+                                               a.color.b + rest * bg[2]);
+        }
+        if (m_test.hasAlpha) {
+            const double k = tauRatio(v, probe.target);
+            if (std::isfinite(k) && k > 0)
+                for (double& x : v)
+                    x = 1.0 - std::pow(1.0 - x, 1.0 / k);
+        }
+        double j = 0;
+        for (size_t i = 0; i < v.size(); ++i)
+            j += (probe.target[i] - v[i]) * (probe.target[i] - v[i]);
+        return j;
+    }
+
+    /// A left Riemann sum at step h instead of the exact integral. The residual is a narrow
+    /// valley in h with ripples beside it: the samples t_entry + k·h of a ray D long move by
+    /// D·Δh/h when h does, so the valley is about h/D wide in log h. So: a scan of log h at a
+    /// spacing of 0.15·h/D on a few pixels (StepProbe), its deepest minima and an estimate from
+    /// two sums at small steps checked on the whole image (k refitted at each h: τ ∝ 1/k
+    /// exactly), then golden section about the best.
     void fitStep() {
         const std::vector<double> t = testSignal();
         const double before = rmsSignal(t, signalOf(m_model, m_test.hasAlpha));
@@ -377,12 +470,10 @@ public:
             return rmsSignal(t, signalOf(img, m_test.hasAlpha));
         };
         std::vector<double> hs;
-        for (double f = 0.08; f < 4.5; f *= 1.5)
-            hs.push_back(f * m_cell);
-        // An estimate from two sums at small steps: the sum's error against the exact integral is
-        // a·h + b·h² + … per pixel (a from the entry and exit values, b from the curvature; on
-        // a field that vanishes at the volume's faces a is small), so sums at h1 and h2 give a
-        // and b per pixel, and h is where Σ (test − exact − a·h − b·h²)² is least.
+        // An estimate from two sums at small steps, for small steps: the sum's error
+        // against the exact integral is a·h + b·h² + … per pixel, so sums at h1 and h2 give a and
+        // b per pixel, and h is where Σ (test − exact − a·h − b·h²)² is least.
+        double est = 0;
         {
             const double h1 = 0.25 * m_cell, h2 = 0.5 * m_cell;
             Model m = m_current;
@@ -399,88 +490,84 @@ public:
                 ca[i] = (d1 * h2 * h2 - d2 * h1 * h1) / det;
                 cb[i] = (h1 * d2 - h2 * d1) / det;
             }
-            double bestJ = std::numeric_limits<double>::infinity(), est = 0;
+            double bestJ = std::numeric_limits<double>::infinity();
             for (int k = 0; k <= 400; ++k) {
                 const double h = m_cell * 0.05 * std::pow(120.0, k / 400.0);
-                double j = 0;
+                double jh = 0;
                 for (size_t i = 0; i < t.size(); ++i) {
                     const double r = t[i] - s0[i] - ca[i] * h - cb[i] * h * h;
-                    j += r * r;
+                    jh += r * r;
                 }
-                if (j < bestJ) {
-                    bestJ = j;
+                if (jh < bestJ) {
+                    bestJ = jh;
                     est = h;
                 }
             }
-            hs.push_back(est);
             log("  sample step, estimate from two small steps: h = " + fmtNum(est / m_cell) +
                 " cells");
         }
-        std::sort(hs.begin(), hs.end());
-        std::vector<double> r(hs.size());
+        hs.push_back(est);
+        // The scan on a few pixels, from 0.2 cells to 4.5. Its cost grows as 1/h², and below
+        // 0.2 cells the sum differs from the exact integral by little more than float noise on
+        // smooth data: there the two-step estimate is the candidate.
+        const StepProbe probe = stepProbe(t);
+        double spacing = 0.01; // of log h about the best candidate, for the golden section
+        if (!probe.rays.empty()) {
+            // k = 1: with alpha, probeResidual refits k at each h; without, k is 1 throughout.
+            const Volume vol = m_renderer.scene().volume();
+            const double D = std::max(probe.longest, m_cell);
+            std::vector<double> grid;
+            for (double h = 0.2 * m_cell; h < 4.5 * m_cell; h *= std::exp(0.15 * h / D))
+                grid.push_back(h);
+            std::vector<double> j(grid.size());
+            parallelFor(int64_t(grid.size()), m_request.options.threads, [&](int64_t n) {
+                j[size_t(n)] = probeResidual(probe, vol, grid[size_t(n)]);
+            });
+            std::vector<size_t> minima;
+            for (size_t n = 0; n < grid.size(); ++n)
+                if ((n == 0 || j[n] <= j[n - 1]) && (n + 1 == grid.size() || j[n] <= j[n + 1]))
+                    minima.push_back(n);
+            const size_t keep = std::min<size_t>(4, minima.size());
+            std::partial_sort(minima.begin(), minima.begin() + ptrdiff_t(keep), minima.end(),
+                              [&](size_t a, size_t b) { return j[a] < j[b]; });
+            for (size_t q = 0; q < keep; ++q)
+                hs.push_back(grid[minima[q]]);
+            if (keep)
+                log("  sample step scan on " + std::to_string(probe.rays.size()) + " pixels (" +
+                    std::to_string(grid.size()) + " steps): deepest minimum at h = " +
+                    fmtNum(grid[minima[0]] / m_cell) + " cells");
+        }
         Model bestModel;
         Planes bestImg;
-        double best = std::numeric_limits<double>::infinity();
-        size_t bi = 0;
-        for (size_t i = 0; i < hs.size(); ++i) {
+        double best = std::numeric_limits<double>::infinity(), centre = hs.front();
+        for (double h : hs) {
             Model m;
             Planes img;
-            r[i] = evaluate(hs[i], m, img);
-            if (r[i] < best) {
-                best = r[i];
-                bi = i;
+            const double v = evaluate(h, m, img);
+            if (v < best) {
+                best = v;
+                centre = h;
                 bestModel = m;
                 bestImg = std::move(img);
             }
         }
-        log("  sample step scan: best h = " + fmtNum(hs[bi] / m_cell) + " cells, RMS " +
+        log("  sample step candidates: best h = " + fmtNum(centre / m_cell) + " cells, RMS " +
             fmtNum(best));
-        // Refine about the best point. The residual is a narrow valley in h (the sample
-        // positions t_entry + k·h drift apart with k, so h 1 % off is off by a whole step after
-        // 100 samples) with ripples beside it: a dense scan within a factor 1.12 first, then
-        // golden section between the best dense point's neighbours.
-        double centre = hs[bi];
-        // Spacing: a third of the valley's width, h / (samples on the longest ray).
-        const double step = std::clamp(0.3 * centre / std::max(m_longestChord, centre), 1e-3, 0.01);
-        {
-            const int n = std::min(40, int(std::ceil(2.0 * 0.06 / step)));
-            double bestDense = best;
-            for (int i = 0; i <= n; ++i) {
-                const double h = centre * std::exp(-0.06 + step * i);
+        // Golden section within a scan spacing (at the whole image's longest ray) either side.
+        spacing = std::clamp(0.15 * centre / std::max(m_longestChord, centre), 1e-4, 0.05);
+        goldenMin(
+            [&](double x) {
                 Model m;
                 Planes img;
-                const double v = evaluate(h, m, img);
-                if (v < bestDense) {
-                    bestDense = v;
-                    hs.push_back(h);
-                    bi = hs.size() - 1;
-                }
+                const double v = evaluate(std::exp(x), m, img);
                 if (v < best) {
                     best = v;
                     bestModel = m;
                     bestImg = std::move(img);
                 }
-            }
-            centre = hs[bi];
-        }
-        const double lo = std::log(centre) - step;
-        const double hi = std::log(centre) + step;
-        if (hi > lo) {
-            const double lh = goldenMin(
-                [&](double x) {
-                    Model m;
-                    Planes img;
-                    const double v = evaluate(std::exp(x), m, img);
-                    if (v < best) {
-                        best = v;
-                        bestModel = m;
-                        bestImg = std::move(img);
-                    }
-                    return v;
-                },
-                lo, hi, 14);
-            (void)lh;
-        }
+                return v;
+            },
+            std::log(centre) - 1.5 * spacing, std::log(centre) + 1.5 * spacing, 12);
         const bool keep = better(before, best);
         record("sample_step", keep ? fmtNum(*bestModel.step) : "null", before, keep ? best : before,
                keep, renders);
@@ -570,7 +657,9 @@ private:
     ModelRenderer& m_renderer;
     const JudgedImage& m_test;
     const JudgeRequest& m_request;
-    double m_cell, m_longestChord;
+    double m_cell;
+    const std::vector<float>& m_chord; ///< per pixel, world units
+    double m_longestChord;
     int m_w, m_h, m_channels;
     Model m_current;
     Conventions m_conv;
@@ -725,7 +814,11 @@ std::string concentration(const std::vector<Explanation>& ex) {
            "% of the pixels)";
 }
 
-std::string describeConventions(const Conventions& c, double cell, const std::string& ref) {
+/// The verdict's first clause: what the fitted conventions say. `explainedShare`: the share of
+/// the squared error before the fit that the fit removed; below 99 % the conventions are only
+/// the closest explanation, and the sentence says so with the share.
+std::string describeConventions(const Conventions& c, double cell, const std::string& ref,
+                                double explainedShare) {
     std::vector<std::string> parts;
     if (c.flipY)
         parts.push_back("rows flipped (y = 0 at the bottom)");
@@ -741,15 +834,20 @@ std::string describeConventions(const Conventions& c, double cell, const std::st
     if (c.unitDistanceFactor != 1.0)
         parts.push_back("opacity unit distance " + fmtNum(c.unitDistanceFactor, "%.4g") +
                         "x the scene's");
-    std::string s;
+    if (parts.empty() && !c.sampleStep)
+        return "no fitted convention explains the difference from " + ref;
+    std::string s = explainedShare >= 0.99
+                        ? std::string("consistent with ")
+                        : "partly explained (" + fmtNum(100 * explainedShare, "%.0f") +
+                              "% of the squared error) by ";
     if (c.sampleStep)
-        s = "consistent with a sampling ray caster (left Riemann sum) at h = " +
-            fmtNum(*c.sampleStep / cell, "%.3g") + " of a cell (" + fmtNum(*c.sampleStep) +
-            " world units)";
+        s += "a sampling ray caster (left Riemann sum) at h = " +
+             fmtNum(*c.sampleStep / cell, "%.3g") + " of a cell (" + fmtNum(*c.sampleStep) +
+             " world units)";
     else
-        s = "consistent with " + ref;
+        s += ref;
     if (parts.empty())
-        return c.sampleStep ? s : s + " with no convention changed";
+        return s;
     s += c.sampleStep ? ", with " : " after correcting for ";
     for (size_t i = 0; i < parts.size(); ++i)
         s += (i ? (i + 1 == parts.size() ? " and " : ", ") : "") + parts[i];
@@ -766,29 +864,10 @@ std::array<std::vector<float>, 4> riemannSum(const Volume& volume, const Camera&
     Planes out;
     for (auto& p : out)
         p.assign(size_t(w) * size_t(h), 0.0f);
-    const Grid& g = volume.grid;
-    const glm::dvec3 upper = g.boundsUpper() - g.origin();
     parallelFor2D(w, h, 16, threads, [&](const Tile& t) {
         for (int y = t.y0; y < t.y1; ++y)
             for (int x = t.x0; x < t.x1; ++x) {
-                const Ray ray = camera.pixelRay(x, y);
-                const glm::dvec3 o = ray.origin - g.origin();
-                double t0 = 0, t1 = 0;
-                if (!clipRayToBox(o, ray.dir, upper, t0, t1))
-                    continue;
-                Rgba acc;
-                for (int64_t k = 0;; ++k) {
-                    const double ts = t0 + double(k) * step;
-                    if (!(ts < t1))
-                        break;
-                    const double len = std::min(step, t1 - ts);
-                    const glm::dvec3 p = glm::clamp(o + ts * ray.dir, glm::dvec3(0.0), upper);
-                    const TfSample s = volume.tf(g.sampleRelative(p));
-                    const double a = -std::expm1(-s.sigma * len);
-                    compositeFrontToBack(acc, a, glm::dvec3(s.r, s.g, s.b) * a);
-                    if (acc.alpha >= 1.0 - kOpaqueEpsilon)
-                        break;
-                }
+                const Rgba acc = riemannRay(volume, camera.pixelRay(x, y), step);
                 const size_t i = size_t(y) * size_t(w) + size_t(x);
                 out[0][i] = float(acc.color.r);
                 out[1][i] = float(acc.color.g);
@@ -862,8 +941,7 @@ JudgeResult judge(const AlgorithmRegistry& registry, const Scene& scene, const J
 
     ModelRenderer renderer(info, scene, request);
     const DataLayers data = dataLayers(scene, camera, ref[3], grazing, steep);
-    const double longest = *std::max_element(data.chord.begin(), data.chord.end());
-    Fitter fitter(renderer, test, ref, request, cell, longest, w, h);
+    Fitter fitter(renderer, test, ref, request, cell, data.chord, w, h);
     const Planes refCmp = fitter.comparable(ref);
     fitter.run(request.fit);
     res.conventions = fitter.conventions();
@@ -1054,7 +1132,10 @@ JudgeResult judge(const AlgorithmRegistry& registry, const Scene& scene, const J
     if (res.rms <= 1e-6)
         s = "matches " + info.name + " (RMS " + fmtNum(res.rms) + ")";
     else {
-        s = describeConventions(res.conventions, cell, info.name) + "; RMS " + fmtNum(res.rms);
+        const double share =
+            request.fit ? 1.0 - (res.residualRms * res.residualRms) / (res.rms * res.rms) : 0.0;
+        s = describeConventions(res.conventions, cell, info.name, share) + "; RMS " +
+            fmtNum(res.rms);
         if (request.fit)
             s += ", after the fit " + fmtNum(res.residualRms);
         if (!res.concentration.empty())

@@ -237,6 +237,78 @@ TEST_CASE("judge: a Riemann sum at a known step is named within 5 percent", "[cr
     }
 }
 
+TEST_CASE("judge: the step is found on long rays and dense data and with k",
+          "[crossval][judge][heavy]") {
+    // Rays of 64-110 cells: the residual's valley in h is ~1 % wide (docs/judge.md), which a
+    // coarse scan of h misses. The demo's orbital and the dense Marschner-Lobb scene, whose
+    // Riemann bias the unit distance fit absorbs first (k ~ 1.004 at h = 0), and a sum with the
+    // unit distance doubled.
+    SceneOverrides o;
+    o.width = 48;
+    o.height = 40;
+    const Scene demo = loadScene(std::string(DVRX_SOURCE_DIR) + "/scenes/demo.json", o);
+    const Scene dense =
+        loadScene(std::string(DVRX_SOURCE_DIR) + "/scenes/marschner-lobb-dense.json", o);
+    struct Case {
+        const Scene* scene;
+        double h, k;
+    };
+    for (const Case& c : {Case{&demo, 0.6, 1.0}, Case{&demo, 2.5, 1.0}, Case{&demo, 1.0, 2.0},
+                          Case{&dense, 0.7, 1.0}}) {
+        INFO("h = " << c.h << ", k = " << c.k << ", scene " << c.scene->name);
+        TransferFunction tf = c.scene->tf;
+        if (c.k != 1.0) {
+            std::vector<TfPoint> pts = tf.points();
+            for (TfPoint& p : pts)
+                p.sigma /= c.k;
+            tf = TransferFunction::fromSigma(std::move(pts));
+        }
+        JudgedImage t;
+        t.name = "riemann";
+        t.width = o.width.value();
+        t.height = o.height.value();
+        t.rgba = crossval::riemannSum({c.scene->grid, tf}, c.scene->makeCamera(), c.h, 0);
+        const auto r = run(*c.scene, t);
+        INFO(r.summary);
+        REQUIRE(r.conventions.sampleStep);
+        CHECK(*r.conventions.sampleStep == Approx(c.h).epsilon(1e-3));
+        CHECK(r.conventions.unitDistanceFactor == Approx(c.k).epsilon(1e-3));
+        CHECK(r.residualRms < 1e-6);
+        CHECK(r.residualRms < 1e-3 * r.rms);
+        CHECK(r.summary.rfind("consistent with a sampling ray caster", 0) == 0);
+        const crossval::FitStep* fs = step(r, "sample_step");
+        REQUIRE(fs);
+        CHECK(fs->accepted);
+        CHECK(fs->rmsAfter < 1e-3 * fs->rmsBefore);
+    }
+}
+
+TEST_CASE("judge: a fit that removes part of the error says how much", "[crossval][judge]") {
+    // A Riemann sum at 1.5 cells with a bright square added: the step explains the sum's part,
+    // not the square's, and the verdict says "partly explained" with the share.
+    const Scene scene = blobScene();
+    JudgedImage t;
+    t.name = "riemann+square";
+    t.width = scene.width;
+    t.height = scene.height;
+    t.rgba = crossval::riemannSum(scene.volume(), scene.makeCamera(), 1.5, 0);
+    for (int y = 14; y < 22; ++y)
+        for (int x = 14; x < 22; ++x)
+            for (auto& ch : t.rgba)
+                ch[size_t(y * scene.width + x)] += 0.004f;
+    const auto r = run(scene, t);
+    INFO(r.summary);
+    CHECK(r.summary.rfind("partly explained (", 0) == 0);
+    // And an image no convention explains says so.
+    JudgedImage u = renderAs(scene, scene.makeCamera());
+    for (auto& ch : u.rgba)
+        for (size_t i = 0; i < ch.size(); i += 7)
+            ch[i] += 0.01f;
+    const auto q = run(scene, u);
+    INFO(q.summary);
+    CHECK(q.summary.rfind("no fitted convention explains the difference from ray-exact", 0) == 0);
+}
+
 TEST_CASE("judge: the Riemann model against closed forms", "[crossval][judge]") {
     // A ramp v = x along an axis-aligned view and sigma(v) = v: the left sum over samples at
     // t_k = k·h of the chord [0, L] has tau = h·sum_k v(t_k) (the last piece clipped).
