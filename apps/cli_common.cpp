@@ -219,11 +219,17 @@ std::string renderOptionsText(const CommonOptions& o) {
     return os.str();
 }
 
-PartialOutputs::~PartialOutputs() {
-    for (const auto& p : m_paths) {
-        std::error_code ec;
-        std::filesystem::remove(p, ec);
-    }
+std::optional<std::array<double, 3>> backgroundOption(const std::vector<double>& values) {
+    if (values.empty())
+        return std::nullopt;
+    if (values.size() != 3)
+        throw InputError("", "--background", std::to_string(values.size()) + " values",
+                         "expected R,G,B");
+    for (double v : values)
+        if (!(v >= 0.0 && v <= 1.0))
+            throw InputError("", "--background", nlohmann::json(values).dump(),
+                             "each of R,G,B must lie in [0, 1] (linear colour)");
+    return std::array<double, 3>{values[0], values[1], values[2]};
 }
 
 std::vector<long long> parseInts(const std::string& text, size_t count, const std::string& option,

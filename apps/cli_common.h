@@ -75,16 +75,10 @@ double slowNoticeDelay();
 /// 8).
 std::string renderOptionsText(const CommonOptions& o);
 
-/// Removes the files it was given unless released: no partial output on failure (SPEC §10).
-class PartialOutputs {
-public:
-    void add(const std::filesystem::path& p) { m_paths.push_back(p); }
-    void release() { m_paths.clear(); }
-    ~PartialOutputs();
-
-private:
-    std::vector<std::filesystem::path> m_paths;
-};
+/// `--background R,G,B` as CLI11 splits it at the commas: nullopt when not given (empty), else
+/// three linear components in [0, 1] (InputError naming --background otherwise). render,
+/// compare and judge read it with this.
+std::optional<std::array<double, 3>> backgroundOption(const std::vector<double>& values);
 
 /// `count` comma-separated integers ("3,4" for --pixel x,y); anything else is bad input naming
 /// `option` and `what` was expected.

@@ -94,13 +94,7 @@ void checkArgs(const CompareArgs& args) {
         !(args.tol.failRelative >= 0))
         throw InputError("", "--fail", std::to_string(args.tol.fail), "tolerances must be >= 0");
     parseImageMetrics(args.imageMetrics);
-    if (args.background.size() != 3)
-        throw InputError("", "--background", std::to_string(args.background.size()) + " values",
-                         "expected R,G,B");
-    for (double v : args.background)
-        if (!(v >= 0.0 && v <= 1.0))
-            throw InputError("", "--background", std::to_string(v),
-                             "each of R,G,B must lie in [0, 1]");
+    backgroundOption(args.background);
 }
 
 /// The library request from the parsed arguments and the loaded scene.
@@ -129,7 +123,7 @@ crossval::CompareRequest makeRequest(const CompareArgs& args, const Scene& scene
     if (!args.cell.empty())
         req.probeCell = cellIdOption(args.cell, scene.grid);
     req.imageMetrics = parseImageMetrics(args.imageMetrics);
-    req.background = {args.background[0], args.background[1], args.background[2]};
+    req.background = backgroundOption(args.background).value_or(std::array<double, 3>{});
     return req;
 }
 

@@ -12,9 +12,11 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
+#include "apps/interrupt.h"
 #include "core/error.h"
 #include "crossval/judge.h"
 #include "io/exr.h"
+#include "io/output_set.h"
 #include "io/outside_image.h"
 #include "io/reproduction.h"
 #include "report/judge_report.h"
@@ -31,7 +33,7 @@ struct JudgeArgs {
     std::string fromVtk;
     std::string layer;
     bool linear = false, srgb = false, straightAlpha = false, noFit = false;
-    std::string background;
+    std::vector<double> background; ///< --background R,G,B (empty: none)
     std::optional<double> failRms, failFlip, failMax, failResidual, failPercent;
     double failPixel = 1e-6;
     double ppd = 67.0;
@@ -74,19 +76,6 @@ void checkJudgeArgs(const JudgeArgs& args) {
         throw InputError("", "--worst", std::to_string(args.worst), "must be >= 0");
 }
 
-std::optional<std::array<double, 3>> parseJudgeBackground(const std::string& text) {
-    if (text.empty())
-        return std::nullopt;
-    std::array<double, 3> bg{};
-    char tail = 0;
-    if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &bg[0], &bg[1], &bg[2], &tail) != 3)
-        throw InputError("", "--background", text, "expected R,G,B (three numbers in [0, 1])");
-    for (double v : bg)
-        if (!(v >= 0 && v <= 1))
-            throw InputError("", "--background", text, "each component must lie in [0, 1]");
-    return bg;
-}
-
 Scene loadJudgeScene(const JudgeArgs& args) {
     const SceneOverrides ov = makeOverrides(args.common);
     if (args.fromVtk.empty())
@@ -126,7 +115,7 @@ void printJudgeSummary(const crossval::JudgeResult& r, const std::vector<std::st
 int runJudge(const JudgeArgs& args, const GlobalOptions& g) {
     const auto& c = args.common;
     checkJudgeArgs(args);
-    const auto background = parseJudgeBackground(args.background);
+    const auto background = backgroundOption(args.background);
     requireAlgorithm(args.reference, "--reference");
     const Scene scene = loadJudgeScene(args);
 
@@ -139,24 +128,10 @@ int runJudge(const JudgeArgs& args, const GlobalOptions& g) {
     io.maxPixels = c.maxPixels;
     std::vector<crossval::JudgedImage> images;
     for (const auto& path : args.images) {
-        OutsideImage img = readOutsideImage(path, io);
-        crossval::JudgedImage j;
-        j.name = path;
-        j.width = img.width;
-        j.height = img.height;
-        j.rgba = std::move(img.rgba);
-        j.hasAlpha = img.hasAlpha;
-        if (j.width != scene.width || j.height != scene.height)
-            throw InputError(path, "size", std::to_string(j.width) + "x" + std::to_string(j.height),
-                             "the image is " + std::to_string(j.width) + "x" +
-                                 std::to_string(j.height) + " but the scene renders " +
-                                 std::to_string(scene.width) + "x" + std::to_string(scene.height) +
-                                 " (give --size or the scene's image size)");
+        crossval::JudgedImage j = crossval::judgedImage(readOutsideImage(path, io), path);
+        crossval::checkJudgedSize(scene, j);
         images.push_back(std::move(j));
     }
-    if (!args.reportDir.empty())
-        prepareOutputFolder(args.reportDir, "--report");
-
     crossval::JudgeRequest req;
     req.reference = args.reference;
     req.options = makeRenderOptions(c, scene);
@@ -176,31 +151,32 @@ int runJudge(const JudgeArgs& args, const GlobalOptions& g) {
     if (chatty)
         req.log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
 
-    PartialOutputs partial;
-    std::vector<std::string> written;
     std::vector<crossval::JudgeResult> results;
     nlohmann::json all = nlohmann::json::array();
-    for (size_t i = 0; i < images.size(); ++i) {
-        crossval::JudgeResult r = crossval::judge(registry(), scene, images[i], req);
+    for (const auto& image : images) {
+        crossval::JudgeResult r = crossval::judge(registry(), scene, image, req);
         addCommandAttribute(r.layers, g.argc, g.argv);
         r.layers.attributes()["dvrx:judgeReference"] = r.reference;
         r.layers.attributes()["dvrx:judgeImage"] = r.image;
         r.layers.attributes()["dvrx:judgeVerdict"] = r.summary;
-        if (!args.output.empty()) {
-            const auto out = judgeOutputFor(args, i);
-            writeExr(r.layers, out);
-            partial.add(out);
-            written.push_back(out.string());
-        }
         all.push_back(crossval::toJson(r));
         results.push_back(std::move(r));
     }
-    if (!args.reportDir.empty())
-        for (const auto& p : report::writeJudgeReport(args.reportDir, results, scene.json)) {
-            partial.add(p);
-            written.push_back(p.string());
+    // Every output under a temporary name, renamed together at the end (io/output_set.h): an
+    // error or a Ctrl-C leaves no partial output and the previous outputs as they were.
+    OutputSet outputs(&interruptToken());
+    std::vector<std::string> written;
+    if (!args.output.empty())
+        for (size_t i = 0; i < results.size(); ++i) {
+            const auto out = judgeOutputFor(args, i);
+            writeExr(results[i].layers, outputs.file(out));
+            written.push_back(out.string());
         }
-    partial.release();
+    if (!args.reportDir.empty())
+        for (const auto& p :
+             report::writeJudgeReport(outputs.folder(args.reportDir), results, scene.json))
+            written.push_back(outputs.finalPathOf(p).string());
+    outputs.commit();
 
     bool pass = true;
     for (const auto& r : results)
@@ -244,7 +220,9 @@ Command addJudgeCommand(CLI::App& app, const GlobalOptions& g) {
                   "The image's colour is not premultiplied by alpha");
     cmd->add_option("--background", args->background,
                     "R,G,B: the image is composited over this colour; SSIM and FLIP composite "
-                    "over it (default 0,0,0)");
+                    "over it (default 0,0,0)")
+        ->delimiter(',')
+        ->expected(3);
     cmd->add_flag("--no-fit", args->noFit, "Measure only; do not fit the conventions");
     cmd->add_option("--fail-rms", args->failRms, "Fail when the RMS before any fit exceeds this");
     cmd->add_option("--fail-flip", args->failFlip, "Fail when the mean FLIP exceeds this");

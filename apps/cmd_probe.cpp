@@ -13,9 +13,11 @@
 
 #include "apps/cli_common.h"
 #include "apps/commands.h"
+#include "apps/interrupt.h"
 #include "core/error.h"
 #include "crossval/probe.h"
 #include "io/exr.h"
+#include "io/output_set.h"
 #include "io/png_preview.h"
 #include "io/reproduction.h"
 #include "report/probe_plot.h"
@@ -146,22 +148,20 @@ int runPixelProbe(const ProbeArgs& args, const GlobalOptions&) {
     j["threshold"] = ro.threshold;
     j["stop"] = stopJson(StopCondition{ro.stop, ro.threshold});
 
-    PartialOutputs partial;
+    OutputSet outputs(&interruptToken()); // atomic: nothing partial (io/output_set.h)
     std::vector<std::string> written;
     if (!json.empty()) {
-        writeTextFile(json, j.dump(2) + "\n");
-        partial.add(json);
+        writeTextFile(outputs.file(json, "-o"), j.dump(2) + "\n");
         written.push_back(json.string());
     }
     if (!svg.empty()) {
         report::writePixelProbeSvg(probes,
                                    a + " vs " + b + " at pixel (" + std::to_string(x) + "," +
                                        std::to_string(y) + ") of " + scene.name,
-                                   svg);
-        partial.add(svg);
+                                   outputs.file(svg, "--svg"));
         written.push_back(svg.string());
     }
-    partial.release();
+    outputs.commit();
 
     if (c.json) {
         j["outputs"] = written;
@@ -210,10 +210,9 @@ int runCellProbe(const ProbeArgs& args, const GlobalOptions& g) {
     img.attributes()["dvrx:probe.cell"] = nlohmann::json({ijk[0], ijk[1], ijk[2], cell}).dump();
     addCommandAttribute(img, g.argc, g.argv);
 
-    PartialOutputs partial;
+    OutputSet outputs(&interruptToken()); // atomic: nothing partial (io/output_set.h)
     std::vector<std::string> written;
-    writeExr(img, out);
-    partial.add(out);
+    writeExr(img, outputs.file(out));
     written.push_back(out.string());
     const auto stem = (out.parent_path() / out.stem()).string();
     std::vector<std::pair<std::string, MetricPngOptions>> pngs; // one width for all three
@@ -226,11 +225,10 @@ int runCellProbe(const ProbeArgs& args, const GlobalOptions& g) {
     alignMetricPngWidths(img, pngs);
     for (const auto& [layer, mo] : pngs) {
         const std::string png = stem + "." + layer + ".png";
-        writeMetricPng(img, layer, png, mo);
-        partial.add(png);
+        writeMetricPng(img, layer, outputs.file(png), mo);
         written.push_back(png);
     }
-    partial.release();
+    outputs.commit();
     if (c.json) {
         nlohmann::json j = {{"cell", {ijk[0], ijk[1], ijk[2]}},
                             {"cell_id", cell},

@@ -44,13 +44,7 @@ void checkArgs(const RenderArgs& args) {
     requireAlgorithm(args.algo, "--algo");
     checkOutputPath(args.output, "-o", ".exr");
     parseColorMap(args.colormap);
-    if (args.background.size() != 3)
-        throw InputError("", "--background", std::to_string(args.background.size()) + " values",
-                         "expected R,G,B");
-    for (double v : args.background)
-        if (!(v >= 0.0 && v <= 1.0))
-            throw InputError("", "--background", nlohmann::json(args.background).dump(),
-                             "every component must lie in [0, 1] (linear colour)");
+    backgroundOption(args.background);
     if (args.repeat < 0 || args.repeat > 1000)
         throw InputError("", "--repeat", std::to_string(args.repeat), "expected 0 ... 1000");
     if (!args.reportDir.empty())

@@ -878,21 +878,35 @@ std::array<std::vector<float>, 4> riemannSum(const Volume& volume, const Camera&
     return out;
 }
 
+JudgedImage judgedImage(OutsideImage image, const std::string& name) {
+    JudgedImage j;
+    j.name = name;
+    j.width = image.width;
+    j.height = image.height;
+    j.rgba = std::move(image.rgba);
+    j.hasAlpha = image.hasAlpha;
+    return j;
+}
+
+void checkJudgedSize(const Scene& scene, const JudgedImage& test) {
+    const auto size = [](int w, int h) { return std::to_string(w) + "x" + std::to_string(h); };
+    if (test.width != scene.width || test.height != scene.height)
+        throw InputError(test.name, "size", size(test.width, test.height),
+                         "the image is " + size(test.width, test.height) +
+                             " but the scene renders " + size(scene.width, scene.height) +
+                             " (give --size or set the scene's image size to the image's)");
+    for (const auto& p : test.rgba)
+        if (p.size() != size_t(test.width) * size_t(test.height))
+            throw InputError(test.name, "pixels", std::to_string(p.size()),
+                             "a channel holds the wrong number of pixels");
+}
+
 JudgeResult judge(const AlgorithmRegistry& registry, const Scene& scene, const JudgedImage& test,
                   const JudgeRequest& request) {
     const auto start = std::chrono::steady_clock::now();
     const AlgorithmInfo& info = registry.require(request.reference, "--reference");
     const int w = scene.width, h = scene.height;
-    if (test.width != w || test.height != h)
-        throw InputError(
-            test.name, "size", std::to_string(test.width) + "x" + std::to_string(test.height),
-            "the image is " + std::to_string(test.width) + "x" + std::to_string(test.height) +
-                " but the scene renders " + std::to_string(w) + "x" + std::to_string(h) +
-                " (set the scene's image size or --size to the image's)");
-    for (const auto& p : test.rgba)
-        if (p.size() != size_t(w) * size_t(h))
-            throw InputError(test.name, "pixels", std::to_string(p.size()),
-                             "a channel holds the wrong number of pixels");
+    checkJudgedSize(scene, test);
 
     JudgeResult res;
     res.reference = info.name;

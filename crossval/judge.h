@@ -21,6 +21,7 @@
 #include "core/algorithm.h"
 #include "core/layered_image.h"
 #include "crossval/image_compare.h"
+#include "io/outside_image.h"
 #include "io/scene.h"
 
 namespace dvrx::crossval {
@@ -35,6 +36,14 @@ struct JudgedImage {
     /// composited colour, and the fits that need opacity use luminance instead.
     bool hasAlpha = true;
 };
+
+/// An image read by io/outside_image.h, to be judged under `name`.
+JudgedImage judgedImage(OutsideImage image, const std::string& name);
+
+/// InputError naming both sizes when `test` is not the scene's image size (judge() checks it
+/// too; a front end calls this first, so that nothing runs for a set of images one of which
+/// is the wrong size).
+void checkJudgedSize(const Scene& scene, const JudgedImage& test);
 
 /// The conventions of SPEC §11, fitted. Defaults: none of them.
 struct Conventions {

@@ -678,24 +678,12 @@ double linearToSrgb(double v) {
     return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
 }
 
-OutsideImage readOutsideImage(const fs::path& path, const OutsideImageOptions& options) {
-    checkOptions(options);
-    const Format format = formatOf(path);
-    StoredImage s;
-    switch (format) {
-    case Format::Exr:
-        s = readExrImage(path, options);
-        break;
-    case Format::Png:
-        s = readPngImage(path, options);
-        break;
-    case Format::Pfm:
-        s = readPfmImage(path, options);
-        break;
-    case Format::Npy:
-        s = readNpyImage(path, options);
-        break;
-    }
+namespace {
+
+/// Steps 1-5 of the decoding (outside_image.h) on the stored values of any source.
+/// `srgbByDefault`: a PNG, whose colour is sRGB-encoded unless `linear`.
+OutsideImage decodeStored(const fs::path& path, const char* format, StoredImage s,
+                          bool srgbByDefault, const OutsideImageOptions& options) {
 
     // Without alpha the colour cannot be told from the background it was shown over.
     if (!s.alpha && !options.background)
@@ -739,7 +727,7 @@ OutsideImage readOutsideImage(const fs::path& path, const OutsideImageOptions& o
         }
 
     // 3. sRGB decoding of the colour (never of alpha).
-    const bool decodeSrgb = options.srgb || (format == Format::Png && !options.linear);
+    const bool decodeSrgb = options.srgb || (srgbByDefault && !options.linear);
     if (decodeSrgb)
         for (int c = 0; c < colourPlanes; ++c)
             for (float& v : s.planes[size_t(c)])
@@ -747,7 +735,7 @@ OutsideImage readOutsideImage(const fs::path& path, const OutsideImageOptions& o
 
     OutsideImage out;
     out.path = path;
-    out.format = formatName(format);
+    out.format = format;
     out.width = s.width;
     out.height = s.height;
     out.fileChannels = s.channels;
@@ -777,6 +765,51 @@ OutsideImage readOutsideImage(const fs::path& path, const OutsideImageOptions& o
         }
     out.rgba = std::move(s.planes);
     return out;
+}
+
+} // namespace
+
+OutsideImage readOutsideImage(const fs::path& path, const OutsideImageOptions& options) {
+    checkOptions(options);
+    const Format format = formatOf(path);
+    StoredImage s;
+    switch (format) {
+    case Format::Exr:
+        s = readExrImage(path, options);
+        break;
+    case Format::Png:
+        s = readPngImage(path, options);
+        break;
+    case Format::Pfm:
+        s = readPfmImage(path, options);
+        break;
+    case Format::Npy:
+        s = readNpyImage(path, options);
+        break;
+    }
+    return decodeStored(path, formatName(format), std::move(s), format == Format::Png, options);
+}
+
+OutsideImage outsideImageFromArray(const std::string& name, int width, int height, int channels,
+                                   const float* values, const OutsideImageOptions& options) {
+    checkOptions(options);
+    if (channels != 3 && channels != 4)
+        fail(name, "image", std::to_string(channels) + " channels",
+             "expected a (height, width, 4) RGBA or (height, width, 3) RGB array");
+    checkSize(name, "shape", width, height, options.maxPixels);
+    StoredImage s;
+    s.width = width;
+    s.height = height;
+    s.channels = channels;
+    s.bits = 32;
+    s.alpha = channels == 4;
+    s.where = npyWhere;
+    allocatePlanes(s, channels);
+    const size_t n = size_t(width) * size_t(height);
+    for (size_t i = 0; i < n; ++i)
+        for (int c = 0; c < channels; ++c)
+            s.planes[size_t(c)][i] = values[i * size_t(channels) + size_t(c)];
+    return decodeStored(name, "array", std::move(s), false, options);
 }
 
 } // namespace dvrx

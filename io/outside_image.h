@@ -62,6 +62,12 @@ inline constexpr double kAlphaTolerance = 1e-5;
 OutsideImage readOutsideImage(const std::filesystem::path& path,
                               const OutsideImageOptions& options);
 
+/// The same decoding (steps 1-5 above) for values already in memory: `values` holds
+/// height × width × channels floats, interleaved, row 0 the top row, channels 3 (RGB, needs a
+/// background) or 4 (RGBA). `name` stands for the file in messages (Python: "array").
+OutsideImage outsideImageFromArray(const std::string& name, int width, int height, int channels,
+                                   const float* values, const OutsideImageOptions& options);
+
 /// The sRGB transfer curve of IEC 61966-2-1: v/12.92 up to 0.04045, else ((v+0.055)/1.055)^2.4.
 double srgbToLinear(double v);
 /// Its inverse: 12.92·v up to 0.0031308, else 1.055·v^(1/2.4) − 0.055.

@@ -42,37 +42,20 @@ std::optional<std::array<double, 3>> backgroundArg(const py::object& bg) {
     return std::array<double, 3>{v[0], v[1], v[2]};
 }
 
-/// A (H, W, 4) premultiplied linear RGBA array, or (H, W, 3) composited over `background`.
-crossval::JudgedImage fromArray(const py::array& arr, bool haveBackground) {
+/// A (H, W, 4) RGBA or (H, W, 3) RGB array, decoded as a file's values are (io/outside_image.h).
+crossval::JudgedImage fromArray(const py::array& arr, const OutsideImageOptions& options) {
     const auto a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(arr);
-    if (!a || a.ndim() != 3 || (a.shape(2) != 4 && a.shape(2) != 3))
+    if (!a || a.ndim() != 3)
         throw InputError("array", "image",
                          "shape " + py::repr(arr.attr("shape")).cast<std::string>(),
                          "expected a (height, width, 4) RGBA or (height, width, 3) RGB array");
-    const int h = int(a.shape(0)), w = int(a.shape(1)), n = int(a.shape(2));
-    if (n == 3 && !haveBackground)
+    if (a.shape(2) == 3 && !options.background) // io's message names --background
         throw InputError("array", "image", "3 channels",
                          "an RGB image without alpha needs background=(r, g, b): it is compared "
                          "as colour composited over it");
-    crossval::JudgedImage j;
-    j.name = "array";
-    j.width = w;
-    j.height = h;
-    j.hasAlpha = n == 4;
-    const float* p = a.data();
-    for (int c = 0; c < 4; ++c)
-        j.rgba[size_t(c)].assign(size_t(w) * size_t(h), 1.0f);
-    for (size_t i = 0; i < size_t(w) * size_t(h); ++i)
-        for (int c = 0; c < n; ++c) {
-            const float v = p[i * size_t(n) + size_t(c)];
-            if (!std::isfinite(v))
-                throw InputError("array",
-                                 "pixel (" + std::to_string(i % size_t(w)) + ", " +
-                                     std::to_string(i / size_t(w)) + ")",
-                                 std::to_string(v), "not a finite number");
-            j.rgba[size_t(c)][i] = v;
-        }
-    return j;
+    return crossval::judgedImage(outsideImageFromArray("array", int(a.shape(1)), int(a.shape(0)),
+                                                       int(a.shape(2)), a.data(), options),
+                                 "array");
 }
 
 std::shared_ptr<PyJudgement>
@@ -92,27 +75,20 @@ judge(const PyScene& ps, const py::object& image, const std::string& reference, 
     o.cancel = cancel;
     requireAlgorithm(reference, "reference");
     const auto bg = backgroundArg(background);
+    OutsideImageOptions io;
+    io.layer = layer;
+    io.linear = linear;
+    io.srgb = srgb;
+    io.straightAlpha = straightAlpha;
+    io.background = bg;
     crossval::JudgedImage test;
     if (py::isinstance<py::str>(image) || py::hasattr(image, "__fspath__")) {
-        OutsideImageOptions io;
-        io.layer = layer;
-        io.linear = linear;
-        io.srgb = srgb;
-        io.straightAlpha = straightAlpha;
-        io.background = bg;
         const std::string path = py::str(image).cast<std::string>();
-        OutsideImage img = readOutsideImage(path, io);
-        test.name = path;
-        test.width = img.width;
-        test.height = img.height;
-        test.rgba = std::move(img.rgba);
-        test.hasAlpha = img.hasAlpha;
+        test = crossval::judgedImage(readOutsideImage(path, io), path);
     } else {
-        if (linear || srgb || straightAlpha || !layer.empty())
-            throw InputError("array", "image", "",
-                             "linear, srgb, straight_alpha and layer apply to files; an array is "
-                             "premultiplied linear colour");
-        test = fromArray(image.cast<py::array>(), bg.has_value());
+        if (!layer.empty())
+            throw InputError("array", "layer", layer, "a layer names channels of an EXR file");
+        test = fromArray(image.cast<py::array>(), io);
     }
     if (!(ppd > 0))
         throw InputError("", "ppd", std::to_string(ppd), "pixels per degree must be > 0");

@@ -1,10 +1,10 @@
 // Ctrl-C and SIGTERM leave no debris (docs/outputs.md, "Atomic outputs and interrupts"): a
-// `dvrx render` (EXR, PNG, metric PNGs, --report) and a `dvrx compare --report` get SIGINT after k
-// ms for k spread over their whole run (loading, rendering, writing each file, the report, the
-// renames). After each: no `.tmp-*` anywhere, no report folder without index.html, and either
-// the run finished (every output complete and new) or it exited 130 with "interrupted" on a line
-// of its own and every previous output byte for byte as it was (a previous report folder
-// included). SIGTERM exits 143 the same way.
+// `dvrx render` (EXR, PNG, metric PNGs, --report), a `dvrx compare --report` and a `dvrx judge
+// --report` get SIGINT after k ms for k spread over their whole run (loading, rendering, writing
+// each file, the report, the renames). After each: no `.tmp-*` anywhere, no report folder without
+// index.html, and either the run finished (every output complete and new) or it exited 130 with
+// "interrupted" on a line of its own and every previous output byte for byte as it was (a previous
+// report folder included). SIGTERM exits 143 the same way.
 
 #include <catch2/catch.hpp>
 
@@ -163,7 +163,7 @@ Sweep sweep(const fs::path& dir, const std::vector<std::string>& args, int point
 
 } // namespace
 
-TEST_CASE("SIGINT at any point of render and compare --report leaves no debris",
+TEST_CASE("SIGINT at any point of render and compare and judge --report leaves no debris",
           "[apps][interrupt][heavy]") {
     const fs::path root = scratchDir("interrupt");
     const std::string scene = (dvrx::test::sourceDir() / "scenes" / "demo.json").string();
@@ -181,6 +181,19 @@ TEST_CASE("SIGINT at any point of render and compare --report leaves no debris",
     const Sweep compare =
         sweep(c, {"compare", scene, "--size", "32x32", "-o", "cmp.exr", "--report", "rep"}, 24,
               {"cmp.exr", "rep/index.html"}, "rep");
+
+    // judge -o --report: an outside image (a proj-gouraud render), judged and fitted.
+    const fs::path jd = root / "judge";
+    fs::create_directories(jd);
+    REQUIRE(runAndSignal(jd,
+                         {"render", scene, "--algo", "proj-gouraud", "--size", "32x32", "--no-png",
+                          "-o", "outside.exr"},
+                         -1)
+                .exitCode == 0);
+    const Sweep judge = sweep(
+        jd, {"judge", scene, "outside.exr", "--size", "32x32", "-o", "j.exr", "--report", "rep"},
+        12, {"j.exr", "rep/index.html"}, "rep");
+    CHECK(judge.interrupted >= 2);
 
     WARN("interrupt: " << render.points + compare.points << " signal points tried (render "
                        << render.points << ": " << render.interrupted << " interrupted, "
