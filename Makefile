@@ -111,9 +111,9 @@ demo: build
 	./build/dvrx compare scenes/demo.json --a proj-face-data --b ray-face-data \
 	    -o $(DEMO_OUT)/reciprocal.exr
 	@echo
-	@echo "Demo written to $(CURDIR)/$(DEMO_OUT):"
+	@echo "Demo written to $(abspath $(DEMO_OUT)):"
 	@ls -1 $(DEMO_OUT) | sed 's/^/  /'
-	@echo "Report (open in a browser): $(CURDIR)/$(DEMO_OUT)/report/index.html"
+	@echo "Report (open in a browser): $(abspath $(DEMO_OUT))/report/index.html"
 	@echo "Inspect the layers with: build/dvrx inspect $(DEMO_OUT)/compare.exr  (or exrheader, tev)"
 
 # The benchmark suite (docs/benchmarks.md): timings, errors against ray-exact, orders of
