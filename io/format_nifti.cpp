@@ -104,7 +104,7 @@ DecodedVolume readNiftiVolume(const VolumeFileRequest& request) {
     const int ndim = nim->ndim;
     std::string dimText;
     for (int a = 1; a <= std::max(3, ndim) && a <= 7; ++a)
-        dimText += (a > 1 ? " " : "") + std::to_string(nim->dim[a]);
+        dimText.append(a > 1 ? " " : "").append(std::to_string(nim->dim[a]));
     if (ndim < 3 || ndim > 4 || (ndim == 4 && nim->nt != 1))
         fail({file, "dim", std::to_string(ndim) + ": " + dimText},
              "only 3D volumes (or 4D with one time point) are supported");

@@ -119,7 +119,7 @@ NrrdShape checkShape(const Nrrd* n, const std::string& file, const ResourceLimit
     for (unsigned a = 0; a < 3; ++a) {
         const size_t size = n->axis[a].size;
         s.dims[a] = size > size_t(INT64_MAX) ? INT64_MAX : int64_t(size);
-        sizes += (a ? " " : "") + std::to_string(size);
+        sizes.append(a ? " " : "").append(std::to_string(size));
     }
     s.dimsRef = {file, "sizes", sizes};
     const auto type = fromNrrdType(n->type);
@@ -137,7 +137,7 @@ std::string directionText(const Nrrd* n) {
     for (unsigned a = 0; a < 3; ++a) {
         t += a ? " (" : "(";
         for (unsigned c = 0; c < n->spaceDim; ++c)
-            t += (c ? "," : "") + numberText(n->axis[a].spaceDirection[c]);
+            t.append(c ? "," : "").append(numberText(n->axis[a].spaceDirection[c]));
         t += ")";
     }
     return t;
@@ -261,7 +261,7 @@ DecodedVolume readNrrdVolume(const VolumeFileRequest& request) {
             haveSpacing = true;
             fromDirections |= status == nrrdSpacingStatusDirection;
         }
-        spacingText += (a ? " " : "") + numberText(n->axis[a].spacing);
+        spacingText.append(a ? " " : "").append(numberText(n->axis[a].spacing));
     }
     if (haveSpacing) {
         out.spacing = spacing;
