@@ -17,7 +17,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from peers import image_data, load_volume, orbit_camera, tf_sigma_points, vtk_property  # noqa: E402
+from peers import grab_rgb, image_data, load_scene, vtk_property, vtk_window  # noqa: E402
 
 
 def vtk_terms(prop, camera, width, height):
@@ -45,37 +45,12 @@ def vtk_terms(prop, camera, width, height):
 
 def render_rgba(vtk, mapper, prop, camera, width, height):
     """Premultiplied RGBA (row 0 at the top) from two frames: over black C, over white C + 1 − A."""
-    from vtkmodules.util import numpy_support
-    eye, centre, up, w, h = camera
-    vol = vtk.vtkVolume()
-    vol.SetMapper(mapper)
-    vol.SetProperty(prop)
-    ren = vtk.vtkRenderer()
-    ren.AddVolume(vol)
-    cam = ren.GetActiveCamera()
-    cam.ParallelProjectionOn()
-    cam.SetPosition(*eye)
-    cam.SetFocalPoint(*centre)
-    cam.SetViewUp(*up)
-    cam.SetParallelScale(h / 2.0)
-    dist = float(np.linalg.norm(np.array(centre) - np.array(eye)))
-    cam.SetClippingRange(1e-3 * dist, 4.0 * dist)
-    win = vtk.vtkRenderWindow()
-    win.SetOffScreenRendering(1)
-    win.SetSize(width, height)
-    win.AddRenderer(ren)
-    win.SetMultiSamples(0)
+    ren, win, _, _ = vtk_window(vtk, mapper, prop, camera, width, height)
     frames = []
     for bg in ((0, 0, 0), (1, 1, 1)):
         ren.SetBackground(*bg)
         win.Render()
-        w2i = vtk.vtkWindowToImageFilter()
-        w2i.SetInput(win)
-        w2i.SetInputBufferTypeToRGB()
-        w2i.ReadFrontBufferOff()
-        w2i.Update()
-        a = numpy_support.vtk_to_numpy(w2i.GetOutput().GetPointData().GetScalars())
-        frames.append(a.reshape(height, width, 3)[::-1].astype(np.float64) / 255.0)
+        frames.append(grab_rgb(vtk, win, width, height))
     black, white = frames
     alpha = np.clip(1.0 - (white - black).mean(axis=2), 0.0, 1.0)
     return np.dstack([black, alpha]).astype(np.float32), win
@@ -94,13 +69,7 @@ def main():
     a = ap.parse_args()
     os.makedirs(a.output, exist_ok=True)
     width, height = (int(x) for x in a.size.lower().split("x"))
-    scene = json.load(open(a.scene))
-    data, spacing, origin = load_volume(a.scene, scene["volume"])
-    sp = spacing if "spacing" not in scene["volume"] else np.array(scene["volume"]["spacing"], float)
-    nz, ny, nx = data.shape
-    lower, upper = origin, origin + (np.array([nx, ny, nz]) - 1) * sp
-    points = tf_sigma_points(scene["transfer_function"])
-    camera = orbit_camera(scene.get("camera", {}), lower, upper, width, height)
+    _, data, sp, origin, points, camera = load_scene(a.scene, width, height)
 
     import vtk
     img = image_data(vtk, data, sp, origin)

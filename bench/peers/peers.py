@@ -190,6 +190,58 @@ def image_data(vtk, data, spacing, origin):
     return img
 
 
+def load_scene(scene_path, width, height, view=None):
+    """A dvrx scene as the peers see it: (scene JSON, volume array [z][y][x], spacing, origin,
+    σ TF points, orbit camera of width x height)."""
+    scene = json.load(open(scene_path))
+    data, spacing, origin = load_volume(scene_path, scene["volume"])
+    sp = spacing if "spacing" not in scene["volume"] else np.array(scene["volume"]["spacing"], float)
+    nz, ny, nx = data.shape
+    lower, upper = origin, origin + (np.array([nx, ny, nz]) - 1) * sp
+    points = tf_sigma_points(scene["transfer_function"])
+    camera = orbit_camera(scene.get("camera", {}), lower, upper, width, height, view)
+    return scene, data, sp, origin, points, camera
+
+
+def vtk_window(vtk, mapper, prop, camera, width, height):
+    """mapper and prop in an offscreen window of width x height with dvrx's orthographic camera
+    (eye, centre, up, view width, view height); returns (renderer, window, camera, distance)."""
+    eye, centre, up, w, h = camera
+    vol = vtk.vtkVolume()
+    vol.SetMapper(mapper)
+    vol.SetProperty(prop)
+    ren = vtk.vtkRenderer()
+    ren.AddVolume(vol)
+    ren.SetBackground(0, 0, 0)
+    cam = ren.GetActiveCamera()
+    cam.ParallelProjectionOn()
+    cam.SetPosition(*eye)
+    cam.SetFocalPoint(*centre)
+    cam.SetViewUp(*up)
+    cam.SetParallelScale(h / 2.0)
+    # Rays start at the eye plane (SPEC §3): near plane just in front of the eye.
+    dist = float(np.linalg.norm(np.array(centre) - np.array(eye)))
+    cam.SetClippingRange(1e-3 * dist, 4.0 * dist)
+    win = vtk.vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.SetSize(width, height)
+    win.AddRenderer(ren)
+    win.SetMultiSamples(0)
+    return ren, win, cam, dist
+
+
+def grab_rgb(vtk, win, width, height):
+    """The window's back buffer as RGB floats in [0, 1], row 0 at the top (dvrx's order)."""
+    from vtkmodules.util import numpy_support
+    w2i = vtk.vtkWindowToImageFilter()
+    w2i.SetInput(win)
+    w2i.SetInputBufferTypeToRGB()
+    w2i.ReadFrontBufferOff()
+    w2i.Update()
+    a = numpy_support.vtk_to_numpy(w2i.GetOutput().GetPointData().GetScalars())
+    return a.reshape(height, width, 3)[::-1].astype(np.float64) / 255.0
+
+
 class VtkPeer:
     """One VTK mapper in its own render window, camera and TF set from the scene."""
 
@@ -230,26 +282,8 @@ class VtkPeer:
             kind = "attenuation"
         self.kind = kind
         self.setup_seconds = time.perf_counter() - t0
-        vol = vtk.vtkVolume()
-        vol.SetMapper(m)
-        vol.SetProperty(vtk_property(vtk, points, kind))
-        ren = vtk.vtkRenderer()
-        ren.AddVolume(vol)
-        ren.SetBackground(0, 0, 0)
-        cam = ren.GetActiveCamera()
-        cam.ParallelProjectionOn()
-        cam.SetPosition(*eye)
-        cam.SetFocalPoint(*centre)
-        cam.SetViewUp(*up)
-        cam.SetParallelScale(h / 2.0)
-        # Rays start at the eye plane (SPEC §3): near plane just in front of the eye.
-        dist = float(np.linalg.norm(np.array(centre) - np.array(eye)))
-        cam.SetClippingRange(1e-3 * dist, 4.0 * dist)
-        win = vtk.vtkRenderWindow()
-        win.SetOffScreenRendering(1)
-        win.SetSize(width, height)
-        win.AddRenderer(ren)
-        win.SetMultiSamples(0)
+        ren, win, cam, dist = vtk_window(vtk, m, vtk_property(vtk, points, kind), camera, width,
+                                         height)
         self.mapper, self.ren, self.win, self.cam, self.dist = m, ren, win, cam, dist
         self.width, self.height = width, height
 
@@ -262,18 +296,10 @@ class VtkPeer:
         return time.perf_counter() - t0
 
     def grab(self, background, render=True):
-        from vtkmodules.util import numpy_support
         self.ren.SetBackground(*background)
         if render:
             self.render()
-        w2i = self.vtk.vtkWindowToImageFilter()
-        w2i.SetInput(self.win)
-        w2i.SetInputBufferTypeToRGB()
-        w2i.ReadFrontBufferOff()
-        w2i.Update()
-        out = w2i.GetOutput()
-        a = numpy_support.vtk_to_numpy(out.GetPointData().GetScalars())
-        return a.reshape(self.height, self.width, 3)[::-1].astype(np.float64) / 255.0
+        return grab_rgb(self.vtk, self.win, self.width, self.height)
 
     def image_rgba(self):
         """Premultiplied RGBA from two frames: over black C, over white C + (1 − A)."""
@@ -389,14 +415,9 @@ def main():
     os.makedirs(a.output, exist_ok=True)
     TMP = a.output
     w, h = (int(x) for x in a.size.lower().split("x"))
-    scene = json.load(open(a.scene))
-    data, spacing, origin = load_volume(a.scene, scene["volume"])
-    sp = spacing if "spacing" not in scene["volume"] else np.array(scene["volume"]["spacing"], float)
-    nz, ny, nx = data.shape
-    lower, upper = origin, origin + (np.array([nx, ny, nz]) - 1) * sp
-    points = tf_sigma_points(scene["transfer_function"])
-    camera = orbit_camera(scene.get("camera", {}), lower, upper, w, h, a.view)
+    scene, data, sp, origin, points, camera = load_scene(a.scene, w, h, a.view)
     step = a.sample_distance or 0.5 * float(min(sp))
+    nz, ny, nx = data.shape
     cells = (nx - 1) * (ny - 1) * (nz - 1)
     pairs = {}
     for p in a.pairs.split(","):
