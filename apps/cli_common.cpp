@@ -53,39 +53,12 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
 SceneOverrides makeOverrides(const CommonOptions& o) {
     SceneOverrides ov;
     if (!o.size.empty()) {
-        static const std::regex re(R"(^\s*(\d{1,9})\s*[xX]\s*(\d{1,9})\s*$)");
-        std::smatch m;
-        if (!std::regex_match(o.size, m, re))
-            throw InputError("", "--size", o.size, "expected WxH, e.g. 512x512");
-        const int w = std::stoi(m[1]), h = std::stoi(m[2]);
-        if (w < 1 || h < 1)
-            throw InputError("", "--size", o.size, "image size must be at least 1x1");
+        const auto [w, h] = parseSizeText(o.size, "--size");
         ov.width = w;
         ov.height = h;
     }
-    if (!o.view.empty()) {
-        std::vector<double> v;
-        std::stringstream ss(o.view);
-        std::string part;
-        while (std::getline(ss, part, ',')) {
-            try {
-                size_t used = 0;
-                const double d = std::stod(part, &used);
-                if (used != part.size() || !std::isfinite(d))
-                    throw std::invalid_argument(part);
-                v.push_back(d);
-            } catch (const std::exception&) {
-                throw InputError("", "--view", o.view, "expected AZ,EL[,ROLL] in degrees");
-            }
-        }
-        if (v.size() < 2 || v.size() > 3)
-            throw InputError("", "--view", o.view, "expected AZ,EL[,ROLL] in degrees");
-        OrbitView ovw;
-        ovw.azimuth = v[0];
-        ovw.elevation = v[1];
-        ovw.roll = v.size() > 2 ? v[2] : 0.0;
-        ov.view = ovw;
-    }
+    if (!o.view.empty())
+        ov.view = parseViewText(o.view, "--view");
     if (o.threshold)
         validateThreshold(*o.threshold, "", "--threshold");
     ov.threshold = o.threshold;

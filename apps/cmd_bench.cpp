@@ -20,7 +20,6 @@
 #include "apps/commands.h"
 #include "apps/interrupt.h"
 #include "bench/bench.h"
-#include "bench/bench_plot.h"
 #include "bench/suite.h"
 #include "core/error.h"
 #include "core/layered_image.h"

@@ -105,9 +105,11 @@ void checkArgs(const CompareArgs& args) {
 
 /// The library request from the parsed arguments and the loaded scene.
 crossval::CompareRequest makeRequest(const CompareArgs& args, const Scene& scene) {
-    crossval::CompareRequest req;
-    req.a = args.a.empty() ? scene.compareA : args.a;
-    req.b = args.b.empty() ? scene.compareB : args.b;
+    crossval::CompareRequest req = crossval::defaultCompareRequest(scene);
+    if (!args.a.empty())
+        req.a = args.a;
+    if (!args.b.empty())
+        req.b = args.b;
     requireAlgorithm(req.a, "--a");
     requireAlgorithm(req.b, "--b");
     req.options = makeRenderOptions(args.common, scene);

@@ -1,10 +1,10 @@
 # dvrx::bench — the benchmark library: timed runs of an algorithm (warm-up, interleaved thread
 # counts, medians), errors against ray-exact, convergence series and fits, Pareto fronts, CSV and
 # JSON rows, SVG plots. `dvrx bench` and the programs below use it.
-add_library(dvrx_bench STATIC bench.cpp bench_plot.cpp suite.cpp)
+add_library(dvrx_bench STATIC bench.cpp suite.cpp)
 dvrx_precompile(dvrx_bench)
 add_library(dvrx::bench ALIAS dvrx_bench)
-target_link_libraries(dvrx_bench PUBLIC dvrx::crossval PRIVATE dvrx_options)
+target_link_libraries(dvrx_bench PUBLIC dvrx::report PRIVATE dvrx_options) # report: the SVG plots
 
 # Benchmark programs: each bench/<name>_bench.cpp becomes build/bench/dvrx_<name>_bench. They are
 # run by hand or by `make bench`, never by ctest (timings are not tests). They time the release

@@ -8,13 +8,16 @@
 #include <set>
 #include <sstream>
 
-#include "bench/bench_plot.h"
 #include "core/error.h"
 #include "io/generators.h"
+#include "report/svg_plot.h"
 
 namespace dvrx::bench {
 
 namespace fs = std::filesystem;
+using report::PlotSeries;
+using report::PlotSpec;
+using report::renderSvgPlot;
 
 std::string fmtNum(double v, const char* f) {
     if (!std::isfinite(v))
@@ -192,22 +195,22 @@ std::string errorTimePlot(const std::vector<BenchRecord>& recs, const std::strin
     spec.yLabel = "RMS error of RGBA against ray-exact";
     spec.logX = spec.logY = true;
     std::vector<std::string> order;
-    std::map<std::string, bench::PlotSeries> byName;
+    std::map<std::string, report::PlotSeries> byName;
     std::vector<double> t, e;
-    std::vector<bench::PlotPoint> all;
+    std::vector<report::PlotPoint> all;
     for (const BenchRecord& r : recs) {
         if (!r.hasError || r.error.rmsRgba <= 0)
             continue;
         const std::string name = r.source == "dvrx" ? r.config.algorithm : r.source;
         if (!byName.count(name)) {
             order.push_back(name);
-            bench::PlotSeries s;
+            report::PlotSeries s;
             s.name = name;
             s.connect = true;
             s.hollow = r.source != "dvrx";
             byName[name] = s;
         }
-        bench::PlotPoint p{r.time.median, r.error.rmsRgba, ""};
+        report::PlotPoint p{r.time.median, r.error.rmsRgba, ""};
         const double step = std::isfinite(r.stepUsed) ? r.stepUsed : r.config.step;
         if (step > 0)
             p.label = "h=" + fmtNum(step, "%.3g");
@@ -219,12 +222,12 @@ std::string errorTimePlot(const std::vector<BenchRecord>& recs, const std::strin
     }
     for (auto& [name, s] : byName)
         std::sort(s.points.begin(), s.points.end(),
-                  [](const bench::PlotPoint& a, const bench::PlotPoint& b) { return a.x < b.x; });
+                  [](const report::PlotPoint& a, const report::PlotPoint& b) { return a.x < b.x; });
     for (const std::string& n : order)
         spec.series.push_back(byName[n]);
     for (size_t i : bench::paretoFront(t, e))
         spec.front.push_back(all[i]);
-    return bench::renderSvgPlot(spec);
+    return report::renderSvgPlot(spec);
 }
 
 /// Speed-up over the smallest thread count, per algorithm, with the ideal line.
@@ -253,14 +256,14 @@ std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string&
         const auto& m = times[k];
         if (!m.count(tmin))
             continue;
-        bench::PlotSeries s;
+        report::PlotSeries s;
         s.name = k;
         s.connect = true;
         for (const auto& [th, sec] : m)
             s.points.push_back({double(th), m.at(tmin) / sec, fmtNum(m.at(tmin) / sec, "%.2fx")});
         spec.series.push_back(s);
     }
-    bench::PlotSeries ideal;
+    report::PlotSeries ideal;
     ideal.name = "ideal (linear)";
     ideal.connect = true;
     ideal.dashed = true;
@@ -268,7 +271,7 @@ std::string speedupPlot(const std::vector<BenchRecord>& recs, const std::string&
     ideal.color = "#888888";
     ideal.points = {{double(tmin), 1.0, ""}, {double(tmax), double(tmax) / tmin, ""}};
     spec.series.push_back(ideal);
-    return bench::renderSvgPlot(spec);
+    return report::renderSvgPlot(spec);
 }
 
 /// The grid of the scene's analytic generator resampled with `cells` cells per axis over the

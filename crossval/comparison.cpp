@@ -195,6 +195,16 @@ Verdict judgeImage(const std::vector<ChannelDiff>& summary, const Tolerances& to
     return Verdict::Pass;
 }
 
+CompareRequest defaultCompareRequest(const Scene& scene) {
+    CompareRequest req;
+    req.a = scene.compareA;
+    req.b = scene.compareB;
+    req.options = scene.render;
+    req.similarity = true;
+    req.agreementIfReciprocal = true;
+    return req;
+}
+
 CompareResult compare(const AlgorithmRegistry& registry, const Scene& scene,
                       const CompareRequest& request) {
     CompareRequest req = request;

@@ -117,6 +117,12 @@ struct CompareResult {
 CompareResult runComparison(const AlgorithmRegistry& registry, const Scene& scene,
                             const Camera& camera, const CompareRequest& request);
 
+/// The request `dvrx compare SCENE` makes when given no option: the scene's pair (its
+/// compare.a / compare.b), its RenderOptions (threshold or stop, step), sim.* on, agree.* for a
+/// reciprocal pair (agreementIfReciprocal), the default tolerances. `dvrx compare` and
+/// `dvrx sweep` start from it and change what their options say.
+CompareRequest defaultCompareRequest(const Scene& scene);
+
 /// Everything a comparison of two algorithms on a scene produces, as one call: both renders and
 /// their pair layers (runComparison), agree.* for reciprocal pairs when asked, the summary and
 /// verdict, the probes asked for, and the reproduction attributes (scene and both runs). The

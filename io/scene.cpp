@@ -6,6 +6,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <limits>
+#include <regex>
 #include <sstream>
 
 #include "core/algorithm.h"
@@ -774,6 +775,41 @@ StopCondition parseStopText(const std::string& text, const std::string& field) {
     }
     validateStop(stop, "", field, text);
     return stop;
+}
+
+OrbitView parseViewText(const std::string& text, const std::string& field) {
+    std::vector<double> v;
+    std::stringstream ss(text);
+    std::string part;
+    while (std::getline(ss, part, ',')) {
+        try {
+            size_t used = 0;
+            const double d = std::stod(part, &used);
+            if (used != part.size() || !std::isfinite(d))
+                throw std::invalid_argument(part);
+            v.push_back(d);
+        } catch (const std::exception&) {
+            throw InputError("", field, text, "expected AZ,EL[,ROLL] in degrees");
+        }
+    }
+    if (v.size() < 2 || v.size() > 3)
+        throw InputError("", field, text, "expected AZ,EL[,ROLL] in degrees");
+    OrbitView view;
+    view.azimuth = v[0];
+    view.elevation = v[1];
+    view.roll = v.size() > 2 ? v[2] : 0.0;
+    return view;
+}
+
+std::array<int, 2> parseSizeText(const std::string& text, const std::string& field) {
+    static const std::regex re(R"(^\s*(\d{1,9})\s*[xX]\s*(\d{1,9})\s*$)");
+    std::smatch m;
+    if (!std::regex_match(text, m, re))
+        throw InputError("", field, text, "expected WxH, e.g. 512x512");
+    const int w = std::stoi(m[1]), h = std::stoi(m[2]);
+    if (w < 1 || h < 1)
+        throw InputError("", field, text, "image size must be at least 1x1");
+    return {w, h};
 }
 
 nlohmann::json stopJson(const StopCondition& stop) {

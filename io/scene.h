@@ -4,6 +4,7 @@
 /// default pair to compare. The schema is documented in scenes/README.md; unknown keys are
 /// rejected with the key's name. Paths inside a scene are relative to the scene file.
 
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -101,6 +102,14 @@ void validateStop(const StopCondition& stop, const std::string& file, const std:
 /// "KIND:T" (`--stop`, e.g. "intensity:0.3"; KIND opacity or intensity), checked by
 /// validateStop; throws InputError naming `field` and the text.
 StopCondition parseStopText(const std::string& text, const std::string& field);
+
+/// "AZ,EL[,ROLL]" in degrees (`--view`, a sweep's views): an orbit view with zoom 1, roll 0 when
+/// left out. Throws InputError naming `field` and the text.
+OrbitView parseViewText(const std::string& text, const std::string& field);
+
+/// "WxH" (`--size`, a sweep's sizes), each from 1 to 999999999: {W, H}. Throws InputError naming
+/// `field` and the text.
+std::array<int, 2> parseSizeText(const std::string& text, const std::string& field);
 
 /// The scene's JSON form {"kind": ..., "value": T}.
 nlohmann::json stopJson(const StopCondition& stop);

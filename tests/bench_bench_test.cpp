@@ -9,12 +9,13 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/bench.h"
-#include "bench/bench_plot.h"
+#include "report/svg_plot.h"
 #include "tests/test_registry.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;
 using namespace dvrx::bench;
+using namespace dvrx::report;
 using Catch::Matchers::WithinAbs;
 
 namespace {

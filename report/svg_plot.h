@@ -1,13 +1,14 @@
 #pragma once
-/// \file bench_plot.h
-/// Small hand-written SVG plots for the benchmarks (docs/benchmarks.md): scatter series with
-/// optional connecting lines on linear or log axes, a marked Pareto front, labelled axes and a
-/// legend. Self-contained SVG 1.1 text, no fonts or scripts beyond the browser's sans-serif.
+/// \file svg_plot.h
+/// Small hand-written SVG plots (the benchmarks, docs/benchmarks.md; sweeps, docs/sweep.md):
+/// scatter series with optional connecting lines on linear or log axes, a marked Pareto front,
+/// labelled axes and a legend. Self-contained SVG 1.1 text, no fonts or scripts beyond the
+/// browser's sans-serif.
 
 #include <string>
 #include <vector>
 
-namespace dvrx::bench {
+namespace dvrx::report {
 
 struct PlotPoint {
     double x = 0, y = 0;
@@ -38,4 +39,4 @@ struct PlotSpec {
 /// The plot as SVG text. Non-finite points and, on log axes, points ≤ 0 are left out.
 std::string renderSvgPlot(const PlotSpec& spec);
 
-} // namespace dvrx::bench
+} // namespace dvrx::report

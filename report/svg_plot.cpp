@@ -1,4 +1,4 @@
-#include "bench/bench_plot.h"
+#include "report/svg_plot.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-namespace dvrx::bench {
+namespace dvrx::report {
 namespace {
 
 const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
@@ -251,4 +251,4 @@ std::string renderSvgPlot(const PlotSpec& spec) {
     return o.str();
 }
 
-} // namespace dvrx::bench
+} // namespace dvrx::report
