@@ -33,6 +33,7 @@ add_subdirectory(renderers)
 add_subdirectory(crossval)
 add_subdirectory(report)
 add_subdirectory(bench)
+add_subdirectory(sweep)
 add_subdirectory(serve)
 add_subdirectory(apps)
 # The Python module (python/, `make python`): built when pybind11 and Python's headers are there.

@@ -27,5 +27,6 @@ Command addInfoCommand(CLI::App& app, const GlobalOptions& g);
 Command addInspectCommand(CLI::App& app, const GlobalOptions& g);
 Command addJudgeCommand(CLI::App& app, const GlobalOptions& g);
 Command addTurntableCommand(CLI::App& app, const GlobalOptions& g);
+Command addSweepCommand(CLI::App& app, const GlobalOptions& g);
 
 } // namespace dvrx::app

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
     add(addInspectCommand);
     add(addJudgeCommand);
     add(addTurntableCommand);
+    add(addSweepCommand);
 
     if (const auto unknown = unknownCommandMessage(app, argc, argv)) {
         std::cerr << "dvrx: error: " << *unknown << "\n";

@@ -23,7 +23,8 @@ renderers   core raycast projection renderers
 crossval    core io crossval
 report      core io crossval report
 bench       core io raycast projection renderers crossval report bench
-apps        core io raycast projection renderers crossval report bench serve apps
+sweep       core io renderers crossval report sweep
+apps        core io raycast projection renderers crossval report bench sweep serve apps
 serve       core io renderers crossval report serve
 python      core io renderers crossval report python
 fuzz        core io fuzz
@@ -32,7 +33,7 @@ scripts     io scripts
 # tests/<part>_<feature>_test.cpp may include what <part> may, plus TESTS_PLUS; tests of the
 # parts in TESTS_WITH_RENDERERS may also include renderers/ (the real algorithms are their input).
 TESTS_PLUS='io tests'
-TESTS_WITH_RENDERERS='renderers crossval report bench apps serve'
+TESTS_WITH_RENDERERS='renderers crossval report bench sweep apps serve'
 # Test helpers in tests/, by file stem, and the parts each may include. A file may include
 # tests/<helper>.h when it may include every part that helper may (so a raycast test cannot
 # reach renderers/ through tests/test_registry.h).
