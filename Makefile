@@ -12,7 +12,7 @@ FUZZ_CI_SECONDS ?= 40
 FUZZ_CI_RUNS ?= 6000
 
 .PHONY: all deps deps-test deps-python build asan test test-release test-asan test-tsan test-fuzz fuzz demo \
-	paper format format-check clean bench bench-peers judge-peers python test-python serve test-serve load-test data
+	paper format format-check clean bench bench-scaling bench-peers judge-peers python test-python serve test-serve load-test data
 
 all: build
 
@@ -120,6 +120,11 @@ demo: build
 # convergence; writes bench/results/ and bench/RESULTS.md. About 10-15 minutes on 2 cores.
 bench: build
 	bench/run_suite.sh build/dvrx
+
+# Time against volume size (64³ … 512³) and image size (256² … 2048²) with fitted exponents, and the
+# resident peak against volume + 64 MiB (issue 16): bench/results/scaling/. About 10 minutes here.
+bench-scaling: build
+	build/bench/dvrx_scaling_bench -o bench/results/scaling
 
 # dvrx beside VTK 9 and yt 4 (bench/peers/README.md); installs their Debian packages as root.
 bench-peers: build

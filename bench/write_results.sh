@@ -47,11 +47,22 @@ ELAPSED=$(cat "$OUT/suite_seconds.txt" 2>/dev/null || echo "?")
             echo
         done
     fi
+    if [ -f "$OUT/scaling/scaling.md" ]; then
+        echo "## Cost against size (make bench-scaling)"
+        echo
+        [ -f "$OUT/scaling/notes.md" ] && cat "$OUT/scaling/notes.md" && echo
+        echo "![time against volume size](results/scaling/scaling_volume.svg)"
+        echo "![time against image size](results/scaling/scaling_image.svg)"
+        echo "![peak memory against volume size](results/scaling/scaling_memory.svg)"
+        echo
+        cat "$OUT/scaling/scaling.md"
+        echo
+    fi
     echo "## Error against time"
     echo
     for d in "$OUT"/*/; do
         n=$(basename "$d")
-        case $n in convergence|peers-*) continue ;; esac
+        case $n in convergence|scaling|peers-*) continue ;; esac
         [ -f "$d/bench.md" ] || continue
         echo "#### $n"
         echo
