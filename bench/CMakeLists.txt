@@ -21,6 +21,6 @@ if(NOT DVRX_SANITIZE AND NOT DVRX_TSAN AND NOT DVRX_FUZZ)
     endforeach()
     # The one bench with a ctest smoke form: tiny sizes, checks that it runs and writes its files
     # (no timing is judged). The full run is `make bench-scaling`.
-    add_test(NAME bench:scaling-smoke
+    add_test(NAME smoke:bench-scaling
              COMMAND dvrx_scaling_bench --quick -o ${CMAKE_BINARY_DIR}/bench/scaling-smoke)
 endif()

@@ -22,6 +22,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <malloc.h>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -219,9 +220,10 @@ std::string markdown(const std::vector<ScalingPoint>& pts, const std::vector<std
     md << "Median of " << runs << " timed render(s) per point, " << threads
        << " threads, --metrics none, orthographic view 30,20. Peak = the process's resident peak "
           "(VmHWM of /proc/self/status, reset before each point: it holds the resident volume, "
-          "the render's buffers and the process's own resident memory — libraries and what the "
-          "allocator kept from earlier points). RSS before volume = VmRSS before the scene was "
-          "generated; peak − RSS before is what the volume and the render added, and is checked "
+          "the render's buffers and the process's own resident memory — libraries, allocator). "
+          "RSS before volume = VmRSS before the scene was generated, after malloc_trim(0) "
+          "returned what earlier points left; peak − RSS before is what the volume and the "
+          "render added, and is checked "
           "against the bound, volume + 64 MiB (the issue's, stated for a 512² render; a 2048² "
           "image alone is 64 MiB of float32 RGBA).\n\n";
     md << "| sweep | algorithm | volume | image | median s | volume MiB | RSS before volume MiB "
@@ -289,6 +291,9 @@ int main(int argc, char** argv) {
 
     std::vector<ScalingPoint> pts;
     auto sweep = [&](const std::string& name, int n, const std::vector<int>& sizes) {
+        // What the allocator kept from earlier points goes back first, so that "RSS before"
+        // is the process's own and the volume's pages are counted in the peak.
+        malloc_trim(0);
         const double base = ResidentMemory::currentMiB();
         const Scene scene = denseScene(n);
         for (int image : sizes)

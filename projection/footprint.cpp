@@ -62,6 +62,8 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
             q.edgeFrom[size_t(k)] = canonical[k] ? from : to;
             q.edgeTo[size_t(k)] = canonical[k] ? to : from;
             q.inside[size_t(k)] = canonical[k] ? areaSign : -areaSign;
+            q.edgeStart[size_t(k)] = screen[size_t(q.edgeFrom[size_t(k)])];
+            q.edgeVector[size_t(k)] = screen[size_t(q.edgeTo[size_t(k)])] - q.edgeStart[size_t(k)];
             const int g = adjacent[k];
             const Facing gf = facing.f[size_t(g)];
             if (gf == fc) {
@@ -91,7 +93,9 @@ bool CellFootprint::insideQuad(const FaceQuad& q, glm::dvec2 c) const {
     if (!q.valid)
         return false;
     for (int k = 0; k < 4; ++k) {
-        const double e = q.inside[size_t(k)] * edge(q.edgeFrom[size_t(k)], q.edgeTo[size_t(k)], c);
+        // edge(edgeFrom, edgeTo, c) with the edge's stored start and vector: the same operations.
+        const glm::dvec2 a = q.edgeStart[size_t(k)], d = q.edgeVector[size_t(k)];
+        const double e = q.inside[size_t(k)] * (d.x * (c.y - a.y) - d.y * (c.x - a.x));
         if (e > 0.0 || (e == 0.0 && q.owned[size_t(k)]))
             continue;
         return false;

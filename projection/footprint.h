@@ -29,10 +29,14 @@ namespace dvrx::projection {
 inline constexpr int kFaceCount = 6;
 enum class Facing : int8_t { Back = -1, EdgeOn = 0, Front = 1 };
 
+/// The in-face axes of a face on axis a: u along (a + 1) % 3, v along (a + 2) % 3 (tables: the
+/// per-fragment face lookups need no integer division).
+inline constexpr int kAxisU[3] = {1, 2, 0}, kAxisV[3] = {2, 0, 1};
+
 /// The corner of face (axis, side) at bilinear position (iu, iv) ∈ {0,1}², where u runs along
 /// axis (a+1)%3 and v along (a+2)%3; corners are numbered ix + 2·iy + 4·iz.
 inline int faceCorner(int axis, int side, int iu, int iv) {
-    return (side << axis) | (iu << ((axis + 1) % 3)) | (iv << ((axis + 2) % 3));
+    return (side << axis) | (iu << kAxisU[axis]) | (iv << kAxisV[axis]);
 }
 
 struct FaceQuad {
@@ -41,7 +45,10 @@ struct FaceQuad {
     std::array<int, 4> edgeFrom{}, edgeTo{}; ///< canonical endpoints (corner ids) of each edge
     std::array<double, 4> inside{};          ///< +1 / −1: the sign of E on the inside of the edge
     std::array<bool, 4> owned{};             ///< whether E = 0 counts as inside
-    bool valid = false;                      ///< false when the projection is degenerate
+    /// Each edge's canonical start point and its vector to the end point, kept so that the
+    /// per-pixel test does not gather and subtract them again (the same bits as edge()).
+    std::array<glm::dvec2, 4> edgeStart{}, edgeVector{};
+    bool valid = false; ///< false when the projection is degenerate
 };
 
 struct FootprintPolygon {

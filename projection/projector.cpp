@@ -125,7 +125,7 @@ TfSample bilinearSample(const std::array<TfSample, 8>& c, int face, double u, do
 }
 
 double bilinearValue(const CellCorners<double>& c, int face, double u, double v) {
-    const int a = face / 2, s = face % 2;
+    const int a = face >> 1, s = face & 1;
     const std::array<double, 4> q = {
         c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))],
         c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))]};
@@ -135,7 +135,8 @@ double bilinearValue(const CellCorners<double>& c, int face, double u, double v)
 /// One screen tile: its pixels' rays and states, the cells projected onto it, in order.
 class TileRenderer {
 public:
-    TileRenderer(const Context& ctx, const Tile& tile) : m_ctx(ctx), m_tile(tile) {
+    TileRenderer(const Context& ctx, const Tile& tile)
+        : m_ctx(ctx), m_tile(tile), m_batch(*ctx.tf) {
         const int w = tile.x1 - tile.x0, h = tile.y1 - tile.y0;
         m_w = w;
         m_rays.resize(size_t(w) * size_t(h));
@@ -192,6 +193,7 @@ public:
                     // One tile of a large volume projects many bricks: a cancel stops it here.
                     if (cancel && cancel->cancelled())
                         return false;
+                    projectLattice({bx, by, bz});
                     for (int k : c.slabsInBrick[2][size_t(bz)])
                         for (int j : c.slabsInBrick[1][size_t(by)])
                             for (int i : c.slabsInBrick[0][size_t(bx)])
@@ -219,38 +221,38 @@ private:
         return m_states[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)];
     }
 
+    /// The screen positions of the brick's vertices, once per brick and tile (each vertex is
+    /// shared by up to 8 cells): Context::project of the integer vertex, the same bits as
+    /// projecting it per cell.
+    void projectLattice(glm::ivec3 brick) {
+        const int B = m_ctx.popt.brickSize;
+        m_latLo = brick * B;
+        const glm::ivec3 hi = glm::min(m_latLo + B, m_ctx.cellDims);
+        m_latDims = hi - m_latLo + 1;
+        m_lattice.resize(size_t(m_latDims.x) * size_t(m_latDims.y) * size_t(m_latDims.z));
+        size_t n = 0;
+        for (int k = m_latLo.z; k <= hi.z; ++k)
+            for (int j = m_latLo.y; j <= hi.y; ++j)
+                for (int i = m_latLo.x; i <= hi.x; ++i)
+                    m_lattice[n++] = m_ctx.project(i, j, k);
+    }
+
     /// Project one cell onto the tile and hand each covered pixel its fragment.
     void projectCell(glm::ivec3 cell) {
         const Context& c = m_ctx;
         const Grid& g = *c.grid;
-        // Transparent cells give α = 0 fragments: not projected (the metrics count them).
-        const CellCorners<double> data = g.corners<double>(cell);
-        double lo = data[0], hi = data[0];
-        for (double v : data) {
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
+        // Footprint: the 8 corners on the screen (the same bits in every cell sharing them),
+        // from the brick's lattice; a cell whose box holds no pixel centre of the tile is left
+        // before its data are read.
+        std::array<glm::dvec2, 8> screen;
+        {
+            const glm::ivec3 l = cell - m_latLo;
+            const size_t sx = 1, sy = size_t(m_latDims.x), sz = sy * size_t(m_latDims.y);
+            const size_t base = size_t(l.x) + sy * size_t(l.y) + sz * size_t(l.z);
+            for (int n = 0; n < 8; ++n)
+                screen[size_t(n)] =
+                    m_lattice[base + ((n & 1) ? sx : 0) + ((n & 2) ? sy : 0) + ((n & 4) ? sz : 0)];
         }
-        std::array<TfSample, 8> classified{};
-        const bool colorModel = !c.dataModel();
-        if (colorModel) {
-            classified = classifyCorners(*c.tf, data);
-            bool anySigma = false;
-            for (const TfSample& s : classified)
-                anySigma = anySigma || s.sigma > 0.0;
-            if (c.skipping && !anySigma) {
-                ++m_stats.skipped;
-                return;
-            }
-        } else if (c.skipping && c.tf->transparentOver(lo, hi)) {
-            ++m_stats.skipped;
-            return;
-        }
-
-        // Footprint: the 8 corners on the screen (the same bits in every cell sharing them).
-        std::array<glm::dvec2, 8> screen{};
-        for (int n = 0; n < 8; ++n)
-            screen[size_t(n)] =
-                c.project(cell.x + (n & 1), cell.y + ((n >> 1) & 1), cell.z + ((n >> 2) & 1));
         glm::dvec2 smin = screen[0], smax = screen[0];
         for (const auto& p : screen) {
             smin = glm::min(smin, p);
@@ -262,6 +264,30 @@ private:
         const int xb = std::min(m_tile.x1 - 1, int(std::floor(smax.x - 0.5 + kScanBand)));
         if (y0 > y1 || xa > xb)
             return;
+
+        // Transparent cells give α = 0 fragments: not projected (the metrics count them).
+        const CellCorners<double> data = g.corners<double>(cell);
+        double lo = data[0], hi = data[0];
+        for (double v : data) {
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+        std::array<TfSample, 8>& classified = m_classified;
+        const bool colorModel = !c.dataModel();
+        if (colorModel) {
+            classified = classifyCorners(*c.tf, data);
+            bool anySigma = false;
+            for (const TfSample& s : classified)
+                anySigma = anySigma || s.sigma > 0.0;
+            if (c.skipping && !anySigma) {
+                ++m_stats.skipped;
+                return;
+            }
+        } else if (c.skipping && !((*c.tf)(lo).sigma > 0.0) && c.tf->transparentOver(lo, hi)) {
+            // σ(lo) > 0 already rules out transparency (maxSigma ≥ σ(lo)): most dense cells.
+            ++m_stats.skipped;
+            return;
+        }
         ++m_stats.projected;
 
         // Facing of the six faces from the exact tests the walks use.
@@ -284,12 +310,13 @@ private:
         }
         const std::array<bool, 3> ownsUpper = {
             cell.x == c.cellDims.x - 1, cell.y == c.cellDims.y - 1, cell.z == c.cellDims.z - 1};
-        CellFootprint fp;
+        CellFootprint& fp = m_footprint; // build() sets every part it reads later
         fp.build(screen, facing, ownsUpper);
 
         // proj-gouraud: (C, α) integrated through the cell at every polygon vertex.
-        std::array<FootprintPolygon, 9> polys{};
-        std::array<std::array<SegmentColor, 12>, 9> vertexColor{};
+        // (Tile-lifetime scratch: zeroing them per cell cost more than the face models' work.)
+        std::array<FootprintPolygon, 9>& polys = m_polys;
+        std::array<std::array<SegmentColor, 12>, 9>& vertexColor = m_vertexColor;
         int polyCount = 0;
         if (c.popt.model == SegmentModel::Gouraud) {
             polyCount = fp.buildPolygons(polys);
@@ -319,6 +346,7 @@ private:
             // and the error does not grow from one scanline to the next.
             glm::dvec3 o0, dO, d0, dD;
             c.mapping.spanRays(x0, y, o0, dO, d0, dD);
+            const bool batched = c.popt.model == SegmentModel::FaceData;
             for (int x = x0; x <= x1; ++x) {
                 PixelState& st = state(x, y);
                 if (st.done)
@@ -371,6 +399,22 @@ private:
                 rec.samples = 1;
                 const double len = tOut - tIn;
                 SegmentColor seg;
+                if (batched) {
+                    // proj-face-data: the cell's fragments are integrated eight at a time
+                    // (DataSegmentBatch: the same bits as integrateDataSegment, the series in
+                    // vector lanes) and accepted in scan order when the batch is flushed (full,
+                    // or at the end of the cell). Each pixel takes one fragment of a cell, so
+                    // the delay changes no pixel's order nor its early exit.
+                    rec.p0 = frag.sIn;
+                    rec.p1 = frag.sOut;
+                    Pending& pend = m_pending[size_t(m_pendingCount++)];
+                    pend.slot = m_batch.add(len, frag.sIn, frag.sOut) ? m_batch.size() - 1 : -1;
+                    pend.frag = frag;
+                    pend.rec = rec;
+                    if (m_pendingCount == DataSegmentBatch::kCapacity)
+                        flushBatch();
+                    continue;
+                }
                 switch (c.popt.model) {
                 case SegmentModel::FaceData:
                     seg = integrateDataSegment(*c.tf, len, frag.sIn, frag.sOut);
@@ -411,13 +455,33 @@ private:
                 accept(x, y, frag, rec);
             }
         }
+        flushBatch();
+    }
+
+    /// Integrate the deferred proj-face-data fragments and accept them in order.
+    void flushBatch() {
+        if (m_pendingCount == 0)
+            return;
+        m_batch.finish();
+        for (int i = 0; i < m_pendingCount; ++i) {
+            Pending& p = m_pending[size_t(i)];
+            const SegmentColor seg = p.slot >= 0 ? m_batch[p.slot] : SegmentColor{};
+            p.frag.alpha = seg.alpha;
+            p.frag.color = seg.color;
+            p.rec.alpha = seg.alpha;
+            if (m_ctx.intensity)
+                p.rec.lum = luminance(seg.color);
+            accept(p.frag.x, p.frag.y, p.frag, p.rec);
+        }
+        m_batch.clear();
+        m_pendingCount = 0;
     }
 
     /// (u, v) of face `face` where the ray O + λ·D meets its plane, clamped to [0, 1]².
     glm::dvec2 faceParams(glm::ivec3 cell, int face, glm::dvec3 O, glm::dvec3 D) const {
-        const int a = face / 2, b = (a + 1) % 3, cc = (a + 2) % 3;
+        const int a = face >> 1, b = kAxisU[a], cc = kAxisV[a];
         const glm::dvec3 s = m_ctx.spacing;
-        const double plane = double(cell[a] + face % 2) * s[a];
+        const double plane = double(cell[a] + (face & 1)) * s[a];
         const double lambda = (plane - O[a]) / D[a];
         const double u = (O[b] + lambda * D[b]) / s[b] - double(cell[b]);
         const double v = (O[cc] + lambda * D[cc]) / s[cc] - double(cell[cc]);
@@ -685,6 +749,23 @@ private:
     std::vector<PixelMetrics> m_metrics;
     std::vector<FragmentRecord> m_records;
     TileStats m_stats;
+    // The current brick's projected vertices (projectLattice).
+    std::vector<glm::dvec2> m_lattice;
+    glm::ivec3 m_latLo{0}, m_latDims{0};
+    // Per-cell scratch that lives with the tile.
+    std::array<TfSample, 8> m_classified{};
+    CellFootprint m_footprint;
+    std::array<FootprintPolygon, 9> m_polys{};
+    std::array<std::array<SegmentColor, 12>, 9> m_vertexColor{};
+    // proj-face-data fragments of the current cell waiting for their batch (flushBatch).
+    struct Pending {
+        Fragment frag;
+        FragmentRecord rec;
+        int slot = -1; ///< index in m_batch, −1: transparent or empty, {} (not added)
+    };
+    DataSegmentBatch m_batch;
+    std::array<Pending, DataSegmentBatch::kCapacity> m_pending{};
+    int m_pendingCount = 0;
 };
 
 std::string vec3(glm::dvec3 v) {

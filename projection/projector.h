@@ -38,7 +38,7 @@ const char* modelName(SegmentModel m);
 struct ProjectionOptions {
     SegmentModel model = SegmentModel::FaceData;
     Order order = Order::FrontToBack; ///< compositing order; both give the same image
-    int tileSize = 32;                ///< screen tiles processed in parallel (pixels)
+    int tileSize = 64;                ///< screen tiles processed in parallel (pixels)
     int brickSize = 8;                ///< cells per brick edge for empty-space skipping
 };
 
