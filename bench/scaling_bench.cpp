@@ -28,13 +28,16 @@
 #include <vector>
 
 #include "bench/bench.h"
-#include "bench/bench_plot.h"
 #include "bench/bench_support.h"
 #include "core/allocator.h"
 #include "renderers/renderers.h"
+#include "report/svg_plot.h"
 
 using namespace dvrx;
 using namespace dvrx::bench;
+using dvrx::report::PlotSeries;
+using dvrx::report::PlotSpec;
+using dvrx::report::renderSvgPlot;
 
 namespace {
 
