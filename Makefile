@@ -42,9 +42,12 @@ asan: deps
 test-release: build
 	cd build && ctest --output-on-failure -j $(JOBS)
 
+# The mpirun tests (label mpi) run in the release pass only: under ASan, Open MPI's own start-up
+# allocations are reported as leaks and its launcher runs ASan-instrumented dvrx ranks as
+# children, none of which is dvrx code (docs/distributed.md).
 test-asan: asan
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE heavy
+	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE "heavy|mpi"
 
 # TSan: the ray caster's, the projector's, both renderers', the cross-validator's and the web server's test suites (they
 # render with every hardware thread; the server's runs jobs, probes and HTTP threads at once); halt_on_error makes the

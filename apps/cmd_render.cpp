@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -22,6 +23,7 @@
 #include "io/output_set.h"
 #include "io/png_preview.h"
 #include "io/reproduction.h"
+#include "mpi/distributed.h"
 #include "report/report.h"
 
 namespace dvrx::app {
@@ -115,17 +117,32 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
     const SceneOverrides overrides = makeOverrides(c);
     checkArgs(args);
     const AlgorithmInfo& algo = requireAlgorithm(args.algo, "--algo");
+    // Under mpirun every rank loads the scene and renders its region (docs/distributed.md); an
+    // error on one rank stops all of them with its message (mpi::agree).
+    const bool distributed = mpi::distributed();
+    if (distributed && args.repeat > 0)
+        throw InputError("", "--repeat", std::to_string(args.repeat),
+                         "not under mpirun (time distributed renders with `time mpirun ...`)");
     const auto t0 = std::chrono::steady_clock::now();
-    const Scene scene = loadSceneNoticed(c, overrides);
+    std::optional<Scene> loaded;
+    mpi::agree([&] { loaded.emplace(loadSceneNoticed(c, overrides)); });
+    const Scene& scene = *loaded;
     const double loadSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Camera camera = scene.makeCamera();
     RenderOptions ro = makeRenderOptions(c, scene);
+    if (distributed)
+        mpi::checkDistributable(ro);
 
-    Progress progress(algo.name, int64_t(scene.width) * scene.height, progressWanted(c));
+    Progress progress(algo.name, int64_t(scene.width) * scene.height,
+                      progressWanted(c) && mpi::rank() == 0);
     ro.progress = &progress;
-    RenderResult result = algo.render(scene.volume(), camera, ro);
+    RenderResult result = distributed ? mpi::renderDistributed(algo, scene.volume(), camera, ro,
+                                                               mpi::compositingFromEnv())
+                                      : algo.render(scene.volume(), camera, ro);
     progress.done();
+    if (mpi::rank() != 0)
+        return 0; // rank 0 writes the outputs
     std::vector<double> timed;
     if (args.repeat > 0) { // benchmarks: warm up, then N timed renders, their median
         bench::RepeatedRender rr =

@@ -16,10 +16,15 @@
 #include "core/error.h"
 #include "core/render_harness.h"
 #include "io/reproduction.h"
+#include "mpi/distributed.h"
 
 int main(int argc, char** argv) {
     using namespace dvrx::app;
     dvrx::configureAllocator(); // repeated renders reuse their buffers (core/allocator.h)
+    // Under mpirun: MPI for the run (docs/distributed.md); a plain run initialises nothing. The
+    // ranks meet the same errors (mpi::agree), and rank 0 alone prints them.
+    const dvrx::mpi::Session mpiSession(argc, argv);
+    const bool printErrors = dvrx::mpi::rank() == 0;
     CLI::App app{"dvrx — data-level comparison of direct volume rendering algorithms", "dvrx"};
     app.set_version_flag("--version", std::string("dvrx ") + dvrx::dvrxVersion());
     app.require_subcommand(1);
@@ -69,10 +74,13 @@ int main(int argc, char** argv) {
         std::cerr << "dvrx: interrupted\n";
         return 128 + (interruptSignal() ? interruptSignal() : SIGINT);
     } catch (const dvrx::InputError& e) {
-        std::cerr << "dvrx: error: " << e.message() << "\n";
+        if (printErrors)
+            std::cerr << "dvrx: error: " << e.message() << "\n";
         return 2;
     } catch (const std::bad_alloc&) {
-        std::cerr << "dvrx: error: out of memory (lower --max-voxels/--max-pixels or the size)\n";
+        if (printErrors)
+            std::cerr
+                << "dvrx: error: out of memory (lower --max-voxels/--max-pixels or the size)\n";
         return 2;
     }
     return 2;

@@ -35,3 +35,13 @@ if(BUILD_TESTING)
     find_package(Catch2 2 REQUIRED)    # Catch2::Catch2WithMain
     include(Catch)
 endif()
+
+# MPI (mpi/, docs/distributed.md): optional. When Open MPI's C library is there (libopenmpi-dev)
+# the dvrx command is built with it (DVRX_WITH_MPI) and `mpirun -np N dvrx render` renders
+# data-parallel; otherwise the same command without it. The C API only.
+find_package(MPI COMPONENTS C QUIET) # MPI::MPI_C
+if(MPI_C_FOUND)
+    message(STATUS "MPI ${MPI_C_VERSION}: dvrx is built with MPI (docs/distributed.md)")
+else()
+    message(STATUS "MPI not found: dvrx is built without MPI (libopenmpi-dev adds it)")
+endif()

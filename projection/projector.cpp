@@ -79,6 +79,9 @@ struct Context {
     glm::ivec3 cellDims{0};
     glm::dvec3 spacing{1.0}, upper{0.0};
     const WalkBox* box = nullptr; ///< the clip and tie tolerance of every pixel's ray
+    /// The cells whose fragments are composited (core/volume.h); the others are not projected.
+    CellWindow window;
+    bool windowed = false;
     VisibilityOrder order;
     std::vector<int> brickAxis[3];
     std::vector<std::vector<int>> slabsInBrick[3];
@@ -223,6 +226,8 @@ private:
     void projectCell(glm::ivec3 cell) {
         const Context& c = m_ctx;
         const Grid& g = *c.grid;
+        if (c.windowed && !c.window.contains(cell))
+            return; // another region's cell (a distributed render's partial)
         // Transparent cells give α = 0 fragments: not projected (the metrics count them).
         const CellCorners<double> data = g.corners<double>(cell);
         double lo = data[0], hi = data[0];
@@ -730,6 +735,8 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
     ctx.upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
     const WalkBox box(grid);
     ctx.box = &box;
+    ctx.window = volume.window;
+    ctx.windowed = !volume.window.coversAll(grid);
 
     // Perspective: every vertex must lie in front of the eye for the perspective divide. An eye
     // inside the volume, or beside it within its depth range, is refused.
@@ -774,15 +781,17 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
         const int bz = int(id / (int64_t(ctx.brickCount.x) * ctx.brickCount.y));
         const glm::ivec3 lo(bx * B, by * B, bz * B);
         const glm::ivec3 hi = glm::min(lo + B, ctx.cellDims); // vertex index of the far corner
+        // A brick with no cell in the window is not projected (nor its values read).
+        const bool outside = ctx.windowed && !ctx.window.meets(lo, hi);
         float vmin = std::numeric_limits<float>::infinity(), vmax = -vmin;
-        for (int k = lo.z; k <= hi.z; ++k)
+        for (int k = lo.z; k <= hi.z && !outside; ++k)
             for (int j = lo.y; j <= hi.y; ++j)
                 for (int i = lo.x; i <= hi.x; ++i) {
                     const float v = grid.value(i, j, k);
                     vmin = std::min(vmin, v);
                     vmax = std::max(vmax, v);
                 }
-        ctx.brickTransparent[size_t(id)] = volume.tf.transparentOver(vmin, vmax) ? 1 : 0;
+        ctx.brickTransparent[size_t(id)] = outside || volume.tf.transparentOver(vmin, vmax) ? 1 : 0;
         glm::dvec2 smin(kInf), smax(-kInf);
         for (int n = 0; n < 8; ++n) {
             const glm::dvec2 p =

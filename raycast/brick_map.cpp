@@ -168,14 +168,25 @@ double BrickMap::brickExit(glm::ivec3 cell, glm::dvec3 o, glm::dvec3 d) const {
     return t;
 }
 
-double BrickMap::rebuild(const TransferFunction& tf, int threads) {
+double BrickMap::rebuild(const TransferFunction& tf, int threads, const CellWindow& window) {
     const auto start = std::chrono::steady_clock::now();
+    const bool windowed = !window.coversAll(m_grid);
     // Flag, then list the non-empty bricks in index order (deterministic primitive ids).
     parallelFor(int64_t(m_nonEmpty.size()), threads, [&](int64_t i) {
         const float lo = m_min[size_t(i)], hi = m_max[size_t(i)];
-        m_nonEmpty[size_t(i)] = uint8_t(!(tf.maxSigma(lo, hi) > 0.0) ? State::Empty
-                                        : lo == hi                   ? State::Uniform
-                                                                     : State::Varying);
+        State state = !(tf.maxSigma(lo, hi) > 0.0) ? State::Empty
+                      : lo == hi                   ? State::Uniform
+                                                   : State::Varying;
+        if (windowed && state != State::Empty) {
+            const glm::ivec3 cellLo = brickCoords(i) * m_brickCells;
+            const glm::ivec3 cellHi = glm::min(cellLo + m_brickCells, m_grid.cellDims());
+            if (!window.meets(cellLo, cellHi))
+                state = State::Empty;
+            else if (state == State::Uniform &&
+                     !(window.contains(cellLo) && window.contains(cellHi - 1)))
+                state = State::Varying;
+        }
+        m_nonEmpty[size_t(i)] = uint8_t(state);
     });
     m_nonEmptyList.clear();
     m_runs.clear();

@@ -21,6 +21,7 @@
 
 #include "core/grid.h"
 #include "core/transfer_function.h"
+#include "core/volume.h"
 
 typedef struct RTCDeviceTy* RTCDevice;
 typedef struct RTCSceneTy* RTCScene;
@@ -48,8 +49,10 @@ public:
     BrickMap& operator=(const BrickMap&) = delete;
 
     /// Flag the bricks that can be visible under `tf` and rebuild the Embree BVH over them.
+    /// With a cell `window` (core/volume.h), a brick with no cell inside it is Empty and one
+    /// that straddles its boundary is never Uniform (its cells outside are not composited).
     /// Returns the wall time of the rebuild in milliseconds.
-    double rebuild(const TransferFunction& tf, int threads = 0);
+    double rebuild(const TransferFunction& tf, int threads = 0, const CellWindow& window = {});
 
     /// True when every cell of the brick holding `cell` is transparent under the TF.
     bool cellEmpty(glm::ivec3 cell) const { return m_nonEmpty[flatIndex(brickOf(cell))] == 0; }

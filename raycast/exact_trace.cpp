@@ -10,7 +10,7 @@ namespace {
 template <StopKind kStop>
 ExactRayResult traceExactRayAs(const Grid& grid, const ExactSegmentIntegrator& integrator,
                                const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
-                               std::vector<Segment>* segmentsOut) {
+                               std::vector<Segment>* segmentsOut, const CellWindow* window) {
     ExactRayResult out;
     // Geometry relative to the grid origin: origins of 1e6 are normal input (SPEC §4).
     const glm::dvec3 o = ray.origin - grid.origin();
@@ -28,6 +28,8 @@ ExactRayResult traceExactRayAs(const Grid& grid, const ExactSegmentIntegrator& i
     ExactCellStep step;
     bool firstSegment = true;
     while (walk.next(step)) {
+        if (window && !window->contains(step.cell))
+            continue; // another region's cell (a distributed render's partial)
         // The field along the segment as a cubic in s = t − tIn, from the cell's local coords.
         const double len = step.tOut - step.tIn;
         const glm::dvec3 local0 = (o + ray.dir * step.tIn) * invSpacing - glm::dvec3(step.cell);
@@ -78,13 +80,13 @@ ExactRayResult traceExactRayAs(const Grid& grid, const ExactSegmentIntegrator& i
 
 ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& integrator,
                              const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
-                             std::vector<Segment>* segmentsOut) {
+                             std::vector<Segment>* segmentsOut, const CellWindow* window) {
     // The intensity condition only where a metric is measured.
     return opt.stop == StopKind::Intensity && !opt.metrics.empty()
                ? traceExactRayAs<StopKind::Intensity>(grid, integrator, ray, opt, scratch,
-                                                      segmentsOut)
+                                                      segmentsOut, window)
                : traceExactRayAs<StopKind::Opacity>(grid, integrator, ray, opt, scratch,
-                                                    segmentsOut);
+                                                    segmentsOut, window);
 }
 
 } // namespace dvrx::raycast

@@ -12,6 +12,7 @@
 #include "core/grid.h"
 #include "core/metrics.h"
 #include "core/segment.h"
+#include "core/volume.h"
 #include "raycast/exact_segment.h"
 
 namespace dvrx::raycast {
@@ -37,9 +38,12 @@ struct ExactRayResult {
 };
 
 /// Trace one ray (world origin, unit direction). When `segmentsOut` is given, every segment
-/// walked is appended to it (cell id, t, s at the ends, α_k, C_k).
+/// walked is appended to it (cell id, t, s at the ends, α_k, C_k). With a `window`
+/// (core/volume.h) only the segments of its cells are integrated and composited; the walk is
+/// the whole grid's.
 ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& integrator,
                              const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
-                             std::vector<Segment>* segmentsOut = nullptr);
+                             std::vector<Segment>* segmentsOut = nullptr,
+                             const CellWindow* window = nullptr);
 
 } // namespace dvrx::raycast

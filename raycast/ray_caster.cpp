@@ -39,6 +39,7 @@ RayCaster::RayCaster(const Volume& volume, const Camera& camera, const RenderOpt
     m_measure = !opt.metrics.empty();
     m_needValues = opt.metrics.contains(Metric::VMin) || opt.metrics.contains(Metric::VMax);
     m_intensity = m_measure && opt.stop == StopKind::Intensity;
+    m_windowed = !volume.window.coversAll(volume.grid);
     DVRX_CHECK(rayCasterModel(model));
     // The face mesh, the brick ranges and the brick BVH each take a pass over the volume: a
     // cancelled render stops before and between them.
@@ -49,7 +50,7 @@ RayCaster::RayCaster(const Volume& volume, const Camera& camera, const RenderOpt
     } else if (opt.emptySpaceSkipping) {
         m_bricks = std::make_unique<BrickMap>(volume.grid, brickCells, opt.threads);
         throwIfCancelled(opt);
-        m_bvhMs = m_bricks->rebuild(volume.tf, opt.threads);
+        m_bvhMs = m_bricks->rebuild(volume.tf, opt.threads, volume.window);
     }
     throwIfCancelled(opt);
 }
@@ -72,7 +73,7 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
     // Without an empty brick there is nothing to skip: the walk need not ask (the same steps).
     CellWalk walk(m_volume.grid, m_box, o, ray.dir,
                   m_bricks && m_bricks->anyEmpty() ? m_bricks.get() : nullptr);
-    if (m_model == SegmentModel::FaceData && !measured && !countsSkipped()) {
+    if (m_model == SegmentModel::FaceData && !measured && !countsSkipped() && !m_windowed) {
         walk.setCounting(false);
         return traceDataImage(walk);
     }
@@ -497,6 +498,14 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             walk.setSkipping(!m_needValues || !m_measure || acc.conditionHeld());
         if (!walk.next(step))
             break;
+        if (m_windowed && step.kind == WalkStep::Kind::Cell &&
+            !m_volume.window.contains(step.cell)) {
+            // Another region's cell (a distributed render's partial, core/volume.h): its own
+            // rank composites it; here it is crossed like skipped space.
+            step.kind = WalkStep::Kind::Gap;
+            step.cells = 1;
+            step.tLastIn = step.tIn;
+        }
         if (kMeasured && steps)
             steps->push_back(step);
         const double aBefore = out.rgba.alpha;

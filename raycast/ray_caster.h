@@ -91,7 +91,7 @@ private:
     /// The image equals the walked one to rounding (docs/raycast.md, "Direct sampling").
     bool samplesDirectly() const {
         return (m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) &&
-               !m_measure && !m_opt.fullStats && !m_faces && !m_opt.segmentVisitor;
+               !m_measure && !m_opt.fullStats && !m_faces && !m_opt.segmentVisitor && !m_windowed;
     }
     /// kColor: ray-regular-color (classified corners interpolated), else ray-regular.
     template <bool kColor> CasterRayResult traceSamples(const Ray& ray) const;
@@ -120,6 +120,9 @@ private:
     bool m_measure = false;    ///< some metric requested
     bool m_needValues = false; ///< vmin / vmax requested: no skipping before the condition
     bool m_intensity = false;  ///< metrics stop at an intensity: segments need their luminance
+    /// The volume has a cell window (core/volume.h): the cells outside it are walked as gaps,
+    /// and the image paths that composite without a cell walk (direct sampling, batches) are off.
+    bool m_windowed = false;
     std::unique_ptr<BrickMap> m_bricks;
     std::unique_ptr<FaceMesh> m_faces;
     double m_bvhMs = 0, m_faceMs = 0;

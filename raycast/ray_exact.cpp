@@ -22,6 +22,7 @@ RenderResult renderRayExact(const Volume& volume, const Camera& camera, const Re
     const RenderImageWriter output(result.image, opt.metrics);
 
     const ExactSegmentIntegrator integrator(volume.tf);
+    const CellWindow* window = volume.window.coversAll(volume.grid) ? nullptr : &volume.window;
 
     enum { kSegments, kHit, kEarly, kQuad, kCounts };
     auto makeScratch = [] {
@@ -42,7 +43,7 @@ RenderResult renderRayExact(const Volume& volume, const Camera& camera, const Re
                 for (int x = tile.x0; x < tile.x1; ++x) {
                     raySegments.clear();
                     const ExactRayResult r = traceExactRay(
-                        volume.grid, integrator, camera.pixelRay(x, y), opt, scratch, keep);
+                        volume.grid, integrator, camera.pixelRay(x, y), opt, scratch, keep, window);
                     if (keep)
                         for (const Segment& s : raySegments)
                             opt.segmentVisitor(SegmentRecord{x, y, s});

@@ -23,8 +23,9 @@ renderers   core raycast projection renderers
 crossval    core io crossval
 report      core io crossval report
 bench       core io raycast projection renderers crossval report bench
-apps        core io raycast projection renderers crossval report bench serve apps
+apps        core io raycast projection renderers crossval report bench serve mpi apps
 serve       core io renderers crossval report serve
+mpi         core io crossval mpi
 python      core io renderers crossval report python
 fuzz        core io fuzz
 scripts     io scripts
@@ -32,7 +33,7 @@ scripts     io scripts
 # tests/<part>_<feature>_test.cpp may include what <part> may, plus TESTS_PLUS; tests of the
 # parts in TESTS_WITH_RENDERERS may also include renderers/ (the real algorithms are their input).
 TESTS_PLUS='io tests'
-TESTS_WITH_RENDERERS='renderers crossval report bench apps serve'
+TESTS_WITH_RENDERERS='renderers crossval report bench apps serve mpi'
 # Test helpers in tests/, by file stem, and the parts each may include. A file may include
 # tests/<helper>.h when it may include every part that helper may (so a raycast test cannot
 # reach renderers/ through tests/test_registry.h).

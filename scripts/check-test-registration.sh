@@ -12,7 +12,7 @@ for bin in "$build"/dvrx_*_tests; do
     listed=$((listed + n))
 done
 # The Catch2 tests are those ctest names <part>:... (other tests, such as this guard, are not).
-registered=$(cd "$build" && ctest -N | grep -cE '^ *Test +#[0-9]+: (core|io|raycast|projection|renderers|crossval|report|bench|apps|serve):')
+registered=$(cd "$build" && ctest -N | grep -cE '^ *Test +#[0-9]+: (core|io|raycast|projection|renderers|crossval|report|bench|apps|serve|mpi):')
 if [ "$listed" -ne "$registered" ]; then
     echo "test binaries list $listed test cases but ctest registers $registered:" >&2
     echo "a test name holds [ ] ; or a quote that catch_discover_tests cannot carry" >&2

@@ -19,11 +19,12 @@ fi
 # `install-deps.sh test` (make test): also clang with its sanitizer and libFuzzer runtimes for the
 # fuzz pass (fuzz/have_libfuzzer.sh), the Python module with pytest and matplotlib, scikit-image
 # (the independent SSIM of tests/python/test_image_metrics.py), and Chromium with its driver and
-# Selenium for the web workbench's browser tests.
+# Selenium for the web workbench's browser tests, and Open MPI (the C library and mpirun) for
+# the distributed renders' tests (docs/distributed.md; without it dvrx builds without MPI).
 if [[ "${1:-}" == "test" ]]; then
     PACKAGES+=(clang libclang-rt-14-dev clang-format "${PYTHON_PACKAGES[@]}"
                python3-pytest python3-matplotlib python3-skimage chromium chromium-driver
-               python3-selenium)
+               python3-selenium libopenmpi-dev openmpi-bin)
 fi
 
 missing=()

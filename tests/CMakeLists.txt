@@ -15,6 +15,7 @@ set(DVRX_TEST_LIBS_report dvrx::report dvrx::renderers)
 set(DVRX_TEST_LIBS_bench dvrx::bench dvrx::renderers)
 set(DVRX_TEST_LIBS_apps dvrx::report dvrx::bench dvrx::renderers PkgConfig::GIFLIB) # giflib: the turntable GIFs decoded
 set(DVRX_TEST_LIBS_serve dvrx::serve dvrx::renderers)
+set(DVRX_TEST_LIBS_mpi dvrx::mpi dvrx::renderers dvrx::io)
 set(DVRX_TEST_HELPERS_core test_support.cpp)
 set(DVRX_TEST_HELPERS_io test_support.cpp test_scene.cpp)
 set(DVRX_TEST_HELPERS_raycast ${DVRX_TEST_HELPERS_io})
@@ -25,12 +26,13 @@ set(DVRX_TEST_HELPERS_report ${DVRX_TEST_HELPERS_renderers})
 set(DVRX_TEST_HELPERS_bench ${DVRX_TEST_HELPERS_renderers})
 set(DVRX_TEST_HELPERS_apps ${DVRX_TEST_HELPERS_renderers})
 set(DVRX_TEST_HELPERS_serve ${DVRX_TEST_HELPERS_renderers})
+set(DVRX_TEST_HELPERS_mpi ${DVRX_TEST_HELPERS_renderers})
 # These tests compile on their own, outside the unity batches, so that adding them regrouped none
 # of the other files of their binaries (two files of one batch cannot share an anonymous-namespace
 # name, docs/testing.md).
 set_source_files_properties(io_data_path_test.cpp io_output_set_test.cpp apps_interrupt_test.cpp
     apps_demo_report_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-foreach(part core io raycast projection renderers crossval report bench apps serve)
+foreach(part core io raycast projection renderers crossval report bench apps serve mpi)
     file(GLOB part_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}_*_test.cpp)
     if(NOT part_tests)
         continue()
@@ -63,7 +65,11 @@ foreach(part core io raycast projection renderers crossval report bench apps ser
         PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}" LABELS stress)
     catch_discover_tests(dvrx_${part}_tests TEST_SPEC "[heavy]" TEST_PREFIX "${part}:"
         PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}" LABELS heavy)
-    catch_discover_tests(dvrx_${part}_tests TEST_SPEC "~[stress]~[heavy]" TEST_PREFIX "${part}:"
+    # [mpi]: the runs under mpirun (tests/mpi_mpirun_test.cpp, compiled only when MPI was
+    # found) carry `mpi`, which the ASan pass leaves out (Open MPI's own allocations; Makefile).
+    catch_discover_tests(dvrx_${part}_tests TEST_SPEC "[mpi]" TEST_PREFIX "${part}:"
+        PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}" LABELS mpi)
+    catch_discover_tests(dvrx_${part}_tests TEST_SPEC "~[stress]~[heavy]~[mpi]" TEST_PREFIX "${part}:"
         PROPERTIES ENVIRONMENT "DVRX_SHARED_DATA=${DVRX_SHARED_DATA}")
 endforeach()
 

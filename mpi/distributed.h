@@ -1,0 +1,78 @@
+#pragma once
+/// \file distributed.h
+/// Data-parallel rendering over MPI (docs/distributed.md): the process's MPI session, errors
+/// that stop every rank alike, and a render whose ranks each composite one region of a k-d
+/// decomposition (mpi/decomposition.h), combined in visibility order with MPI collectives.
+///
+/// The same API is there without MPI (the build without libopenmpi-dev): one process, rank 0
+/// of 1, and renderDistributed() is the plain render.
+
+#include <functional>
+#include <string>
+
+#include "core/algorithm.h"
+#include "core/camera.h"
+#include "core/volume.h"
+#include "mpi/decomposition.h"
+
+namespace dvrx::mpi {
+
+/// True when dvrx was built with MPI.
+bool built();
+/// True when this process was started by mpirun / an MPI launcher (OMPI_COMM_WORLD_SIZE,
+/// PMIX_RANK or PMI_RANK in the environment).
+bool launchedByMpirun();
+
+/// Initialises MPI when built with it and launched by mpirun (otherwise nothing: plain runs
+/// stay as they are), finalises it on destruction. One per process, in main().
+class Session {
+public:
+    Session(int& argc, char**& argv);
+    ~Session();
+    Session(const Session&) = delete;
+    Session& operator=(const Session&) = delete;
+};
+
+int rank(); ///< this process's rank in MPI_COMM_WORLD (0 without MPI)
+int size(); ///< number of ranks (1 without MPI)
+/// True when more than one rank renders (size() > 1).
+inline bool distributed() {
+    return size() > 1;
+}
+
+/// Run `step` on every rank, then agree: when it threw InputError (or any std::exception) on
+/// some rank, every rank throws the same InputError, the message of the lowest such rank,
+/// instead of some ranks going on into a collective the others never reach. Collective.
+void agree(const std::function<void()>& step);
+
+/// How the partial images are combined (docs/distributed.md, "Compositing").
+enum class Compositing {
+    Reduce, ///< MPI_Reduce with a non-commutative over operator on a communicator in
+            ///< visibility order (log N steps)
+    Gather, ///< MPI_Gather of every partial to rank 0, which composites them in order
+};
+
+/// DVRX_MPI_COMPOSITE=gather in the environment: Gather; otherwise Reduce (the measured
+/// choice, docs/distributed.md).
+Compositing compositingFromEnv();
+
+/// Throws InputError when `opt` asks for something a distributed render does not do (metric
+/// channels, --spp above 1), naming the option.
+void checkDistributable(const RenderOptions& opt);
+
+/// Render `volume` with `algo` on every rank: rank r composites only the cells of region r of
+/// decompose(cellDims, size()), every rank the whole image; the partial (C, A) are combined in
+/// the decomposition's visibility order. Rank 0's result holds the image; its stats are its
+/// own render's plus "ranks", "region_cells", "wait_seconds" (the barrier: the slowest rank) and
+/// "composite_seconds", its seconds the whole distributed render. Other ranks: no image.
+/// Collective; errors as agree().
+RenderResult renderDistributed(const AlgorithmInfo& algo, const Volume& volume,
+                               const Camera& camera, const RenderOptions& opt,
+                               Compositing how = Compositing::Reduce);
+
+/// The compositing of `partial` images over the ranks, in `order` (region indices front to
+/// back, region r = rank r): the R, G, B, A of the result on rank 0. Collective.
+LayeredImage compositeOver(const LayeredImage& partial, const std::vector<int>& order,
+                           Compositing how);
+
+} // namespace dvrx::mpi

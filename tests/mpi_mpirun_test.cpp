@@ -1,0 +1,144 @@
+// `mpirun -np N dvrx render` (docs/distributed.md) against the single-process render of the same
+// build: images within the stated bound at 2, 3, 4 and 7 ranks (ray caster and projector), more
+// ranks than cells, and bad input that stops every rank with one message and exit status 2.
+// Compiled only when dvrx is built with MPI; label `mpi` (left out of the ASan pass: Makefile).
+
+#include <catch2/catch.hpp>
+
+#ifdef DVRX_WITH_MPI
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+#include "io/exr.h"
+#include "tests/test_support.h"
+
+using namespace dvrx;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kMpirunImageBound = 2e-6; // docs/distributed.md
+
+/// `dvrx ARGS`, under `mpirun -np N` when n > 0, bounded by `timeout` so that a hang fails.
+test::CommandResult mpirunDvrx(int n, const std::string& args) {
+    const fs::path dir = test::scratchDir("mpirun");
+    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+    std::string cmd = "timeout 60 ";
+    if (n > 0)
+        cmd += "mpirun --allow-run-as-root --oversubscribe --bind-to none -q -np " +
+               std::to_string(n) + " ";
+    cmd += "'" + test::dvrxBinary().string() + "' " + args + " >'" + out.string() + "' 2>'" +
+           err.string() + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    test::CommandResult r;
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = test::readText(out);
+    r.err = test::readText(err);
+    fs::remove_all(dir);
+    return r;
+}
+
+double mpirunMaxDifference(const fs::path& a, const fs::path& b) {
+    const LayeredImage x = readExr(a), y = readExr(b);
+    REQUIRE(x.width() == y.width());
+    REQUIRE(x.height() == y.height());
+    double worst = 0;
+    for (const char* c : {"R", "G", "B", "A"})
+        for (size_t i = 0; i < x.pixelCount(); ++i)
+            worst = std::max(worst, std::abs(double(x.channel(c)[i]) - double(y.channel(c)[i])));
+    return worst;
+}
+
+std::string mpirunScene(const std::string& name) {
+    return "'" + (test::sourceDir() / "scenes" / (name + ".json")).string() + "'";
+}
+
+} // namespace
+
+TEST_CASE("mpirun renders equal the single-process render at 2 3 4 and 7 ranks", "[mpi]") {
+    const fs::path dir = test::scratchDir("mpirun-render");
+    struct Case {
+        const char* scene;
+        const char* algo;
+        std::vector<int> ranks;
+    };
+    for (const Case& c :
+         {Case{"blobs", "ray-face-data", {2, 3, 4, 7}}, Case{"sphere", "ray-exact", {3}},
+          Case{"blobs", "ray-regular", {2}}, Case{"marschner-lobb", "proj-face-data", {3}},
+          Case{"blobs", "proj-texture", {4}}}) {
+        const std::string common = mpirunScene(c.scene) + " --algo " + c.algo +
+                                   " --metrics none --size 48x48 --threads 1 --no-png "
+                                   "--quiet --view 31,17";
+        const fs::path ref = dir / (std::string(c.scene) + "-" + c.algo + ".exr");
+        const auto single = mpirunDvrx(0, "render " + common + " -o '" + ref.string() + "'");
+        REQUIRE(single.exitCode == 0);
+        for (int n : c.ranks) {
+            const fs::path out = dir / (std::string(c.algo) + "-" + std::to_string(n) + ".exr");
+            const auto r = mpirunDvrx(n, "render " + common + " -o '" + out.string() + "'");
+            INFO(c.scene << " " << c.algo << " at " << n << " ranks: " << r.err);
+            REQUIRE(r.exitCode == 0);
+            CHECK(mpirunMaxDifference(out, ref) <= kMpirunImageBound);
+        }
+    }
+    fs::remove_all(dir);
+}
+
+TEST_CASE("mpirun with more ranks than cells leaves regions empty and the image unchanged",
+          "[mpi]") {
+    const fs::path dir = test::scratchDir("mpirun-tiny");
+    // 3×3×2 vertices: 4 cells over 7 ranks (three regions hold no cell).
+    const fs::path scene = dir / "tiny.json";
+    test::writeText(scene, R"({"volume": {"generator": "sphere", "dims": [3, 3, 2]},
+        "transfer_function": {"points": [[0, 1, 0.5, 0.2, 0.8], [3, 0.2, 0.9, 0.4, 1.5]]},
+        "camera": {"projection": "orthographic", "azimuth": 20, "elevation": 30},
+        "image": {"width": 24, "height": 24}})");
+    const std::string common =
+        "'" + scene.string() + "' --algo ray-face-data --metrics none --threads 1 --no-png --quiet";
+    const auto single =
+        mpirunDvrx(0, "render " + common + " -o '" + (dir / "1.exr").string() + "'");
+    REQUIRE(single.exitCode == 0);
+    const auto r = mpirunDvrx(7, "render " + common + " -o '" + (dir / "7.exr").string() + "'");
+    INFO(r.err);
+    REQUIRE(r.exitCode == 0);
+    CHECK(mpirunMaxDifference(dir / "7.exr", dir / "1.exr") <= kMpirunImageBound);
+    fs::remove_all(dir);
+}
+
+TEST_CASE("mpirun bad input stops every rank with one message and exit status 2", "[mpi]") {
+    const fs::path dir = test::scratchDir("mpirun-bad");
+    // A raw volume one byte short of its 16³ uint8 voxels.
+    {
+        std::ofstream f(dir / "short.raw", std::ios::binary);
+        const std::string bytes(16 * 16 * 16 - 1, '\x40');
+        f << bytes;
+    }
+    test::writeText(dir / "short.json", R"({"volume": {"file": "short.raw", "dims": [16, 16, 16],
+        "dtype": "uint8"}, "transfer_function": {"preset": "grey-ramp", "range": [0, 255]}})");
+    const fs::path out = dir / "out.exr";
+    const auto r = mpirunDvrx(3, "render '" + (dir / "short.json").string() +
+                                     "' --metrics none --threads 1 -o '" + out.string() + "'");
+    INFO(r.err);
+    CHECK(r.exitCode == 2);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.err.rfind("dvrx: error: ", 0) == 0);
+    CHECK(r.err.find("short.raw") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+
+    // What a distributed render does not do is refused before any work, once.
+    const auto m =
+        mpirunDvrx(2, "render " + mpirunScene("sphere") + " --threads 1 -o '" + out.string() + "'");
+    INFO(m.err);
+    CHECK(m.exitCode == 2);
+    CHECK(std::count(m.err.begin(), m.err.end(), '\n') == 1);
+    CHECK(m.err.find("--metrics") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+    fs::remove_all(dir);
+}
+
+#endif // DVRX_WITH_MPI
