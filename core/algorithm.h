@@ -95,6 +95,15 @@ struct RenderOptions {
     /// it must be safe to call concurrently for different pixels. The segments of one pixel
     /// come from one thread. Off by default: rendering then keeps no lists (SPEC §5 Memory).
     std::function<void(const SegmentRecord&)> segmentVisitor;
+    /// Distributed renders (mpi/, docs/distributed.md). When set, the float64 opacity A and
+    /// the luminance I of each pixel's composited colour, 2 values a pixel (index y·W + x), are
+    /// written here (the image itself is float32).
+    std::vector<double>* exactAlphaOut = nullptr;
+    /// When set, 2 values a pixel: the opacity A and intensity I accumulated in front of this
+    /// render's cell window (Volume::window); the metrics then take the stopping condition with
+    /// that much in front (MetricAccumulator::setFront). With a window, cells outside it feed
+    /// no metric at all: the metrics are the window's share, combined over the regions by mpi/.
+    const std::vector<double>* metricFront = nullptr;
 };
 
 struct RenderResult {

@@ -170,4 +170,33 @@ CellCrossing countCellsBetween(const Grid& grid, glm::dvec3 o, glm::dvec3 d, dou
     return out;
 }
 
+WindowSpan windowSpan(const Grid& grid, const CellWindow& window, glm::dvec3 originRel,
+                      glm::dvec3 dir, double t0, double t1) {
+    WindowSpan span{t0, t1, true};
+    const glm::ivec3 cells = grid.cellDims();
+    const glm::ivec3 fixed = grid.cellContaining(originRel);
+    for (int a = 0; a < 3; ++a) {
+        const int lo = std::max(window.lo[a], 0), hi = std::min(window.hi[a], cells[a]);
+        if (lo >= hi)
+            return WindowSpan{t0, t0, false};
+        if (dir[a] == 0.0) {
+            if (fixed[a] < lo || fixed[a] >= hi)
+                return WindowSpan{t0, t0, false};
+            continue;
+        }
+        // Entered at the plane behind the ray's motion, left at the one ahead.
+        const int enter = dir[a] > 0.0 ? lo : hi, leave = dir[a] > 0.0 ? hi : lo;
+        if (enter != 0 && enter != cells[a]) {
+            const double t = planeCrossingT(grid, originRel, dir, a, enter);
+            if (t > span.lo) {
+                span.lo = t;
+                span.atEntry = false;
+            }
+        }
+        if (leave != 0 && leave != cells[a])
+            span.hi = std::min(span.hi, planeCrossingT(grid, originRel, dir, a, leave));
+    }
+    return span;
+}
+
 } // namespace dvrx

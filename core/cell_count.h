@@ -17,6 +17,7 @@
 #include <glm/glm.hpp>
 
 #include "core/grid.h"
+#include "core/volume.h"
 
 namespace dvrx {
 
@@ -65,6 +66,18 @@ inline double planeCrossingT(const Grid& grid, glm::dvec3 originRel, glm::dvec3 
                              int index) {
     return (double(index) * grid.spacing()[axis] - originRel[axis]) / dir[axis];
 }
+
+/// The part [lo, hi] of a ray's chord [t0, t1] inside a cell window (core/volume.h), for a
+/// distributed render's metrics (the window's share of a ray). Window planes inside the grid
+/// cross at planeCrossingT (the walks' own boundaries, bit for bit), the grid's faces at t0 and
+/// t1. Empty (hi ≤ lo) when the ray misses the window. `atEntry`: the part starts at t0.
+struct WindowSpan {
+    double lo = 0, hi = 0;
+    bool atEntry = true;
+    bool empty() const { return !(hi > lo); }
+};
+WindowSpan windowSpan(const Grid& grid, const CellWindow& window, glm::dvec3 originRel,
+                      glm::dvec3 dir, double t0, double t1);
 
 /// Result of countCellsBetween.
 struct CellCrossing {

@@ -110,6 +110,15 @@ public:
         : m_threshold(threshold), m_kind(kind) {}
 
     void beginRay(double tEntry);
+    /// After beginRay: the ray has opacity `aFront` and intensity `iFront` in front of the
+    /// segments fed from here on (another region's, mpi/): each aBefore given to addSegment
+    /// is taken as the opacity after that front, aFront + (1 − aFront)·aBefore, and when the
+    /// front alone meets the condition it holds from the start (no segment is counted).
+    void setFront(double aFront, double iFront) {
+        m_front = aFront;
+        m_intensity = iFront;
+        m_reached = m_kind == StopKind::Opacity ? aFront >= m_threshold : iFront >= m_threshold;
+    }
     bool conditionHeld() const { return m_reached; }
     StopKind stopKind() const { return m_kind; }
 
@@ -134,6 +143,8 @@ public:
     void addSegmentAs(const SegmentMetricInput& s, double aBefore, DepthFn&& depthAt) {
         if (m_reached)
             return;
+        if (m_front != 0.0)
+            aBefore = m_front + (1.0 - m_front) * aBefore;
         countSegment(s);
         if constexpr (K == StopKind::Opacity) {
             const double aAfter = aBefore + (1.0 - aBefore) * s.alpha;
@@ -178,6 +189,7 @@ private:
 
     double m_threshold;
     double m_intensity = 0; ///< I accumulated so far (intensity condition)
+    double m_front = 0;     ///< opacity in front of the segments fed (setFront)
     double m_tEntry = 0;
     StopKind m_kind;
     bool m_reached = false;

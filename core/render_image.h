@@ -20,7 +20,10 @@ class RenderImageWriter {
 public:
     /// Adds R, G, B, A and the channels of `metrics` to `image` (already sized; channels of those
     /// names that exist are reused). The image owns the channels and must outlive the writer.
-    RenderImageWriter(LayeredImage& image, const MetricSet& metrics);
+    /// `exact` (may be null): 2 doubles a pixel, A and luminance(C), written beside the image
+    /// (RenderOptions::exactAlphaOut; resized here).
+    RenderImageWriter(LayeredImage& image, const MetricSet& metrics,
+                      std::vector<double>* exact = nullptr);
 
     /// Colour (premultiplied), opacity and the requested metrics of pixel (x, y), as float32.
     void store(int x, int y, const Rgba& rgba, const PixelMetrics& metrics) const {
@@ -31,12 +34,17 @@ public:
         m_channels[3][idx] = float(rgba.alpha);
         for (size_t m = 0; m < m_metrics.size(); ++m)
             m_channels[4 + m][idx] = float(metrics[m_metrics[m]]);
+        if (m_exact) {
+            m_exact[2 * idx] = rgba.alpha;
+            m_exact[2 * idx + 1] = luminance(rgba.color);
+        }
     }
 
 private:
     int m_width = 0;
     std::vector<Metric> m_metrics;  ///< the metric of channel 4 + i
     std::vector<float*> m_channels; ///< into the image's channels (stable: LayeredImage)
+    double* m_exact = nullptr;      ///< A, I per pixel (RenderOptions::exactAlphaOut) or null
 };
 
 } // namespace dvrx

@@ -2,6 +2,8 @@
 
 #include "core/error.h"
 
+#include <algorithm>
+
 namespace dvrx::mpi {
 namespace {
 
@@ -99,6 +101,56 @@ LayeredImage rgbaImage(const std::vector<float>& rgba, int width, int height) {
             ch[i] = rgba[4 * i + size_t(c)];
     }
     return out;
+}
+
+void frontInto(const double* front, double* back, size_t pixels) {
+    for (size_t i = 0; i < pixels; ++i, front += 2, back += 2) {
+        const double t = 1.0 - front[0];
+        back[0] = front[0] + t * back[0];
+        back[1] = front[1] + t * back[1];
+    }
+}
+
+std::vector<float> metricRecords(const LayeredImage& image, const MetricSet& set) {
+    const size_t n = image.pixelCount();
+    std::vector<float> out(size_t(kMetricCount) * n, 0.0f);
+    for (Metric m : set.list()) {
+        const std::vector<float>& ch = image.channel(metricChannel(m));
+        for (size_t i = 0; i < n; ++i)
+            out[size_t(kMetricCount) * i + size_t(m)] = ch[i];
+    }
+    return out;
+}
+
+void addMetricChannels(LayeredImage& image, const std::vector<float>& records,
+                       const MetricSet& set) {
+    const size_t n = image.pixelCount();
+    for (Metric m : set.list()) {
+        std::vector<float>& ch = image.addChannel(metricChannel(m));
+        for (size_t i = 0; i < n; ++i)
+            ch[i] = records[size_t(kMetricCount) * i + size_t(m)];
+    }
+}
+
+void metricsInto(const float* front, float* back, size_t pixels) {
+    auto at = [](const float* r, Metric m) { return r[size_t(m)]; };
+    for (size_t i = 0; i < pixels; ++i, front += kMetricCount, back += kMetricCount) {
+        if (!(at(front, Metric::NCells) > 0.0f))
+            continue; // the front region has no cell on this ray
+        if (!(at(back, Metric::NCells) > 0.0f)) {
+            std::copy(front, front + kMetricCount, back);
+            continue;
+        }
+        float* b = back;
+        b[size_t(Metric::NCells)] += at(front, Metric::NCells);
+        b[size_t(Metric::NSamples)] += at(front, Metric::NSamples);
+        b[size_t(Metric::Reached)] = std::max(at(front, Metric::Reached), at(b, Metric::Reached));
+        b[size_t(Metric::VMin)] = std::min(at(front, Metric::VMin), at(b, Metric::VMin));
+        b[size_t(Metric::VMax)] = std::max(at(front, Metric::VMax), at(b, Metric::VMax));
+        if (at(front, Metric::First) >= 0.0f)
+            b[size_t(Metric::First)] = at(front, Metric::First);
+        // vdist and pdepth: the back region's (the last one with cells).
+    }
 }
 
 int64_t windowCells(const CellWindow& w) {

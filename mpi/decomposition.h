@@ -14,6 +14,7 @@
 
 #include "core/camera.h"
 #include "core/layered_image.h"
+#include "core/metrics.h"
 #include "core/volume.h"
 
 namespace dvrx::mpi {
@@ -52,6 +53,23 @@ void overInto(const float* front, float* back, size_t pixels);
 /// The R, G, B, A channels of `image` interleaved (4 floats a pixel), and back.
 std::vector<float> interleavedRgba(const LayeredImage& image);
 LayeredImage rgbaImage(const std::vector<float>& rgba, int width, int height);
+
+/// The opacity and intensity in front, per pixel (A, I: 2 doubles a pixel), of a region behind
+/// `front`: back = front ∘ back, A = A_f + (1 − A_f)·A_b, I = I_f + (1 − A_f)·I_b.
+void frontInto(const double* front, double* back, size_t pixels);
+
+/// The metric channels of one region's render as records of kMetricCount floats a pixel
+/// (indexed by Metric; absent channels 0), and back into `image` for the metrics of `set`.
+std::vector<float> metricRecords(const LayeredImage& image, const MetricSet& set);
+void addMetricChannels(LayeredImage& image, const std::vector<float>& records,
+                       const MetricSet& set);
+/// Combine the metric records of two regions, `front` before `back` along every ray (a
+/// region's record: its own cells' share, RenderOptions::metricFront): back = front ∘ back.
+/// A region with no counted cell (ncells 0) is neutral; otherwise ncells and nsamples add,
+/// vdist and pdepth are the back one's (the last region with cells holds the condition's cell,
+/// or the ray's last), reached is either, vmin/vmax the least/largest, first the front one's
+/// when it has one.
+void metricsInto(const float* front, float* back, size_t pixels);
 
 /// Number of cells of a window (0 when empty).
 int64_t windowCells(const CellWindow& w);

@@ -105,15 +105,65 @@ Compositing compositingFromEnv() {
 }
 
 void checkDistributable(const RenderOptions& opt) {
-    if (!opt.metrics.empty())
-        throw InputError("", "--metrics", opt.metrics.toString(),
-                         "a distributed render (mpirun) composites the image only: give "
-                         "--metrics none (docs/distributed.md)");
     if (opt.spp != 1)
         throw InputError("", "--spp", std::to_string(opt.spp),
                          "a distributed render (mpirun) takes one ray per pixel (the box filter "
                          "of sub-pixel rays does not commute with compositing regions)");
 }
+
+namespace {
+
+#ifdef DVRX_WITH_MPI
+/// MPI_COMM_WORLD with its ranks in visibility order (`order`: regions front to back, region r
+/// = rank r), and the position of world rank 0 in it.
+struct OrderedComm {
+    MPI_Comm comm = MPI_COMM_NULL;
+    int rootPosition = 0;
+    explicit OrderedComm(const std::vector<int>& order) {
+        int position = 0;
+        for (size_t k = 0; k < order.size(); ++k) {
+            if (order[k] == rank())
+                position = int(k);
+            if (order[k] == 0)
+                rootPosition = int(k);
+        }
+        MPI_Comm_split(MPI_COMM_WORLD, 0, position, &comm);
+    }
+    ~OrderedComm() { MPI_Comm_free(&comm); }
+    OrderedComm(const OrderedComm&) = delete;
+    OrderedComm& operator=(const OrderedComm&) = delete;
+};
+
+/// A contiguous datatype of `count` elements of `type` and a non-commutative operator over it
+/// (MPI applies it in rank order: invec is in front of inoutvec), freed together.
+struct PixelOp {
+    MPI_Datatype pixel = MPI_DATATYPE_NULL;
+    MPI_Op op = MPI_OP_NULL;
+    PixelOp(int count, MPI_Datatype type, MPI_User_function* fn) {
+        MPI_Type_contiguous(count, type, &pixel);
+        MPI_Type_commit(&pixel);
+        MPI_Op_create(fn, 0, &op);
+    }
+    ~PixelOp() {
+        MPI_Op_free(&op);
+        MPI_Type_free(&pixel);
+    }
+    PixelOp(const PixelOp&) = delete;
+    PixelOp& operator=(const PixelOp&) = delete;
+};
+
+void overOp(void* in, void* inout, int* len, MPI_Datatype*) {
+    overInto(static_cast<const float*>(in), static_cast<float*>(inout), size_t(*len));
+}
+void frontOp(void* in, void* inout, int* len, MPI_Datatype*) {
+    frontInto(static_cast<const double*>(in), static_cast<double*>(inout), size_t(*len));
+}
+void metricsOp(void* in, void* inout, int* len, MPI_Datatype*) {
+    metricsInto(static_cast<const float*>(in), static_cast<float*>(inout), size_t(*len));
+}
+#endif
+
+} // namespace
 
 LayeredImage compositeOver(const LayeredImage& partial, const std::vector<int>& order,
                            Compositing how) {
@@ -135,32 +185,11 @@ LayeredImage compositeOver(const LayeredImage& partial, const std::vector<int>& 
                     overInto(all.data() + 4 * n * size_t(order[k]), result.data(), n);
             }
         } else {
-            // A communicator whose ranks run in visibility order; MPI_Reduce with a
-            // non-commutative operator combines invec (lower rank: in front) ∘ inoutvec.
-            int position = 0, rootPosition = 0;
-            for (size_t k = 0; k < order.size(); ++k) {
-                if (order[k] == rank())
-                    position = int(k);
-                if (order[k] == 0)
-                    rootPosition = int(k);
-            }
-            MPI_Comm ordered;
-            MPI_Comm_split(MPI_COMM_WORLD, 0, position, &ordered);
-            MPI_Datatype pixel;
-            MPI_Type_contiguous(4, MPI_FLOAT, &pixel);
-            MPI_Type_commit(&pixel);
-            MPI_Op op;
-            MPI_Op_create(
-                [](void* in, void* inout, int* len, MPI_Datatype*) {
-                    overInto(static_cast<const float*>(in), static_cast<float*>(inout),
-                             size_t(*len));
-                },
-                0, &op);
+            const OrderedComm ordered(order);
+            const PixelOp op(4, MPI_FLOAT, overOp);
             result.assign(rank() == 0 ? 4 * n : 0, 0.0f);
-            MPI_Reduce(mine.data(), result.data(), int(n), pixel, op, rootPosition, ordered);
-            MPI_Op_free(&op);
-            MPI_Type_free(&pixel);
-            MPI_Comm_free(&ordered);
+            MPI_Reduce(mine.data(), result.data(), int(n), op.pixel, op.op, ordered.rootPosition,
+                       ordered.comm);
         }
     } else {
         result = mine;
@@ -175,6 +204,41 @@ LayeredImage compositeOver(const LayeredImage& partial, const std::vector<int>& 
     return rgbaImage(result, w, h);
 }
 
+std::vector<double> frontOf(std::vector<double> mine, const std::vector<int>& order) {
+#ifdef DVRX_WITH_MPI
+    if (distributed()) {
+        const OrderedComm ordered(order);
+        const PixelOp op(2, MPI_DOUBLE, frontOp);
+        std::vector<double> front(mine.size(), 0.0);
+        const int pixels = int(mine.size() / 2);
+        MPI_Exscan(mine.data(), front.data(), pixels, op.pixel, op.op, ordered.comm);
+        int position = 0;
+        MPI_Comm_rank(ordered.comm, &position);
+        if (position == 0)
+            std::fill(front.begin(), front.end(), 0.0); // nothing in front of the first
+        return front;
+    }
+#endif
+    (void)order;
+    std::fill(mine.begin(), mine.end(), 0.0);
+    return mine;
+}
+
+std::vector<float> combineMetrics(const std::vector<float>& mine, const std::vector<int>& order) {
+#ifdef DVRX_WITH_MPI
+    if (distributed()) {
+        const OrderedComm ordered(order);
+        const PixelOp op(kMetricCount, MPI_FLOAT, metricsOp);
+        std::vector<float> result(rank() == 0 ? mine.size() : 0, 0.0f);
+        MPI_Reduce(mine.data(), result.data(), int(mine.size() / size_t(kMetricCount)), op.pixel,
+                   op.op, ordered.rootPosition, ordered.comm);
+        return result;
+    }
+#endif
+    (void)order;
+    return mine;
+}
+
 RenderResult renderDistributed(const AlgorithmInfo& algo, const Volume& volume,
                                const Camera& camera, const RenderOptions& opt, Compositing how) {
     if (!distributed())
@@ -183,24 +247,51 @@ RenderResult renderDistributed(const AlgorithmInfo& algo, const Volume& volume,
     const auto renderStart = std::chrono::steady_clock::now();
     const Decomposition d = decompose(volume.grid.cellDims(), size());
     const Volume region{volume.grid, volume.tf, d.regions[size_t(rank())]};
+    const std::vector<int> order = d.visibilityOrder(volume.grid, camera);
+    // Pass 1: the region's partial image (and, for the metrics, its float64 A and I).
+    RenderOptions imageOpt = opt;
+    imageOpt.metrics = MetricSet::none();
+    std::vector<double> exact;
+    if (!opt.metrics.empty())
+        imageOpt.exactAlphaOut = &exact;
     RenderResult result;
-    agree([&] { result = algo.render(region, camera, opt); });
+    agree([&] { result = algo.render(region, camera, imageOpt); });
     const double regionSeconds = result.seconds;
+    // Pass 2 (metrics): the opacity in front of the region (an exclusive scan in visibility
+    // order), the region's share of each pixel's metrics with it, combined in order.
+    std::vector<float> metrics;
+    MetricSet measured = opt.metrics;
+    double metricSeconds = 0;
+    if (!opt.metrics.empty()) {
+        measured.insert(Metric::NCells); // the combination needs each region's count
+        const std::vector<double> front = frontOf(exact, order);
+        RenderOptions metricOpt = opt;
+        metricOpt.metrics = measured;
+        metricOpt.metricFront = &front;
+        RenderResult m;
+        agree([&] { m = algo.render(region, camera, metricOpt); });
+        metricSeconds = m.seconds;
+        metrics = combineMetrics(metricRecords(m.image, measured), order);
+    }
     // The wait for the slowest region, then the compositing alone (docs/distributed.md).
     const auto waitStart = std::chrono::steady_clock::now();
 #ifdef DVRX_WITH_MPI
     MPI_Barrier(MPI_COMM_WORLD);
 #endif
     const auto start = std::chrono::steady_clock::now();
-    LayeredImage image = compositeOver(result.image, d.visibilityOrder(volume.grid, camera), how);
+    LayeredImage image = compositeOver(result.image, order, how);
     const double composite =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (rank() == 0 && !opt.metrics.empty())
+        addMetricChannels(image, metrics, opt.metrics);
     result.image = std::move(image);
     result.stats["ranks"] = double(size());
     result.stats["composite_seconds"] = composite;
     result.stats["wait_seconds"] = std::chrono::duration<double>(start - waitStart).count();
     result.stats["region_cells"] = double(windowCells(region.window));
     result.stats["region_render_seconds"] = regionSeconds;
+    if (!opt.metrics.empty())
+        result.stats["region_metric_seconds"] = metricSeconds;
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - renderStart).count();
     return result;

@@ -56,19 +56,28 @@ enum class Compositing {
 /// choice, docs/distributed.md).
 Compositing compositingFromEnv();
 
-/// Throws InputError when `opt` asks for something a distributed render does not do (metric
-/// channels, --spp above 1), naming the option.
+/// Throws InputError when `opt` asks for something a distributed render does not do (--spp
+/// above 1), naming the option.
 void checkDistributable(const RenderOptions& opt);
 
 /// Render `volume` with `algo` on every rank: rank r composites only the cells of region r of
 /// decompose(cellDims, size()), every rank the whole image; the partial (C, A) are combined in
-/// the decomposition's visibility order. Rank 0's result holds the image; its stats are its
+/// the decomposition's visibility order. With metrics, a second pass renders each region's
+/// share of them with the opacity in front of it (frontOf), and the shares are combined in
+/// order (combineMetrics). Rank 0's result holds the image; its stats are its
 /// own render's plus "ranks", "region_cells", "wait_seconds" (the barrier: the slowest rank) and
 /// "composite_seconds", its seconds the whole distributed render. Other ranks: no image.
 /// Collective; errors as agree().
 RenderResult renderDistributed(const AlgorithmInfo& algo, const Volume& volume,
                                const Camera& camera, const RenderOptions& opt,
                                Compositing how = Compositing::Reduce);
+
+/// The opacity and intensity in front of this rank's region per pixel: the exclusive scan,
+/// in `order`, of every rank's (A, I) (2 doubles a pixel, frontInto). Collective.
+std::vector<double> frontOf(std::vector<double> mine, const std::vector<int>& order);
+/// Every rank's metric records (metricRecords) combined in `order` (metricsInto): the
+/// result on rank 0. Collective.
+std::vector<float> combineMetrics(const std::vector<float>& mine, const std::vector<int>& order);
 
 /// The compositing of `partial` images over the ranks, in `order` (region indices front to
 /// back, region r = rank r): the R, G, B, A of the result on rank 0. Collective.

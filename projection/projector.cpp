@@ -38,6 +38,9 @@ struct PixelRay {
     glm::dvec3 o{0.0}, d{0.0};
     double tEntry = 0, tExit = 0, eps = 0;
     RegularSamples samples; ///< proj-texture: the samples on the shared planes (SPEC §4)
+    /// With a cell window: the part of the chord inside it, the only part the metrics count
+    /// (RenderOptions::metricFront); the whole chord otherwise.
+    WindowSpan span;
     bool hit = false;
 };
 
@@ -160,8 +163,17 @@ public:
                     pr.samples = RegularSamples(
                         ctx.step, glm::dot(world.origin - ctx.camera->eye(), ctx.camera->forward()),
                         glm::dot(world.dir, ctx.camera->forward()), pr.tEntry, pr.tExit);
+                pr.span = WindowSpan{pr.tEntry, pr.tExit, true};
+                if (pr.hit && ctx.windowed)
+                    pr.span = windowSpan(*ctx.grid, ctx.window, pr.o, pr.d, pr.tEntry, pr.tExit);
                 PixelState& st = state(x, y);
                 st.metrics.beginRay(pr.tEntry);
+                if (ctx.opt->metricFront) {
+                    const double* f =
+                        ctx.opt->metricFront->data() +
+                        2 * (size_t(y) * size_t(ctx.camera->imageWidth()) + size_t(x));
+                    st.metrics.setFront(f[0], f[1]);
+                }
                 st.tLast = ctx.popt.order == Order::FrontToBack ? pr.tEntry : pr.tExit;
                 if (!pr.hit)
                     st.done = true;
@@ -570,8 +582,18 @@ private:
         return r.tOut;
     }
 
+    /// Whether the next cell given to the metrics is the ray's first (its entry face is a sample
+    /// too); with a window, only when the window's part of the chord starts at the entry.
+    static bool firstOfRay(const PixelState& st, const PixelRay& pr) {
+        return st.fedCells == 0 && pr.span.atEntry;
+    }
+
     /// Cells skipped as transparent between two fragment boundaries, given to the metrics.
     void feedGap(PixelState& st, const PixelRay& pr, double t0, double t1) {
+        if (m_ctx.windowed) { // only the window's share of the gap (RenderOptions::metricFront)
+            t0 = std::max(t0, pr.span.lo);
+            t1 = std::min(t1, pr.span.hi);
+        }
         if (!(t1 - t0 > pr.eps) || st.metrics.conditionHeld())
             return;
         if (!m_ctx.skipping) {
@@ -587,14 +609,14 @@ private:
         // All but the last skipped cell only count; the last one also places vdist.
         for (int64_t n = 0; n + 1 < cc.cells; ++n) {
             s.tIn = s.tOut = t0;
-            s.samples = texture ? 0 : (st.fedCells == 0 ? 2 : 1);
+            s.samples = texture ? 0 : (firstOfRay(st, pr) ? 2 : 1);
             st.metrics.addSegment(s, st.acc.alpha);
             ++st.fedCells;
         }
         s.tIn = cc.tLastIn;
         s.tOut = t1;
         s.samples =
-            texture ? pr.samples.countOwned(t0, t1, t1 == pr.tExit) : (st.fedCells == 0 ? 2 : 1);
+            texture ? pr.samples.countOwned(t0, t1, t1 == pr.tExit) : (firstOfRay(st, pr) ? 2 : 1);
         st.metrics.addSegment(s, st.acc.alpha);
         ++st.fedCells;
     }
@@ -608,8 +630,8 @@ private:
         s.luminance = r.lum;
         s.vMin = r.vMin;
         s.vMax = r.vMax;
-        s.samples =
-            m_ctx.popt.model == SegmentModel::RegularColor ? r.samples : (st.fedCells == 0 ? 2 : 1);
+        s.samples = m_ctx.popt.model == SegmentModel::RegularColor ? r.samples
+                                                                   : (firstOfRay(st, pr) ? 2 : 1);
         st.metrics.addSegment(s, aBefore,
                               [&](StopKind kind, double x) { return depthAt(pr, r, kind, x); });
         ++st.fedCells;
@@ -805,7 +827,7 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
     // Output channels: R, G, B, A, then one per requested metric (core/render_image.h).
     RenderResult result;
     result.image = LayeredImage(width, height);
-    const RenderImageWriter output(result.image, opt.metrics);
+    const RenderImageWriter output(result.image, opt.metrics, opt.exactAlphaOut);
 
     // Screen tiles in parallel; each projects, in visibility order, the cells that reach it, so
     // every pixel composites its fragments in the same order whatever the thread count.

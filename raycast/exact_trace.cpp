@@ -10,7 +10,8 @@ namespace {
 template <StopKind kStop>
 ExactRayResult traceExactRayAs(const Grid& grid, const ExactSegmentIntegrator& integrator,
                                const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
-                               std::vector<Segment>* segmentsOut, const CellWindow* window) {
+                               std::vector<Segment>* segmentsOut, const CellWindow* window,
+                               const double* front) {
     ExactRayResult out;
     // Geometry relative to the grid origin: origins of 1e6 are normal input (SPEC §4).
     const glm::dvec3 o = ray.origin - grid.origin();
@@ -20,6 +21,8 @@ ExactRayResult traceExactRayAs(const Grid& grid, const ExactSegmentIntegrator& i
     out.hit = true;
     MetricAccumulator acc(opt.threshold, kStop);
     acc.beginRay(walk.tEntry());
+    if (front)
+        acc.setFront(front[0], front[1]);
     constexpr bool kIntensity = kStop == StopKind::Intensity;
     scratch.luminance = kIntensity;
     const double chord = walk.tExit() - walk.tEntry();
@@ -28,8 +31,10 @@ ExactRayResult traceExactRayAs(const Grid& grid, const ExactSegmentIntegrator& i
     ExactCellStep step;
     bool firstSegment = true;
     while (walk.next(step)) {
-        if (window && !window->contains(step.cell))
-            continue; // another region's cell (a distributed render's partial)
+        if (window && !window->contains(step.cell)) {
+            firstSegment = false; // another region's cell (a distributed render's partial)
+            continue;
+        }
         // The field along the segment as a cubic in s = t − tIn, from the cell's local coords.
         const double len = step.tOut - step.tIn;
         const glm::dvec3 local0 = (o + ray.dir * step.tIn) * invSpacing - glm::dvec3(step.cell);
@@ -80,13 +85,14 @@ ExactRayResult traceExactRayAs(const Grid& grid, const ExactSegmentIntegrator& i
 
 ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& integrator,
                              const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
-                             std::vector<Segment>* segmentsOut, const CellWindow* window) {
+                             std::vector<Segment>* segmentsOut, const CellWindow* window,
+                             const double* front) {
     // The intensity condition only where a metric is measured.
     return opt.stop == StopKind::Intensity && !opt.metrics.empty()
                ? traceExactRayAs<StopKind::Intensity>(grid, integrator, ray, opt, scratch,
-                                                      segmentsOut, window)
+                                                      segmentsOut, window, front)
                : traceExactRayAs<StopKind::Opacity>(grid, integrator, ray, opt, scratch,
-                                                    segmentsOut, window);
+                                                    segmentsOut, window, front);
 }
 
 } // namespace dvrx::raycast

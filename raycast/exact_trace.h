@@ -39,11 +39,12 @@ struct ExactRayResult {
 
 /// Trace one ray (world origin, unit direction). When `segmentsOut` is given, every segment
 /// walked is appended to it (cell id, t, s at the ends, α_k, C_k). With a `window`
-/// (core/volume.h) only the segments of its cells are integrated and composited; the walk is
-/// the whole grid's.
+/// (core/volume.h) only the segments of its cells are integrated, composited and measured; the
+/// walk is the whole grid's. `front` (may be null): the pixel's A and I in front of the window
+/// (RenderOptions::metricFront).
 ExactRayResult traceExactRay(const Grid& grid, const ExactSegmentIntegrator& integrator,
                              const Ray& ray, const RenderOptions& opt, ExactScratch& scratch,
                              std::vector<Segment>* segmentsOut = nullptr,
-                             const CellWindow* window = nullptr);
+                             const CellWindow* window = nullptr, const double* front = nullptr);
 
 } // namespace dvrx::raycast

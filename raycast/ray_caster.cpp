@@ -58,8 +58,8 @@ RayCaster::RayCaster(const Volume& volume, const Camera& camera, const RenderOpt
 RayCaster::~RayCaster() = default;
 
 CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
-                                 std::vector<Segment>* segments,
-                                 std::vector<WalkStep>* steps) const {
+                                 std::vector<Segment>* segments, std::vector<WalkStep>* steps,
+                                 const double* front) const {
     if (samplesDirectly() && !segments && !steps)
         return m_model == SegmentModel::RegularColor ? traceSamples<true>(ray)
                                                      : traceSamples<false>(ray);
@@ -67,8 +67,8 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
     const bool measured = m_measure || segments || steps;
     if (m_faces) {
         FaceMeshWalk walk(*m_faces, m_volume.grid, o, ray.dir, scratch.faces);
-        return measured ? traceWith<true>(walk, ray, scratch, segments, steps)
-                        : traceWith<false>(walk, ray, scratch, nullptr, nullptr);
+        return measured ? traceWith<true>(walk, ray, scratch, segments, steps, front)
+                        : traceWith<false>(walk, ray, scratch, nullptr, nullptr, nullptr);
     }
     // Without an empty brick there is nothing to skip: the walk need not ask (the same steps).
     CellWalk walk(m_volume.grid, m_box, o, ray.dir,
@@ -81,8 +81,8 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
     // The regular models sample at their own planes; the face samples are only for probes.
     walk.setFaceSamples(
         !(m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) || steps);
-    return measured ? traceWith<true>(walk, ray, scratch, segments, steps)
-                    : traceWith<false>(walk, ray, scratch, nullptr, nullptr);
+    return measured ? traceWith<true>(walk, ray, scratch, segments, steps, front)
+                    : traceWith<false>(walk, ray, scratch, nullptr, nullptr, nullptr);
 }
 
 namespace {
@@ -461,8 +461,8 @@ std::vector<uint8_t> RayCaster::coverage() const {
 
 template <bool kMeasured, class Walk>
 CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
-                                     std::vector<Segment>* segments,
-                                     std::vector<WalkStep>* steps) const {
+                                     std::vector<Segment>* segments, std::vector<WalkStep>* steps,
+                                     const double* front) const {
     // kMeasured = false: no metric, no segment list, no step list (the image alone); the
     // metric code is then compiled out of the loop.
     assert(kMeasured || (!m_measure && !segments && !steps));
@@ -474,6 +474,8 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     const TransferFunction& tf = m_volume.tf;
     MetricAccumulator acc(m_opt.threshold, m_opt.stop);
     acc.beginRay(walk.tEntry());
+    if (front)
+        acc.setFront(front[0], front[1]);
     const bool regular = m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor;
     RegularSamples planes;
     RegularSamples::Cursor sample;
@@ -484,6 +486,11 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
     }
     const glm::dvec3 o = ray.origin - grid.origin();
     const glm::dvec3 invSpacing = 1.0 / grid.spacing();
+    // With a cell window the metrics count only its part of the chord (a distributed render's
+    // share: the other regions' ranks count theirs, mpi/).
+    WindowSpan span{walk.tEntry(), walk.tExit(), true};
+    if (kMeasured && m_windowed)
+        span = windowSpan(grid, m_volume.window, o, ray.dir, walk.tEntry(), walk.tExit());
 
     // Face samples carried from one cell's exit to the next cell's entry (the field and the
     // classified colour are continuous across faces); reset after a gap.
@@ -515,6 +522,7 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
             // Skipped empty space: α = 0, so only the counting metrics move.
             out.cellsSkipped += step.cells;
             int64_t samples = step.cells + (firstStep ? 1 : 0);
+            const int64_t k0Gap = regular ? sample.m : 0; // the gap's first sample
             if (regular) {
                 const int64_t k = step.tOut >= walk.tExit()
                                       ? planes.last() + 1
@@ -522,7 +530,32 @@ CasterRayResult RayCaster::traceWith(Walk& walk, const Ray& ray, CasterScratch& 
                 samples = k - sample.m;
                 sample = planes.cursor(k);
             }
-            if (feedMetrics) {
+            if (feedMetrics && m_windowed) {
+                // The window's part of the gap only (its cells outside belong to other ranks).
+                const double c0 = std::max(step.tIn, span.lo), c1 = std::min(step.tOut, span.hi);
+                const double eps = m_box.tieTolerance(walk.tExit()); // the walk's
+                if (c1 - c0 > eps) {
+                    const CellCrossing cc = countCellsBetween(grid, o, ray.dir, c0, c1, eps);
+                    int64_t own = cc.cells + (firstStep && c0 == step.tIn ? 1 : 0);
+                    if (regular) {
+                        const int64_t k0 =
+                            c0 == step.tIn ? k0Gap : planes.firstAtOrAfter(k0Gap, c0);
+                        const int64_t k1 = c1 >= walk.tExit() ? planes.last() + 1
+                                                              : planes.firstAtOrAfter(k0Gap, c1);
+                        own = k1 - k0;
+                    }
+                    SegmentMetricInput in;
+                    in.vMin = kInf;
+                    in.vMax = -kInf;
+                    in.tIn = in.tOut = c0;
+                    for (int64_t c = 0; c + 1 < cc.cells; ++c)
+                        acc.addSegment(in, aBefore);
+                    in.tIn = cc.tLastIn;
+                    in.tOut = c1;
+                    in.samples = int(own);
+                    acc.addSegment(in, aBefore);
+                }
+            } else if (feedMetrics) {
                 SegmentMetricInput in;
                 in.vMin = kInf;
                 in.vMax = -kInf;
@@ -691,7 +724,7 @@ RenderResult RayCaster::render() const {
     const int width = m_camera.imageWidth(), height = m_camera.imageHeight();
     RenderResult result;
     result.image = LayeredImage(width, height);
-    const RenderImageWriter output(result.image, m_opt.metrics);
+    const RenderImageWriter output(result.image, m_opt.metrics, m_opt.exactAlphaOut);
 
     // The coverage mask (two parallel passes); renderTiles checks the token again after it.
     const std::vector<uint8_t> mask = coverage();
@@ -726,7 +759,11 @@ RenderResult RayCaster::render() const {
                         RayChord chord;
                         r.hit = m_box.clip(ray.origin - m_volume.grid.origin(), ray.dir, chord);
                     } else {
-                        r = trace(ray, scratch, m_opt.segmentVisitor ? &raySegments : nullptr);
+                        r = trace(
+                            ray, scratch, m_opt.segmentVisitor ? &raySegments : nullptr, nullptr,
+                            m_opt.metricFront ? m_opt.metricFront->data() +
+                                                    2 * (size_t(y) * size_t(width) + size_t(x))
+                                              : nullptr);
                     }
                     for (const Segment& s : raySegments)
                         m_opt.segmentVisitor(SegmentRecord{x, y, s});

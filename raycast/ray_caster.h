@@ -68,9 +68,12 @@ public:
 
     /// Trace one ray. `segments` receives every integrated cell segment (cell, t, s at the
     /// ends for the data models, α_k, C_k); `steps` every traversal step, gaps included.
+    /// `front`: the pixel's A and I in front of the volume's cell window
+    /// (RenderOptions::metricFront), or null.
     CasterRayResult trace(const Ray& ray, CasterScratch& scratch,
                           std::vector<Segment>* segments = nullptr,
-                          std::vector<WalkStep>* steps = nullptr) const;
+                          std::vector<WalkStep>* steps = nullptr,
+                          const double* front = nullptr) const;
 
     /// The whole image, TBB-parallel over 16×16 tiles; independent of the thread count.
     RenderResult render() const;
@@ -109,7 +112,8 @@ private:
 
     template <bool kMeasured, class Walk>
     CasterRayResult traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
-                              std::vector<Segment>* segments, std::vector<WalkStep>* steps) const;
+                              std::vector<Segment>* segments, std::vector<WalkStep>* steps,
+                              const double* front) const;
 
     const Volume m_volume;
     const Camera& m_camera;

@@ -19,7 +19,7 @@ RenderResult renderRayExact(const Volume& volume, const Camera& camera, const Re
     // Output channels: R, G, B, A, then one per requested metric (core/render_image.h).
     RenderResult result;
     result.image = LayeredImage(width, height);
-    const RenderImageWriter output(result.image, opt.metrics);
+    const RenderImageWriter output(result.image, opt.metrics, opt.exactAlphaOut);
 
     const ExactSegmentIntegrator integrator(volume.tf);
     const CellWindow* window = volume.window.coversAll(volume.grid) ? nullptr : &volume.window;
@@ -43,7 +43,10 @@ RenderResult renderRayExact(const Volume& volume, const Camera& camera, const Re
                 for (int x = tile.x0; x < tile.x1; ++x) {
                     raySegments.clear();
                     const ExactRayResult r = traceExactRay(
-                        volume.grid, integrator, camera.pixelRay(x, y), opt, scratch, keep, window);
+                        volume.grid, integrator, camera.pixelRay(x, y), opt, scratch, keep, window,
+                        opt.metricFront
+                            ? opt.metricFront->data() + 2 * (size_t(y) * size_t(width) + size_t(x))
+                            : nullptr);
                     if (keep)
                         for (const Segment& s : raySegments)
                             opt.segmentVisitor(SegmentRecord{x, y, s});

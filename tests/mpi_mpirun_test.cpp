@@ -15,6 +15,7 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "core/metrics.h"
 #include "io/exr.h"
 #include "tests/test_support.h"
 
@@ -89,6 +90,29 @@ TEST_CASE("mpirun renders equal the single-process render at 2 3 4 and 7 ranks",
     fs::remove_all(dir);
 }
 
+TEST_CASE("mpirun metrics equal the single-process metrics exactly at 3 and 4 ranks", "[mpi]") {
+    const fs::path dir = test::scratchDir("mpirun-metrics");
+    for (const char* algo : {"ray-face-data", "proj-face-data"}) {
+        const std::string common = mpirunScene("blobs") + " --algo " + algo +
+                                   " --size 40x40 --threads 1 --no-png --quiet --view 31,17";
+        const fs::path ref = dir / (std::string(algo) + ".exr");
+        REQUIRE(mpirunDvrx(0, "render " + common + " -o '" + ref.string() + "'").exitCode == 0);
+        for (int n : {3, 4}) {
+            const fs::path out = dir / (std::string(algo) + std::to_string(n) + ".exr");
+            const auto r = mpirunDvrx(n, "render " + common + " -o '" + out.string() + "'");
+            INFO(algo << " at " << n << " ranks: " << r.err);
+            REQUIRE(r.exitCode == 0);
+            const LayeredImage a = readExr(ref), b = readExr(out);
+            CHECK(mpirunMaxDifference(out, ref) <= kMpirunImageBound);
+            for (Metric m : kAllMetrics) {
+                INFO(metricName(m));
+                CHECK(a.channel(metricChannel(m)) == b.channel(metricChannel(m)));
+            }
+        }
+    }
+    fs::remove_all(dir);
+}
+
 TEST_CASE("mpirun with more ranks than cells leaves regions empty and the image unchanged",
           "[mpi]") {
     const fs::path dir = test::scratchDir("mpirun-tiny");
@@ -131,12 +155,12 @@ TEST_CASE("mpirun bad input stops every rank with one message and exit status 2"
     CHECK_FALSE(fs::exists(out));
 
     // What a distributed render does not do is refused before any work, once.
-    const auto m =
-        mpirunDvrx(2, "render " + mpirunScene("sphere") + " --threads 1 -o '" + out.string() + "'");
+    const auto m = mpirunDvrx(2, "render " + mpirunScene("sphere") + " --spp 2 --threads 1 -o '" +
+                                     out.string() + "'");
     INFO(m.err);
     CHECK(m.exitCode == 2);
     CHECK(std::count(m.err.begin(), m.err.end(), '\n') == 1);
-    CHECK(m.err.find("--metrics") != std::string::npos);
+    CHECK(m.err.find("--spp") != std::string::npos);
     CHECK_FALSE(fs::exists(out));
     fs::remove_all(dir);
 }

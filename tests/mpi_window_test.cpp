@@ -81,6 +81,77 @@ void mpiCheckScene(const Scene& scene, const Camera& camera, const std::vector<i
     }
 }
 
+/// The metric channels of a distributed render, as mpi::renderDistributed makes them: each
+/// region's A and I, the opacity in front of each region in visibility order, each region's
+/// share of the metrics with it, the shares combined in order.
+LayeredImage mpiWindowedMetrics(const AlgorithmInfo& algo, const Scene& scene, const Camera& camera,
+                                const RenderOptions& opt, int n) {
+    const mpi::Decomposition d = mpi::decompose(scene.grid.cellDims(), n);
+    const std::vector<int> order = d.visibilityOrder(scene.grid, camera);
+    const size_t pixels = size_t(camera.imageWidth()) * size_t(camera.imageHeight());
+    std::vector<std::vector<double>> exact(static_cast<size_t>(n));
+    for (int r = 0; r < n; ++r) {
+        RenderOptions o = opt;
+        o.metrics = MetricSet::none();
+        o.exactAlphaOut = &exact[size_t(r)];
+        algo.render(Volume{scene.grid, scene.tf, d.regions[size_t(r)]}, camera, o);
+    }
+    MetricSet measured = opt.metrics;
+    measured.insert(Metric::NCells);
+    std::vector<double> front(2 * pixels, 0.0);
+    std::vector<std::vector<float>> records(static_cast<size_t>(n));
+    for (int r : order) {
+        RenderOptions o = opt;
+        o.metrics = measured;
+        o.metricFront = &front;
+        const RenderResult m =
+            algo.render(Volume{scene.grid, scene.tf, d.regions[size_t(r)]}, camera, o);
+        records[size_t(r)] = mpi::metricRecords(m.image, measured);
+        // The front of the next region: this front, then this region.
+        std::vector<double> next = exact[size_t(r)];
+        mpi::frontInto(front.data(), next.data(), pixels);
+        front = std::move(next);
+    }
+    std::vector<float> acc = records[size_t(order.back())];
+    for (size_t k = order.size() - 1; k-- > 0;)
+        mpi::metricsInto(records[size_t(order[k])].data(), acc.data(), pixels);
+    LayeredImage out(camera.imageWidth(), camera.imageHeight());
+    mpi::addMetricChannels(out, acc, opt.metrics);
+    return out;
+}
+
+/// Every metric of `whole` and of the distributed render, pixel by pixel: the pixels that
+/// differ (any metric; float32 values compared exactly).
+int mpiMetricMismatches(const AlgorithmInfo& algo, const Scene& scene, const Camera& camera,
+                        const RenderOptions& opt, int n) {
+    const LayeredImage whole = algo.render(scene.volume(), camera, opt).image;
+    const LayeredImage parts = mpiWindowedMetrics(algo, scene, camera, opt, n);
+    // The views see the volume, and the condition holds on some rays and not on others.
+    double reached = 0, cells = 0;
+    for (float v : whole.channel(metricChannel(Metric::Reached)))
+        reached += v;
+    for (float v : whole.channel(metricChannel(Metric::NCells)))
+        cells += v;
+    CHECK(reached > 0);
+    CHECK(reached < double(whole.pixelCount()));
+    CHECK(cells > double(whole.pixelCount()));
+    int bad = 0;
+    for (size_t i = 0; i < whole.pixelCount(); ++i) {
+        bool same = true;
+        for (Metric m : opt.metrics.list())
+            same = same && whole.channel(metricChannel(m))[i] == parts.channel(metricChannel(m))[i];
+        if (!same) {
+            if (bad < 3)
+                for (Metric m : opt.metrics.list())
+                    UNSCOPED_INFO(algo.name << " pixel " << i << " " << metricName(m) << ": whole "
+                                            << whole.channel(metricChannel(m))[i] << ", " << n
+                                            << " regions " << parts.channel(metricChannel(m))[i]);
+            ++bad;
+        }
+    }
+    return bad;
+}
+
 std::vector<std::string> mpiAllAlgorithms() {
     std::vector<std::string> names;
     for (const AlgorithmInfo& a : test::testRegistry().all())
@@ -187,4 +258,24 @@ TEST_CASE("mpi regions meeting at a pixel centre: rays along a region boundary f
     // The ray caster's validation traversal (Embree intersections with every cell face).
     mpiCheckScene(scene, along, {2, 4, 7}, {"ray-face-data", "ray-regular"},
                   RayTraversal::EmbreeFaces);
+}
+
+TEST_CASE("mpi metrics of windowed regions equal the single-process metrics") {
+    const std::vector<std::string> all = mpiAllAlgorithms();
+    for (const char* name : {"blobs", "marschner-lobb", "sphere"}) {
+        SceneOverrides o;
+        o.width = 32;
+        o.height = 32;
+        o.view = OrbitView{31, 17, 0, 1};
+        const Scene scene =
+            loadScene(test::sourceDir() / "scenes" / (std::string(name) + ".json"), o);
+        for (const std::string& algo : all)
+            for (int n : {2, 3, 7}) {
+                RenderOptions opt = scene.render;
+                opt.threads = 2;
+                INFO(name << " " << algo << " " << n << " regions");
+                CHECK(mpiMetricMismatches(*test::testRegistry().find(algo), scene,
+                                          scene.makeCamera(), opt, n) == 0);
+            }
+    }
 }
