@@ -42,9 +42,9 @@ asan: deps
 test-release: build
 	cd build && ctest --output-on-failure -j $(JOBS)
 
-# The mpirun tests (label mpi) run in the release pass only: under ASan, Open MPI's own start-up
-# allocations are reported as leaks and its launcher runs ASan-instrumented dvrx ranks as
-# children, none of which is dvrx code (docs/distributed.md).
+# The mpirun tests (label mpi) run in the release pass only: under ASan, Open MPI itself leaks
+# (a program that only calls MPI_Init and MPI_Finalize: 121 224 bytes in 3 345 allocations with
+# Debian's Open MPI 4.1.4), which LeakSanitizer reports in every rank (docs/distributed.md).
 test-asan: asan
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE "heavy|mpi"

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -25,6 +26,7 @@
 #include "io/output_set.h"
 #include "io/png_preview.h"
 #include "io/reproduction.h"
+#include "mpi/distributed.h"
 #include "report/mesh_glb.h"
 #include "report/probe_plot.h"
 #include "report/report.h"
@@ -254,19 +256,28 @@ void printSummary(const crossval::CompareResult& r, const std::vector<std::strin
 int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     const auto& c = args.common;
     checkArgs(args); // everything that needs no scene, before any work
-    const Scene scene = loadSceneNoticed(c, makeOverrides(c));
+    // Under mpirun every rank loads the scene, each render is distributed over the ranks and its
+    // result sent to all, so every rank runs the same comparison; rank 0 writes and prints
+    // (docs/distributed.md).
+    std::optional<Scene> loaded;
+    mpi::agree([&] { loaded.emplace(loadSceneNoticed(c, makeOverrides(c))); });
+    const Scene& scene = *loaded;
     crossval::CompareRequest req = makeRequest(args, scene);
     // The inputs are good: now create the contribution folder (the report folder is built under
     // a temporary name at the end).
-    if (!args.contributionDir.empty())
+    const bool root = mpi::rank() == 0;
+    if (!args.contributionDir.empty() && root)
         prepareOutputFolder(args.contributionDir, "--contribution");
 
     Progress progress("compare " + req.a + " / " + req.b,
                       (req.reference ? 3 : 2) * int64_t(scene.width) * scene.height,
-                      progressWanted(c));
+                      progressWanted(c) && root);
     req.options.progress = &progress;
-    crossval::CompareResult r = crossval::compare(registry(), scene, req);
+    const AlgorithmRegistry algorithms = mpi::distributedRegistry(registry());
+    crossval::CompareResult r = crossval::compare(algorithms, scene, req);
     progress.done();
+    if (!root)
+        return r.verdict == crossval::Verdict::Pass ? 0 : 1;
     addCommandAttribute(r.layers, g.argc, g.argv);
     nlohmann::json j = crossval::toJson(r);
 

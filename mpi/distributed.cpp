@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <exception>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -295,6 +297,70 @@ RenderResult renderDistributed(const AlgorithmInfo& algo, const Volume& volume,
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - renderStart).count();
     return result;
+}
+
+namespace {
+#ifdef DVRX_WITH_MPI
+void broadcastString(std::string& text) {
+    int length = int(text.size());
+    MPI_Bcast(&length, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    text.resize(size_t(length));
+    MPI_Bcast(text.data(), length, MPI_CHAR, 0, MPI_COMM_WORLD);
+}
+#endif
+} // namespace
+
+void broadcastResult(RenderResult& result) {
+#ifdef DVRX_WITH_MPI
+    if (!distributed())
+        return;
+    int header[3] = {result.image.width(), result.image.height(), 0};
+    std::vector<std::string> names = result.image.channelNames();
+    header[2] = int(names.size());
+    MPI_Bcast(header, 3, MPI_INT, 0, MPI_COMM_WORLD);
+    names.resize(size_t(header[2]));
+    LayeredImage image(header[0], header[1]);
+    for (std::string& name : names) {
+        broadcastString(name);
+        std::vector<float>& ch = image.addChannel(name);
+        if (rank() == 0)
+            ch = result.image.channel(name);
+        MPI_Bcast(ch.data(), int(ch.size()), MPI_FLOAT, 0, MPI_COMM_WORLD);
+    }
+    if (rank() != 0)
+        result.image = std::move(image);
+    int stats = int(result.stats.size());
+    MPI_Bcast(&stats, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    std::vector<std::pair<std::string, double>> entries(result.stats.begin(), result.stats.end());
+    entries.resize(size_t(stats));
+    for (auto& [key, value] : entries) {
+        broadcastString(key);
+        MPI_Bcast(&value, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    }
+    result.stats = std::map<std::string, double>(entries.begin(), entries.end());
+    MPI_Bcast(&result.seconds, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+#else
+    (void)result;
+#endif
+}
+
+AlgorithmRegistry distributedRegistry(const AlgorithmRegistry& base) {
+    AlgorithmRegistry out = base;
+    if (!distributed())
+        return out;
+    for (const AlgorithmInfo& info : base.all()) {
+        if (!info.built())
+            continue;
+        out.provide(info.name, [info](const Volume& volume, const Camera& camera,
+                                      const RenderOptions& opt) {
+            if (opt.segmentVisitor || opt.spp != 1)
+                return info.render(volume, camera, opt);
+            RenderResult r = renderDistributed(info, volume, camera, opt, compositingFromEnv());
+            broadcastResult(r);
+            return r;
+        });
+    }
+    return out;
 }
 
 } // namespace dvrx::mpi

@@ -79,6 +79,15 @@ std::vector<double> frontOf(std::vector<double> mine, const std::vector<int>& or
 /// result on rank 0. Collective.
 std::vector<float> combineMetrics(const std::vector<float>& mine, const std::vector<int>& order);
 
+/// `base` with every built algorithm rendering distributed (renderDistributed) and its result
+/// sent from rank 0 to every rank (broadcastResult), so that a caller rendering through the
+/// catalogue (crossval::compare) runs alike on every rank and meets the same collectives.
+/// Renders with a segment visitor or --spp above 1 (probes, agree.*, contribution volumes)
+/// render the whole volume on every rank instead. Without distributed(): `base` as it is.
+AlgorithmRegistry distributedRegistry(const AlgorithmRegistry& base);
+/// Rank 0's result (image channels, stats, seconds) onto every rank. Collective.
+void broadcastResult(RenderResult& result);
+
 /// The compositing of `partial` images over the ranks, in `order` (region indices front to
 /// back, region r = rank r): the R, G, B, A of the result on rank 0. Collective.
 LayeredImage compositeOver(const LayeredImage& partial, const std::vector<int>& order,

@@ -113,6 +113,36 @@ TEST_CASE("mpirun metrics equal the single-process metrics exactly at 3 and 4 ra
     fs::remove_all(dir);
 }
 
+TEST_CASE("mpirun compare gives the single-process comparison", "[mpi]") {
+    const fs::path dir = test::scratchDir("mpirun-compare");
+    const std::string common = "compare " + mpirunScene("blobs") +
+                               " --a ray-face-data --b proj-face-data --size 32x32 --threads 1 "
+                               "--view 31,17 --no-agree --json";
+    const fs::path ref = dir / "1.exr", out = dir / "3.exr";
+    const auto single = mpirunDvrx(0, common + " -o '" + ref.string() + "'");
+    const auto r = mpirunDvrx(3, common + " -o '" + out.string() + "'");
+    INFO(r.err);
+    REQUIRE(single.exitCode <= 1);
+    CHECK(r.exitCode == single.exitCode);
+    const LayeredImage a = readExr(ref), b = readExr(out);
+    // Every layer the comparison wrote: the two renders (within the image bound; their metrics,
+    // and so every metric difference, exactly).
+    for (const std::string& name : a.channelNames()) {
+        INFO(name);
+        REQUIRE(b.find(name));
+        const auto& x = a.channel(name);
+        const auto& y = b.channel(name);
+        double worst = 0;
+        for (size_t i = 0; i < x.size(); ++i)
+            worst = std::max(worst, std::abs(double(x[i]) - double(y[i])));
+        const bool metric = name.find("ncells") != std::string::npos ||
+                            name.find("pdepth") != std::string::npos ||
+                            name.find("reached") != std::string::npos;
+        CHECK(worst <= (metric ? 0.0 : 1e-5));
+    }
+    fs::remove_all(dir);
+}
+
 TEST_CASE("mpirun with more ranks than cells leaves regions empty and the image unchanged",
           "[mpi]") {
     const fs::path dir = test::scratchDir("mpirun-tiny");
