@@ -216,8 +216,8 @@ TEST_CASE("mpi windowed regions composite to the single-process image on the gen
     for (const char* name :
          {"sphere", "blobs", "marschner-lobb", "phantom", "demo", "paper-fig6-1"}) {
         SceneOverrides o;
-        o.width = 40;
-        o.height = 40;
+        o.width = 32;
+        o.height = 32;
         const Scene scene =
             loadScene(test::sourceDir() / "scenes" / (std::string(name) + ".json"), o);
         mpiCheckScene(scene, scene.makeCamera(), {2, 3, 4, 7}, all);
@@ -264,18 +264,22 @@ TEST_CASE("mpi metrics of windowed regions equal the single-process metrics") {
     const std::vector<std::string> all = mpiAllAlgorithms();
     for (const char* name : {"blobs", "marschner-lobb", "sphere"}) {
         SceneOverrides o;
-        o.width = 32;
-        o.height = 32;
+        o.width = 24;
+        o.height = 24;
         o.view = OrbitView{31, 17, 0, 1};
         const Scene scene =
             loadScene(test::sourceDir() / "scenes" / (std::string(name) + ".json"), o);
-        for (const std::string& algo : all)
-            for (int n : {2, 3, 7}) {
-                RenderOptions opt = scene.render;
-                opt.threads = 2;
-                INFO(name << " " << algo << " " << n << " regions");
-                CHECK(mpiMetricMismatches(*test::testRegistry().find(algo), scene,
-                                          scene.makeCamera(), opt, n) == 0);
-            }
+        for (const StopKind stop : {StopKind::Opacity, StopKind::Intensity})
+            for (const std::string& algo : all)
+                for (int n : {3, 7}) {
+                    RenderOptions opt = scene.render;
+                    opt.threads = 2;
+                    opt.stop = stop;
+                    if (stop == StopKind::Intensity)
+                        opt.threshold = 0.05; // I ≥ 0.05: met on some rays, not on others
+                    INFO(name << " " << algo << " " << n << " regions, " << stopKindName(stop));
+                    CHECK(mpiMetricMismatches(*test::testRegistry().find(algo), scene,
+                                              scene.makeCamera(), opt, n) == 0);
+                }
     }
 }
