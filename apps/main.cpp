@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
     } catch (const dvrx::Cancelled&) {
         // Ctrl-C or SIGTERM: the run stopped, its staged outputs are removed, the previous ones
         // are untouched; the progress bar has ended its line (apps/interrupt.h).
-        std::cerr << "dvrx: interrupted\n";
+        if (printErrors)
+            std::cerr << "dvrx: interrupted\n";
         return 128 + (interruptSignal() ? interruptSignal() : SIGINT);
     } catch (const dvrx::InputError& e) {
         if (printErrors)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/render_harness.h"
 
 #ifdef DVRX_WITH_MPI
 #include <mpi.h>
@@ -72,8 +73,12 @@ void agree(const std::function<void()>& step) {
     }
     std::string message;
     bool failed = false;
+    int cancelled = 0; // Ctrl-C or SIGTERM (mpirun forwards them): every rank stops as cancelled
     try {
         step();
+    } catch (const Cancelled&) {
+        failed = true;
+        cancelled = 1;
     } catch (const InputError& e) {
         failed = true;
         message = e.message();
@@ -90,12 +95,16 @@ void agree(const std::function<void()>& step) {
     MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
     if (first == size())
         return;
-    int length = int(message.size());
-    MPI_Bcast(&length, 1, MPI_INT, first, MPI_COMM_WORLD);
-    message.resize(size_t(length));
-    MPI_Bcast(message.data(), length, MPI_CHAR, first, MPI_COMM_WORLD);
+    int info[2] = {int(message.size()), cancelled};
+    MPI_Bcast(info, 2, MPI_INT, first, MPI_COMM_WORLD);
+    if (info[1])
+        throw Cancelled();
+    message.resize(size_t(info[0]));
+    MPI_Bcast(message.data(), info[0], MPI_CHAR, first, MPI_COMM_WORLD);
     throw InputError("", "", "", message);
 #else
+    if (cancelled)
+        throw Cancelled();
     if (failed)
         throw InputError("", "", "", message);
 #endif

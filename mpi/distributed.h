@@ -42,7 +42,8 @@ inline bool distributed() {
 
 /// Run `step` on every rank, then agree: when it threw InputError (or any std::exception) on
 /// some rank, every rank throws the same InputError, the message of the lowest such rank,
-/// instead of some ranks going on into a collective the others never reach. Collective.
+/// instead of some ranks going on into a collective the others never reach; when the lowest
+/// failing rank was cancelled (Ctrl-C, SIGTERM), every rank throws Cancelled. Collective.
 void agree(const std::function<void()>& step);
 
 /// How the partial images are combined (docs/distributed.md, "Compositing").
