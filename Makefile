@@ -42,9 +42,12 @@ asan: deps
 test-release: build
 	cd build && ctest --output-on-failure -j $(JOBS)
 
+# The mpirun tests (label mpi) run in the release pass only: under ASan, Open MPI itself leaks
+# (a program that only calls MPI_Init and MPI_Finalize: 121 224 bytes in 3 345 allocations with
+# Debian's Open MPI 4.1.4), which LeakSanitizer reports in every rank (docs/distributed.md).
 test-asan: asan
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE heavy
+	    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE "heavy|mpi"
 
 # TSan: the ray caster's, the projector's, both renderers', the cross-validator's and the web server's test suites (they
 # render with every hardware thread; the server's runs jobs, probes and HTTP threads at once); halt_on_error makes the

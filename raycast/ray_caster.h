@@ -68,9 +68,12 @@ public:
 
     /// Trace one ray. `segments` receives every integrated cell segment (cell, t, s at the
     /// ends for the data models, α_k, C_k); `steps` every traversal step, gaps included.
+    /// `front`: the pixel's A and I in front of the volume's cell window
+    /// (RenderOptions::metricFront), or null.
     CasterRayResult trace(const Ray& ray, CasterScratch& scratch,
                           std::vector<Segment>* segments = nullptr,
-                          std::vector<WalkStep>* steps = nullptr) const;
+                          std::vector<WalkStep>* steps = nullptr,
+                          const double* front = nullptr) const;
 
     /// The whole image, TBB-parallel over 16×16 tiles; independent of the thread count.
     RenderResult render() const;
@@ -91,7 +94,7 @@ private:
     /// The image equals the walked one to rounding (docs/raycast.md, "Direct sampling").
     bool samplesDirectly() const {
         return (m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) &&
-               !m_measure && !m_opt.fullStats && !m_faces && !m_opt.segmentVisitor;
+               !m_measure && !m_opt.fullStats && !m_faces && !m_opt.segmentVisitor && !m_windowed;
     }
     /// kColor: ray-regular-color (classified corners interpolated), else ray-regular.
     template <bool kColor> CasterRayResult traceSamples(const Ray& ray) const;
@@ -109,7 +112,8 @@ private:
 
     template <bool kMeasured, class Walk>
     CasterRayResult traceWith(Walk& walk, const Ray& ray, CasterScratch& scratch,
-                              std::vector<Segment>* segments, std::vector<WalkStep>* steps) const;
+                              std::vector<Segment>* segments, std::vector<WalkStep>* steps,
+                              const double* front) const;
 
     const Volume m_volume;
     const Camera& m_camera;
@@ -120,6 +124,9 @@ private:
     bool m_measure = false;    ///< some metric requested
     bool m_needValues = false; ///< vmin / vmax requested: no skipping before the condition
     bool m_intensity = false;  ///< metrics stop at an intensity: segments need their luminance
+    /// The volume has a cell window (core/volume.h): the cells outside it are walked as gaps,
+    /// and the image paths that composite without a cell walk (direct sampling, batches) are off.
+    bool m_windowed = false;
     std::unique_ptr<BrickMap> m_bricks;
     std::unique_ptr<FaceMesh> m_faces;
     double m_bvhMs = 0, m_faceMs = 0;
