@@ -48,7 +48,9 @@ first_file() {
 expect_caught() {
     local name=$1 pattern=$2 out rc=0
     out=$("$check" "$tree" 2>&1) || rc=$?
-    if [ "$rc" -eq 1 ] && printf '%s\n' "$out" | grep -qF -- "$pattern"; then
+    # A here-string, not printf | grep -q: with pipefail, grep -q exiting at the first match can
+    # kill printf with SIGPIPE and fail the pipeline (seen once in CI on a loaded machine).
+    if [ "$rc" -eq 1 ] && grep -qF -- "$pattern" <<<"$out"; then
         ok "$name: caught ($(printf '%s\n' "$out" | grep -F -- "$pattern" | head -n 1))"
     else
         bad "$name: exit $rc, expected 1 and a line with '$pattern'; output:"
