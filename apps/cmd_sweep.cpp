@@ -2,10 +2,12 @@
 // sweep library (sweep/sweep.h) expands the file, runs every item through crossval::compare and
 // keeps the table; this front end parses the options, shows progress and failures, prints the
 // summary (or the table as --json) and turns the outcome into the exit status: 0 every item ok,
-// 1 an item failed or a reciprocal pair disagreed, 2 a bad sweep file, 130 on Ctrl-C.
+// 1 an item failed or a reciprocal pair disagreed, 2 a bad sweep file, 130 on Ctrl-C. Under
+// mpirun the items are spread over the ranks (mpi/sweep_items.h); rank 0 alone prints.
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <unistd.h>
 
 #include "apps/cli_common.h"
@@ -14,6 +16,8 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "crossval/image_compare.h"
+#include "mpi/distributed.h"
+#include "mpi/sweep_items.h"
 #include "sweep/sweep.h"
 
 namespace dvrx::app {
@@ -45,15 +49,21 @@ std::string rowText(const sweep::ItemRow& row) {
 int runSweepCommand(const SweepArgs& args) {
     if (args.threads < 0)
         throw InputError("", "--threads", std::to_string(args.threads), "must be >= 0");
-    const sweep::SweepPlan plan = sweep::loadSweep(args.file); // bad file: exit 2, nothing made
+    // A bad file: exit 2, nothing made (under mpirun every rank, the message printed once).
+    std::optional<sweep::SweepPlan> loaded;
     sweep::SweepOptions options;
-    options.outDir = args.outDir.empty() ? "sweep-" + plan.name : args.outDir;
-    checkOutputFolder(options.outDir.string(), "-o");
+    mpi::agree([&] {
+        loaded.emplace(sweep::loadSweep(args.file));
+        options.outDir = args.outDir.empty() ? "sweep-" + loaded->name : args.outDir;
+        checkOutputFolder(options.outDir.string(), "-o");
+    });
+    const sweep::SweepPlan& plan = *loaded;
     options.threads = args.threads;
     options.retryFailed = args.retryFailed;
     options.cancel = &interruptToken();
 
-    const bool chatty = !args.json && !args.quiet;
+    const bool root = mpi::rank() == 0;
+    const bool chatty = !args.json && !args.quiet && root;
     Progress progress("sweep " + plan.name, int64_t(plan.items.size()),
                       chatty && ::isatty(STDERR_FILENO) == 1);
     options.onItem = [&](const sweep::ItemRow& row, bool skipped) {
@@ -63,9 +73,12 @@ int runSweepCommand(const SweepArgs& args) {
                       << row["error"].get<std::string>() << "\n";
         progress.add(1);
     };
-    sweep::SequentialItems source(plan.items.size());
-    const sweep::SweepResult r = sweep::runSweep(registry(), plan, options, source);
+    // The plain registry: each item is one single-process comparison, also under mpirun.
+    const sweep::SweepResult r = mpi::runSweepOverRanks(registry(), plan, options);
     progress.done();
+    const int status = r.bad == 0 ? 0 : 1; // rank 0's counts, on every rank
+    if (!root)
+        return status;
 
     size_t disagree = r.bad - r.failed;
     if (args.json) {
@@ -90,7 +103,7 @@ int runSweepCommand(const SweepArgs& args) {
             std::printf("  %s\n", (out / "sweep.svg").c_str());
         std::printf("  %s/<id>/compare.exr, row.json\n", (out / "items").c_str());
     }
-    return r.bad == 0 ? 0 : 1;
+    return status;
 }
 
 } // namespace

@@ -26,7 +26,7 @@ bench       core io raycast projection renderers crossval report bench
 sweep       core io renderers crossval report sweep
 apps        core io raycast projection renderers crossval report bench sweep serve mpi apps
 serve       core io renderers crossval report serve
-mpi         core io crossval mpi
+mpi         core io crossval sweep mpi
 python      core io renderers crossval report python
 fuzz        core io fuzz
 scripts     io scripts

@@ -173,7 +173,7 @@ const std::vector<std::string>& tableColumns() {
             c.push_back("mean_abs_d" + std::string(metricName(m)));
             c.push_back("max_abs_d" + std::string(metricName(m)));
         }
-        for (const char* t : {"seconds_a", "seconds_b", "seconds"})
+        for (const char* t : {"seconds_a", "seconds_b", "seconds", "rank"})
             c.push_back(t);
         return c;
     }();
@@ -230,6 +230,7 @@ ItemRow runItem(const AlgorithmRegistry& registry, const SweepPlan& plan, size_t
         row["error"] = std::string(e.what());
     }
     row["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    row["rank"] = options.rank;
     writeItemFolder(options, item, row, result ? &*result : nullptr);
     return row;
 }
@@ -248,39 +249,62 @@ std::optional<ItemRow> previousRow(const SweepOptions& options, const SweepItem&
     return row;
 }
 
-SweepResult runSweep(const AlgorithmRegistry& registry, const SweepPlan& plan,
-                     const SweepOptions& options, ItemSource& source) {
+std::optional<ItemRow> reusableRow(const SweepOptions& options, const SweepItem& item) {
+    std::optional<ItemRow> row = previousRow(options, item);
+    if (row && row->value("status", "") != kStatusOk && options.retryFailed)
+        row.reset();
+    return row;
+}
+
+void prepareOutDir(const SweepOptions& options) {
     std::error_code ec;
     fs::create_directories(options.outDir / "items", ec);
     if (!fs::is_directory(options.outDir / "items"))
         throw InputError("", "-o", options.outDir.string(), "cannot create this folder");
-    std::vector<std::optional<ItemRow>> done(plan.items.size());
+}
+
+SweepTable::SweepTable(const SweepPlan& plan, const SweepOptions& options)
+    : m_plan(plan), m_options(options), m_done(plan.items.size()) {}
+
+void SweepTable::add(size_t index, const ItemRow& row, bool skipped) {
+    (skipped ? m_skipped : m_ran)++;
+    m_done.at(index) = row;
+    std::vector<ItemRow> rows;
+    for (const auto& r : m_done)
+        if (r)
+            rows.push_back(*r);
+    writeTable(m_plan, m_options, rows);
+    if (m_options.onItem)
+        m_options.onItem(row, skipped);
+}
+
+SweepResult SweepTable::result() const {
     SweepResult out;
-    while (const std::optional<size_t> index = source.next()) {
-        const SweepItem& item = plan.items.at(*index);
-        std::optional<ItemRow> row = previousRow(options, item);
-        const bool skip = row && (row->value("status", "") == kStatusOk || !options.retryFailed);
-        if (!skip)
-            row = runItem(registry, plan, *index, options);
-        (skip ? out.skipped : out.ran)++;
-        done[*index] = row;
-        std::vector<ItemRow> rows;
-        for (const auto& r : done)
-            if (r)
-                rows.push_back(*r);
-        writeTable(plan, options, rows);
-        if (options.onItem)
-            options.onItem(*row, skip);
-        if (options.cancel && options.cancel->cancelled())
-            throw Cancelled();
-    }
-    for (const auto& r : done)
+    out.ran = m_ran;
+    out.skipped = m_skipped;
+    for (const auto& r : m_done)
         if (r) {
             out.rows.push_back(*r);
             out.failed += r->value("status", "") != kStatusOk;
             out.bad += rowIsBad(*r);
         }
     return out;
+}
+
+SweepResult runSweep(const AlgorithmRegistry& registry, const SweepPlan& plan,
+                     const SweepOptions& options, ItemSource& source) {
+    prepareOutDir(options);
+    SweepTable table(plan, options);
+    while (const std::optional<size_t> index = source.next()) {
+        std::optional<ItemRow> row = reusableRow(options, plan.items.at(*index));
+        const bool skip = row.has_value();
+        if (!skip)
+            row = runItem(registry, plan, *index, options);
+        table.add(*index, *row, skip);
+        if (options.cancel && options.cancel->cancelled())
+            throw Cancelled();
+    }
+    return table.result();
 }
 
 std::string tableCsv(const std::vector<ItemRow>& rows) {

@@ -87,6 +87,7 @@ struct SweepOptions {
     int threads = 0;                     ///< RenderOptions::threads of every item
     bool retryFailed = false;            ///< rerun items whose previous row says failed
     const CancelToken* cancel = nullptr; ///< Ctrl-C: the sweep stops with Cancelled
+    int rank = 0; ///< the rank running the items (under mpirun), written in each row's rank column
     /// Called after each item (run or skipped), e.g. to print a failure or advance a bar.
     std::function<void(const ItemRow& row, bool skipped)> onItem;
 };
@@ -124,9 +125,30 @@ ItemRow runItem(const AlgorithmRegistry& registry, const SweepPlan& plan, size_t
 /// The row a previous run left in OUTDIR/items/<id>/row.json, if its folder is complete.
 std::optional<ItemRow> previousRow(const SweepOptions& options, const SweepItem& item);
 
+/// The previous row of `item` when runSweep skips it: a complete previous folder whose row is ok
+/// or, without retryFailed, failed.
+std::optional<ItemRow> reusableRow(const SweepOptions& options, const SweepItem& item);
+
 struct SweepResult {
     std::vector<ItemRow> rows; ///< in plan order, the items done (all of them unless cancelled)
     size_t ran = 0, skipped = 0, failed = 0, bad = 0; ///< bad: rowIsBad
+};
+
+/// Creates OUTDIR and OUTDIR/items (InputError naming -o when it cannot).
+void prepareOutDir(const SweepOptions& options);
+
+/// The table of a sweep as its rows come in, in any order: add() keeps the row at its item's
+/// place, rewrites sweep.csv / sweep.json (/ sweep.svg) atomically and calls options.onItem.
+class SweepTable {
+public:
+    SweepTable(const SweepPlan& plan, const SweepOptions& options);
+    void add(size_t index, const ItemRow& row, bool skipped);
+    SweepResult result() const; ///< the rows in plan order and the counts
+private:
+    const SweepPlan& m_plan;
+    const SweepOptions& m_options;
+    std::vector<std::optional<ItemRow>> m_done;
+    size_t m_ran = 0, m_skipped = 0;
 };
 
 /// Run every item `source` hands out: an item with a complete previous folder is skipped (its row

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/test_scene.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
@@ -25,29 +26,8 @@ std::string sweepQ(const fs::path& p) {
     return "'" + p.string() + "'";
 }
 
-void writeSweepScene(const fs::path& dir) {
-    const json scene = {
-        {"volume", {{"generator", "marschner-lobb"}, {"dims", {10, 9, 8}}}},
-        {"transfer_function",
-         {{"points",
-           {{0.0, 0.2, 0.4, 1.0, 0.0}, {0.5, 1.0, 0.6, 0.2, 1.5}, {1.0, 1.0, 1.0, 1.0, 3.0}}}}},
-        {"camera", {{"azimuth", 30}, {"elevation", 20}}},
-        {"image", {{"width", 16}, {"height", 16}}},
-        {"compare", {{"a", "proj-face-data"}, {"b", "ray-face-data"}}}};
-    dvrx::test::writeText(dir / "scene.json", scene.dump(2));
-}
-
-/// 7 views x 7 thresholds of a reciprocal pair on a 16x16 image (49 items) and one item whose
-/// scene does not exist: 50 items.
-json fiftyItemSweep() {
-    return {{"name", "fifty"},
-            {"defaults", {{"size", "16x16"}}},
-            {"product",
-             {{"scenes", {"scene.json"}},
-              {"views", {"0,0", "10,0", "20,5", "30,10", "40,20", "45,35.26", "90,0"}},
-              {"thresholds", {0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.9}}}},
-            {"items", {{{"scene", "no-such-scene.json"}, {"view", "0,0"}}}}};
-}
+using dvrx::test::fiftyItemSweep;
+using dvrx::test::writeSweepScene;
 
 std::vector<std::string> sweepCsvLines(const fs::path& p) {
     std::istringstream is(dvrx::test::readText(p));

@@ -1,6 +1,7 @@
 // `mpirun -np N dvrx render` (docs/distributed.md) against the single-process render of the same
 // build: images within the stated bound at 2, 3, 4 and 7 ranks (ray caster and projector), more
-// ranks than cells, and bad input that stops every rank with one message and exit status 2.
+// ranks than cells, and bad input that stops every rank with one message and exit status 2;
+// `mpirun -np 3 dvrx sweep` against the single-process sweep (mpi/sweep_items.h).
 // Compiled only when dvrx is built with MPI; label `mpi` (left out of the ASan pass: Makefile).
 
 #include <catch2/catch.hpp>
@@ -12,11 +13,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <sys/wait.h>
 
+#include <nlohmann/json.hpp>
+
 #include "core/metrics.h"
 #include "io/exr.h"
+#include "tests/test_scene.h"
 #include "tests/test_support.h"
 
 using namespace dvrx;
@@ -191,6 +196,98 @@ TEST_CASE("mpirun bad input stops every rank with one message and exit status 2"
     CHECK(m.exitCode == 2);
     CHECK(std::count(m.err.begin(), m.err.end(), '\n') == 1);
     CHECK(m.err.find("--spp") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+    fs::remove_all(dir);
+}
+
+namespace {
+
+/// The 50-item sweep of tests/apps_sweep_test.cpp (test::fiftyItemSweep) in `dir`.
+fs::path mpirunFiftyItemSweep(const fs::path& dir) {
+    test::writeSweepScene(dir);
+    test::writeText(dir / "fifty.json", test::fiftyItemSweep().dump(2));
+    return dir / "fifty.json";
+}
+
+nlohmann::json mpirunSweepTable(const fs::path& out) {
+    return nlohmann::json::parse(test::readText(out / "sweep.json"));
+}
+
+} // namespace
+
+TEST_CASE("mpirun sweep of 50 items over 3 ranks gives the single-process table", "[mpi]") {
+    const fs::path dir = test::scratchDir("mpirun-sweep");
+    const fs::path file = mpirunFiftyItemSweep(dir);
+    const fs::path one = dir / "one", three = dir / "three";
+    const std::string common = "sweep '" + file.string() + "' --threads 1 --quiet -o ";
+    const auto single = mpirunDvrx(0, common + "'" + one.string() + "'");
+    INFO(single.err);
+    REQUIRE(single.exitCode == 1); // the failing item
+    const auto r = mpirunDvrx(3, common + "'" + three.string() + "'");
+    INFO(r.err);
+    CHECK(r.exitCode == 1);
+    // The failure is printed once (by rank 0), as in the single-process run.
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.err.find("no-such-scene.json") != std::string::npos);
+
+    const auto a = mpirunSweepTable(one), b = mpirunSweepTable(three);
+    REQUIRE(a["rows"].size() == 50);
+    REQUIRE(b["rows"].size() == 50);
+    int ok = 0, failed = 0;
+    std::set<int> ranks;
+    for (size_t i = 0; i < 50; ++i) {
+        nlohmann::json x = a["rows"][i], y = b["rows"][i];
+        INFO("row " << i << ": " << x["id"]);
+        CHECK(x["rank"] == 0);
+        ranks.insert(y["rank"].get<int>());
+        CHECK(y["rank"].get<int>() >= 1); // rank 0 only schedules
+        // Everything but the times and the rank: the same parameters, statuses and values.
+        for (const char* k : {"seconds_a", "seconds_b", "seconds", "rank"}) {
+            x.erase(k);
+            y.erase(k);
+        }
+        CHECK(x == y);
+        ok += y["status"] == "ok";
+        failed += y["status"] == "failed";
+        CHECK(fs::is_regular_file(three / "items" / y["id"].get<std::string>() / "row.json"));
+    }
+    CHECK(ok == 49);
+    CHECK(failed == 1);
+    CHECK(ranks.size() == 2); // ranks 1 and 2 both ran items
+    CHECK(test::readText(one / "sweep.csv").substr(0, 200) ==
+          test::readText(three / "sweep.csv").substr(0, 200)); // the same header
+
+    // A rerun under mpirun skips every item (the failed one too, without --retry-failed), and
+    // --retry-failed reruns only the failed one.
+    const auto again = mpirunDvrx(3, "sweep '" + file.string() + "' --threads 1 --json -o '" +
+                                         three.string() + "'");
+    INFO(again.err);
+    CHECK(again.exitCode == 1);
+    const auto j = nlohmann::json::parse(again.out);
+    CHECK(j["ran"] == 0);
+    CHECK(j["skipped"] == 50);
+    CHECK(j["failed"] == 1);
+    const auto retry =
+        mpirunDvrx(3, "sweep '" + file.string() + "' --threads 1 --json --retry-failed -o '" +
+                          three.string() + "'");
+    const auto rj = nlohmann::json::parse(retry.out);
+    CHECK(retry.exitCode == 1);
+    CHECK(rj["ran"] == 1);
+    CHECK(rj["skipped"] == 49);
+    fs::remove_all(dir);
+}
+
+TEST_CASE("mpirun sweep with a bad sweep file exits 2 on every rank with one message", "[mpi]") {
+    const fs::path dir = test::scratchDir("mpirun-sweep-bad");
+    test::writeText(dir / "bad.json", R"({"name": "bad", "product": {"scenes": ["s.json"],
+        "views": ["0,0", "nine"]}})");
+    const fs::path out = dir / "out";
+    const auto r =
+        mpirunDvrx(3, "sweep '" + (dir / "bad.json").string() + "' -o '" + out.string() + "'");
+    INFO(r.err);
+    CHECK(r.exitCode == 2);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.err.find("product.views[1]") != std::string::npos);
     CHECK_FALSE(fs::exists(out));
     fs::remove_all(dir);
 }
