@@ -35,16 +35,22 @@ bool sweepCancelled(const sweep::SweepOptions& o) {
 sweep::SweepResult scheduleItems(const sweep::SweepPlan& plan, const sweep::SweepOptions& o) {
     sweep::SweepTable table(plan, o);
     std::vector<size_t> pending;
-    for (size_t i = 0; i < plan.items.size(); ++i) {
-        if (const auto row = sweep::reusableRow(o, plan.items[i]))
-            table.add(i, *row, true);
-        else
-            pending.push_back(i);
+    bool stop = false;
+    std::exception_ptr error;
+    // Whatever fails here (the table cannot be written), every rank still gets its "none left".
+    try {
+        for (size_t i = 0; i < plan.items.size(); ++i) {
+            if (const auto row = sweep::reusableRow(o, plan.items[i]))
+                table.add(i, *row, true);
+            else
+                pending.push_back(i);
+        }
+    } catch (...) {
+        error = std::current_exception();
+        stop = true;
     }
     size_t next = 0;
     int active = size() - 1;
-    bool stop = false;
-    std::exception_ptr error;
     while (active > 0) {
         int flag = 0;
         MPI_Status st;
