@@ -311,11 +311,12 @@ std::string tableCsv(const std::vector<ItemRow>& rows) {
     std::string s;
     const auto& cols = tableColumns();
     for (size_t i = 0; i < cols.size(); ++i)
-        s += (i ? "," : "") + cols[i];
+        s.append(i ? "," : "").append(cols[i]);
     s += "\n";
     for (const ItemRow& row : rows) {
         for (size_t i = 0; i < cols.size(); ++i)
-            s += (i ? "," : "") + csvField(row.contains(cols[i]) ? row[cols[i]] : ItemRow(nullptr));
+            s.append(i ? "," : "")
+                .append(csvField(row.contains(cols[i]) ? row[cols[i]] : ItemRow(nullptr)));
         s += "\n";
     }
     return s;
