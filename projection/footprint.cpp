@@ -33,7 +33,8 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
         if (fc == Facing::EdgeOn)
             continue;
         const int a = face / 2, s = face % 2, b = (a + 1) % 3, c = (a + 2) % 3;
-        FaceQuad q;
+        FaceQuad& q =
+            fc == Facing::Front ? m_front[size_t(m_frontCount++)] : m_back[size_t(m_backCount++)];
         q.face = face;
         q.corner = {faceCorner(a, s, 0, 0), faceCorner(a, s, 1, 0), faceCorner(a, s, 1, 1),
                     faceCorner(a, s, 0, 1)};
@@ -64,6 +65,7 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
             q.inside[size_t(k)] = canonical[k] ? areaSign : -areaSign;
             q.edgeStart[size_t(k)] = screen[size_t(q.edgeFrom[size_t(k)])];
             q.edgeVector[size_t(k)] = screen[size_t(q.edgeTo[size_t(k)])] - q.edgeStart[size_t(k)];
+            q.insideVector[size_t(k)] = q.inside[size_t(k)] * q.edgeVector[size_t(k)];
             const int g = adjacent[k];
             const Facing gf = facing.f[size_t(g)];
             if (gf == fc) {
@@ -83,31 +85,12 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
                 q.owned[size_t(k)] = false;
         }
         if (fc == Facing::Front)
-            m_front[size_t(m_frontCount++)] = q;
-        else
-            m_back[size_t(m_backCount++)] = q;
+            for (int k = 0; k < 4; ++k) {
+                const size_t e = size_t(4 * (m_frontCount - 1) + k);
+                m_spanFrom[e] = p[k];
+                m_spanTo[e] = p[(k + 1) % 4];
+            }
     }
-}
-
-bool CellFootprint::insideQuad(const FaceQuad& q, glm::dvec2 c) const {
-    if (!q.valid)
-        return false;
-    for (int k = 0; k < 4; ++k) {
-        // edge(edgeFrom, edgeTo, c) with the edge's stored start and vector: the same operations.
-        const glm::dvec2 a = q.edgeStart[size_t(k)], d = q.edgeVector[size_t(k)];
-        const double e = q.inside[size_t(k)] * (d.x * (c.y - a.y) - d.y * (c.x - a.x));
-        if (e > 0.0 || (e == 0.0 && q.owned[size_t(k)]))
-            continue;
-        return false;
-    }
-    return true;
-}
-
-int CellFootprint::find(const std::array<FaceQuad, kFaceCount>& quads, int n, glm::dvec2 c) const {
-    for (int i = 0; i < n; ++i)
-        if (insideQuad(quads[size_t(i)], c))
-            return i;
-    return -1;
 }
 
 bool CellFootprint::silhouetteSpan(double yc, double band, double& xl, double& xr) const {
@@ -117,10 +100,8 @@ bool CellFootprint::silhouetteSpan(double yc, double band, double& xl, double& x
     xl = INFINITY;
     xr = -INFINITY;
     for (int i = 0; i < m_frontCount; ++i) {
-        const FaceQuad& q = m_front[size_t(i)];
         for (int k = 0; k < 4; ++k) {
-            const glm::dvec2 a = m_screen[size_t(q.corner[size_t(k)])];
-            const glm::dvec2 b = m_screen[size_t(q.corner[size_t((k + 1) % 4)])];
+            const glm::dvec2 a = m_spanFrom[size_t(4 * i + k)], b = m_spanTo[size_t(4 * i + k)];
             const double lo = std::min(a.y, b.y), hi = std::max(a.y, b.y);
             if (hi < y0 || lo > y1)
                 continue;

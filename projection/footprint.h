@@ -48,6 +48,9 @@ struct FaceQuad {
     /// Each edge's canonical start point and its vector to the end point, kept so that the
     /// per-pixel test does not gather and subtract them again (the same bits as edge()).
     std::array<glm::dvec2, 4> edgeStart{}, edgeVector{};
+    /// inside[k]·edgeVector[k]: E·inside in one step (negating is exact, so the same bits as
+    /// inside[k]·E).
+    std::array<glm::dvec2, 4> insideVector{};
     bool valid = false; ///< false when the projection is degenerate
 };
 
@@ -94,10 +97,29 @@ public:
         const glm::dvec2 a = m_screen[size_t(from)], b = m_screen[size_t(to)];
         return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
     }
-    bool insideQuad(const FaceQuad& q, glm::dvec2 c) const;
+    bool insideQuad(const FaceQuad& q, glm::dvec2 c) const {
+        if (!q.valid)
+            return false;
+        for (int k = 0; k < 4; ++k) {
+            // inside·edge(edgeFrom, edgeTo, c) from the stored start and signed vector.
+            const glm::dvec2 a = q.edgeStart[size_t(k)], d = q.insideVector[size_t(k)];
+            const double e = d.x * (c.y - a.y) - d.y * (c.x - a.x);
+            if (e > 0.0 || (e == 0.0 && q.owned[size_t(k)]))
+                continue;
+            return false;
+        }
+        return true;
+    }
 
 private:
-    int find(const std::array<FaceQuad, kFaceCount>& quads, int n, glm::dvec2 c) const;
+    int find(const std::array<FaceQuad, kFaceCount>& quads, int n, glm::dvec2 c) const {
+        for (int i = 0; i < n; ++i)
+            if (insideQuad(quads[size_t(i)], c))
+                return i;
+        return -1;
+    }
+    /// The front quads' edges (corner k to k+1 of each, in order) for silhouetteSpan.
+    std::array<glm::dvec2, 4 * 3> m_spanFrom{}, m_spanTo{};
 
     std::array<glm::dvec2, 8> m_screen{};
     /// Up to 3 front faces; up to 5 back faces when the eye is level with the cell on two axes.

@@ -57,12 +57,13 @@ struct FragmentRecord {
 
 struct PixelState {
     PixelState(double threshold, StopKind stop) : metrics(threshold, stop) {}
+    // What every fragment reads first, together (one cache line); the metrics after it.
     Rgba acc;
-    MetricAccumulator metrics;
     double tLast = 0;     ///< end of the last fragment (front to back) / start (back to front)
-    int64_t fedCells = 0; ///< cells given to the metrics so far
-    int32_t head = -1;    ///< back to front: the front-most recorded fragment
     bool done = false;    ///< early exit
+    int32_t head = -1;    ///< back to front: the front-most recorded fragment
+    int64_t fedCells = 0; ///< cells given to the metrics so far
+    MetricAccumulator metrics;
 };
 
 /// Everything the tiles share, read-only.
@@ -142,7 +143,8 @@ double bilinearValue(const CellCorners<double>& c, int face, double u, double v)
 class TileRenderer {
 public:
     TileRenderer(const Context& ctx, const Tile& tile)
-        : m_ctx(ctx), m_tile(tile), m_batch(*ctx.tf) {
+        : m_ctx(ctx), m_tile(tile), m_leanOk(!ctx.measure && !(ctx.visitor && *ctx.visitor)),
+          m_batch(*ctx.tf) {
         const int w = tile.x1 - tile.x0, h = tile.y1 - tile.y0;
         m_w = w;
         m_rays.resize(size_t(w) * size_t(h));
@@ -364,6 +366,7 @@ private:
             glm::dvec3 o0, dO, d0, dD;
             c.mapping.spanRays(x0, y, o0, dO, d0, dD);
             const bool batched = c.popt.model == SegmentModel::FaceData;
+            const bool lean = batched && m_leanOk;
             for (int x = x0; x <= x1; ++x) {
                 PixelState& st = state(x, y);
                 if (st.done)
@@ -397,6 +400,22 @@ private:
                 const glm::dvec2 uvIn = faceParams(cell, ff, O, D);
                 const glm::dvec2 uvOut = faceParams(cell, bf, O, D);
 
+                const double sIn = bilinearValue(data, ff, uvIn.x, uvIn.y);
+                const double sOut = bilinearValue(data, bf, uvOut.x, uvOut.y);
+                const double len = tOut - tIn;
+                if (lean) {
+                    // Image only (no metric, no visitor): the batch's result is all a pixel
+                    // takes; the fragment and its record are not built.
+                    LeanPending& lp = m_lean[size_t(m_pendingCount++)];
+                    lp.x = x;
+                    lp.y = y;
+                    lp.tIn = tIn;
+                    lp.tOut = tOut;
+                    lp.slot = m_batch.add(len, sIn, sOut) ? m_batch.size() - 1 : -1;
+                    if (m_pendingCount == DataSegmentBatch::kCapacity)
+                        flushBatch();
+                    continue;
+                }
                 Fragment frag;
                 frag.x = x;
                 frag.y = y;
@@ -405,8 +424,8 @@ private:
                 frag.tOut = tOut;
                 frag.frontFace = ff;
                 frag.backFace = bf;
-                frag.sIn = bilinearValue(data, ff, uvIn.x, uvIn.y);
-                frag.sOut = bilinearValue(data, bf, uvOut.x, uvOut.y);
+                frag.sIn = sIn;
+                frag.sOut = sOut;
                 FragmentRecord rec;
                 rec.tIn = tIn;
                 rec.tOut = tOut;
@@ -414,7 +433,6 @@ private:
                 rec.vMin = std::min(frag.sIn, frag.sOut);
                 rec.vMax = std::max(frag.sIn, frag.sOut);
                 rec.samples = 1;
-                const double len = tOut - tIn;
                 SegmentColor seg;
                 if (batched) {
                     // proj-face-data: the cell's fragments are integrated eight at a time
@@ -480,15 +498,24 @@ private:
         if (m_pendingCount == 0)
             return;
         m_batch.finish();
-        for (int i = 0; i < m_pendingCount; ++i) {
-            Pending& p = m_pending[size_t(i)];
-            const SegmentColor seg = p.slot >= 0 ? m_batch[p.slot] : SegmentColor{};
-            p.frag.alpha = seg.alpha;
-            p.frag.color = seg.color;
-            p.rec.alpha = seg.alpha;
-            if (m_ctx.intensity)
-                p.rec.lum = luminance(seg.color);
-            accept(p.frag.x, p.frag.y, p.frag, p.rec);
+        if (m_leanOk) {
+            for (int i = 0; i < m_pendingCount; ++i) {
+                const LeanPending& p = m_lean[size_t(i)];
+                const SegmentColor seg = p.slot >= 0 ? m_batch[p.slot] : SegmentColor{};
+                ++m_stats.fragments;
+                composite(state(p.x, p.y), ray(p.x, p.y), p.tIn, p.tOut, seg.alpha, seg.color);
+            }
+        } else {
+            for (int i = 0; i < m_pendingCount; ++i) {
+                Pending& p = m_pending[size_t(i)];
+                const SegmentColor seg = p.slot >= 0 ? m_batch[p.slot] : SegmentColor{};
+                p.frag.alpha = seg.alpha;
+                p.frag.color = seg.color;
+                p.rec.alpha = seg.alpha;
+                if (m_ctx.intensity)
+                    p.rec.lum = luminance(seg.color);
+                accept(p.frag.x, p.frag.y, p.frag, p.rec);
+            }
         }
         m_batch.clear();
         m_pendingCount = 0;
@@ -705,33 +732,41 @@ private:
         PixelState& st = state(x, y);
         const PixelRay& pr = ray(x, y);
         ++m_stats.fragments;
+        const bool frontToBack = m_ctx.popt.order == Order::FrontToBack;
+        if (frontToBack && m_ctx.measure) {
+            feedGap(st, pr, st.tLast, frag.tIn);
+            feedMetrics(st, pr, rec, st.acc.alpha);
+        }
+        composite(st, pr, frag.tIn, frag.tOut, frag.alpha, frag.color);
+        if (!frontToBack && m_ctx.measure) {
+            rec.prev = st.head;
+            st.head = int32_t(m_records.size());
+            m_records.push_back(rec);
+        }
+        if (m_ctx.visitor && *m_ctx.visitor)
+            (*m_ctx.visitor)(frag);
+    }
+
+    /// Composite one fragment [tIn, tOut] into its pixel in the render's order, with the
+    /// overlap and hole counters and early exit (after the metrics took it, accept()).
+    void composite(PixelState& st, const PixelRay& pr, double tIn, double tOut, double alpha,
+                   glm::dvec3 color) {
         if (m_ctx.popt.order == Order::FrontToBack) {
-            if (frag.tIn < st.tLast - pr.eps)
+            if (tIn < st.tLast - pr.eps)
                 ++m_stats.overlaps;
-            if (m_ctx.measure) {
-                feedGap(st, pr, st.tLast, frag.tIn);
-                feedMetrics(st, pr, rec, st.acc.alpha);
-            }
-            compositeFrontToBack(st.acc, frag.alpha, frag.color);
-            st.tLast = frag.tOut;
+            compositeFrontToBack(st.acc, alpha, color);
+            st.tLast = tOut;
             if (m_ctx.earlyExit && st.acc.alpha >= 1.0 - kOpaqueEpsilon &&
                 (!m_ctx.measure || st.metrics.conditionHeld()))
                 st.done = true;
         } else {
-            if (frag.tOut > st.tLast + pr.eps)
+            if (tOut > st.tLast + pr.eps)
                 ++m_stats.overlaps;
-            if (!m_ctx.skipping && frag.tOut < st.tLast - pr.eps)
+            if (!m_ctx.skipping && tOut < st.tLast - pr.eps)
                 ++m_stats.holes;
-            compositeBackToFront(st.acc, frag.alpha, frag.color);
-            st.tLast = frag.tIn;
-            if (m_ctx.measure) {
-                rec.prev = st.head;
-                st.head = int32_t(m_records.size());
-                m_records.push_back(rec);
-            }
+            compositeBackToFront(st.acc, alpha, color);
+            st.tLast = tIn;
         }
-        if (m_ctx.visitor && *m_ctx.visitor)
-            (*m_ctx.visitor)(frag);
     }
 
     /// Close every pixel: trailing skipped cells, back-to-front replay, the metric values.
@@ -790,8 +825,16 @@ private:
         FragmentRecord rec;
         int slot = -1; ///< index in m_batch, −1: transparent or empty, {} (not added)
     };
+    // Image-only renders (no metric, no fragment visitor) keep just what compositing needs.
+    struct LeanPending {
+        int x = 0, y = 0;
+        double tIn = 0, tOut = 0;
+        int slot = -1;
+    };
+    bool m_leanOk = false;
     DataSegmentBatch m_batch;
     std::array<Pending, DataSegmentBatch::kCapacity> m_pending{};
+    std::array<LeanPending, DataSegmentBatch::kCapacity> m_lean{};
     int m_pendingCount = 0;
 };
 

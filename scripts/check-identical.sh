@@ -21,6 +21,8 @@
 #                    '^bonsai:proj-'. Default: nothing skipped (the full run takes about 10
 #                    minutes on a 2-core machine).
 #   DVRX_ID_THREADS  --threads for every run (default 2)
+#   DVRX_ID_RENDER_ARGS  extra arguments of the render cases, split at spaces (e.g.
+#                    '--metrics none' for the image-only paths; default none)
 #   DVRX_ID_TIMEOUT  seconds one dvrx run may take (default 600)
 #   DVRX_ID_KEEP     1: keep the EXRs of identical cases too (default: only differing ones)
 #   DVRX_ID_PARALLEL 1 (default): run BEFORE and AFTER of a case at the same time (a run is
@@ -71,6 +73,7 @@ esac
 SIZE=${DVRX_ID_SIZE:-48x40}
 SKIP=${DVRX_ID_SKIP:-}
 THREADS=${DVRX_ID_THREADS:-2}
+read -r -a RENDER_ARGS <<<"${DVRX_ID_RENDER_ARGS:-}"
 TIMEOUT=${DVRX_ID_TIMEOUT:-600}
 KEEP=${DVRX_ID_KEEP:-0}
 PARALLEL=${DVRX_ID_PARALLEL:-1}
@@ -283,7 +286,8 @@ for scene in "${SCENES[@]}"; do
                 continue
             fi
             run_case "$scene" "$view" render "$algo" "0" \
-                render --algo "$algo" -o @OUT@ --size "$SIZE" --no-png
+                render --algo "$algo" -o @OUT@ --size "$SIZE" --no-png \
+                ${RENDER_ARGS[@]+"${RENDER_ARGS[@]}"}
         done
         if [[ -n $SKIP && $name:compare =~ $SKIP ]]; then
             echo "$name $view compare default: SKIP (matches DVRX_ID_SKIP)"
