@@ -33,10 +33,18 @@ constexpr double kCentreSnap = 1e-13;
 /// Conservative widening of scan bounds (pixels); the exact edge tests decide coverage.
 constexpr double kScanBand = 1e-7;
 
+// A tile's per-pixel data is split into what every fragment reads (PixelRay, PixelState:
+// 120 bytes a pixel, so that a 64² tile's stays in a core's L2 cache) and what only some models
+// and the metrics read (RayExtra, PixelMeasure).
+
 /// One pixel's primary ray, relative to the grid origin, and its chord through the volume.
 struct PixelRay {
     glm::dvec3 o{0.0}, d{0.0};
     double tEntry = 0, tExit = 0, eps = 0;
+};
+
+/// The rest of a pixel's ray.
+struct RayExtra {
     RegularSamples samples; ///< proj-texture: the samples on the shared planes (SPEC §4)
     /// With a cell window: the part of the chord inside it, the only part the metrics count
     /// (RenderOptions::metricFront); the whole chord otherwise.
@@ -56,14 +64,17 @@ struct FragmentRecord {
 };
 
 struct PixelState {
-    PixelState(double threshold, StopKind stop) : metrics(threshold, stop) {}
-    // What every fragment reads first, together (one cache line); the metrics after it.
     Rgba acc;
-    double tLast = 0;     ///< end of the last fragment (front to back) / start (back to front)
-    bool done = false;    ///< early exit
-    int32_t head = -1;    ///< back to front: the front-most recorded fragment
-    int64_t fedCells = 0; ///< cells given to the metrics so far
+    double tLast = 0;  ///< end of the last fragment (front to back) / start (back to front)
+    bool done = false; ///< early exit
+};
+
+/// A pixel's metric state (only when the render measures).
+struct PixelMeasure {
+    PixelMeasure(double threshold, StopKind stop) : metrics(threshold, stop) {}
     MetricAccumulator metrics;
+    int64_t fedCells = 0; ///< cells given to the metrics so far
+    int32_t head = -1;    ///< back to front: the front-most recorded fragment
 };
 
 /// Everything the tiles share, read-only.
@@ -147,38 +158,47 @@ public:
           m_batch(*ctx.tf) {
         const int w = tile.x1 - tile.x0, h = tile.y1 - tile.y0;
         m_w = w;
-        m_rays.resize(size_t(w) * size_t(h));
-        m_states.assign(size_t(w) * size_t(h), PixelState(ctx.opt->threshold, ctx.opt->stop));
+        const size_t n = size_t(w) * size_t(h);
+        m_rays.resize(n);
+        m_extra.resize(n);
+        m_states.resize(n);
+        if (ctx.measure)
+            m_measure.assign(n, PixelMeasure(ctx.opt->threshold, ctx.opt->stop));
         for (int y = tile.y0; y < tile.y1; ++y)
             for (int x = tile.x0; x < tile.x1; ++x) {
-                PixelRay& pr = ray(x, y);
+                const size_t i = index(x, y);
+                PixelRay& pr = m_rays[i];
+                RayExtra& ex = m_extra[i];
                 const Ray world = ctx.camera->pixelRay(x, y);
                 pr.o = world.origin - ctx.grid->origin();
                 pr.d = world.dir;
                 RayChord chord;
-                pr.hit = ctx.box->clip(pr.o, pr.d, chord);
+                ex.hit = ctx.box->clip(pr.o, pr.d, chord);
                 if (chord.meets) {
                     pr.tEntry = chord.t0;
                     pr.tExit = chord.t1;
                     pr.eps = chord.eps;
                 }
-                if (pr.hit && ctx.popt.model == SegmentModel::RegularColor)
-                    pr.samples = RegularSamples(
+                if (ex.hit && ctx.popt.model == SegmentModel::RegularColor)
+                    ex.samples = RegularSamples(
                         ctx.step, glm::dot(world.origin - ctx.camera->eye(), ctx.camera->forward()),
                         glm::dot(world.dir, ctx.camera->forward()), pr.tEntry, pr.tExit);
-                pr.span = WindowSpan{pr.tEntry, pr.tExit, true};
-                if (pr.hit && ctx.windowed)
-                    pr.span = windowSpan(*ctx.grid, ctx.window, pr.o, pr.d, pr.tEntry, pr.tExit);
-                PixelState& st = state(x, y);
-                st.metrics.beginRay(pr.tEntry);
-                if (ctx.opt->metricFront) {
-                    const double* f =
-                        ctx.opt->metricFront->data() +
-                        2 * (size_t(y) * size_t(ctx.camera->imageWidth()) + size_t(x));
-                    st.metrics.setFront(f[0], f[1]);
+                ex.span = WindowSpan{pr.tEntry, pr.tExit, true};
+                if (ex.hit && ctx.windowed)
+                    ex.span = windowSpan(*ctx.grid, ctx.window, pr.o, pr.d, pr.tEntry, pr.tExit);
+                if (ctx.measure) {
+                    PixelMeasure& pm = m_measure[i];
+                    pm.metrics.beginRay(pr.tEntry);
+                    if (ctx.opt->metricFront) {
+                        const double* f =
+                            ctx.opt->metricFront->data() +
+                            2 * (size_t(y) * size_t(ctx.camera->imageWidth()) + size_t(x));
+                        pm.metrics.setFront(f[0], f[1]);
+                    }
                 }
+                PixelState& st = m_states[i];
                 st.tLast = ctx.popt.order == Order::FrontToBack ? pr.tEntry : pr.tExit;
-                if (!pr.hit)
+                if (!ex.hit)
                     st.done = true;
             }
     }
@@ -228,15 +248,13 @@ public:
     }
 
 private:
-    PixelRay& ray(int x, int y) {
-        return m_rays[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)];
+    /// Index of pixel (x, y) in the tile's arrays.
+    size_t index(int x, int y) const {
+        return size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0);
     }
-    PixelState& state(int x, int y) {
-        return m_states[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)];
-    }
-    const PixelState& m_statesConst(int x, int y) const {
-        return m_states[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)];
-    }
+    PixelRay& ray(int x, int y) { return m_rays[index(x, y)]; }
+    PixelState& state(int x, int y) { return m_states[index(x, y)]; }
+    const PixelState& m_statesConst(int x, int y) const { return m_states[index(x, y)]; }
 
     /// The screen positions of the brick's vertices, once per brick and tile (each vertex is
     /// shared by up to 8 cells): Context::project of the integer vertex, the same bits as
@@ -469,7 +487,8 @@ private:
                     break;
                 }
                 case SegmentModel::RegularColor:
-                    seg = textureFragment(pr, cell, data, classified, tIn, tOut, rec);
+                    seg = textureFragment(pr, m_extra[index(x, y)], cell, data, classified, tIn,
+                                          tOut, rec);
                     break;
                 case SegmentModel::Exact:
                 case SegmentModel::Regular:
@@ -503,7 +522,7 @@ private:
                 const LeanPending& p = m_lean[size_t(i)];
                 const SegmentColor seg = p.slot >= 0 ? m_batch[p.slot] : SegmentColor{};
                 ++m_stats.fragments;
-                composite(state(p.x, p.y), ray(p.x, p.y), p.tIn, p.tOut, seg.alpha, seg.color);
+                composite(index(p.x, p.y), p.tIn, p.tOut, seg.alpha, seg.color);
             }
         } else {
             for (int i = 0; i < m_pendingCount; ++i) {
@@ -584,7 +603,7 @@ private:
     }
 
     /// proj-texture: the fragment's samples composited front to back into one (C_k, α_k).
-    SegmentColor textureFragment(const PixelRay& pr, glm::ivec3 cell,
+    SegmentColor textureFragment(const PixelRay& pr, const RayExtra& ex, glm::ivec3 cell,
                                  const CellCorners<double>& data,
                                  const std::array<TfSample, 8>& classified, double tIn, double tOut,
                                  FragmentRecord& rec) const {
@@ -593,7 +612,7 @@ private:
         int n = 0;
         double vmin = kInf, vmax = -kInf;
         const bool last = tOut == pr.tExit;
-        pr.samples.forEachOwned(tIn, tOut, last, [&](double t, double lo, double hi) {
+        ex.samples.forEachOwned(tIn, tOut, last, [&](double t, double lo, double hi) {
             const glm::dvec3 l = glm::clamp((pr.o + t * pr.d) / m_ctx.spacing - glm::dvec3(cell),
                                             glm::dvec3(0.0), glm::dvec3(1.0));
             const SegmentColor s = sampleSegment(hi - lo, trilinearSample(classified, l));
@@ -613,7 +632,8 @@ private:
 
     /// The depth inside a fragment where its own opacity (kind Opacity) or the luminance of its
     /// own partial colour (Intensity) reaches x (pdepth; core/metrics.h).
-    double depthAt(const PixelRay& pr, const FragmentRecord& r, StopKind kind, double x) const {
+    double depthAt(const PixelRay& pr, const RayExtra& ex, const FragmentRecord& r, StopKind kind,
+                   double x) const {
         const double len = r.tOut - r.tIn;
         const bool opacity = kind == StopKind::Opacity;
         switch (m_ctx.popt.model) {
@@ -637,7 +657,7 @@ private:
                 classifyCorners(*m_ctx.tf, m_ctx.grid->corners<double>(cell));
             double a = 0.0, l = 0.0, result = r.tOut;
             bool found = false;
-            pr.samples.forEachOwned(
+            ex.samples.forEachOwned(
                 r.tIn, r.tOut, r.tOut == pr.tExit, [&](double t, double partStart, double partEnd) {
                     if (found)
                         return;
@@ -675,22 +695,26 @@ private:
 
     /// Whether the next cell given to the metrics is the ray's first (its entry face is a sample
     /// too); with a window, only when the window's part of the chord starts at the entry.
-    static bool firstOfRay(const PixelState& st, const PixelRay& pr) {
-        return st.fedCells == 0 && pr.span.atEntry;
+    static bool firstOfRay(const PixelMeasure& pm, const RayExtra& ex) {
+        return pm.fedCells == 0 && ex.span.atEntry;
     }
 
-    /// Cells skipped as transparent between two fragment boundaries, given to the metrics.
-    void feedGap(PixelState& st, const PixelRay& pr, double t0, double t1) {
+    /// Cells skipped as transparent between two fragment boundaries, given to pixel i's metrics.
+    void feedGap(size_t i, double t0, double t1) {
+        const PixelRay& pr = m_rays[i];
+        const RayExtra& ex = m_extra[i];
+        PixelMeasure& pm = m_measure[i];
         if (m_ctx.windowed) { // only the window's share of the gap (RenderOptions::metricFront)
-            t0 = std::max(t0, pr.span.lo);
-            t1 = std::min(t1, pr.span.hi);
+            t0 = std::max(t0, ex.span.lo);
+            t1 = std::min(t1, ex.span.hi);
         }
-        if (!(t1 - t0 > pr.eps) || st.metrics.conditionHeld())
+        if (!(t1 - t0 > pr.eps) || pm.metrics.conditionHeld())
             return;
         if (!m_ctx.skipping) {
             ++m_stats.holes;
             return;
         }
+        const double aBefore = m_states[i].acc.alpha;
         const CellCrossing cc = countCellsBetween(*m_ctx.grid, pr.o, pr.d, t0, t1, pr.eps);
         const bool texture = m_ctx.popt.model == SegmentModel::RegularColor;
         SegmentMetricInput s;
@@ -700,20 +724,23 @@ private:
         // All but the last skipped cell only count; the last one also places vdist.
         for (int64_t n = 0; n + 1 < cc.cells; ++n) {
             s.tIn = s.tOut = t0;
-            s.samples = texture ? 0 : (firstOfRay(st, pr) ? 2 : 1);
-            st.metrics.addSegment(s, st.acc.alpha);
-            ++st.fedCells;
+            s.samples = texture ? 0 : (firstOfRay(pm, ex) ? 2 : 1);
+            pm.metrics.addSegment(s, aBefore);
+            ++pm.fedCells;
         }
         s.tIn = cc.tLastIn;
         s.tOut = t1;
         s.samples =
-            texture ? pr.samples.countOwned(t0, t1, t1 == pr.tExit) : (firstOfRay(st, pr) ? 2 : 1);
-        st.metrics.addSegment(s, st.acc.alpha);
-        ++st.fedCells;
+            texture ? ex.samples.countOwned(t0, t1, t1 == pr.tExit) : (firstOfRay(pm, ex) ? 2 : 1);
+        pm.metrics.addSegment(s, aBefore);
+        ++pm.fedCells;
     }
 
-    /// Give one fragment to the metrics, front to back.
-    void feedMetrics(PixelState& st, const PixelRay& pr, const FragmentRecord& r, double aBefore) {
+    /// Give one fragment to pixel i's metrics, front to back.
+    void feedMetrics(size_t i, const FragmentRecord& r, double aBefore) {
+        const PixelRay& pr = m_rays[i];
+        const RayExtra& ex = m_extra[i];
+        PixelMeasure& pm = m_measure[i];
         SegmentMetricInput s;
         s.tIn = r.tIn;
         s.tOut = r.tOut;
@@ -722,47 +749,49 @@ private:
         s.vMin = r.vMin;
         s.vMax = r.vMax;
         s.samples = m_ctx.popt.model == SegmentModel::RegularColor ? r.samples
-                                                                   : (firstOfRay(st, pr) ? 2 : 1);
-        st.metrics.addSegment(s, aBefore,
-                              [&](StopKind kind, double x) { return depthAt(pr, r, kind, x); });
-        ++st.fedCells;
+                                                                   : (firstOfRay(pm, ex) ? 2 : 1);
+        pm.metrics.addSegment(s, aBefore,
+                              [&](StopKind kind, double x) { return depthAt(pr, ex, r, kind, x); });
+        ++pm.fedCells;
     }
 
     void accept(int x, int y, const Fragment& frag, FragmentRecord& rec) {
-        PixelState& st = state(x, y);
-        const PixelRay& pr = ray(x, y);
+        const size_t i = index(x, y);
+        PixelState& st = m_states[i];
         ++m_stats.fragments;
         const bool frontToBack = m_ctx.popt.order == Order::FrontToBack;
         if (frontToBack && m_ctx.measure) {
-            feedGap(st, pr, st.tLast, frag.tIn);
-            feedMetrics(st, pr, rec, st.acc.alpha);
+            feedGap(i, st.tLast, frag.tIn);
+            feedMetrics(i, rec, st.acc.alpha);
         }
-        composite(st, pr, frag.tIn, frag.tOut, frag.alpha, frag.color);
+        composite(i, frag.tIn, frag.tOut, frag.alpha, frag.color);
         if (!frontToBack && m_ctx.measure) {
-            rec.prev = st.head;
-            st.head = int32_t(m_records.size());
+            PixelMeasure& pm = m_measure[i];
+            rec.prev = pm.head;
+            pm.head = int32_t(m_records.size());
             m_records.push_back(rec);
         }
         if (m_ctx.visitor && *m_ctx.visitor)
             (*m_ctx.visitor)(frag);
     }
 
-    /// Composite one fragment [tIn, tOut] into its pixel in the render's order, with the
+    /// Composite one fragment [tIn, tOut] into pixel i in the render's order, with the
     /// overlap and hole counters and early exit (after the metrics took it, accept()).
-    void composite(PixelState& st, const PixelRay& pr, double tIn, double tOut, double alpha,
-                   glm::dvec3 color) {
+    void composite(size_t i, double tIn, double tOut, double alpha, glm::dvec3 color) {
+        PixelState& st = m_states[i];
+        const double eps = m_rays[i].eps;
         if (m_ctx.popt.order == Order::FrontToBack) {
-            if (tIn < st.tLast - pr.eps)
+            if (tIn < st.tLast - eps)
                 ++m_stats.overlaps;
             compositeFrontToBack(st.acc, alpha, color);
             st.tLast = tOut;
             if (m_ctx.earlyExit && st.acc.alpha >= 1.0 - kOpaqueEpsilon &&
-                (!m_ctx.measure || st.metrics.conditionHeld()))
+                (!m_ctx.measure || m_measure[i].metrics.conditionHeld()))
                 st.done = true;
         } else {
-            if (tOut > st.tLast + pr.eps)
+            if (tOut > st.tLast + eps)
                 ++m_stats.overlaps;
-            if (!m_ctx.skipping && tOut < st.tLast - pr.eps)
+            if (!m_ctx.skipping && tOut < st.tLast - eps)
                 ++m_stats.holes;
             compositeBackToFront(st.acc, alpha, color);
             st.tLast = tIn;
@@ -772,14 +801,18 @@ private:
     /// Close every pixel: trailing skipped cells, back-to-front replay, the metric values.
     void finish() {
         m_metrics.assign(m_states.size(), PixelMetrics::miss());
+        if (!m_ctx.measure)
+            return;
         for (int y = m_tile.y0; y < m_tile.y1; ++y)
             for (int x = m_tile.x0; x < m_tile.x1; ++x) {
-                PixelState& st = state(x, y);
-                const PixelRay& pr = ray(x, y);
-                if (!pr.hit || !m_ctx.measure)
+                const size_t i = index(x, y);
+                PixelState& st = m_states[i];
+                const PixelRay& pr = m_rays[i];
+                PixelMeasure& pm = m_measure[i];
+                if (!m_extra[i].hit)
                     continue;
                 if (m_ctx.popt.order == Order::FrontToBack) {
-                    feedGap(st, pr, st.tLast, pr.tExit);
+                    feedGap(i, st.tLast, pr.tExit);
                 } else {
                     // Replay front to back: the metrics need the ray's order. The colour is
                     // already composited back to front; the opacity before each fragment is
@@ -787,19 +820,18 @@ private:
                     double a = 0.0, tLast = pr.tEntry;
                     const Rgba keep = st.acc;
                     st.acc = Rgba{};
-                    for (int32_t i = st.head; i >= 0; i = m_records[size_t(i)].prev) {
-                        const FragmentRecord& r = m_records[size_t(i)];
-                        feedGap(st, pr, tLast, r.tIn);
-                        feedMetrics(st, pr, r, a);
-                        a += (1.0 - a) * r.alpha;
+                    for (int32_t r = pm.head; r >= 0; r = m_records[size_t(r)].prev) {
+                        const FragmentRecord& rec = m_records[size_t(r)];
+                        feedGap(i, tLast, rec.tIn);
+                        feedMetrics(i, rec, a);
+                        a += (1.0 - a) * rec.alpha;
                         st.acc.alpha = a;
-                        tLast = r.tOut;
+                        tLast = rec.tOut;
                     }
-                    feedGap(st, pr, tLast, pr.tExit);
+                    feedGap(i, tLast, pr.tExit);
                     st.acc = keep;
                 }
-                m_metrics[size_t(y - m_tile.y0) * size_t(m_w) + size_t(x - m_tile.x0)] =
-                    st.metrics.finish(pr.tExit);
+                m_metrics[i] = pm.metrics.finish(pr.tExit);
             }
     }
 
@@ -807,7 +839,9 @@ private:
     Tile m_tile;
     int m_w = 0;
     std::vector<PixelRay> m_rays;
+    std::vector<RayExtra> m_extra;
     std::vector<PixelState> m_states;
+    std::vector<PixelMeasure> m_measure; ///< empty unless the render measures
     std::vector<PixelMetrics> m_metrics;
     std::vector<FragmentRecord> m_records;
     TileStats m_stats;
