@@ -17,6 +17,17 @@ double signedArea(const glm::dvec2* p, int n) {
     return 0.5 * a;
 }
 
+/// Corners of face 2·axis + side in the quad's cyclic order (0,0) (1,0) (1,1) (0,1) in (u, v).
+constexpr std::array<std::array<int, 4>, kFaceCount> kFaceCorners = [] {
+    std::array<std::array<int, 4>, kFaceCount> t{};
+    for (int face = 0; face < kFaceCount; ++face) {
+        const int a = face / 2, s = face % 2;
+        t[size_t(face)] = {faceCorner(a, s, 0, 0), faceCorner(a, s, 1, 0), faceCorner(a, s, 1, 1),
+                           faceCorner(a, s, 0, 1)};
+    }
+    return t;
+}();
+
 } // namespace
 
 void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFacing& facing,
@@ -28,16 +39,18 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
         m_hi = glm::max(m_hi, p);
     }
     m_frontCount = m_backCount = 0;
+    // The cell's projected axes, for the ownership of edges between faces of one facing (below).
+    const glm::dvec2 axisImage[3] = {screen[1] - screen[0], screen[2] - screen[0],
+                                     screen[4] - screen[0]};
     for (int face = 0; face < kFaceCount; ++face) {
         const Facing fc = facing.f[size_t(face)];
         if (fc == Facing::EdgeOn)
             continue;
-        const int a = face / 2, s = face % 2, b = (a + 1) % 3, c = (a + 2) % 3;
+        const int a = face >> 1, b = kAxisU[a], c = kAxisV[a];
         FaceQuad& q =
             fc == Facing::Front ? m_front[size_t(m_frontCount++)] : m_back[size_t(m_backCount++)];
         q.face = face;
-        q.corner = {faceCorner(a, s, 0, 0), faceCorner(a, s, 1, 0), faceCorner(a, s, 1, 1),
-                    faceCorner(a, s, 0, 1)};
+        q.corner = kFaceCorners[size_t(face)];
         glm::dvec2 p[4];
         for (int k = 0; k < 4; ++k)
             p[k] = screen[size_t(q.corner[size_t(k)])];
@@ -55,8 +68,6 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
         // edge direction, the rule before, can be cyclic: where three front faces meet at a
         // vertex each owned one of its two edges there, and a ray through that vertex got no
         // fragment — found by `dvrx stress`, vertices/ortho-diagonal.)
-        const glm::dvec2 axisImage[3] = {screen[1] - screen[0], screen[2] - screen[0],
-                                         screen[4] - screen[0]};
         const bool canonical[4] = {true, true, false, false};
         for (int k = 0; k < 4; ++k) {
             const int from = q.corner[size_t(k)], to = q.corner[size_t((k + 1) % 4)];
@@ -69,8 +80,7 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
             const int g = adjacent[k];
             const Facing gf = facing.f[size_t(g)];
             if (gf == fc) {
-                const glm::dvec2 dir =
-                    screen[size_t(q.edgeTo[size_t(k)])] - screen[size_t(q.edgeFrom[size_t(k)])];
+                const glm::dvec2 dir = q.edgeVector[size_t(k)];
                 q.owned[size_t(k)] = false;
                 for (const glm::dvec2& axis : axisImage) {
                     const double e = q.inside[size_t(k)] * cross2(dir, axis);
@@ -86,9 +96,14 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
         }
         if (fc == Facing::Front)
             for (int k = 0; k < 4; ++k) {
-                const size_t e = size_t(4 * (m_frontCount - 1) + k);
-                m_spanFrom[e] = p[k];
-                m_spanTo[e] = p[(k + 1) % 4];
+                SpanEdge& e = m_span[size_t(4 * (m_frontCount - 1) + k)];
+                const glm::dvec2 pa = p[k], pb = p[(k + 1) % 4];
+                e.a = pa;
+                e.bx = pb.x;
+                e.lo = std::min(pa.y, pb.y);
+                e.hi = std::max(pa.y, pb.y);
+                e.dx = pb.x - pa.x;
+                e.dy = pb.y - pa.y;
             }
     }
 }
@@ -99,26 +114,23 @@ bool CellFootprint::silhouetteSpan(double yc, double band, double& xl, double& x
     const double y0 = yc - band, y1 = yc + band;
     xl = INFINITY;
     xr = -INFINITY;
-    for (int i = 0; i < m_frontCount; ++i) {
-        for (int k = 0; k < 4; ++k) {
-            const glm::dvec2 a = m_spanFrom[size_t(4 * i + k)], b = m_spanTo[size_t(4 * i + k)];
-            const double lo = std::min(a.y, b.y), hi = std::max(a.y, b.y);
-            if (hi < y0 || lo > y1)
-                continue;
-            if (hi - lo <= 1e-300) {
-                xl = std::min(xl, std::min(a.x, b.x));
-                xr = std::max(xr, std::max(a.x, b.x));
-                continue;
-            }
-            // The edge's part with y in [y0, y1]: parameters where it enters and leaves.
-            double t0 = (std::max(lo, y0) - a.y) / (b.y - a.y);
-            double t1 = (std::min(hi, y1) - a.y) / (b.y - a.y);
-            t0 = std::clamp(t0, 0.0, 1.0);
-            t1 = std::clamp(t1, 0.0, 1.0);
-            const double xa = a.x + (b.x - a.x) * t0, xb = a.x + (b.x - a.x) * t1;
-            xl = std::min(xl, std::min(xa, xb));
-            xr = std::max(xr, std::max(xa, xb));
+    for (int i = 0; i < 4 * m_frontCount; ++i) {
+        const SpanEdge& e = m_span[size_t(i)];
+        if (e.hi < y0 || e.lo > y1)
+            continue;
+        if (e.hi - e.lo <= 1e-300) {
+            xl = std::min(xl, std::min(e.a.x, e.bx));
+            xr = std::max(xr, std::max(e.a.x, e.bx));
+            continue;
         }
+        // The edge's part with y in [y0, y1]: parameters where it enters and leaves.
+        double t0 = (std::max(e.lo, y0) - e.a.y) / e.dy;
+        double t1 = (std::min(e.hi, y1) - e.a.y) / e.dy;
+        t0 = std::clamp(t0, 0.0, 1.0);
+        t1 = std::clamp(t1, 0.0, 1.0);
+        const double xa = e.a.x + e.dx * t0, xb = e.a.x + e.dx * t1;
+        xl = std::min(xl, std::min(xa, xb));
+        xr = std::max(xr, std::max(xa, xb));
     }
     return xl <= xr;
 }

@@ -35,7 +35,7 @@ inline constexpr int kAxisU[3] = {1, 2, 0}, kAxisV[3] = {2, 0, 1};
 
 /// The corner of face (axis, side) at bilinear position (iu, iv) ∈ {0,1}², where u runs along
 /// axis (a+1)%3 and v along (a+2)%3; corners are numbered ix + 2·iy + 4·iz.
-inline int faceCorner(int axis, int side, int iu, int iv) {
+constexpr int faceCorner(int axis, int side, int iu, int iv) {
     return (side << axis) | (iu << kAxisU[axis]) | (iv << kAxisV[axis]);
 }
 
@@ -118,8 +118,13 @@ private:
                 return i;
         return -1;
     }
-    /// The front quads' edges (corner k to k+1 of each, in order) for silhouetteSpan.
-    std::array<glm::dvec2, 4 * 3> m_spanFrom{}, m_spanTo{};
+    /// The front quads' edges (corner k to k+1 of each, in order) for silhouetteSpan, with
+    /// their y-range and differences (the same expressions, once per footprint).
+    struct SpanEdge {
+        glm::dvec2 a{0.0};
+        double bx = 0, lo = 0, hi = 0, dx = 0, dy = 0;
+    };
+    std::array<SpanEdge, 4 * 3> m_span{};
 
     std::array<glm::dvec2, 8> m_screen{};
     /// Up to 3 front faces; up to 5 back faces when the eye is level with the cell on two axes.

@@ -65,7 +65,9 @@ struct FragmentRecord {
 
 struct PixelState {
     Rgba acc;
-    double tLast = 0;  ///< end of the last fragment (front to back) / start (back to front)
+    double tLast = 0; ///< end of the last fragment (front to back) / start (back to front)
+    double memoT = 0; ///< planeCrossingT of plane memoPlane (axis + 3·index) on the pixel's ray
+    int memoPlane = -1;
     bool done = false; ///< early exit
 };
 
@@ -385,6 +387,7 @@ private:
             c.mapping.spanRays(x0, y, o0, dO, d0, dD);
             const bool batched = c.popt.model == SegmentModel::FaceData;
             const bool lean = batched && m_leanOk;
+            const bool frontToBack = c.popt.order == Order::FrontToBack;
             for (int x = x0; x <= x1; ++x) {
                 PixelState& st = state(x, y);
                 if (st.done)
@@ -401,9 +404,25 @@ private:
                 const int ff = fp.front(fi).face, bf = fp.back(bi).face;
                 const PixelRay& pr = ray(x, y);
                 // Depths: the exact plane-crossing expression every walk uses, on the pixel's own
-                // ray, so that adjacent cells share their boundary bit for bit.
-                double tIn = planeCrossingT(g, pr.o, pr.d, ff / 2, cell[ff / 2] + ff % 2);
-                double tOut = planeCrossingT(g, pr.o, pr.d, bf / 2, cell[bf / 2] + bf % 2);
+                // ray, so that adjacent cells share their boundary bit for bit. The crossing of
+                // the plane the next cell in the compositing order shares with this one is kept
+                // with the pixel: that cell reads it instead of dividing again (the same value).
+                const int inAxis = ff >> 1, inIndex = cell[inAxis] + (ff & 1);
+                const int outAxis = bf >> 1, outIndex = cell[outAxis] + (bf & 1);
+                const int inPlane = inAxis + 3 * inIndex, outPlane = outAxis + 3 * outIndex;
+                double tIn = st.memoPlane == inPlane
+                                 ? st.memoT
+                                 : planeCrossingT(g, pr.o, pr.d, inAxis, inIndex);
+                double tOut = st.memoPlane == outPlane
+                                  ? st.memoT
+                                  : planeCrossingT(g, pr.o, pr.d, outAxis, outIndex);
+                if (frontToBack) {
+                    st.memoPlane = outPlane;
+                    st.memoT = tOut;
+                } else {
+                    st.memoPlane = inPlane;
+                    st.memoT = tIn;
+                }
                 if (std::abs(tIn - pr.tEntry) <= pr.eps)
                     tIn = pr.tEntry;
                 if (std::abs(tOut - pr.tExit) <= pr.eps)
