@@ -103,7 +103,11 @@ struct Context {
     std::vector<int> brickAxis[3];
     std::vector<std::vector<int>> slabsInBrick[3];
     std::vector<uint8_t> brickTransparent; ///< per brick, in x-fastest order
-    std::vector<glm::dvec4> brickScreen;   ///< per brick: x0, y0, x1, y1 of its projected box
+    /// Image-only proj-face-data (no metric, no visitor, no window): bricks whose vertices all
+    /// hold one value are projected as one box (TileRenderer::projectUniformBrick).
+    bool uniformBricks = false;
+    std::vector<float> brickUniform; ///< per brick: that value, NaN when the brick is not uniform
+    std::vector<glm::dvec4> brickScreen; ///< per brick: x0, y0, x1, y1 of its projected box
     glm::ivec3 brickCount{0};
 
     Context(const Camera& cam, glm::dvec3 origin) : mapping(cam, origin) {}
@@ -133,7 +137,14 @@ struct Context {
 struct TileStats {
     int64_t projected = 0, skipped = 0, fragments = 0, dropped = 0, overlaps = 0, holes = 0;
     int64_t gouraudFallback = 0;
+    int64_t uniformBricks = 0;     ///< uniform bricks projected as one box (per tile reached)
+    int64_t uniformEdgePixels = 0; ///< their pixels left to the brick's cells (the margin)
 };
+
+/// A pixel centre within this distance (pixels) of a uniform brick's projected silhouette takes
+/// the brick's cells instead of the box: there the box's long edges and its cells' short ones
+/// may round to different sides (kScanBand's margin, far above the rounding of a projection).
+constexpr double kUniformMargin = 1e-7;
 
 TfSample bilinearSample(const std::array<TfSample, 8>& c, int face, double u, double v) {
     const int a = face / 2, s = face % 2;
@@ -166,6 +177,8 @@ public:
         m_states.resize(n);
         if (ctx.measure)
             m_measure.assign(n, PixelMeasure(ctx.opt->threshold, ctx.opt->stop));
+        if (ctx.uniformBricks)
+            m_filter.assign(n, 0);
         for (int y = tile.y0; y < tile.y1; ++y)
             for (int x = tile.x0; x < tile.x1; ++x) {
                 const size_t i = index(x, y);
@@ -232,11 +245,22 @@ public:
                     // One tile of a large volume projects many bricks: a cancel stops it here.
                     if (cancel && cancel->cancelled())
                         return false;
+                    const bool uniform = c.uniformBricks && !std::isnan(c.brickUniform[bi]);
+                    if (uniform && projectUniformBrick({bx, by, bz}, c.brickUniform[bi]) == 0)
+                        continue; // no pixel near the box's silhouette: its cells are not needed
+                    // With a uniform brick: its cells for the pixels near its silhouette only.
+                    m_filterActive = uniform;
                     projectLattice({bx, by, bz});
                     for (int k : c.slabsInBrick[2][size_t(bz)])
                         for (int j : c.slabsInBrick[1][size_t(by)])
                             for (int i : c.slabsInBrick[0][size_t(bx)])
                                 projectCell({i, j, k});
+                    if (uniform) {
+                        for (const size_t i : m_filtered)
+                            m_filter[i] = 0;
+                        m_filtered.clear();
+                        m_filterActive = false;
+                    }
                 }
         finish();
         return true;
@@ -390,7 +414,7 @@ private:
             const bool frontToBack = c.popt.order == Order::FrontToBack;
             for (int x = x0; x <= x1; ++x) {
                 PixelState& st = state(x, y);
-                if (st.done)
+                if (st.done || (m_filterActive && !m_filter[index(x, y)]))
                     continue;
                 const glm::dvec2 pc(x + 0.5, yc);
                 const int fi = fp.frontAt(pc);
@@ -529,6 +553,159 @@ private:
             }
         }
         flushBatch();
+    }
+
+    /// Image-only proj-face-data of a brick whose vertices all hold the value v: the field is v
+    /// in every cell, so each pixel that sees the brick takes one constant segment through the
+    /// whole box (what the ray caster's uniform bricks give, docs/raycast.md) instead of one per
+    /// cell: the same image up to rounding. The box's faces are lattice planes, crossed with
+    /// planeCrossingT as every cell's are. Pixels whose centre lies within kUniformMargin of
+    /// the box's silhouette are marked in m_filter instead, for the brick's cells (the exact
+    /// fill rule against the neighbours); returns how many.
+    int projectUniformBrick(glm::ivec3 brick, float v) {
+        const Context& c = m_ctx;
+        const Grid& g = *c.grid;
+        const int B = c.popt.brickSize;
+        const glm::ivec3 lo = brick * B, hi = glm::min(lo + B, c.cellDims);
+        std::array<glm::dvec2, 8> screen;
+        for (int n = 0; n < 8; ++n)
+            screen[size_t(n)] =
+                c.project((n & 1) ? hi.x : lo.x, (n & 2) ? hi.y : lo.y, (n & 4) ? hi.z : lo.z);
+        glm::dvec2 smin = screen[0], smax = screen[0];
+        for (const auto& p : screen) {
+            smin = glm::min(smin, p);
+            smax = glm::max(smax, p);
+        }
+        const int y0 = std::max(m_tile.y0, int(std::ceil(smin.y - 0.5 - kScanBand)));
+        const int y1 = std::min(m_tile.y1 - 1, int(std::floor(smax.y - 0.5 + kScanBand)));
+        const int xa = std::max(m_tile.x0, int(std::ceil(smin.x - 0.5 - kScanBand)));
+        const int xb = std::min(m_tile.x1 - 1, int(std::floor(smax.x - 0.5 + kScanBand)));
+        if (y0 > y1 || xa > xb)
+            return 0;
+        ++m_stats.uniformBricks;
+
+        FaceFacing facing;
+        const glm::dvec3 eye = c.mapping.eyeRel(), f = c.mapping.forward();
+        for (int a = 0; a < 3; ++a) {
+            const double pLo = double(lo[a]) * c.spacing[a];
+            const double pHi = double(hi[a]) * c.spacing[a];
+            if (!c.mapping.perspective()) {
+                facing.f[size_t(2 * a)] =
+                    f[a] > 0 ? Facing::Front : (f[a] < 0 ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a + 1)] =
+                    f[a] < 0 ? Facing::Front : (f[a] > 0 ? Facing::Back : Facing::EdgeOn);
+            } else {
+                facing.f[size_t(2 * a)] =
+                    eye[a] < pLo ? Facing::Front : (eye[a] > pLo ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a + 1)] =
+                    eye[a] > pHi ? Facing::Front : (eye[a] < pHi ? Facing::Back : Facing::EdgeOn);
+            }
+        }
+        const std::array<bool, 3> ownsUpper = {hi.x == c.cellDims.x, hi.y == c.cellDims.y,
+                                               hi.z == c.cellDims.z};
+        CellFootprint& fp = m_footprint;
+        fp.build(screen, facing, ownsUpper);
+
+        // The silhouette (convex: a box's projection): the front quads' edges that no other
+        // front quad shares, with the quad's inside direction and the edge's length.
+        struct Edge {
+            glm::dvec2 a, d;
+            double margin;
+        };
+        std::array<Edge, 12> sil;
+        int nSil = 0;
+        for (int i = 0; i < fp.frontCount(); ++i) {
+            const FaceQuad& q = fp.front(i);
+            for (int k = 0; k < 4; ++k) {
+                const int ca = q.corner[size_t(k)], cb = q.corner[size_t((k + 1) % 4)];
+                bool shared = false;
+                for (int j = 0; j < fp.frontCount() && !shared; ++j) {
+                    if (j == i)
+                        continue;
+                    const FaceQuad& o = fp.front(j);
+                    for (int m = 0; m < 4 && !shared; ++m) {
+                        const int oa = o.corner[size_t(m)], ob = o.corner[size_t((m + 1) % 4)];
+                        shared = (oa == ca && ob == cb) || (oa == cb && ob == ca);
+                    }
+                }
+                if (shared)
+                    continue;
+                const glm::dvec2 d = q.insideVector[size_t(k)];
+                sil[size_t(nSil++)] = {q.edgeStart[size_t(k)], d, kUniformMargin * glm::length(d)};
+            }
+        }
+
+        const bool frontToBack = c.popt.order == Order::FrontToBack;
+        int marked = 0;
+        for (int y = y0; y <= y1; ++y) {
+            const double yc = y + 0.5;
+            double xl = 0, xr = 0;
+            if (!fp.silhouetteSpan(yc, kScanBand, xl, xr))
+                continue;
+            const int x0 = std::max(xa, int(std::ceil(xl - 0.5 - kScanBand)));
+            const int x1 = std::min(xb, int(std::floor(xr - 0.5 + kScanBand)));
+            for (int x = x0; x <= x1; ++x) {
+                const size_t i = index(x, y);
+                PixelState& st = m_states[i];
+                if (st.done)
+                    continue;
+                const glm::dvec2 pc(x + 0.5, yc);
+                bool inside = true, near = false;
+                for (int e = 0; e < nSil; ++e) {
+                    const Edge& E = sil[size_t(e)];
+                    const double w = E.d.x * (pc.y - E.a.y) - E.d.y * (pc.x - E.a.x);
+                    if (w < -E.margin) {
+                        inside = near = false;
+                        break; // outside the silhouette by more than the margin
+                    }
+                    if (w <= E.margin)
+                        near = true;
+                    inside = inside && w > E.margin;
+                }
+                const int fi = inside ? fp.frontAt(pc) : -1;
+                const int bi = inside ? fp.backAt(pc) : -1;
+                if (near || (inside && (fi < 0 || bi < 0))) {
+                    m_filter[i] = 1;
+                    m_filtered.push_back(i);
+                    ++marked;
+                    continue;
+                }
+                if (!inside)
+                    continue;
+                const int ff = fp.front(fi).face, bf = fp.back(bi).face;
+                const PixelRay& pr = m_rays[i];
+                const int inAxis = ff >> 1, inIndex = (ff & 1) ? hi[inAxis] : lo[inAxis];
+                const int outAxis = bf >> 1, outIndex = (bf & 1) ? hi[outAxis] : lo[outAxis];
+                const int inPlane = inAxis + 3 * inIndex, outPlane = outAxis + 3 * outIndex;
+                double tIn = st.memoPlane == inPlane
+                                 ? st.memoT
+                                 : planeCrossingT(g, pr.o, pr.d, inAxis, inIndex);
+                double tOut = st.memoPlane == outPlane
+                                  ? st.memoT
+                                  : planeCrossingT(g, pr.o, pr.d, outAxis, outIndex);
+                st.memoPlane = frontToBack ? outPlane : inPlane;
+                st.memoT = frontToBack ? tOut : tIn;
+                if (std::abs(tIn - pr.tEntry) <= pr.eps)
+                    tIn = pr.tEntry;
+                if (std::abs(tOut - pr.tExit) <= pr.eps)
+                    tOut = pr.tExit;
+                if (!(tOut - tIn > pr.eps)) {
+                    ++m_stats.dropped;
+                    continue;
+                }
+                LeanPending& lp = m_lean[size_t(m_pendingCount++)];
+                lp.x = x;
+                lp.y = y;
+                lp.tIn = tIn;
+                lp.tOut = tOut;
+                lp.slot = m_batch.add(tOut - tIn, double(v), double(v)) ? m_batch.size() - 1 : -1;
+                if (m_pendingCount == DataSegmentBatch::kCapacity)
+                    flushBatch();
+            }
+        }
+        flushBatch();
+        m_stats.uniformEdgePixels += marked;
+        return marked;
     }
 
     /// Integrate the deferred proj-face-data fragments and accept them in order.
@@ -861,6 +1038,11 @@ private:
     std::vector<RayExtra> m_extra;
     std::vector<PixelState> m_states;
     std::vector<PixelMeasure> m_measure; ///< empty unless the render measures
+    // Pixels of a uniform brick left to its cells (projectUniformBrick), and whether
+    // projectCell is limited to them.
+    std::vector<uint8_t> m_filter;
+    std::vector<size_t> m_filtered;
+    bool m_filterActive = false;
     std::vector<PixelMetrics> m_metrics;
     std::vector<FragmentRecord> m_records;
     TileStats m_stats;
@@ -974,6 +1156,10 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
         size_t(ctx.brickCount.x) * size_t(ctx.brickCount.y) * size_t(ctx.brickCount.z);
     ctx.brickTransparent.assign(nBricks, 0);
     ctx.brickScreen.assign(nBricks, glm::dvec4(0.0));
+    ctx.uniformBricks = popt.model == SegmentModel::FaceData && !ctx.measure &&
+                        !(visitor && *ctx.visitor) && !ctx.windowed && popt.uniformBricks;
+    if (ctx.uniformBricks)
+        ctx.brickUniform.assign(nBricks, std::numeric_limits<float>::quiet_NaN());
     parallelFor(int64_t(nBricks), opt.threads, [&](int64_t id) {
         const int bx = int(id % ctx.brickCount.x);
         const int by = int((id / ctx.brickCount.x) % ctx.brickCount.y);
@@ -991,6 +1177,8 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
                     vmax = std::max(vmax, v);
                 }
         ctx.brickTransparent[size_t(id)] = outside || volume.tf.transparentOver(vmin, vmax) ? 1 : 0;
+        if (ctx.uniformBricks && vmin == vmax)
+            ctx.brickUniform[size_t(id)] = vmin;
         glm::dvec2 smin(kInf), smax(-kInf);
         for (int n = 0; n < 8; ++n) {
             const glm::dvec2 p =
@@ -1008,20 +1196,32 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
 
     // Screen tiles in parallel; each projects, in visibility order, the cells that reach it, so
     // every pixel composites its fragments in the same order whatever the thread count.
-    enum { kProjected, kSkipped, kFragments, kDropped, kOverlaps, kHoles, kFallback, kCounts };
-    const auto counts =
-        renderTiles<kCounts>(width, height, ctx.popt.tileSize, opt,
-                             [&](const Tile& tile, std::array<int64_t, kCounts>& tileCounts) {
-                                 TileRenderer tr(ctx, tile);
-                                 if (!tr.run())
-                                     return; // cancelled: renderTiles throws
-                                 for (int y = tile.y0; y < tile.y1; ++y)
-                                     for (int x = tile.x0; x < tile.x1; ++x)
-                                         output.store(x, y, tr.rgba(x, y), tr.metrics(x, y));
-                                 const TileStats& s = tr.stats();
-                                 tileCounts = {s.projected, s.skipped, s.fragments,      s.dropped,
-                                               s.overlaps,  s.holes,   s.gouraudFallback};
-                             });
+    enum {
+        kProjected,
+        kSkipped,
+        kFragments,
+        kDropped,
+        kOverlaps,
+        kHoles,
+        kFallback,
+        kUniform,
+        kUniformEdge,
+        kCounts
+    };
+    const auto counts = renderTiles<kCounts>(
+        width, height, ctx.popt.tileSize, opt,
+        [&](const Tile& tile, std::array<int64_t, kCounts>& tileCounts) {
+            TileRenderer tr(ctx, tile);
+            if (!tr.run())
+                return; // cancelled: renderTiles throws
+            for (int y = tile.y0; y < tile.y1; ++y)
+                for (int x = tile.x0; x < tile.x1; ++x)
+                    output.store(x, y, tr.rgba(x, y), tr.metrics(x, y));
+            const TileStats& s = tr.stats();
+            tileCounts = {s.projected,       s.skipped,       s.fragments,
+                          s.dropped,         s.overlaps,      s.holes,
+                          s.gouraudFallback, s.uniformBricks, s.uniformEdgePixels};
+        });
 
     result.stats["cells_projected"] = double(counts[kProjected]);
     result.stats["cells_skipped"] = double(counts[kSkipped]);
@@ -1033,6 +1233,10 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
         result.stats["gouraud_fallback"] = double(counts[kFallback]);
     if (popt.model == SegmentModel::RegularColor)
         result.stats["step"] = ctx.step;
+    if (ctx.uniformBricks) {
+        result.stats["bricks_uniform"] = double(counts[kUniform]);
+        result.stats["uniform_edge_pixels"] = double(counts[kUniformEdge]);
+    }
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
