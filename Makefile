@@ -10,6 +10,9 @@ FUZZ_CI_SECONDS ?= 40
 # The short fuzz pass of `make test` is reproducible: a fixed seed and a fixed number of inputs
 # per target (FUZZ_CI_RUNS), with FUZZ_CI_SECONDS as the bound on each target's time.
 FUZZ_CI_RUNS ?= 6000
+# The threaded suites run under ThreadSanitizer (only these are built in build-tsan/).
+TSAN_SUITES = dvrx_raycast_tests dvrx_projection_tests dvrx_renderers_tests dvrx_crossval_tests \
+	dvrx_serve_tests
 
 .PHONY: all deps deps-test deps-python build asan test test-release test-asan test-tsan test-fuzz fuzz demo \
 	paper format format-check clean bench bench-scaling bench-peers judge-peers python test-python serve test-serve load-test data
@@ -54,14 +57,10 @@ test-asan: asan
 # first race fail the run. tsan.supp lists what is suppressed and why.
 test-tsan: deps
 	@cmake --preset tsan >/dev/null
-	@cmake --build --preset tsan -j $(JOBS)
+	@cmake --build --preset tsan -j $(JOBS) --target $(TSAN_SUITES)
 	@export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$(CURDIR)/tsan.supp"; \
 	set -e; \
-	build-tsan/dvrx_raycast_tests; \
-	build-tsan/dvrx_projection_tests; \
-	build-tsan/dvrx_renderers_tests; \
-	build-tsan/dvrx_crossval_tests; \
-	build-tsan/dvrx_serve_tests; \
+	for t in $(TSAN_SUITES); do build-tsan/$$t; done; \
 	echo "test-tsan: no data races reported"
 
 # libFuzzer needs clang; without it (or its runtime) the fuzz step is skipped, saying so.
