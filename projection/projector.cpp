@@ -555,7 +555,8 @@ private:
         flushBatch();
     }
 
-    /// Image-only proj-face-data of a brick whose vertices all hold the value v: the field is v
+    /// Image-only proj-face-data / proj-face-color of a brick whose vertices all hold the value v
+    /// (for face-color: the one classified colour at every corner): the field is v
     /// in every cell, so each pixel that sees the brick takes one constant segment through the
     /// whole box (what the ray caster's uniform bricks give, docs/raycast.md) instead of one per
     /// cell: the same image up to rounding. The box's faces are lattice planes, crossed with
@@ -636,6 +637,8 @@ private:
         }
 
         const bool frontToBack = c.popt.order == Order::FrontToBack;
+        const bool batched = c.popt.model == SegmentModel::FaceData;
+        const TfSample sample = (*c.tf)(double(v)); // proj-face-color's classified corners
         int marked = 0;
         for (int y = y0; y <= y1; ++y) {
             const double yc = y + 0.5;
@@ -691,6 +694,12 @@ private:
                     tOut = pr.tExit;
                 if (!(tOut - tIn > pr.eps)) {
                     ++m_stats.dropped;
+                    continue;
+                }
+                if (!batched) { // proj-face-color: the one classified colour, a constant piece
+                    const SegmentColor seg = integrateColorSegment(tOut - tIn, sample, sample);
+                    ++m_stats.fragments;
+                    composite(i, tIn, tOut, seg.alpha, seg.color);
                     continue;
                 }
                 LeanPending& lp = m_lean[size_t(m_pendingCount++)];
@@ -1156,8 +1165,9 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
         size_t(ctx.brickCount.x) * size_t(ctx.brickCount.y) * size_t(ctx.brickCount.z);
     ctx.brickTransparent.assign(nBricks, 0);
     ctx.brickScreen.assign(nBricks, glm::dvec4(0.0));
-    ctx.uniformBricks = popt.model == SegmentModel::FaceData && !ctx.measure &&
-                        !(visitor && *ctx.visitor) && !ctx.windowed && popt.uniformBricks;
+    ctx.uniformBricks =
+        (popt.model == SegmentModel::FaceData || popt.model == SegmentModel::FaceColor) &&
+        !ctx.measure && !(visitor && *ctx.visitor) && !ctx.windowed && popt.uniformBricks;
     if (ctx.uniformBricks)
         ctx.brickUniform.assign(nBricks, std::numeric_limits<float>::quiet_NaN());
     parallelFor(int64_t(nBricks), opt.threads, [&](int64_t id) {

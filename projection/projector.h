@@ -40,7 +40,8 @@ struct ProjectionOptions {
     Order order = Order::FrontToBack; ///< compositing order; both give the same image
     int tileSize = 64;                ///< screen tiles processed in parallel (pixels)
     int brickSize = 8;                ///< cells per brick edge for empty-space skipping
-    /// Image-only proj-face-data projects a brick whose vertices hold one value as one box
+    /// Image-only proj-face-data and proj-face-color project a brick whose vertices hold one
+    /// value as one box
     /// (docs/projection.md, "Uniform bricks"); false: cell by cell, as with metrics.
     bool uniformBricks = true;
 };

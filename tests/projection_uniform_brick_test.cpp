@@ -1,7 +1,7 @@
-// Image-only proj-face-data projects a brick whose vertices all hold one value as one box
-// (docs/projection.md, "Uniform bricks"): its image must equal the cell-by-cell projection's to
-// rounding, watertight, on views where pixel centres lie on the bricks' planes and edges (the
-// pixels left to the cells) and on oblique and perspective ones; and the image-only path
+// Image-only proj-face-data and proj-face-color project a brick whose vertices all hold one value
+// as one box (docs/projection.md, "Uniform bricks"): its image must equal the cell-by-cell
+// projection's to rounding, watertight, on views where pixel centres lie on the bricks' planes and
+// edges (the pixels left to the cells) and on oblique and perspective ones; and the image-only path
 // without uniform bricks must give the bits of the measured render.
 
 #include <catch2/catch.hpp>
@@ -32,13 +32,13 @@ Grid uniformBrickGrid() {
     });
 }
 
-RenderResult renderImageOnly(const Volume& volume, const Camera& camera, bool uniform,
-                             projection::Order order, bool measure = false) {
+RenderResult renderImageOnly(const Volume& volume, const Camera& camera, SegmentModel model,
+                             bool uniform, projection::Order order, bool measure = false) {
     RenderOptions opt;
     opt.threads = 2;
     opt.metrics = measure ? MetricSet::all() : MetricSet::none();
     projection::ProjectionOptions p;
-    p.model = SegmentModel::FaceData;
+    p.model = model;
     p.brickSize = 4;
     p.tileSize = 16; // bricks straddle tiles
     p.order = order;
@@ -98,30 +98,34 @@ TEST_CASE("uniform bricks projected as one box equal their cells' projection",
                               ExplicitView{{30, 30, 30}, {6, 6, 6}, {0, 0, 1}, 18, 30}, 19, 19),
          false},
     };
-    for (const View& v : views)
-        for (const projection::Order order :
-             {projection::Order::FrontToBack, projection::Order::BackToFront}) {
-            INFO(v.name << (order == projection::Order::FrontToBack ? ", front to back"
-                                                                    : ", back to front"));
-            const RenderResult boxes = renderImageOnly(volume, v.camera, true, order);
-            const RenderResult cells = renderImageOnly(volume, v.camera, false, order);
-            CHECK(boxes.stats.at("bricks_uniform") > 0);
-            CHECK(cells.stats.count("bricks_uniform") == 0);
-            CHECK(boxes.stats.at("fragments") < cells.stats.at("fragments"));
-            for (const RenderResult* r : {&boxes, &cells}) {
-                CHECK(r->stats.at("holes") == 0);
-                CHECK(r->stats.at("overlaps") == 0);
+    for (const SegmentModel model : {SegmentModel::FaceData, SegmentModel::FaceColor})
+        for (const View& v : views)
+            for (const projection::Order order :
+                 {projection::Order::FrontToBack, projection::Order::BackToFront}) {
+                INFO((model == SegmentModel::FaceData ? "proj-face-data, " : "proj-face-color, ")
+                     << v.name
+                     << (order == projection::Order::FrontToBack ? ", front to back"
+                                                                 : ", back to front"));
+                const RenderResult boxes = renderImageOnly(volume, v.camera, model, true, order);
+                const RenderResult cells = renderImageOnly(volume, v.camera, model, false, order);
+                CHECK(boxes.stats.at("bricks_uniform") > 0);
+                CHECK(cells.stats.count("bricks_uniform") == 0);
+                CHECK(boxes.stats.at("fragments") < cells.stats.at("fragments"));
+                for (const RenderResult* r : {&boxes, &cells}) {
+                    CHECK(r->stats.at("holes") == 0);
+                    CHECK(r->stats.at("overlaps") == 0);
+                }
+                if (v.edgePixels)
+                    CHECK(boxes.stats.at("uniform_edge_pixels") > 0);
+                CHECK(maxRgbaDifference(boxes, cells) <= 1e-6);
+                // Some pixel sees the volume at all.
+                const auto& A = boxes.image.channel("A");
+                CHECK(*std::max_element(A.begin(), A.end()) > 0.1f);
+                // Without uniform bricks the image-only path composites the measured render's
+                // fragments: the same bits.
+                const RenderResult measured =
+                    renderImageOnly(volume, v.camera, model, true, order, true);
+                CHECK(measured.stats.count("bricks_uniform") == 0);
+                CHECK(sameRgbaBits(cells, measured));
             }
-            if (v.edgePixels)
-                CHECK(boxes.stats.at("uniform_edge_pixels") > 0);
-            CHECK(maxRgbaDifference(boxes, cells) <= 1e-6);
-            // Some pixel sees the volume at all.
-            const auto& A = boxes.image.channel("A");
-            CHECK(*std::max_element(A.begin(), A.end()) > 0.1f);
-            // Without uniform bricks the image-only path composites the measured render's
-            // fragments: the same bits.
-            const RenderResult measured = renderImageOnly(volume, v.camera, true, order, true);
-            CHECK(measured.stats.count("bricks_uniform") == 0);
-            CHECK(sameRgbaBits(cells, measured));
-        }
 }
