@@ -12,7 +12,7 @@ FUZZ_CI_SECONDS ?= 40
 FUZZ_CI_RUNS ?= 6000
 
 .PHONY: all deps deps-test deps-python build asan test test-release test-asan test-tsan test-fuzz fuzz demo \
-	paper format format-check clean bench bench-scaling bench-peers judge-peers python test-python serve test-serve load-test data
+	paper format format-check clean bench bench-scaling bench-mpi bench-peers judge-peers python test-python serve test-serve load-test data
 
 all: build
 
@@ -128,6 +128,12 @@ bench: build
 # resident peak against volume + 64 MiB (issue 16): bench/results/scaling/. About 10 minutes here.
 bench-scaling: build
 	build/bench/dvrx_scaling_bench -o bench/results/scaling
+
+# MPI strong and weak scaling at 1-8 ranks (oversubscribed on 2 cores), the cost model fitted on
+# them and its prediction at 16, 64, 256 nodes (docs/distributed.md, "Scaling"):
+# bench/results/mpi-scaling/. Needs Open MPI (mpirun); about 10 minutes here. Not part of `make test`.
+bench-mpi: build
+	build/bench/dvrx_mpi_scaling_bench --dvrx build/dvrx -o bench/results/mpi-scaling
 
 # dvrx beside VTK 9 and yt 4 (bench/peers/README.md); installs their Debian packages as root.
 bench-peers: build

@@ -19,6 +19,8 @@ if(NOT DVRX_SANITIZE AND NOT DVRX_TSAN AND NOT DVRX_FUZZ)
         target_link_libraries(dvrx_${name} PRIVATE dvrx::renderers dvrx::bench dvrx_options)
         target_compile_definitions(dvrx_${name} PRIVATE DVRX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     endforeach()
+    # The MPI scaling driver renders the regions of mpi/decomposition.h alone (make bench-mpi).
+    target_link_libraries(dvrx_mpi_scaling_bench PRIVATE dvrx::mpi dvrx::io)
     # The one bench with a ctest smoke form: tiny sizes, checks that it runs and writes its files
     # (no timing is judged). The full run is `make bench-scaling`.
     add_test(NAME smoke:bench-scaling

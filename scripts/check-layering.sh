@@ -22,7 +22,7 @@ projection  core projection
 renderers   core raycast projection renderers
 crossval    core io crossval
 report      core io crossval report
-bench       core io raycast projection renderers crossval report bench
+bench       core io raycast projection renderers crossval report bench mpi
 sweep       core io renderers crossval report sweep
 apps        core io raycast projection renderers crossval report bench sweep serve mpi apps
 serve       core io renderers crossval report serve
