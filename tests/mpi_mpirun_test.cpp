@@ -1,7 +1,9 @@
 // `mpirun -np N dvrx render` (docs/distributed.md) against the single-process render of the same
 // build: images within the stated bound at 2, 3, 4 and 7 ranks (ray caster and projector), more
 // ranks than cells, and bad input that stops every rank with one message and exit status 2;
-// `mpirun -np 3 dvrx sweep` against the single-process sweep (mpi/sweep_items.h).
+// every metric channel bit for bit (also with --traversal embree-faces); Ctrl-C to mpirun stops
+// every rank with no output; `mpirun -np 3 dvrx sweep` against the single-process sweep
+// (mpi/sweep_items.h).
 // Compiled only when dvrx is built with MPI; label `mpi` (left out of the ASan pass: Makefile).
 
 #include <catch2/catch.hpp>
@@ -9,13 +11,21 @@
 #ifdef DVRX_WITH_MPI
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
+#include <spawn.h>
 #include <string>
 #include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +33,8 @@
 #include "io/exr.h"
 #include "tests/test_scene.h"
 #include "tests/test_support.h"
+
+extern char** environ;
 
 using namespace dvrx;
 namespace fs = std::filesystem;
@@ -95,27 +107,44 @@ TEST_CASE("mpirun renders equal the single-process render at 2 3 4 and 7 ranks",
     fs::remove_all(dir);
 }
 
-TEST_CASE("mpirun metrics equal the single-process metrics exactly at 3 and 4 ranks", "[mpi]") {
+namespace {
+
+/// Every metric channel of `algo` on blobs (40², view 31,17, `extra` options) under mpirun at
+/// each of `ranks` against the single-process render: bit for bit; the image within the bound.
+void checkMpirunMetricsExact(const std::string& algo, const std::string& extra,
+                             const std::vector<int>& ranks) {
     const fs::path dir = test::scratchDir("mpirun-metrics");
-    for (const char* algo : {"ray-face-data", "proj-face-data"}) {
-        const std::string common = mpirunScene("blobs") + " --algo " + algo +
-                                   " --size 40x40 --threads 1 --no-png --quiet --view 31,17";
-        const fs::path ref = dir / (std::string(algo) + ".exr");
-        REQUIRE(mpirunDvrx(0, "render " + common + " -o '" + ref.string() + "'").exitCode == 0);
-        for (int n : {3, 4}) {
-            const fs::path out = dir / (std::string(algo) + std::to_string(n) + ".exr");
-            const auto r = mpirunDvrx(n, "render " + common + " -o '" + out.string() + "'");
-            INFO(algo << " at " << n << " ranks: " << r.err);
-            REQUIRE(r.exitCode == 0);
-            const LayeredImage a = readExr(ref), b = readExr(out);
-            CHECK(mpirunMaxDifference(out, ref) <= kMpirunImageBound);
-            for (Metric m : kAllMetrics) {
-                INFO(metricName(m));
-                CHECK(a.channel(metricChannel(m)) == b.channel(metricChannel(m)));
-            }
+    const std::string common = mpirunScene("blobs") + " --algo " + algo + " " + extra +
+                               " --size 40x40 --threads 1 --no-png --quiet --view 31,17";
+    const fs::path ref = dir / (algo + ".exr");
+    REQUIRE(mpirunDvrx(0, "render " + common + " -o '" + ref.string() + "'").exitCode == 0);
+    for (int n : ranks) {
+        const fs::path out = dir / (algo + std::to_string(n) + ".exr");
+        const auto r = mpirunDvrx(n, "render " + common + " -o '" + out.string() + "'");
+        INFO(algo << " " << extra << " at " << n << " ranks: " << r.err);
+        REQUIRE(r.exitCode == 0);
+        const LayeredImage a = readExr(ref), b = readExr(out);
+        CHECK(mpirunMaxDifference(out, ref) <= kMpirunImageBound);
+        for (Metric m : kAllMetrics) {
+            INFO(metricName(m));
+            CHECK(a.channel(metricChannel(m)) == b.channel(metricChannel(m)));
         }
     }
     fs::remove_all(dir);
+}
+
+} // namespace
+
+TEST_CASE("mpirun metrics equal the single-process metrics exactly at 3 and 4 ranks", "[mpi]") {
+    for (const char* algo : {"ray-face-data", "proj-face-data"})
+        checkMpirunMetricsExact(algo, "", {3, 4});
+}
+
+TEST_CASE("mpirun metrics with embree-faces traversal equal the single-process metrics exactly",
+          "[mpi]") {
+    // The Embree face traversal walks the cells of other regions as gaps it jumps over
+    // (docs/distributed.md): every metric channel still equals the single-process run's.
+    checkMpirunMetricsExact("ray-face-data", "--traversal embree-faces", {3});
 }
 
 TEST_CASE("mpirun compare gives the single-process comparison", "[mpi]") {
@@ -289,6 +318,121 @@ TEST_CASE("mpirun sweep with a bad sweep file exits 2 on every rank with one mes
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
     CHECK(r.err.find("product.views[1]") != std::string::npos);
     CHECK_FALSE(fs::exists(out));
+    fs::remove_all(dir);
+}
+
+namespace {
+
+/// The processes whose command line holds `marker` (the ranks of one mpirun: its unique output
+/// path), this test's own excluded.
+std::vector<pid_t> mpirunProcessesWith(const std::string& marker) {
+    std::vector<pid_t> pids;
+    for (const auto& e : fs::directory_iterator("/proc")) {
+        const std::string name = e.path().filename().string();
+        if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit))
+            continue;
+        std::ifstream f(e.path() / "cmdline", std::ios::binary);
+        const std::string cmdline((std::istreambuf_iterator<char>(f)), {});
+        const pid_t pid = pid_t(std::stol(name));
+        if (pid != ::getpid() && cmdline.find(marker) != std::string::npos)
+            pids.push_back(pid);
+    }
+    return pids;
+}
+
+} // namespace
+
+TEST_CASE("mpirun Ctrl-C stops every rank with no output and dvrx interrupted", "[mpi]") {
+    const fs::path dir = test::scratchDir("mpirun-sigint");
+    const fs::path out = dir / "sigint-render.exr", errFile = dir / "stderr.txt";
+    // About 10 s under 3 ranks on 2 cores: the projector on the dense 128³ scene at 512².
+    std::vector<std::string> argv = {
+        "mpirun",
+        "--allow-run-as-root",
+        "--oversubscribe",
+        "--bind-to",
+        "none",
+        "-q",
+        "-np",
+        "3",
+        test::dvrxBinary().string(),
+        "render",
+        (test::sourceDir() / "scenes" / "marschner-lobb-dense.json").string(),
+        "--algo",
+        "proj-face-data",
+        "--metrics",
+        "none",
+        "--size",
+        "512x512",
+        "--threads",
+        "1",
+        "--quiet",
+        "-o",
+        out.string()};
+    std::vector<char*> cargv;
+    for (auto& a : argv)
+        cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, errFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    // Its own process group (killed whole if it does not stop), SIGINT at its default action
+    // whatever this process inherited.
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    sigset_t defaults;
+    sigemptyset(&defaults);
+    sigaddset(&defaults, SIGINT);
+    sigaddset(&defaults, SIGTERM);
+    posix_spawnattr_setsigdefault(&attr, &defaults);
+    posix_spawnattr_setpgroup(&attr, 0);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF);
+    pid_t pid = -1;
+    const int rc = posix_spawnp(&pid, "mpirun", &fa, &attr, cargv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&attr);
+    REQUIRE(rc == 0);
+    using clock = std::chrono::steady_clock;
+    const auto waitFor = [](double seconds, const std::function<bool()>& done) {
+        const auto end = clock::now() + std::chrono::duration<double>(seconds);
+        while (!done() && clock::now() < end)
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        return done();
+    };
+    // The three ranks are up, then about a second into the run (the handler is installed).
+    const bool started = waitFor(20, [&] { return mpirunProcessesWith(out.string()).size() >= 3; });
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    ::kill(pid, SIGINT);
+    int status = 0;
+    bool exited = false;
+    const auto signalled = clock::now();
+    const bool mpirunGone = waitFor(15, [&] {
+        exited = exited || ::waitpid(pid, &status, WNOHANG) == pid;
+        return exited;
+    });
+    const bool ranksGone = waitFor(5, [&] { return mpirunProcessesWith(out.string()).empty(); });
+    const double seconds = std::chrono::duration<double>(clock::now() - signalled).count();
+    if (!mpirunGone || !ranksGone) { // never leave a process behind: the group, then the rest
+        ::kill(-pid, SIGKILL);
+        for (pid_t p : mpirunProcessesWith(out.string()))
+            ::kill(p, SIGKILL);
+        if (!exited)
+            ::waitpid(pid, &status, 0);
+    }
+    const std::string err = test::readText(errFile);
+    INFO("stderr: " << err << " (" << seconds << " s after the signal)");
+    CHECK(started);
+    CHECK(mpirunGone);
+    CHECK(ranksGone);
+    CHECK(WIFEXITED(status));
+    CHECK((WIFEXITED(status) && WEXITSTATUS(status) != 0));
+    CHECK(err.find("dvrx: interrupted") != std::string::npos);
+    CHECK(err.find("dvrx: error") == std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+    for (const auto& e : fs::directory_iterator(dir))
+        CHECK(e.path().filename().string().rfind(".tmp-", 0) != 0);
     fs::remove_all(dir);
 }
 
