@@ -38,6 +38,7 @@
 
 #include "bench/bench_support.h"
 #include "core/allocator.h"
+#include "core/error.h"
 #include "io/scene.h"
 #include "mpi/decomposition.h"
 #include "renderers/renderers.h"
@@ -129,7 +130,7 @@ Launch launch(const std::vector<std::string>& args, const fs::path& stdoutFile) 
     const int rc = posix_spawnp(&pid, argv[0], &fa, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0)
-        throw std::runtime_error("cannot start " + args[0]);
+        throw std::runtime_error("cannot start " + args[0] + " (Open MPI's mpirun: openmpi-bin)");
     int status = 0;
     struct rusage ru {};
     wait4(pid, &status, 0, &ru);
@@ -576,8 +577,9 @@ std::string scalingPlot(const std::string& mode, const std::string& algo,
 
 } // namespace
 
-int main(int argc, char** argv) {
-    configureAllocator();
+namespace {
+
+int runBench(int argc, char** argv) {
     Settings st;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -799,4 +801,18 @@ int main(int argc, char** argv) {
                       scalingPlot(mode, algo, mpi, regions, pred, st));
     std::printf("Wrote %s/mpi-scaling.csv, .json, .md and the plots\n", st.out.string().c_str());
     return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    configureAllocator();
+    try {
+        return runBench(argc, argv);
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "dvrx_mpi_scaling_bench: %s\n", e.message().c_str());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "dvrx_mpi_scaling_bench: %s\n", e.what());
+    }
+    return 2;
 }
