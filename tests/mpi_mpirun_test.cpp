@@ -401,8 +401,9 @@ TEST_CASE("mpirun Ctrl-C stops every rank with no output and dvrx interrupted", 
             std::this_thread::sleep_for(std::chrono::milliseconds(20));
         return done();
     };
-    // The three ranks are up, then about a second into the run (the handler is installed).
-    const bool started = waitFor(20, [&] { return mpirunProcessesWith(out.string()).size() >= 3; });
+    // mpirun and its three ranks are up (all four name the output), then about a second into
+    // the run (every rank's handler is installed).
+    const bool started = waitFor(20, [&] { return mpirunProcessesWith(out.string()).size() >= 4; });
     std::this_thread::sleep_for(std::chrono::seconds(1));
     ::kill(pid, SIGINT);
     int status = 0;
