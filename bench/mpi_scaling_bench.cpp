@@ -151,8 +151,9 @@ struct MpiPoint {
     std::string mode, algo;
     int ranks = 0, n = 0, image = 0;
     double wall = 0, seconds = 0, regionRender = 0, composite = 0, wait = 0, user = 0, sys = 0;
-    double maxRssMiB = 0;  ///< the largest process under mpirun (wait4's ru_maxrss)
-    double rankRssMiB = 0; ///< rank 0's peak RSS when dvrx's JSON reports it (NaN otherwise)
+    double maxRssMiB = 0; ///< the largest process under mpirun (wait4's ru_maxrss)
+    double rankRssMiB =
+        0; ///< the largest rank's peak RSS when dvrx's JSON reports it (NaN otherwise)
 };
 
 /// One region rendered alone in this process (1 thread): what rank r of N computes.
@@ -349,15 +350,28 @@ struct Settings {
     std::vector<std::string> algos = {"ray-face-data", "proj-face-data", "ray-regular"};
 };
 
-std::vector<double> jsonRssValues(const json& j) {
-    // Rank 0's peak RSS when this dvrx reports it (any numeric key naming rss at the top level
-    // or in stats); empty when it does not.
-    std::vector<double> v;
-    for (const json* o : {&j, j.contains("stats") ? &j["stats"] : &j})
-        for (auto it = o->begin(); it != o->end(); ++it)
-            if (it.key().find("rss") != std::string::npos && it.value().is_number())
-                v.push_back(it.value().get<double>());
-    return v;
+/// The largest per-rank peak RSS this dvrx's --json reports: a key naming "rss" and "mib" at
+/// the top level or in "stats", a number (rank 0's) or an array of numbers (one a rank). NaN
+/// when it reports none (the driver then has wait4's maximum only).
+double jsonRankRssMiB(const json& j) {
+    double worst = std::nan("");
+    auto take = [&](double v) { worst = std::isfinite(worst) ? std::max(worst, v) : v; };
+    std::vector<const json*> objects = {&j};
+    if (j.contains("stats") && j["stats"].is_object())
+        objects.push_back(&j["stats"]);
+    for (const json* o : objects)
+        for (auto it = o->begin(); it != o->end(); ++it) {
+            if (it.key().find("rss") == std::string::npos ||
+                it.key().find("mib") == std::string::npos)
+                continue;
+            if (it.value().is_number())
+                take(it.value().get<double>());
+            else if (it.value().is_array())
+                for (const json& v : it.value())
+                    if (v.is_number())
+                        take(v.get<double>());
+        }
+    return worst;
 }
 
 MpiPoint measureMpi(const Settings& st, const std::string& mode, const std::string& algo, int ranks,
@@ -397,7 +411,7 @@ MpiPoint measureMpi(const Settings& st, const std::string& mode, const std::stri
         user.push_back(l.user);
         sys.push_back(l.sys);
         rss.push_back(l.maxRssMiB);
-        for (double v : jsonRssValues(l.out))
+        if (const double v = jsonRankRssMiB(l.out); std::isfinite(v))
             rankRss.push_back(v);
     }
     fs::remove_all(tmp);
@@ -702,8 +716,8 @@ int runBench(int argc, char** argv) {
           "plus the fitted compositing.\n\n"
           "| mode | algorithm | N | volume | wall (mpirun) s | rank 0 render s | region render s "
           "| composite s | user+sys all ranks s | cpu/rank s | max region CPU s | model render s | "
-          "model s | max RSS of a process MiB |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "model s | max RSS of a process MiB | peak RSS of a rank (--json) MiB |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     auto predictionAt = [&](const std::string& mode, const std::string& algo, int ranks) {
         for (const auto& p : pred)
             if (p.mode == mode && p.algo == algo && p.ranks == ranks)
@@ -727,7 +741,8 @@ int runBench(int argc, char** argv) {
            << fmt("%.3f", p.regionRender) << " | " << fmt("%.4f", p.composite) << " | "
            << fmt("%.3f", p.user + p.sys) << " | " << fmt("%.3f", cpuRank) << " | "
            << fmt("%.3f", maxRegion) << " | " << fmt("%.3f", model.render) << " | "
-           << fmt("%.3f", model.total) << " | " << fmt("%.1f", p.maxRssMiB) << " |\n";
+           << fmt("%.3f", model.total) << " | " << fmt("%.1f", p.maxRssMiB) << " | "
+           << (std::isfinite(p.rankRssMiB) ? fmt("%.1f", p.rankRssMiB) : "—") << " |\n";
     }
     md << "\nFit per algorithm (region CPU seconds = a·occupied cells of the region + b·ray–cell "
           "crossings in them (occupied · S²/(n − 1)²) + c, what every rank pays (every ray traced, "
