@@ -340,14 +340,31 @@ std::vector<pid_t> mpirunProcessesWith(const std::string& marker) {
     return pids;
 }
 
+/// True when process `pid` has a handler for `signal` (SigCgt of /proc/PID/status): dvrx has
+/// installed its interrupt handler (apps/interrupt.h).
+bool mpirunCatches(pid_t pid, int signal) {
+    std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(f, line);)
+        if (line.rfind("SigCgt:", 0) == 0)
+            return (std::stoull(line.substr(7), nullptr, 16) >> (signal - 1)) & 1u;
+    return false;
+}
+
 } // namespace
 
 TEST_CASE("mpirun Ctrl-C stops every rank with no output and dvrx interrupted", "[mpi]") {
     const fs::path dir = test::scratchDir("mpirun-sigint");
     const fs::path out = dir / "sigint-render.exr", errFile = dir / "stderr.txt";
-    // About 10 s under 3 ranks on 2 cores: the projector on the dense 128³ scene at 512².
+    // Over 10 s under 3 ranks on 2 cores: the projector on the dense 128³ scene at 640².
+    // On SIGINT, mpirun (Open MPI 4.1) sends the ranks SIGTERM after odls_base_sigkill_timeout
+    // seconds and SIGKILL after as long again; the default 1 s leaves a slow rank (a loaded
+    // machine, the sanitizer builds) too little to stop by itself and print. 3 s here: what
+    // stops the ranks is dvrx's own cancellation, and the render is still running.
     std::vector<std::string> argv = {
         "mpirun",
+        "--mca",
+        "odls_base_sigkill_timeout",
+        "3",
         "--allow-run-as-root",
         "--oversubscribe",
         "--bind-to",
@@ -363,7 +380,7 @@ TEST_CASE("mpirun Ctrl-C stops every rank with no output and dvrx interrupted", 
         "--metrics",
         "none",
         "--size",
-        "512x512",
+        "640x640",
         "--threads",
         "1",
         "--quiet",
@@ -401,10 +418,16 @@ TEST_CASE("mpirun Ctrl-C stops every rank with no output and dvrx interrupted", 
             std::this_thread::sleep_for(std::chrono::milliseconds(20));
         return done();
     };
-    // mpirun and its three ranks are up (all four name the output), then about a second into
-    // the run (every rank's handler is installed).
-    const bool started = waitFor(20, [&] { return mpirunProcessesWith(out.string()).size() >= 4; });
-    std::this_thread::sleep_for(std::chrono::seconds(1));
+    // The three ranks are up (they and mpirun name the output) and each has installed its
+    // SIGINT handler (a signal before that would kill a rank, not cancel it); then half a second
+    // into the run.
+    const bool started = waitFor(30, [&] {
+        int ready = 0;
+        for (pid_t p : mpirunProcessesWith(out.string()))
+            ready += p != pid && mpirunCatches(p, SIGINT);
+        return ready >= 3;
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
     ::kill(pid, SIGINT);
     int status = 0;
     bool exited = false;
