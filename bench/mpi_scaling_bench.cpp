@@ -350,26 +350,16 @@ struct Settings {
     std::vector<std::string> algos = {"ray-face-data", "proj-face-data", "ray-regular"};
 };
 
-/// The largest per-rank peak RSS this dvrx's --json reports: a key naming "rss" and "mib" at
-/// the top level or in "stats", a number (rank 0's) or an array of numbers (one a rank). NaN
-/// when it reports none (the driver then has wait4's maximum only).
+/// The largest per-rank peak RSS in MiB that `dvrx render --json` reports under mpirun (its
+/// "ranks" array: peak_rss_bytes per rank, docs/distributed.md); NaN when it reports none.
 double jsonRankRssMiB(const json& j) {
     double worst = std::nan("");
-    auto take = [&](double v) { worst = std::isfinite(worst) ? std::max(worst, v) : v; };
-    std::vector<const json*> objects = {&j};
-    if (j.contains("stats") && j["stats"].is_object())
-        objects.push_back(&j["stats"]);
-    for (const json* o : objects)
-        for (auto it = o->begin(); it != o->end(); ++it) {
-            if (it.key().find("rss") == std::string::npos ||
-                it.key().find("mib") == std::string::npos)
-                continue;
-            if (it.value().is_number())
-                take(it.value().get<double>());
-            else if (it.value().is_array())
-                for (const json& v : it.value())
-                    if (v.is_number())
-                        take(v.get<double>());
+    if (!j.contains("ranks") || !j["ranks"].is_array())
+        return worst;
+    for (const json& r : j["ranks"])
+        if (r.contains("peak_rss_bytes") && r["peak_rss_bytes"].is_number()) {
+            const double mib = r["peak_rss_bytes"].get<double>() / (1024.0 * 1024.0);
+            worst = std::isfinite(worst) ? std::max(worst, mib) : mib;
         }
     return worst;
 }
