@@ -11,10 +11,14 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
+
+#include "core/error.h"
 
 namespace dvrx {
 
@@ -46,13 +50,36 @@ template <class T> inline T bilinear(const std::array<T, 4>& c, T u, T v) {
     return c0 + (c1 - c0) * v;
 }
 
+/// A box of vertices [lo, hi) of a grid (vertex indices per axis).
+struct VertexBox {
+    glm::ivec3 lo{0}, hi{0};
+    glm::ivec3 dims() const { return hi - lo; }
+    int64_t count() const { return int64_t(hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z); }
+    bool contains(int i, int j, int k) const {
+        return i >= lo.x && j >= lo.y && k >= lo.z && i < hi.x && j < hi.y && k < hi.z;
+    }
+    bool operator==(const VertexBox&) const = default;
+};
+
 /// A regular grid of float32 vertex samples. Immutable once built; cheap to share by reference.
+///
+/// A grid may store only a box of its vertices (a *region grid*, read by one rank of a
+/// distributed render, docs/distributed.md): dims(), cellId(), origin, spacing and every
+/// geometric query stay those of the whole volume, vertices keep their global indices, and
+/// value(), corners() and vertexIndex() address the stored box (its values and strides). Reading
+/// a vertex outside the box is a bug (DVRX_DCHECK in debug builds); a renderer given a region
+/// grid must be given a cell window whose cells' vertices lie inside it (core/volume.h).
 class Grid {
 public:
     Grid() = default;
     /// `values` holds nx·ny·nz samples, x fastest. Dims ≥ 2 and spacing > 0 are checked by the
     /// readers (InputError); here they are invariants.
     Grid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin, std::vector<float> values,
+         GridProvenance provenance = {});
+    /// A region grid: `values` holds the vertices of `stored` only (x fastest), a box inside
+    /// [0, dims); `valueRange` is the whole volume's (what valueRange() reports).
+    Grid(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin, VertexBox stored,
+         std::vector<float> values, std::pair<float, float> valueRange,
          GridProvenance provenance = {});
 
     glm::ivec3 dims() const { return m_dims; }
@@ -67,10 +94,21 @@ public:
 
     int64_t vertexCount() const { return int64_t(m_dims.x) * m_dims.y * m_dims.z; }
     int64_t cellCount() const { return int64_t(m_dims.x - 1) * (m_dims.y - 1) * (m_dims.z - 1); }
+    /// The stored samples: every vertex's (x fastest), or the stored box's for a region grid.
     const std::vector<float>& values() const { return m_values; }
+    /// The box of vertices held: [0, dims) unless a region grid.
+    const VertexBox& storedBox() const { return m_stored; }
+    /// True when every vertex is stored (not a region grid).
+    bool storesAll() const { return m_stored.lo == glm::ivec3(0) && m_stored.hi == m_dims; }
+    /// Strides of values() between rows (j) and slices (k).
+    size_t rowStride() const { return m_rowStride; }
+    size_t sliceStride() const { return m_sliceStride; }
 
+    /// Index into values() of the vertex with global indices (i, j, k), which must lie in the
+    /// stored box. One subtraction more than a whole grid's index (unsigned, wraps as intended).
     size_t vertexIndex(int i, int j, int k) const {
-        return size_t(i) + size_t(m_dims.x) * (size_t(j) + size_t(m_dims.y) * size_t(k));
+        DVRX_DCHECK(m_stored.contains(i, j, k));
+        return size_t(i) + m_rowStride * size_t(j) + m_sliceStride * size_t(k) - m_base;
     }
     float value(int i, int j, int k) const { return m_values[vertexIndex(i, j, k)]; }
 
@@ -84,8 +122,9 @@ public:
     /// Corner values of cell (i,j,k), c[ix + 2·iy + 4·iz].
     template <class T = double> CellCorners<T> corners(glm::ivec3 cell) const {
         // One index and three strides (asked once per cell or sample by the ray caster).
+        DVRX_DCHECK(m_stored.contains(cell.x + 1, cell.y + 1, cell.z + 1));
         const float* v = m_values.data() + vertexIndex(cell.x, cell.y, cell.z);
-        const size_t sy = size_t(m_dims.x), sz = size_t(m_dims.x) * size_t(m_dims.y);
+        const size_t sy = m_rowStride, sz = m_sliceStride;
         return {T(v[0]),  T(v[1]),      T(v[sy]),      T(v[sy + 1]),
                 T(v[sz]), T(v[sz + 1]), T(v[sz + sy]), T(v[sz + sy + 1])};
     }
@@ -121,14 +160,23 @@ public:
     double sampleRelative(glm::dvec3 relative) const;
     double sampleWorld(glm::dvec3 world) const { return sampleRelative(world - m_origin); }
 
-    /// Smallest and largest sample (over all vertices).
+    /// Smallest and largest sample over all vertices of the volume (for a region grid: the
+    /// whole volume's, given when it was built, not its box's).
     std::pair<float, float> valueRange() const;
+    /// A region grid's whole-volume range (what the readers of every region found together).
+    void setValueRange(std::pair<float, float> range) { m_range = range; }
+    /// Smallest and largest sample over the stored vertices.
+    std::pair<float, float> storedValueRange() const;
 
 private:
     glm::ivec3 m_dims{0};
     glm::dvec3 m_spacing{1.0};
     glm::dvec3 m_origin{0.0};
     std::vector<float> m_values;
+    VertexBox m_stored;
+    size_t m_rowStride = 0, m_sliceStride = 0;
+    size_t m_base = 0; ///< lo.x + rowStride·lo.y + sliceStride·lo.z of the stored box
+    std::optional<std::pair<float, float>> m_range; ///< a region grid's whole-volume range
     GridProvenance m_provenance;
 };
 

@@ -494,8 +494,11 @@ private:
         m_pendingCount = 0;
     }
 
-    /// (u, v) of face `face` where the ray O + λ·D meets its plane, clamped to [0, 1]².
-    glm::dvec2 faceParams(glm::ivec3 cell, int face, glm::dvec3 O, glm::dvec3 D) const {
+    /// (u, v) of face `face` where the ray O + λ·D meets its plane, clamped to [0, 1]². Inlined
+    /// always: it runs per pixel of every cell, and GCC's heuristics left it out of line when
+    /// projectCell grew by a few instructions (region grids, docs/distributed.md): +2 % there.
+    [[gnu::always_inline]] glm::dvec2 faceParams(glm::ivec3 cell, int face, glm::dvec3 O,
+                                                 glm::dvec3 D) const {
         const int a = face >> 1, b = kAxisU[a], cc = kAxisV[a];
         const glm::dvec3 s = m_ctx.spacing;
         const double plane = double(cell[a] + (face & 1)) * s[a];
@@ -884,12 +887,15 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
         const int bz = int(id / (int64_t(ctx.brickCount.x) * ctx.brickCount.y));
         const glm::ivec3 lo(bx * B, by * B, bz * B);
         const glm::ivec3 hi = glm::min(lo + B, ctx.cellDims); // vertex index of the far corner
-        // A brick with no cell in the window is not projected (nor its values read).
+        // A brick with no cell in the window is not projected (nor its values read); one across
+        // the window's boundary is judged by the vertices of its cells inside (the only ones
+        // projected, and all a region grid stores).
         const bool outside = ctx.windowed && !ctx.window.meets(lo, hi);
+        const glm::ivec3 v0 = glm::max(lo, ctx.window.lo), v1 = glm::min(hi, ctx.window.hi);
         float vmin = std::numeric_limits<float>::infinity(), vmax = -vmin;
-        for (int k = lo.z; k <= hi.z && !outside; ++k)
-            for (int j = lo.y; j <= hi.y; ++j)
-                for (int i = lo.x; i <= hi.x; ++i) {
+        for (int k = v0.z; k <= v1.z && !outside; ++k)
+            for (int j = v0.y; j <= v1.y; ++j)
+                for (int i = v0.x; i <= v1.x; ++i) {
                     const float v = grid.value(i, j, k);
                     vmin = std::min(vmin, v);
                     vmax = std::max(vmax, v);

@@ -82,7 +82,7 @@ void brickIntersect(const RTCIntersectFunctionNArguments* args) {
 
 } // namespace
 
-BrickMap::BrickMap(const Grid& grid, int brickCells, int threads)
+BrickMap::BrickMap(const Grid& grid, int brickCells, int threads, const CellWindow& window)
     : m_grid(grid), m_brickCells(brickCells > 0 ? brickCells : defaultBrickCells(grid)) {
     const auto start = std::chrono::steady_clock::now();
     brickCells = m_brickCells;
@@ -96,24 +96,30 @@ BrickMap::BrickMap(const Grid& grid, int brickCells, int threads)
     m_max.assign(n, 0.0f);
     m_nonEmpty.assign(n, 1);
     // Value range over the brick's vertices, boundary vertices included (a ray on a shared
-    // face sees values of both bricks; each range holds them).
+    // face sees values of both bricks; each range holds them). With a window: over the
+    // vertices of its cells only ([wlo, whi] per axis).
+    const glm::ivec3 wlo = glm::max(window.lo, glm::ivec3(0));
+    const glm::ivec3 whi = glm::min(window.hi, cells);
     parallelFor(int64_t(m_bricks.z) * m_bricks.y, threads, [&](int64_t zy) {
         const int bz = int(zy / m_bricks.y), by = int(zy % m_bricks.y);
-        const glm::ivec3 d = grid.dims();
         for (int bx = 0; bx < m_bricks.x; ++bx) {
             float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-            const int k1 = std::min(d.z - 1, (bz + 1) * brickCells);
-            const int j1 = std::min(d.y - 1, (by + 1) * brickCells);
-            const int i1 = std::min(d.x - 1, (bx + 1) * brickCells);
-            for (int k = bz * brickCells; k <= k1; ++k)
-                for (int j = by * brickCells; j <= j1; ++j) {
-                    const float* row = grid.values().data() + grid.vertexIndex(0, j, k);
-                    for (int i = bx * brickCells; i <= i1; ++i) {
+            const glm::ivec3 cellLo = glm::ivec3(bx, by, bz) * brickCells;
+            const glm::ivec3 cellHi = glm::min(cellLo + brickCells, cells);
+            const size_t f = flatIndex({bx, by, bz});
+            if (!window.meets(cellLo, cellHi)) {
+                m_min[f] = m_max[f] = 0.0f; // no cell inside: Empty in rebuild(), never read
+                continue;
+            }
+            const glm::ivec3 v0 = glm::max(cellLo, wlo), v1 = glm::min(cellHi, whi);
+            for (int k = v0.z; k <= v1.z; ++k)
+                for (int j = v0.y; j <= v1.y; ++j) {
+                    const float* row = grid.values().data() + grid.vertexIndex(v0.x, j, k);
+                    for (int i = 0; i <= v1.x - v0.x; ++i) {
                         lo = std::min(lo, row[i]);
                         hi = std::max(hi, row[i]);
                     }
                 }
-            const size_t f = flatIndex({bx, by, bz});
             m_min[f] = lo;
             m_max[f] = hi;
         }

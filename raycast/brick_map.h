@@ -42,8 +42,12 @@ inline int defaultBrickCells(const Grid& grid) {
 class BrickMap {
 public:
     /// Compute the per-brick value ranges of `grid` (not yet flagged: call rebuild()).
-    /// `brickCells` ≤ 0: defaultBrickCells(grid).
-    explicit BrickMap(const Grid& grid, int brickCells = 0, int threads = 0);
+    /// `brickCells` ≤ 0: defaultBrickCells(grid). With a cell `window` (core/volume.h) only the
+    /// vertices of the window's cells are read: a brick's range is that of its part inside the
+    /// window (a region grid stores no more), and a brick with no cell inside is not read; pass
+    /// the same window to rebuild().
+    explicit BrickMap(const Grid& grid, int brickCells = 0, int threads = 0,
+                      const CellWindow& window = {});
     ~BrickMap();
     BrickMap(const BrickMap&) = delete;
     BrickMap& operator=(const BrickMap&) = delete;

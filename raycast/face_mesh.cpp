@@ -72,6 +72,11 @@ FaceMesh::FaceMesh(const Grid& grid) : m_grid(grid), m_box(grid) {
     // neighbouring quad shares the edge; the exact clip still decides what is inside.
     RTCGeometry geom = rtcNewGeometry(m_device, RTC_GEOMETRY_TYPE_QUAD);
     const size_t nv = size_t(grid.vertexCount());
+    // Mesh vertices are numbered over the whole lattice (no values are read: a region grid's
+    // stored box does not matter here).
+    auto lattice = [&](int i, int j, int k) {
+        return size_t(i) + size_t(n.x) * (size_t(j) + size_t(n.y) * size_t(k));
+    };
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
         geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * nv));
     for (int axis = 0; axis < 3; ++axis)
@@ -79,7 +84,7 @@ FaceMesh::FaceMesh(const Grid& grid) : m_grid(grid), m_box(grid) {
             for (int j = 0; j < n.y; ++j)
                 for (int i = 0; i < n.x; ++i) {
                     const glm::ivec3 ijk(i, j, k);
-                    float* p = v + 3 * (size_t(axis) * nv + grid.vertexIndex(i, j, k));
+                    float* p = v + 3 * (size_t(axis) * nv + lattice(i, j, k));
                     for (int b = 0; b < 3; ++b) {
                         double x = ijk[b] * s[b];
                         if (b != axis && ijk[b] == 0)
@@ -92,9 +97,7 @@ FaceMesh::FaceMesh(const Grid& grid) : m_grid(grid), m_box(grid) {
     auto* q = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
         geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, 4 * sizeof(uint32_t), size_t(m_quads)));
     int block = 0;
-    auto vid = [&](int i, int j, int k) {
-        return uint32_t(size_t(block) * nv + grid.vertexIndex(i, j, k));
-    };
+    auto vid = [&](int i, int j, int k) { return uint32_t(size_t(block) * nv + lattice(i, j, k)); };
     auto quad = [&](uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
         q[0] = a, q[1] = b, q[2] = c, q[3] = d;
         q += 4;

@@ -48,7 +48,7 @@ RayCaster::RayCaster(const Volume& volume, const Camera& camera, const RenderOpt
         m_faces = std::make_unique<FaceMesh>(volume.grid);
         m_faceMs = m_faces->buildMs();
     } else if (opt.emptySpaceSkipping) {
-        m_bricks = std::make_unique<BrickMap>(volume.grid, brickCells, opt.threads);
+        m_bricks = std::make_unique<BrickMap>(volume.grid, brickCells, opt.threads, volume.window);
         throwIfCancelled(opt);
         m_bvhMs = m_bricks->rebuild(volume.tf, opt.threads, volume.window);
     }
@@ -230,7 +230,7 @@ template <bool kColor> CasterRayResult RayCaster::traceSamples(const Ray& ray) c
     // base = o/s − cell set per cell (the walked path's expression to rounding).
     const glm::dvec3 oIndex = o * invSpacing;
     const float* values = grid.values().data();
-    const size_t rowStride = size_t(grid.dims().x), sliceStride = rowStride * size_t(grid.dims().y);
+    const size_t rowStride = grid.rowStride(), sliceStride = grid.sliceStride();
     // Bricks matter only when some are empty or uniform (a dense volume has neither).
     const BrickMap* bricks = m_bricks && !m_bricks->allVarying() ? m_bricks.get() : nullptr;
     CellInterpolant field;
