@@ -11,6 +11,7 @@
 #include <memory>
 #include <sstream>
 #include <system_error>
+#include <unistd.h>
 
 #include <zlib.h>
 
@@ -129,18 +130,21 @@ glm::ivec3 vertexOf(int64_t index, glm::ivec3 dims) {
     return {int(index % nx), int((index / nx) % ny), int(index / (nx * ny))};
 }
 
-[[noreturn]] void failRange(const std::string& file, double v, int64_t index, glm::ivec3 dims) {
-    const glm::ivec3 p = vertexOf(index, dims);
+[[noreturn]] void failRange(const std::string& file, double v, int64_t index,
+                            const DecodedVolume& out) {
+    const glm::ivec3 p = out.box.count() > 0 ? out.box.lo + vertexOf(index, out.box.dims())
+                                             : vertexOf(index, out.dims);
     fail({file, "data", numberText(v)}, "the sample at vertex (" + std::to_string(p.x) + ", " +
                                             std::to_string(p.y) + ", " + std::to_string(p.z) +
                                             ") is beyond the float32 range");
 }
 
+/// Samples [first, first + count) of out.values from `bytes`.
 template <class T>
 void convertTyped(const uint8_t* bytes, int64_t count, bool swap,
                   const std::optional<LinearScale>& scale, const std::string& file,
-                  DecodedVolume& out) {
-    float* dst = out.values.data();
+                  DecodedVolume& out, int64_t first) {
+    float* dst = out.values.data() + first;
     constexpr double kMax = std::numeric_limits<float>::max();
     // Integer types of ≤ 16 bits always fit float exactly; wider ones round (documented).
     const bool mayOverflow = scale.has_value() || std::is_same_v<T, double>;
@@ -155,7 +159,7 @@ void convertTyped(const uint8_t* bytes, int64_t count, bool swap,
             v = v * scale->slope + scale->inter;
         // Converting an out-of-range double to float is undefined behaviour: check first.
         if (std::isfinite(v) && std::fabs(v) > kMax)
-            failRange(file, v, i, out.dims);
+            failRange(file, v, first + i, out);
         dst[i] = float(v);
     }
 }
@@ -183,6 +187,13 @@ std::string hashSamples(const uint8_t* bytes, int64_t count, size_t elementBytes
 
 } // namespace
 
+namespace {
+/// Samples [first, first + count) of out.values (allocated by the caller) from `bytes`.
+void convertSamples(const uint8_t* bytes, int64_t count, SampleType t, bool bytesBigEndian,
+                    const std::optional<LinearScale>& scale, const std::string& file,
+                    DecodedVolume& out, int64_t first);
+} // namespace
+
 void decodeSamples(const uint8_t* bytes, int64_t count, SampleType t, bool bytesBigEndian,
                    bool storedBigEndian, const std::optional<LinearScale>& scale,
                    const std::string& file, DecodedVolume& out) {
@@ -190,34 +201,101 @@ void decodeSamples(const uint8_t* bytes, int64_t count, SampleType t, bool bytes
     out.dtype = sampleTypeName(t);
     out.sha256 = hashSamples(bytes, count, sampleBytes(t), bytesBigEndian != storedBigEndian);
     out.values.assign(size_t(count), 0.0f);
+    convertSamples(bytes, count, t, bytesBigEndian, scale, file, out, 0);
+}
+
+bool seekRegion(const VolumeFileRequest& request) {
+    return request.region && !request.subvolume;
+}
+
+void readRegionSamples(int fd, int64_t offset, SampleType t, bool storedBigEndian,
+                       const VolumeRegion& region, const std::string& file, DecodedVolume& out) {
+    const glm::ivec3 dims = out.dims;
+    const VertexBox box = region.box(dims);
+    DVRX_CHECK(box.count() > 0);
+    const size_t b = sampleBytes(t);
+    const int64_t nx = dims.x, ny = dims.y;
+    out.dtype = sampleTypeName(t);
+    auto readAt = [&](uint8_t* dst, size_t bytes, int64_t at) {
+        while (bytes > 0) {
+            const ssize_t got = ::pread(fd, dst, bytes, off_t(at));
+            if (got < 0 && errno == EINTR)
+                continue;
+            if (got <= 0)
+                fail({file, "", ""},
+                     std::string("read error: ") +
+                         (got < 0 ? std::strerror(errno) : "unexpected end of file"));
+            dst += got;
+            bytes -= size_t(got);
+            at += got;
+        }
+    };
+    if (region.hashWhole) {
+        // The provenance of the whole payload, as a whole read records it (its stored bytes).
+        Sha256 h;
+        std::vector<uint8_t> chunk(size_t(1) << 20);
+        const int64_t total = int64_t(nx) * ny * dims.z * int64_t(b);
+        for (int64_t pos = 0; pos < total; pos += int64_t(chunk.size())) {
+            const size_t n = size_t(std::min<int64_t>(int64_t(chunk.size()), total - pos));
+            readAt(chunk.data(), n, offset + pos);
+            h.update(chunk.data(), n);
+        }
+        out.sha256 = h.hexDigest();
+    } else {
+        out.sha256 = "region";
+    }
+    // Rows of the box; where the box spans whole rows, one read per slice of it. Converted
+    // slice by slice, so that no more than one slice of stored bytes is held beside the floats.
+    const glm::ivec3 n = box.dims();
+    const bool wholeRows = box.lo.x == 0 && n.x == dims.x;
+    const size_t rowBytes = size_t(n.x) * b, sliceSamples = size_t(n.x) * size_t(n.y);
+    std::vector<uint8_t> slice(sliceSamples * b);
+    out.box = box;
+    out.values.assign(size_t(box.count()), 0.0f);
+    for (int k = box.lo.z; k < box.hi.z; ++k) {
+        for (int j = box.lo.y; j < box.hi.y; j += wholeRows ? n.y : 1) {
+            const int64_t first = (int64_t(k) * ny + j) * nx + box.lo.x;
+            readAt(slice.data() + size_t(j - box.lo.y) * rowBytes,
+                   wholeRows ? slice.size() : rowBytes, offset + first * int64_t(b));
+        }
+        convertSamples(slice.data(), int64_t(sliceSamples), t, storedBigEndian, std::nullopt, file,
+                       out, int64_t(k - box.lo.z) * int64_t(sliceSamples));
+    }
+}
+
+namespace {
+void convertSamples(const uint8_t* bytes, int64_t count, SampleType t, bool bytesBigEndian,
+                    const std::optional<LinearScale>& scale, const std::string& file,
+                    DecodedVolume& out, int64_t first) {
     const bool swap = bytesBigEndian != hostBigEndian();
     switch (t) {
     case SampleType::UInt8:
-        convertTyped<uint8_t>(bytes, count, swap, scale, file, out);
+        convertTyped<uint8_t>(bytes, count, swap, scale, file, out, first);
         break;
     case SampleType::Int8:
-        convertTyped<int8_t>(bytes, count, swap, scale, file, out);
+        convertTyped<int8_t>(bytes, count, swap, scale, file, out, first);
         break;
     case SampleType::UInt16:
-        convertTyped<uint16_t>(bytes, count, swap, scale, file, out);
+        convertTyped<uint16_t>(bytes, count, swap, scale, file, out, first);
         break;
     case SampleType::Int16:
-        convertTyped<int16_t>(bytes, count, swap, scale, file, out);
+        convertTyped<int16_t>(bytes, count, swap, scale, file, out, first);
         break;
     case SampleType::UInt32:
-        convertTyped<uint32_t>(bytes, count, swap, scale, file, out);
+        convertTyped<uint32_t>(bytes, count, swap, scale, file, out, first);
         break;
     case SampleType::Int32:
-        convertTyped<int32_t>(bytes, count, swap, scale, file, out);
+        convertTyped<int32_t>(bytes, count, swap, scale, file, out, first);
         break;
     case SampleType::Float32:
-        convertTyped<float>(bytes, count, swap, scale, file, out);
+        convertTyped<float>(bytes, count, swap, scale, file, out, first);
         break;
     case SampleType::Float64:
-        convertTyped<double>(bytes, count, swap, scale, file, out);
+        convertTyped<double>(bytes, count, swap, scale, file, out, first);
         break;
     }
 }
+} // namespace
 
 // ---------------------------------------------------------------------------------------------
 // Files

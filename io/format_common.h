@@ -57,6 +57,9 @@ struct DecodedVolume {
     std::optional<glm::dvec3> origin;
     FieldRef spacingSource; ///< header key and text of the file's spacing, for its errors
     FieldRef dimsSource;    ///< header key and text of the dims
+    /// A seeking region read (VolumeFileRequest::region): the box `values` holds. Empty (the
+    /// default): `values` holds every vertex.
+    VertexBox box;
 };
 
 struct VoxelCount {
@@ -89,6 +92,18 @@ void decodeSamples(const uint8_t* bytes, int64_t count, SampleType t, bool bytes
                    const std::string& file, DecodedVolume& out);
 
 bool hostBigEndian();
+
+/// True when a reader may read only the region's box by seeking: a region is asked for and no
+/// sub-volume (whose box would be relative to the sub-volume's dims).
+bool seekRegion(const VolumeFileRequest& request);
+
+/// The region read of an uncompressed binary payload of out.dims samples of type t in stored
+/// byte order `storedBigEndian`, starting at byte `offset` of the open file `fd`: only the rows
+/// of the box `region.box(out.dims)` are read (pread, one per run of contiguous rows), then
+/// converted; out.box is set. The payload's size must have been checked. out.sha256 is the
+/// whole payload's, streamed in 1 MiB pieces, when region.hashWhole, else "region".
+void readRegionSamples(int fd, int64_t offset, SampleType t, bool storedBigEndian,
+                       const VolumeRegion& region, const std::string& file, DecodedVolume& out);
 
 /// Size of a regular file; InputError (field "<fieldPrefix>.file" when given) when it is
 /// missing, not a regular file or cannot be examined.

@@ -167,6 +167,34 @@ void checkHeaderSize(const fs::path& path, int64_t fileSize) {
              "the header is longer than 1 MiB (no empty line ends it): not a NRRD header");
 }
 
+/// The file's spacing and origin (the header's: the same with or without the data).
+void nrrdGeometry(const Nrrd* n, const std::string& file, DecodedVolume& out) {
+    // Spacing: "spacings", or the lengths of "space directions" (orientation not applied).
+    glm::dvec3 spacing(1.0);
+    bool haveSpacing = false, fromDirections = false;
+    std::string spacingText;
+    for (unsigned a = 0; a < 3; ++a) {
+        double sp = NAN;
+        double vec[NRRD_SPACE_DIM_MAX];
+        const int status = nrrdSpacingCalculate(n, a, &sp, vec);
+        if (status == nrrdSpacingStatusScalarNoSpace ||
+            status == nrrdSpacingStatusScalarWithSpace || status == nrrdSpacingStatusDirection) {
+            spacing[int(a)] = sp;
+            haveSpacing = true;
+            fromDirections |= status == nrrdSpacingStatusDirection;
+        }
+        spacingText.append(a ? " " : "").append(numberText(n->axis[a].spacing));
+    }
+    if (haveSpacing) {
+        out.spacing = spacing;
+        out.spacingSource = fromDirections ? FieldRef{file, "space directions", directionText(n)}
+                                           : FieldRef{file, "spacings", spacingText};
+    }
+    if (n->spaceDim == 3 && std::isfinite(n->spaceOrigin[0]) && std::isfinite(n->spaceOrigin[1]) &&
+        std::isfinite(n->spaceOrigin[2]))
+        out.origin = glm::dvec3(n->spaceOrigin[0], n->spaceOrigin[1], n->spaceOrigin[2]);
+}
+
 } // namespace
 
 DecodedVolume readNrrdVolume(const VolumeFileRequest& request) {
@@ -217,6 +245,19 @@ DecodedVolume readNrrdVolume(const VolumeFileRequest& request) {
                      sizeMismatchReason(shape.dims, shape.type, need, avail,
                                         std::string("the ") + enc->name +
                                             "-encoded data is too short (truncated?)"));
+            // A region of raw-encoded data in one data file (attached or detached): only the
+            // rows of its box, read at their offsets from the data's start.
+            if (enc == nrrdEncodingRaw && seekRegion(request) && head.nio->lineSkip == 0 &&
+                head.nio->byteSkip == 0 && !head.nio->dataFSkip && !head.nio->dataFNFormat &&
+                head.nio->dataFNArr->len <= 1) {
+                DecodedVolume out;
+                out.dims = glm::ivec3(int(shape.dims[0]), int(shape.dims[1]), int(shape.dims[2]));
+                out.dimsSource = shape.dimsRef;
+                const bool big = sampleBytes(shape.type) > 1 && head.nio->endian == airEndianBig;
+                readRegionSamples(fileno(data), pos, shape.type, big, *request.region, file, out);
+                nrrdGeometry(head.nrrd, file, out);
+                return out;
+            }
             // teem stops inflating once it has its bytes and checks neither the end marker nor
             // the CRC, so a cut-off gzip payload would pass: check the stream ourselves.
             if (enc == nrrdEncodingGzip && head.nio->lineSkip == 0 && head.nio->byteSkip == 0) {
@@ -247,30 +288,7 @@ DecodedVolume readNrrdVolume(const VolumeFileRequest& request) {
                   hostBigEndian(), sampleBytes(shape.type) > 1 && storedBig, std::nullopt, file,
                   out);
 
-    // Spacing: "spacings", or the lengths of "space directions" (orientation not applied).
-    glm::dvec3 spacing(1.0);
-    bool haveSpacing = false, fromDirections = false;
-    std::string spacingText;
-    for (unsigned a = 0; a < 3; ++a) {
-        double sp = NAN;
-        double vec[NRRD_SPACE_DIM_MAX];
-        const int status = nrrdSpacingCalculate(n, a, &sp, vec);
-        if (status == nrrdSpacingStatusScalarNoSpace ||
-            status == nrrdSpacingStatusScalarWithSpace || status == nrrdSpacingStatusDirection) {
-            spacing[int(a)] = sp;
-            haveSpacing = true;
-            fromDirections |= status == nrrdSpacingStatusDirection;
-        }
-        spacingText.append(a ? " " : "").append(numberText(n->axis[a].spacing));
-    }
-    if (haveSpacing) {
-        out.spacing = spacing;
-        out.spacingSource = fromDirections ? FieldRef{file, "space directions", directionText(n)}
-                                           : FieldRef{file, "spacings", spacingText};
-    }
-    if (n->spaceDim == 3 && std::isfinite(n->spaceOrigin[0]) && std::isfinite(n->spaceOrigin[1]) &&
-        std::isfinite(n->spaceOrigin[2]))
-        out.origin = glm::dvec3(n->spaceOrigin[0], n->spaceOrigin[1], n->spaceOrigin[2]);
+    nrrdGeometry(n, file, out);
     return out;
 }
 

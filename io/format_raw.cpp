@@ -1,7 +1,12 @@
 // Headerless raw volumes (.raw, .raw.gz): dims and dtype from the request or from a NAME.json
 // sidecar as in ../shared/data.
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -170,31 +175,45 @@ DecodedVolume readRawVolume(const VolumeFileRequest& request) {
     // Compare with what the file can hold before reading or allocating anything of that size.
     const int64_t onDisk = regularFileSize(path, prefix);
     Payload payload;
-    {
-        const std::string head = readFilePrefix(path, 2);
-        const bool gzip = head.size() == 2 && uint8_t(head[0]) == 0x1f && uint8_t(head[1]) == 0x8b;
-        if (!gzip && onDisk != count.bytes)
-            fail(sizeRef,
-                 sizeMismatchReason(dims, *type, count.bytes, onDisk,
-                                    onDisk < count.bytes ? "the file is too short (truncated?)"
-                                                         : "the file is larger than the dims say"));
+    DecodedVolume out;
+    out.dims = glm::ivec3(int(dims[0]), int(dims[1]), int(dims[2]));
+    out.dimsSource = dimsRef;
+    const std::string head = readFilePrefix(path, 2);
+    const bool gzip = head.size() == 2 && uint8_t(head[0]) == 0x1f && uint8_t(head[1]) == 0x8b;
+    if (!gzip && onDisk != count.bytes)
+        fail(sizeRef,
+             sizeMismatchReason(dims, *type, count.bytes, onDisk,
+                                onDisk < count.bytes ? "the file is too short (truncated?)"
+                                                     : "the file is larger than the dims say"));
+    if (!gzip && seekRegion(request)) {
+        // A region: only the rows of its box (the file's size is checked above).
+        const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd < 0)
+            fail({file, "", ""}, std::string("cannot open: ") + std::strerror(errno));
+        try {
+            readRegionSamples(fd, 0, *type, bigEndian, *request.region, file, out);
+        } catch (...) {
+            ::close(fd);
+            throw;
+        }
+        ::close(fd);
+    } else {
         if (gzip && count.bytes > maxInflatedBytes(onDisk))
             fail(sizeRef, "a gzip file of " + std::to_string(onDisk) + " bytes cannot hold the " +
                               std::to_string(count.bytes) + " bytes the dims and dtype need");
         payload = readPayload(path, count.bytes);
-    }
-    if (payload.exceeded)
-        fail(sizeRef, "the decompressed file is larger than the " + std::to_string(count.bytes) +
-                          " bytes that " + dimsText(dims) + " " + sampleTypeName(*type) + " needs");
-    if (int64_t(payload.bytes.size()) != count.bytes)
-        fail(sizeRef, sizeMismatchReason(dims, *type, count.bytes, int64_t(payload.bytes.size()),
-                                         "the decompressed file is too short (truncated?)"));
+        if (payload.exceeded)
+            fail(sizeRef, "the decompressed file is larger than the " +
+                              std::to_string(count.bytes) + " bytes that " + dimsText(dims) + " " +
+                              sampleTypeName(*type) + " needs");
+        if (int64_t(payload.bytes.size()) != count.bytes)
+            fail(sizeRef,
+                 sizeMismatchReason(dims, *type, count.bytes, int64_t(payload.bytes.size()),
+                                    "the decompressed file is too short (truncated?)"));
 
-    DecodedVolume out;
-    out.dims = glm::ivec3(int(dims[0]), int(dims[1]), int(dims[2]));
-    out.dimsSource = dimsRef;
-    decodeSamples(payload.bytes.data(), count.voxels, *type, bigEndian, bigEndian, std::nullopt,
-                  file, out);
+        decodeSamples(payload.bytes.data(), count.voxels, *type, bigEndian, bigEndian, std::nullopt,
+                      file, out);
+    }
 
     if (side) {
         out.spacing = sidecarVec(*side, "spacing");
@@ -205,8 +224,10 @@ DecodedVolume readRawVolume(const VolumeFileRequest& request) {
                             std::isfinite(out.origin->z)))
             fail({side->file, "origin", jsonText(side->doc.at("origin"))}, "origin must be finite");
         // The sidecar's checksum, when present, guards against a damaged or different payload.
+        // A region read that did not hash the whole payload (sha256 "region") leaves the check
+        // to the rank that did (rank 0; its error stops every rank: VolumeRegion::combine).
         if (side->doc.contains("raw_sha256") && side->doc.at("raw_sha256").is_string() &&
-            !request.dims && !request.dtype) {
+            !request.dims && !request.dtype && out.sha256 != "region") {
             const std::string want = lowerCase(side->doc.at("raw_sha256").get<std::string>());
             if (want != out.sha256)
                 fail({side->file, "raw_sha256", want}, "the payload of " + file + " has SHA-256 " +

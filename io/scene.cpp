@@ -642,8 +642,26 @@ std::optional<SubVolume> readSubVolume(const Reader& r, const json& v) {
     return sub;
 }
 
+/// A region grid read by `read`, with the whole volume's value range from every reader
+/// (VolumeRegion::combine, which every reader calls once, failed or not, so that none waits).
+Grid readRegionGrid(const VolumeRegion& region, const std::function<Grid()>& read) {
+    Grid g;
+    std::exception_ptr error;
+    try {
+        g = read();
+    } catch (...) {
+        error = std::current_exception();
+    }
+    const auto range =
+        region.combine(error, error ? std::pair<float, float>{0.0f, 0.0f} : g.storedValueRange());
+    if (error)
+        std::rethrow_exception(error);
+    g.setValueRange(range);
+    return g;
+}
+
 Grid readVolume(const Reader& r, const json& j, const std::filesystem::path& scenePath,
-                const ResourceLimits& limits) {
+                const ResourceLimits& limits, const VolumeRegion* region) {
     const std::string prefix = "volume";
     if (!j.contains(prefix))
         r.fail(prefix, "", "missing: a scene needs a volume (file or generator)");
@@ -679,6 +697,8 @@ Grid readVolume(const Reader& r, const json& j, const std::filesystem::path& sce
             Grid g = generateVolume(name, dims, params, spacing, origin, prefix, limits);
             if (sub)
                 g = extractSubVolume(g, *sub, prefix);
+            if (region) // generated whole, then cut
+                return cutRegion(g, region->box(g.dims()));
             return g;
         } catch (const InputError& e) {
             throw e.withFile(r.file());
@@ -710,6 +730,7 @@ Grid readVolume(const Reader& r, const json& j, const std::filesystem::path& sce
         req.nanAs = r.number(v["nan_as"], "volume.nan_as");
     req.fieldPrefix = prefix;
     req.limits = limits;
+    req.region = region;
     try {
         return loadVolumeFile(req);
     } catch (const InputError& e) {
@@ -932,7 +953,13 @@ Scene parseScene(const nlohmann::json& input, const std::filesystem::path& path,
     // TF and camera as written, then the volume, then what needs the volume.
     const TfRequest tf = readAnyTransferFunction(r, j);
     CameraRequest cam = readAnyCamera(r, j, s.width, s.height);
-    auto read = [&] { return readVolume(r, j, path, overrides.limits); };
+    auto read = [&] {
+        if (!overrides.region)
+            return readVolume(r, j, path, overrides.limits, nullptr);
+        return readRegionGrid(*overrides.region, [&] {
+            return readVolume(r, j, path, overrides.limits, overrides.region);
+        });
+    };
     s.grid = reader && j.contains("volume") ? reader(j["volume"], read) : read();
     s.tf = tf.preset ? buildPreset(r, tf, s.grid) : tf.tf;
     if (cam.needsDefaultWidth)

@@ -37,6 +37,9 @@ struct SceneOverrides {
     std::optional<Projection> projection;
     std::optional<double> nanAs;
     ResourceLimits limits;
+    /// Keep only a box of the volume's vertices (one rank of a distributed render: a region
+    /// grid, core/grid.h; io/volume_io.h's VolumeRegion). Null: the whole volume.
+    const VolumeRegion* region = nullptr;
 };
 
 struct Scene {

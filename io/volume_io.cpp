@@ -1,5 +1,6 @@
 #include "io/volume_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -116,12 +117,40 @@ Grid loadVolumeFile(const VolumeFileRequest& request) {
         checkOrigin(origin, {file, "origin", io::vecText(origin)});
     }
 
+    if (v.box.count() > 0) { // a seeking reader read the region's box only
+        checkFinite(v.values, v.box, request.nanAs, file);
+        std::vector<float>& values = v.values;
+        const auto range =
+            values.empty()
+                ? std::pair<float, float>{0.0f, 0.0f}
+                : std::pair<float, float>{*std::min_element(values.begin(), values.end()),
+                                          *std::max_element(values.begin(), values.end())};
+        return Grid(v.dims, spacing, origin, v.box, std::move(values), range,
+                    GridProvenance{file, v.sha256, v.dtype});
+    }
     checkFinite(v.values, v.dims, request.nanAs, file);
     Grid grid(v.dims, spacing, origin, std::move(v.values),
               GridProvenance{file, v.sha256, v.dtype});
     if (request.subvolume)
-        return extractSubVolume(grid, *request.subvolume, prefix);
+        grid = extractSubVolume(grid, *request.subvolume, prefix);
+    if (request.region) // a reader that cannot seek: the whole volume, then its box
+        return cutRegion(grid, request.region->box(grid.dims()));
     return grid;
+}
+
+Grid cutRegion(const Grid& grid, const VertexBox& box) {
+    DVRX_CHECK(grid.storesAll());
+    const glm::ivec3 n = box.dims();
+    std::vector<float> values(size_t(box.count()));
+    size_t at = 0;
+    for (int k = box.lo.z; k < box.hi.z; ++k)
+        for (int j = box.lo.y; j < box.hi.y; ++j) {
+            const float* row = grid.values().data() + grid.vertexIndex(box.lo.x, j, k);
+            std::copy(row, row + n.x, values.begin() + ptrdiff_t(at));
+            at += size_t(n.x);
+        }
+    return Grid(grid.dims(), grid.spacing(), grid.origin(), box, std::move(values),
+                grid.valueRange(), grid.provenance());
 }
 
 std::vector<std::pair<std::string, std::string>> volumeFormats() {
@@ -166,6 +195,12 @@ Grid extractSubVolume(const Grid& grid, const SubVolume& sub, const std::string&
 
 void checkFinite(std::vector<float>& values, glm::ivec3 dims, const std::optional<double>& nanAs,
                  const std::string& file) {
+    checkFinite(values, VertexBox{glm::ivec3(0), dims}, nanAs, file);
+}
+
+void checkFinite(std::vector<float>& values, const VertexBox& box,
+                 const std::optional<double>& nanAs, const std::string& file) {
+    const glm::ivec3 dims = box.dims();
     if (nanAs) {
         if (!std::isfinite(*nanAs) || std::fabs(*nanAs) > std::numeric_limits<float>::max())
             throw InputError(file, "nan_as", io::numberText(*nanAs),
@@ -180,8 +215,9 @@ void checkFinite(std::vector<float>& values, glm::ivec3 dims, const std::optiona
         if (std::isfinite(values[n]))
             continue;
         const size_t nx = size_t(dims.x), ny = size_t(dims.y);
-        const std::string at = "(" + std::to_string(n % nx) + ", " + std::to_string((n / nx) % ny) +
-                               ", " + std::to_string(n / (nx * ny)) + ")";
+        const std::string at = "(" + std::to_string(size_t(box.lo.x) + n % nx) + ", " +
+                               std::to_string(size_t(box.lo.y) + (n / nx) % ny) + ", " +
+                               std::to_string(size_t(box.lo.z) + n / (nx * ny)) + ")";
         const float x = values[n];
         throw InputError(file, "data", std::isnan(x) ? "NaN" : (x > 0 ? "+Inf" : "-Inf"),
                          "the sample at vertex " + at +

@@ -10,7 +10,9 @@
 /// and the value.
 
 #include <cstdint>
+#include <exception>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,6 +35,25 @@ struct SubVolume {
     glm::ivec3 dims{0};
 };
 
+/// Reading only a box of a volume's vertices: one rank of a distributed render
+/// (docs/distributed.md, "Reading only the region"). The readers that can seek (raw and NRRD
+/// with raw encoding, attached or detached data) read only the rows of the box; the others
+/// read the whole volume and cut the box out. The result is a region grid (core/grid.h).
+struct VolumeRegion {
+    /// The box of vertices to keep for a volume of `dims` vertices (asked once the dims are
+    /// known, after any sub-volume).
+    std::function<VertexBox(glm::ivec3 dims)> box;
+    /// Collective over every reader of the volume (every rank): called exactly once by each,
+    /// after its read, with the error it met (null: none) and its box's value range. Returns
+    /// the whole volume's range; throws one error on every reader when any failed.
+    std::function<std::pair<float, float>(std::exception_ptr error, std::pair<float, float>)>
+        combine;
+    /// This reader computes the provenance SHA-256 of the whole payload (rank 0, which writes
+    /// the outputs): a seeking reader then streams the whole payload through the hash (reading
+    /// the file, keeping 1 MiB of it). Otherwise a seeking read records sha256 "region".
+    bool hashWhole = false;
+};
+
 /// What the scene (or the command line) says about a volume file.
 struct VolumeFileRequest {
     std::filesystem::path file;
@@ -44,6 +65,9 @@ struct VolumeFileRequest {
     std::optional<double> nanAs;        ///< map NaN/±Inf samples to this value instead of failing
     std::string fieldPrefix = "volume"; ///< for messages: "volume.dims"
     ResourceLimits limits;
+    /// Keep only a box of the vertices (a region grid; its value range is the box's until
+    /// VolumeRegion::combine is applied: readRegionGrid in io/scene.cpp). Null: the whole grid.
+    const VolumeRegion* region = nullptr;
 };
 
 /// Read a volume file; the format comes from the extension. Throws InputError.
@@ -56,10 +80,17 @@ std::vector<std::pair<std::string, std::string>> volumeFormats();
 /// InputError (field "<prefix>.subvolume") when it does not fit or is smaller than 2 per axis.
 Grid extractSubVolume(const Grid& grid, const SubVolume& sub, const std::string& fieldPrefix);
 
+/// The box `box` of a whole grid as a region grid (the readers that cannot seek, generators);
+/// its value range is the whole grid's.
+Grid cutRegion(const Grid& grid, const VertexBox& box);
+
 /// Replace NaN/±Inf by `nanAs` when given, otherwise throw InputError naming the first such
 /// sample's vertex index.
 void checkFinite(std::vector<float>& values, glm::ivec3 dims, const std::optional<double>& nanAs,
                  const std::string& file);
+/// The same for the vertices of `box` (x fastest), naming the vertex by its global indices.
+void checkFinite(std::vector<float>& values, const VertexBox& box,
+                 const std::optional<double>& nanAs, const std::string& file);
 
 /// Read a whole file, transparently gunzipping when it starts with the gzip magic. Throws
 /// InputError for a missing, unreadable or truncated file.
