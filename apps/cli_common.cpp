@@ -156,6 +156,15 @@ double slowNoticeDelay() {
     return 0.5;
 }
 
+nlohmann::json ranksJson(const std::vector<mpi::RankMemory>& memory) {
+    nlohmann::json ranks = nlohmann::json::array();
+    for (size_t r = 0; r < memory.size(); ++r)
+        ranks.push_back({{"rank", r},
+                         {"peak_rss_bytes", memory[r].peakRssBytes},
+                         {"stored_bytes", memory[r].storedBytes}});
+    return ranks;
+}
+
 Scene loadSceneNoticed(const CommonOptions& o, const SceneOverrides& overrides) {
     SlowStepNotice notice("dvrx: loading volume of " + o.scenePath, !o.json && !o.quiet,
                           slowNoticeDelay());

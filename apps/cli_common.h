@@ -11,6 +11,7 @@
 
 #include "core/algorithm.h"
 #include "io/scene.h"
+#include "mpi/distributed.h"
 
 namespace dvrx::app {
 
@@ -60,6 +61,10 @@ void checkOutputPath(const std::filesystem::path& p, const std::string& option,
 
 /// Progress bars only on a TTY and not in --json / --quiet.
 bool progressWanted(const CommonOptions& o);
+
+/// Per rank of a distributed run (mpi::gatherMemory): [{"rank", "peak_rss_bytes",
+/// "stored_bytes"}], for `--json` (docs/distributed.md).
+nlohmann::json ranksJson(const std::vector<mpi::RankMemory>& memory);
 
 /// loadScene(o.scenePath, overrides), with a "loading volume of SCENE ... done (2.1 s)" line on
 /// stderr when it takes more than slowNoticeDelay() (only on a TTY and not in --json / --quiet).

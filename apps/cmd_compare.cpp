@@ -255,8 +255,18 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     // Under mpirun every rank loads the scene, each render is distributed over the ranks and its
     // result sent to all, so every rank runs the same comparison; rank 0 writes and prints
     // (docs/distributed.md).
+    // Each rank reads only its region's vertices when every render of the comparison is
+    // distributed: not with the agree.* or sim.* layers, probes (--report), contribution
+    // volumes or --spp above 1, whose renders stream segments or sub-pixel rays and render the
+    // whole volume on every rank (docs/distributed.md).
+    const bool regionOnly = mpi::distributed() && args.noAgree && args.noSim &&
+                            args.reportDir.empty() && args.contributionDir.empty() && c.spp == 1;
+    const VolumeRegion region = regionOnly ? mpi::regionRead() : VolumeRegion{};
+    SceneOverrides overrides = makeOverrides(c);
+    if (regionOnly)
+        overrides.region = &region;
     std::optional<Scene> loaded;
-    mpi::agree([&] { loaded.emplace(loadSceneNoticed(c, makeOverrides(c))); });
+    mpi::agree([&] { loaded.emplace(loadSceneNoticed(c, overrides)); });
     const Scene& scene = *loaded;
     crossval::CompareRequest req = makeRequest(args, scene);
     // The inputs are good: now create the contribution folder (the report folder is built under
@@ -272,10 +282,15 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     const AlgorithmRegistry algorithms = mpi::distributedRegistry(registry());
     crossval::CompareResult r = crossval::compare(algorithms, scene, req);
     progress.done();
+    const std::vector<mpi::RankMemory> memory =
+        mpi::distributed() ? mpi::gatherMemory(int64_t(scene.grid.values().size() * sizeof(float)))
+                           : std::vector<mpi::RankMemory>{};
     if (!root)
         return r.verdict == crossval::Verdict::Pass ? 0 : 1;
     addCommandAttribute(r.layers, g.argc, g.argv);
     nlohmann::json j = crossval::toJson(r);
+    if (mpi::distributed())
+        j["ranks"] = ranksJson(memory);
 
     // Every output under a temporary name (the report in a temporary folder), renamed together
     // at the end: an error or a Ctrl-C leaves no partial output, and the previous outputs (a

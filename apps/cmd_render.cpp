@@ -108,7 +108,7 @@ void writeRenderReport(const std::filesystem::path& dir, const Scene& scene,
 int runRender(const RenderArgs& args, const GlobalOptions& g) {
     const auto& c = args.common;
     // Validate everything before any work.
-    const SceneOverrides overrides = makeOverrides(c);
+    SceneOverrides overrides = makeOverrides(c);
     checkArgs(args);
     const AlgorithmInfo& algo = requireAlgorithm(args.algo, "--algo");
     // Under mpirun every rank loads the scene and renders its region (docs/distributed.md); an
@@ -117,6 +117,10 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
     if (distributed && args.repeat > 0)
         throw InputError("", "--repeat", std::to_string(args.repeat),
                          "not under mpirun (time distributed renders with `time mpirun ...`)");
+    // Each rank reads only its region's vertices (docs/distributed.md, "Reading only the region").
+    const VolumeRegion region = distributed ? mpi::regionRead() : VolumeRegion{};
+    if (distributed)
+        overrides.region = &region;
     const auto t0 = std::chrono::steady_clock::now();
     std::optional<Scene> loaded;
     mpi::agree([&] { loaded.emplace(loadSceneNoticed(c, overrides)); });
@@ -135,6 +139,9 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
                                                                mpi::compositingFromEnv())
                                       : algo.render(scene.volume(), camera, ro);
     progress.done();
+    const std::vector<mpi::RankMemory> memory =
+        distributed ? mpi::gatherMemory(int64_t(scene.grid.values().size() * sizeof(float)))
+                    : std::vector<mpi::RankMemory>{};
     if (mpi::rank() != 0)
         return 0; // rank 0 writes the outputs
     std::vector<double> timed;
@@ -169,6 +176,8 @@ int runRender(const RenderArgs& args, const GlobalOptions& g) {
                         {"stats", statsJson(result.stats)},
                         {"channels", img.channelNames()},
                         {"outputs", written}};
+    if (distributed)
+        j["ranks"] = ranksJson(memory);
     if (!args.reportDir.empty()) {
         writeRenderReport(outputs.folder(args.reportDir), scene, algo, result, j);
         written.push_back((std::filesystem::path(args.reportDir) / "index.html").string());

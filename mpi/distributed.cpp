@@ -1,11 +1,14 @@
 #include "mpi/distributed.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <exception>
 #include <map>
 #include <utility>
 #include <vector>
+
+#include <sys/resource.h>
 
 #include "core/error.h"
 #include "core/render_harness.h"
@@ -250,6 +253,58 @@ std::vector<float> combineMetrics(const std::vector<float>& mine, const std::vec
     return mine;
 }
 
+VertexBox regionBox(const CellWindow& window, glm::ivec3 dims) {
+    VertexBox box;
+    for (int a = 0; a < 3; ++a) {
+        box.lo[a] = std::clamp(window.lo[a], 0, dims[a] - 1);
+        box.hi[a] = std::max(box.lo[a] + 1, std::min(window.hi[a], dims[a] - 1) + 1);
+    }
+    return box;
+}
+
+VolumeRegion regionRead() {
+    VolumeRegion region;
+    region.box = [](glm::ivec3 dims) {
+        return regionBox(decompose(dims - 1, size()).regions[size_t(rank())], dims);
+    };
+    region.combine = [](std::exception_ptr error, std::pair<float, float> range) {
+        agree([&] {
+            if (error)
+                std::rethrow_exception(error);
+        });
+#ifdef DVRX_WITH_MPI
+        if (distributed()) {
+            float lo = range.first, hi = range.second;
+            MPI_Allreduce(&range.first, &lo, 1, MPI_FLOAT, MPI_MIN, MPI_COMM_WORLD);
+            MPI_Allreduce(&range.second, &hi, 1, MPI_FLOAT, MPI_MAX, MPI_COMM_WORLD);
+            range = {lo, hi};
+        }
+#endif
+        return range;
+    };
+    region.hashWhole = rank() == 0;
+    return region;
+}
+
+std::vector<RankMemory> gatherMemory(int64_t storedBytes) {
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
+    const int64_t mine[2] = {int64_t(usage.ru_maxrss) * 1024, storedBytes}; // ru_maxrss: KiB
+    std::vector<int64_t> all(2 * size_t(size()), 0);
+#ifdef DVRX_WITH_MPI
+    if (distributed())
+        MPI_Gather(mine, 2, MPI_INT64_T, all.data(), 2, MPI_INT64_T, 0, MPI_COMM_WORLD);
+    else
+#endif
+        std::copy(mine, mine + 2, all.begin());
+    if (rank() != 0)
+        return {};
+    std::vector<RankMemory> out(static_cast<size_t>(size()));
+    for (size_t r = 0; r < out.size(); ++r)
+        out[r] = {all[2 * r], all[2 * r + 1]};
+    return out;
+}
+
 RenderResult renderDistributed(const AlgorithmInfo& algo, const Volume& volume,
                                const Camera& camera, const RenderOptions& opt, Compositing how) {
     if (!distributed())
@@ -258,6 +313,11 @@ RenderResult renderDistributed(const AlgorithmInfo& algo, const Volume& volume,
     const auto renderStart = std::chrono::steady_clock::now();
     const Decomposition d = decompose(volume.grid.cellDims(), size());
     const Volume region{volume.grid, volume.tf, d.regions[size_t(rank())]};
+    // A region grid (regionRead) must hold the vertices of this rank's cells.
+    const VertexBox need = regionBox(region.window, volume.grid.dims());
+    const VertexBox& have = volume.grid.storedBox();
+    DVRX_CHECK(glm::all(glm::lessThanEqual(have.lo, need.lo)) &&
+               glm::all(glm::greaterThanEqual(have.hi, need.hi)));
     const std::vector<int> order = d.visibilityOrder(volume.grid, camera);
     // Pass 1: the region's partial image (and, for the metrics, its float64 A and I).
     RenderOptions imageOpt = opt;
@@ -362,8 +422,11 @@ AlgorithmRegistry distributedRegistry(const AlgorithmRegistry& base) {
             continue;
         out.provide(info.name, [info](const Volume& volume, const Camera& camera,
                                       const RenderOptions& opt) {
-            if (opt.segmentVisitor || opt.spp != 1)
+            if (opt.segmentVisitor || opt.spp != 1) {
+                // The whole volume on every rank: a region grid does not hold it.
+                DVRX_CHECK(volume.grid.storesAll());
                 return info.render(volume, camera, opt);
+            }
             RenderResult r = renderDistributed(info, volume, camera, opt, compositingFromEnv());
             broadcastResult(r);
             return r;

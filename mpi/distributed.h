@@ -13,6 +13,7 @@
 #include "core/algorithm.h"
 #include "core/camera.h"
 #include "core/volume.h"
+#include "io/volume_io.h"
 #include "mpi/decomposition.h"
 
 namespace dvrx::mpi {
@@ -72,6 +73,26 @@ void checkDistributable(const RenderOptions& opt);
 RenderResult renderDistributed(const AlgorithmInfo& algo, const Volume& volume,
                                const Camera& camera, const RenderOptions& opt,
                                Compositing how = Compositing::Reduce);
+
+/// The vertices a renderer reads for the cells of `window` in a grid of `dims` vertices: the
+/// window's cells and their far vertex layer (the layer shared with each neighbouring region),
+/// clamped to the grid; at least one vertex per axis for an empty window.
+VertexBox regionBox(const CellWindow& window, glm::ivec3 dims);
+
+/// What this rank reads of the scene's volume for a distributed render (io/volume_io.h): the
+/// regionBox of its region of decompose(cellDims, size()), the whole volume's value range
+/// agreed over the ranks (agree, then MPI_Allreduce of min and max), rank 0 hashing the whole
+/// payload for the provenance. Collective in its combine step.
+VolumeRegion regionRead();
+
+/// One rank's memory, gathered at rank 0 for `--json` (docs/distributed.md, "Measured").
+struct RankMemory {
+    int64_t peakRssBytes = 0; ///< getrusage(RUSAGE_SELF).ru_maxrss
+    int64_t storedBytes = 0;  ///< the rank's grid samples (float32 of its stored box)
+};
+/// Every rank's RankMemory, by rank, on rank 0 (empty elsewhere); MPI_Gather. Collective.
+/// Without distributed(): this process's alone.
+std::vector<RankMemory> gatherMemory(int64_t storedBytes);
 
 /// The opacity and intensity in front of this rank's region per pixel: the exclusive scan,
 /// in `order`, of every rank's (A, I) (2 doubles a pixel, frontInto). Collective.
