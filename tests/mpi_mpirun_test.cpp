@@ -16,6 +16,7 @@
 #include <set>
 #include <string>
 #include <sys/wait.h>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -120,30 +121,43 @@ TEST_CASE("mpirun metrics equal the single-process metrics exactly at 3 and 4 ra
 
 TEST_CASE("mpirun compare gives the single-process comparison", "[mpi]") {
     const fs::path dir = test::scratchDir("mpirun-compare");
-    const std::string common = "compare " + mpirunScene("blobs") +
-                               " --a ray-face-data --b proj-face-data --size 32x32 --threads 1 "
-                               "--view 31,17 --no-agree --json";
-    const fs::path ref = dir / "1.exr", out = dir / "3.exr";
-    const auto single = mpirunDvrx(0, common + " -o '" + ref.string() + "'");
-    const auto r = mpirunDvrx(3, common + " -o '" + out.string() + "'");
-    INFO(r.err);
-    REQUIRE(single.exitCode <= 1);
-    CHECK(r.exitCode == single.exitCode);
-    const LayeredImage a = readExr(ref), b = readExr(out);
-    // Every layer the comparison wrote: the two renders (within the image bound; their metrics,
-    // and so every metric difference, exactly).
-    for (const std::string& name : a.channelNames()) {
-        INFO(name);
-        REQUIRE(b.find(name));
-        const auto& x = a.channel(name);
-        const auto& y = b.channel(name);
-        double worst = 0;
-        for (size_t i = 0; i < x.size(); ++i)
-            worst = std::max(worst, std::abs(double(x[i]) - double(y[i])));
-        const bool metric = name.find("ncells") != std::string::npos ||
-                            name.find("pdepth") != std::string::npos ||
-                            name.find("reached") != std::string::npos;
-        CHECK(worst <= (metric ? 0.0 : 1e-5));
+    // With the sim.* layers each rank loads the whole volume (they stream segments); with
+    // --no-sim too, every render is distributed and each rank reads only its region.
+    int64_t wholeBytes = 0;
+    for (const char* extra : {"", " --no-sim"}) {
+        const std::string common = "compare " + mpirunScene("blobs") +
+                                   " --a ray-face-data --b proj-face-data --size 32x32 "
+                                   "--threads 1 --view 31,17 --no-agree --json" +
+                                   std::string(extra);
+        const fs::path ref = dir / "1.exr", out = dir / "3.exr";
+        const auto single = mpirunDvrx(0, common + " -o '" + ref.string() + "'");
+        const auto r = mpirunDvrx(3, common + " -o '" + out.string() + "'");
+        INFO("options" << extra << ": " << r.err);
+        REQUIRE(single.exitCode <= 1);
+        CHECK(r.exitCode == single.exitCode);
+        const LayeredImage a = readExr(ref), b = readExr(out);
+        // Every layer the comparison wrote: the two renders (within the image bound; their
+        // metrics, and so every metric difference, exactly).
+        for (const std::string& name : a.channelNames()) {
+            INFO(name);
+            REQUIRE(b.find(name));
+            const auto& x = a.channel(name);
+            const auto& y = b.channel(name);
+            double worst = 0;
+            for (size_t i = 0; i < x.size(); ++i)
+                worst = std::max(worst, std::abs(double(x[i]) - double(y[i])));
+            const bool metric = name.find("ncells") != std::string::npos ||
+                                name.find("pdepth") != std::string::npos ||
+                                name.find("reached") != std::string::npos;
+            CHECK(worst <= (metric ? 0.0 : 1e-5));
+        }
+        const nlohmann::json j = nlohmann::json::parse(r.out);
+        REQUIRE(j["ranks"].size() == 3);
+        const int64_t stored = j["ranks"][0]["stored_bytes"];
+        if (wholeBytes == 0)
+            wholeBytes = stored;
+        else
+            CHECK(stored < wholeBytes / 2); // rank 0's region of 3, and its shared layers
     }
     fs::remove_all(dir);
 }
@@ -171,23 +185,33 @@ TEST_CASE("mpirun with more ranks than cells leaves regions empty and the image 
 
 TEST_CASE("mpirun bad input stops every rank with one message and exit status 2", "[mpi]") {
     const fs::path dir = test::scratchDir("mpirun-bad");
-    // A raw volume one byte short of its 16³ uint8 voxels.
+    // A raw and a NRRD (raw encoding) volume one byte short of their 16³ uint8 voxels: each
+    // rank reads only its region's rows, and every rank sees the truncation from the size.
     {
         std::ofstream f(dir / "short.raw", std::ios::binary);
         const std::string bytes(16 * 16 * 16 - 1, '\x40');
         f << bytes;
+        std::ofstream g(dir / "short.nrrd", std::ios::binary);
+        g << "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 16 16\nencoding: raw\n\n" << bytes;
     }
-    test::writeText(dir / "short.json", R"({"volume": {"file": "short.raw", "dims": [16, 16, 16],
+    test::writeText(dir / "short-raw.json",
+                    R"({"volume": {"file": "short.raw", "dims": [16, 16, 16],
         "dtype": "uint8"}, "transfer_function": {"preset": "grey-ramp", "range": [0, 255]}})");
+    test::writeText(dir / "short-nrrd.json", R"({"volume": {"file": "short.nrrd"},
+        "transfer_function": {"preset": "grey-ramp", "range": [0, 255]}})");
     const fs::path out = dir / "out.exr";
-    const auto r = mpirunDvrx(3, "render '" + (dir / "short.json").string() +
-                                     "' --metrics none --threads 1 -o '" + out.string() + "'");
-    INFO(r.err);
-    CHECK(r.exitCode == 2);
-    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-    CHECK(r.err.rfind("dvrx: error: ", 0) == 0);
-    CHECK(r.err.find("short.raw") != std::string::npos);
-    CHECK_FALSE(fs::exists(out));
+    for (const char* kind : {"raw", "nrrd"}) {
+        const auto r =
+            mpirunDvrx(3, "render '" + (dir / ("short-" + std::string(kind) + ".json")).string() +
+                              "' --metrics none --threads 1 -o '" + out.string() + "'");
+        INFO(kind << ": " << r.err);
+        CHECK(r.exitCode == 2);
+        CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+        CHECK(r.err.rfind("dvrx: error: ", 0) == 0);
+        CHECK(r.err.find("short." + std::string(kind)) != std::string::npos);
+        CHECK(r.out.empty());
+        CHECK_FALSE(fs::exists(out));
+    }
 
     // What a distributed render does not do is refused before any work, once.
     const auto m = mpirunDvrx(2, "render " + mpirunScene("sphere") + " --spp 2 --threads 1 -o '" +
@@ -289,6 +313,52 @@ TEST_CASE("mpirun sweep with a bad sweep file exits 2 on every rank with one mes
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
     CHECK(r.err.find("product.views[1]") != std::string::npos);
     CHECK_FALSE(fs::exists(out));
+    fs::remove_all(dir);
+}
+
+TEST_CASE("mpirun 512^3 volume: each rank reads its region, the image is the single-process one",
+          "[mpi]") {
+    const fs::path dir = test::scratchDir("mpirun-512");
+    constexpr int kN = 512;
+    {
+        // 128 MiB of uint8: a ball whose value falls off from the centre.
+        std::ofstream f(dir / "big.raw", std::ios::binary);
+        std::vector<char> slice(size_t(kN) * kN);
+        for (int k = 0; k < kN; ++k) {
+            for (int j = 0; j < kN; ++j)
+                for (int i = 0; i < kN; ++i) {
+                    const int d2 =
+                        (i - 256) * (i - 256) + (j - 256) * (j - 256) + (k - 256) * (k - 256);
+                    slice[size_t(j) * kN + size_t(i)] =
+                        char(uint8_t(d2 < 250 * 250 ? 255 - d2 / 246 : 0));
+                }
+            f.write(slice.data(), std::streamsize(slice.size()));
+        }
+    }
+    test::writeText(dir / "big.json", R"({"volume": {"file": "big.raw", "dims": [512, 512, 512],
+        "dtype": "uint8"}, "transfer_function": {"preset": "grey-ramp", "range": [0, 255]},
+        "camera": {"projection": "orthographic", "azimuth": 31, "elevation": 17}})");
+    const std::string common = "render '" + (dir / "big.json").string() +
+                               "' --algo ray-face-data --metrics none --size 32x32 --threads 1 "
+                               "--no-png --json";
+    const auto single = mpirunDvrx(0, common + " -o '" + (dir / "1.exr").string() + "'");
+    INFO(single.err);
+    REQUIRE(single.exitCode == 0);
+    const auto r = mpirunDvrx(4, common + " -o '" + (dir / "4.exr").string() + "'");
+    INFO(r.err);
+    REQUIRE(r.exitCode == 0);
+    CHECK(mpirunMaxDifference(dir / "4.exr", dir / "1.exr") <= kMpirunImageBound);
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    REQUIRE(j["ranks"].size() == 4);
+    const int64_t wholeFloat = int64_t(kN) * kN * kN * 4; // 512 MiB
+    for (const auto& rank : j["ranks"]) {
+        const int64_t stored = rank["stored_bytes"], rss = rank["peak_rss_bytes"];
+        INFO("rank " << rank["rank"] << ": stored " << stored << ", peak RSS " << rss);
+        // A quarter of the volume and its shared vertex layers, as float32.
+        CHECK(stored <= int64_t(257) * 257 * 512 * 4);
+        CHECK(rss <= stored + (int64_t(64) << 20));
+        CHECK(rss < wholeFloat / 2);
+    }
     fs::remove_all(dir);
 }
 
