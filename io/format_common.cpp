@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -261,6 +262,20 @@ void readRegionSamples(int fd, int64_t offset, SampleType t, bool storedBigEndia
         convertSamples(slice.data(), int64_t(sliceSamples), t, storedBigEndian, std::nullopt, file,
                        out, int64_t(k - box.lo.z) * int64_t(sliceSamples));
     }
+}
+
+void readRegionSamples(const fs::path& path, int64_t offset, SampleType t, bool storedBigEndian,
+                       const VolumeRegion& region, const std::string& file, DecodedVolume& out) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        fail({path.string(), "", ""}, std::string("cannot open: ") + std::strerror(errno));
+    try {
+        readRegionSamples(fd, offset, t, storedBigEndian, region, file, out);
+    } catch (...) {
+        ::close(fd);
+        throw;
+    }
+    ::close(fd);
 }
 
 namespace {

@@ -104,6 +104,10 @@ bool seekRegion(const VolumeFileRequest& request);
 /// whole payload's, streamed in 1 MiB pieces, when region.hashWhole, else "region".
 void readRegionSamples(int fd, int64_t offset, SampleType t, bool storedBigEndian,
                        const VolumeRegion& region, const std::string& file, DecodedVolume& out);
+/// The same from the file at `path` (opened and closed here).
+void readRegionSamples(const std::filesystem::path& path, int64_t offset, SampleType t,
+                       bool storedBigEndian, const VolumeRegion& region, const std::string& file,
+                       DecodedVolume& out);
 
 /// Size of a regular file; InputError (field "<fieldPrefix>.file" when given) when it is
 /// missing, not a regular file or cannot be examined.

@@ -225,8 +225,12 @@ DecodedVolume readMetaImageVolume(const VolumeFileRequest& request) {
         if (avail < count.bytes)
             fail(dimsRef, sizeMismatchReason(dims, *type, count.bytes, avail,
                                              "the data are too short (truncated?)"));
-        const std::vector<uint8_t> bytes = readFileRange(dataPath, dataOffset, count.bytes);
-        decodeSamples(bytes.data(), count.voxels, *type, msb, msb, std::nullopt, dataFile, out);
+        if (seekRegion(request)) { // uncompressed binary: only the region's rows
+            readRegionSamples(dataPath, dataOffset, *type, msb, *request.region, dataFile, out);
+        } else {
+            const std::vector<uint8_t> bytes = readFileRange(dataPath, dataOffset, count.bytes);
+            decodeSamples(bytes.data(), count.voxels, *type, msb, msb, std::nullopt, dataFile, out);
+        }
     }
 
     // Geometry: ElementSpacing (else ElementSize) and Offset/Position/Origin. TransformMatrix,

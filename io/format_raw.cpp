@@ -1,12 +1,7 @@
 // Headerless raw volumes (.raw, .raw.gz): dims and dtype from the request or from a NAME.json
 // sidecar as in ../shared/data.
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -187,16 +182,7 @@ DecodedVolume readRawVolume(const VolumeFileRequest& request) {
                                                      : "the file is larger than the dims say"));
     if (!gzip && seekRegion(request)) {
         // A region: only the rows of its box (the file's size is checked above).
-        const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-        if (fd < 0)
-            fail({file, "", ""}, std::string("cannot open: ") + std::strerror(errno));
-        try {
-            readRegionSamples(fd, 0, *type, bigEndian, *request.region, file, out);
-        } catch (...) {
-            ::close(fd);
-            throw;
-        }
-        ::close(fd);
+        readRegionSamples(path, 0, *type, bigEndian, *request.region, file, out);
     } else {
         if (gzip && count.bytes > maxInflatedBytes(onDisk))
             fail(sizeRef, "a gzip file of " + std::to_string(onDisk) + " bytes cannot hold the " +

@@ -36,9 +36,10 @@ struct SubVolume {
 };
 
 /// Reading only a box of a volume's vertices: one rank of a distributed render
-/// (docs/distributed.md, "Reading only the region"). The readers that can seek (raw and NRRD
-/// with raw encoding, attached or detached data) read only the rows of the box; the others
-/// read the whole volume and cut the box out. The result is a region grid (core/grid.h).
+/// (docs/distributed.md, "Reading only the region"). The readers that can seek (raw, NRRD with
+/// raw encoding, attached or detached data, and uncompressed binary MetaImage) read only the
+/// rows of the box; the others read the whole volume and cut the box out. The result is a
+/// region grid (core/grid.h).
 struct VolumeRegion {
     /// The box of vertices to keep for a volume of `dims` vertices (asked once the dims are
     /// known, after any sub-volume).

@@ -1,8 +1,8 @@
 // Reading only a region (docs/distributed.md, "Reading only the region"), without MPI: a region
-// grid read from raw and from NRRD (attached and detached raw data: seeking readers; MetaImage
-// and a generator: read whole and cut) holds exactly the whole grid's values on its box, for
-// the boxes of uneven decompositions and boxes at the volume's edges; the seeking read reads
-// about its box's bytes, not the file's; and every built algorithm renders a region grid with
+// grid read from raw, NRRD (attached and detached raw data) and MetaImage (seeking readers) and
+// from ascii NRRD and a generator (read whole and cut) holds exactly the whole grid's values on its
+// box, for the boxes of uneven decompositions and boxes at the volume's edges; the seeking read
+// reads about its box's bytes, not the file's; and every built algorithm renders a region grid with
 // its region's window bit for bit as it renders the whole grid with that window (images,
 // float64 A and I, every metric channel), each region grid stored in an allocation of exactly
 // its box (so a read outside it is an ASan error, and a DVRX_DCHECK in debug builds).
@@ -142,11 +142,17 @@ TEST_CASE("mpi region reads from raw and NRRD equal the whole grid on their box"
                                  "endian: little\nencoding: raw\nspacings: 0.5 1 2\n";
     regionTestWrite(dir / "v.nrrd", nrrdHead + "\n", data);
     regionTestWrite(dir / "d.nhdr", nrrdHead + "data file: v.raw\n", {});
+    std::string text; // the same samples as text: NRRD's ascii encoding (read whole, cut)
+    for (size_t n = 0; n < data.size(); n += 2)
+        text += std::to_string(data[n] + 256 * data[n + 1]) + "\n";
+    std::string asciiHead = nrrdHead;
+    asciiHead.replace(asciiHead.find("encoding: raw"), 13, "encoding: ascii");
+    regionTestWrite(dir / "a.nrrd", asciiHead + "\n" + text, {});
     regionTestWrite(dir / "v.mha",
                     "ObjectType = Image\nNDims = 3\nDimSize = 13 9 11\nElementType = MET_USHORT\n"
                     "ElementByteOrderMSB = False\nElementDataFile = LOCAL\n",
                     data);
-    for (const char* name : {"v.raw", "v.nrrd", "d.nhdr", "v.mha"}) {
+    for (const char* name : {"v.raw", "v.nrrd", "d.nhdr", "v.mha", "a.nrrd"}) {
         VolumeFileRequest req;
         req.file = dir / name;
         if (std::string(name) == "v.raw") {
@@ -163,7 +169,7 @@ TEST_CASE("mpi region reads from raw and NRRD equal the whole grid on their box"
             const Grid g = loadVolumeFile(r);
             regionTestCompare(whole, g, box);
             // The seeking readers record "region"; the others read (and hash) the whole file.
-            const bool seeks = std::string(name) != "v.mha";
+            const bool seeks = std::string(name) != "a.nrrd";
             CHECK(g.provenance().sha256 ==
                   (seeks ? std::string("region") : whole.provenance().sha256));
             // Rank 0's read hashes the whole payload: the whole read's provenance.
