@@ -176,6 +176,17 @@ public:
         return {m_a.r + f * m_d.r, m_a.g + f * m_d.g, m_a.b + f * m_d.b, m_a.sigma + f * m_d.sigma};
     }
 
+    // The piece last selected, for a caller that evaluates it for several values at once in
+    // vector lanes (the ray caster's sample pairs) with operator()'s operations: where
+    // holds(v) and !constantPiece(), operator()(v) is base() + f·slope() channel by channel,
+    // f = (v − start()) / width(), without selecting anew.
+    bool holds(double v) const { return v >= m_lo && v < m_hi; }
+    bool constantPiece() const { return m_constant; }
+    double start() const { return m_av; }
+    double width() const { return m_width; }
+    const TfSample& base() const { return m_a; }
+    const TfSample& slope() const { return m_d; }
+
 private:
     void select(double v);
     const TransferFunction* m_tf;
