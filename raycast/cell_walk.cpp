@@ -25,6 +25,7 @@ CellWalk::CellWalk(const Grid& grid, const WalkBox& box, glm::dvec3 originRel, g
     for (int a = 0; a < 3; ++a) {
         m_step[a] = (m_d[a] == 0.0 || grid.dims()[a] < 3) ? 0 : (m_d[a] > 0.0 ? 1 : -1);
         m_cellOffset[a] = m_step[a] > 0 ? -1 : 0;
+        m_exitFace[a] = m_d[a] > 0.0 ? 1.0 : 0.0;
         if (m_step[a] == 0)
             m_nextPlane[a] = fixedCell[a];
         else if (std::abs(m_d[a]) < kIndexCellSlope)

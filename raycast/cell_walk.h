@@ -73,6 +73,12 @@ public:
     /// regular-sampling models, which sample at their own planes, switch them off).
     void setFaceSamples(bool on) { m_faceSamples = on; }
 
+    /// Whether a Cell step whose entry is the previous step's exit (the same point, on the
+    /// crossed planes' faces) also gets its localIn (on by default). Off, localIn is set only
+    /// where the walk starts or restarts (first cell, after a gap or skipTo, or where the cells
+    /// are not adjacent), for a caller that carries the entry value from the previous exit.
+    void setEntrySamples(bool on) { m_entrySamples = on; }
+
     /// The next step; false when the path is exhausted.
     bool next(WalkStep& step);
 
@@ -114,7 +120,9 @@ private:
     bool m_boxEntry = true; ///< the next step starts where the ray enters the box
     bool m_hit = false, m_done = true, m_skip = false, m_count = true;
     bool m_faceSamples = true;
-    bool m_needsStart = false; ///< the crossings are not set up yet (see startInEmptySpace)
+    bool m_entrySamples = true;
+    glm::dvec3 m_exitFace{0.0}; ///< per axis the local coordinate of the exit face: 1 going +
+    bool m_needsStart = false;  ///< the crossings are not set up yet (see startInEmptySpace)
     double m_t0 = 0, m_t1 = 0, m_eps = 0, m_tCur = 0;
     glm::ivec3 m_nextPlane{0}, m_step{0};
     /// Cell of a step = m_nextPlane + m_cellOffset (−1 going +, 0 going −; on an axis without
@@ -153,28 +161,44 @@ inline glm::dvec3 CellWalk::localAt(double t, glm::ivec3 cell) const {
     return glm::clamp(p, glm::dvec3(0.0), glm::dvec3(1.0));
 }
 
-inline void CellWalk::computeFaceSamples(WalkStep& step, glm::ivec3 cell, int entered,
-                                         double tStart, double tEnd, bool last) {
+[[gnu::always_inline]] inline void CellWalk::computeFaceSamples(WalkStep& step, glm::ivec3 cell,
+                                                                int entered, double tStart,
+                                                                double tEnd, bool last) {
     int leaving = 0;
-    if (!last)
-        for (int a = 0; a < 3; ++a)
-            if (m_nextT[a] <= tEnd + m_eps)
-                leaving |= 1 << a;
-    bool carried = m_havePrevOut && !m_boxEntry;
-    for (int a = 0; a < 3 && carried; ++a)
-        carried = cell[a] == m_prevCell[a] + ((entered >> a) & 1 ? m_step[a] : 0);
+    if (!last) {
+        const double limit = tEnd + m_eps;
+        leaving = (m_nextT.x <= limit ? 1 : 0) | (m_nextT.y <= limit ? 2 : 0) |
+                  (m_nextT.z <= limit ? 4 : 0);
+    }
+    const bool carried = m_havePrevOut && !m_boxEntry &&
+                         cell.x == m_prevCell.x + ((entered & 1) ? m_step.x : 0) &&
+                         cell.y == m_prevCell.y + ((entered & 2) ? m_step.y : 0) &&
+                         cell.z == m_prevCell.z + ((entered & 4) ? m_step.z : 0);
     if (carried) {
         // What onFaces(localAt(tStart, cell), ...) gives: the previous exit point, on the
-        // entry face of the crossed planes.
-        step.localIn = m_prevOut;
-        for (int a = 0; a < 3; ++a)
-            if ((entered >> a) & 1)
-                step.localIn[a] = m_d[a] > 0.0 ? 0.0 : 1.0;
-        assert(step.localIn == onFaces(localAt(tStart, cell), cell, entered, false, false));
+        // entry face of the crossed planes. Not needed by a caller that carries the entry
+        // value itself (setEntrySamples(false)).
+        if (m_entrySamples) {
+            step.localIn = m_prevOut;
+            for (int a = 0; a < 3; ++a)
+                if ((entered >> a) & 1)
+                    step.localIn[a] = 1.0 - m_exitFace[a];
+            assert(step.localIn == onFaces(localAt(tStart, cell), cell, entered, false, false));
+        }
     } else {
         step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_boxEntry, false);
     }
-    step.localOut = onFaces(localAt(tEnd, cell), cell, leaving, last, true);
+    if (last) {
+        step.localOut = onFaces(localAt(tEnd, cell), cell, leaving, true, true);
+    } else {
+        // onFaces without the box test: the crossed planes' coordinates set to the exit face
+        // (a leaving bit is set only on an axis with crossings).
+        glm::dvec3 out = localAt(tEnd, cell);
+        for (int a = 0; a < 3; ++a)
+            out[a] = (leaving >> a) & 1 ? m_exitFace[a] : out[a];
+        assert(out == onFaces(localAt(tEnd, cell), cell, leaving, false, true));
+        step.localOut = out;
+    }
     m_havePrevOut = true;
     m_prevCell = cell;
     m_prevOut = step.localOut;

@@ -75,6 +75,7 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
                   m_bricks && m_bricks->anyEmpty() ? m_bricks.get() : nullptr);
     if (m_model == SegmentModel::FaceData && !measured && !countsSkipped() && !m_windowed) {
         walk.setCounting(false);
+        walk.setEntrySamples(false); // traceDataImage carries the entry value (prevValue)
         return traceDataImage(walk);
     }
     walk.setCounting(countsSkipped() || segments || steps);
