@@ -10,6 +10,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 namespace dvrx {
 namespace {
@@ -181,6 +184,71 @@ void seriesFour(const double* x, const double* y, double* mean, double* alpha) {
         mean[l] = s.mean;
         alpha[l] = s.alpha;
     }
+}
+#endif
+
+#if defined(__x86_64__) && defined(__GNUC__)
+/// seriesFour with the four lanes in one AVX2 register (run-time dispatch: used only where the
+/// CPU has AVX2, seriesFourDispatch): per lane the SSE2 version's operations in the same order
+/// (multiplies and adds, no fused multiply-add), so the same bits in half the instructions.
+[[gnu::target("avx2")]] void seriesFourAvx2(const double* x, const double* y, double* mean,
+                                            double* alpha) {
+    const __m256d half = _mm256_set1_pd(0.5), minusHalf = _mm256_set1_pd(-0.5);
+    const __m256d one = _mm256_set1_pd(1.0), sign = _mm256_set1_pd(-0.0);
+    const __m256d xg = _mm256_loadu_pd(x), yg = _mm256_loadu_pd(y);
+    const __m256d sum = _mm256_add_pd(xg, yg);
+    const __m256d tiny = _mm256_mul_pd(_mm256_set1_pd(1e-17 * 0.25), _mm256_andnot_pd(sign, sum));
+    const __m256d p = _mm256_mul_pd(half, sum);           // p'
+    const __m256d minus2y = _mm256_mul_pd(minusHalf, yg); // −2y'
+    const __m256d minusP = _mm256_xor_pd(sign, p);
+    const __m256d pp = _mm256_mul_pd(p, p), pm = _mm256_mul_pd(p, minus2y);
+    __m256d dPrev = one, d = minusP, sOdd = minusP, sEven = _mm256_setzero_pd();
+    __m256d j = _mm256_setzero_pd(), active = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    double k = 1.0;
+    for (size_t r = 0; r < size_t(kRounds); ++r) {
+        const size_t i = 2 * r + 1; // == k
+        const __m256d kv = _mm256_set1_pd(k), k1 = _mm256_set1_pd(k + 1.0);
+        const __m256d f1 = _mm256_set1_pd(kInvFact[i + 1]), f2 = _mm256_set1_pd(kInvFact[i + 2]);
+        const __m256d even = _mm256_add_pd(_mm256_mul_pd(minusP, d),
+                                           _mm256_mul_pd(_mm256_mul_pd(minus2y, kv), dPrev));
+        const __m256d odd =
+            _mm256_sub_pd(_mm256_mul_pd(_mm256_add_pd(pp, _mm256_mul_pd(minus2y, k1)), d),
+                          _mm256_mul_pd(_mm256_mul_pd(pm, kv), dPrev));
+        const __m256d cEven = _mm256_mul_pd(even, f1), cOdd = _mm256_mul_pd(odd, f2);
+        sEven = _mm256_add_pd(sEven, _mm256_and_pd(cEven, active));
+        j = _mm256_add_pd(j, _mm256_and_pd(_mm256_mul_pd(even, f2), active));
+        sOdd = _mm256_add_pd(sOdd, _mm256_and_pd(cOdd, active));
+        dPrev = even;
+        d = odd;
+        const __m256d stop =
+            _mm256_and_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, cEven), tiny, _CMP_LE_OQ),
+                          _mm256_cmp_pd(_mm256_andnot_pd(sign, cOdd), tiny, _CMP_LE_OQ));
+        active = _mm256_andnot_pd(stop, active);
+        k += 2.0;
+        if (_mm256_movemask_pd(active) == 0)
+            break;
+    }
+    const __m256d fPlus = _mm256_add_pd(sEven, sOdd), fMinus = _mm256_sub_pd(sEven, sOdd);
+    const __m256d e = _mm256_div_pd(_mm256_xor_pd(sign, fMinus), _mm256_add_pd(one, fMinus));
+    const __m256d minusE = _mm256_xor_pd(sign, e);
+    _mm256_storeu_pd(mean, _mm256_sub_pd(_mm256_sub_pd(minusE, j), _mm256_mul_pd(e, j)));
+    _mm256_storeu_pd(alpha, _mm256_sub_pd(_mm256_sub_pd(minusE, fPlus), _mm256_mul_pd(e, fPlus)));
+}
+
+const bool kHaveAvx2 = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+}();
+
+void seriesFourDispatch(const double* x, const double* y, double* mean, double* alpha) {
+    if (kHaveAvx2)
+        seriesFourAvx2(x, y, mean, alpha);
+    else
+        seriesFour(x, y, mean, alpha);
+}
+#else
+void seriesFourDispatch(const double* x, const double* y, double* mean, double* alpha) {
+    seriesFour(x, y, mean, alpha);
 }
 #endif
 
@@ -418,7 +486,7 @@ void DataSegmentBatch::finish() {
         for (int l = m_deferredCount; l < g + 4; ++l)
             m_x[size_t(l)] = m_y[size_t(l)] = 0.0;
         double mean[4], alpha[4];
-        seriesFour(&m_x[size_t(g)], &m_y[size_t(g)], mean, alpha);
+        seriesFourDispatch(&m_x[size_t(g)], &m_y[size_t(g)], mean, alpha);
         for (int l = 0; l < 4 && g + l < m_deferredCount; ++l) {
             const Deferred& q = m_deferred[size_t(g + l)];
             m_result[size_t(q.slot)] = fromSeries(q.tau, q.c0, q.c1, mean[l], alpha[l]);
