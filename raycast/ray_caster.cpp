@@ -135,13 +135,21 @@ public:
         cross(t);
         return true;
     }
+    /// moveTo with the crossing loop inline (for the dense loop).
+    [[gnu::always_inline]] bool moveToInline(double t) {
+        if (!(t >= m_nextMin))
+            return false;
+        crossInline(t);
+        return true;
+    }
     glm::ivec3 cell() const { return {m_cell[0], m_cell[1], m_cell[2]}; }
     int64_t vertex = 0;   ///< Grid::vertexIndex(cell())
     glm::dvec3 base{0.0}; ///< oIndex − cell()
 
 private:
     /// The planes up to t (out of line: the per-sample test stays small).
-    [[gnu::noinline]] void cross(double t) {
+    [[gnu::noinline]] void cross(double t) { crossInline(t); }
+    [[gnu::always_inline]] void crossInline(double t) {
         do {
             const int a = m_minAxis;
             m_cell[a] += m_step[a];
@@ -330,7 +338,7 @@ CasterRayResult denseSamplePairs(glm::dvec3 o, glm::dvec3 d, const RegularSample
     load();
     // The next sample's value and part length; advances the cursor. True when its cell is new.
     auto take = [&](double& v, double& len) {
-        const bool moved = cells.moveTo(s.point);
+        const bool moved = cells.moveToInline(s.point);
         if (moved)
             load();
         v = field.at(s.point);
