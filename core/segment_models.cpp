@@ -239,14 +239,18 @@ const bool kHaveAvx2 = [] {
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx2") != 0;
 }();
+bool g_seriesAvx2 = kHaveAvx2;
 
 void seriesFourDispatch(const double* x, const double* y, double* mean, double* alpha) {
-    if (kHaveAvx2)
+    if (g_seriesAvx2)
         seriesFourAvx2(x, y, mean, alpha);
     else
         seriesFour(x, y, mean, alpha);
 }
 #else
+constexpr bool kHaveAvx2 = false;
+bool g_seriesAvx2 = false;
+
 void seriesFourDispatch(const double* x, const double* y, double* mean, double* alpha) {
     seriesFour(x, y, mean, alpha);
 }
@@ -493,6 +497,14 @@ void DataSegmentBatch::finish() {
         }
     }
     m_deferredCount = 0;
+}
+
+bool batchSeriesAvx2() {
+    return g_seriesAvx2;
+}
+
+void setBatchSeriesAvx2(bool on) {
+    g_seriesAvx2 = on && kHaveAvx2;
 }
 
 SegmentColor integrateColorSegment(double length, const TfSample& in, const TfSample& out) {

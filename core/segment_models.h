@@ -86,6 +86,13 @@ private:
     std::array<double, kCapacity + 4> m_x{}, m_y{};
 };
 
+/// Whether DataSegmentBatch::finish runs the series four lanes in one AVX2 register (on by
+/// default where the CPU has AVX2, detected at run time; else the SSE2 lanes): the same bits
+/// either way. setBatchSeriesAvx2(true) has no effect on a CPU without AVX2. For tests that
+/// check both; not thread-safe (set it while nothing renders).
+bool batchSeriesAvx2();
+void setBatchSeriesAvx2(bool on);
+
 /// Classified samples interpolated channel by channel, a + (b − a)·w.
 inline TfSample lerp(const TfSample& a, const TfSample& b, double w) {
     return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,

@@ -221,7 +221,11 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
         double length, sIn, sOut;
     };
     int tested = 0, compared = 0, dropped = 0;
+    const bool avx2 = batchSeriesAvx2(); // the CPU's default
     for (int round = 0; round < 3000; ++round) {
+        // Every other round the SSE2 lanes, also where the CPU has AVX2 (run-time dispatch).
+        setBatchSeriesAvx2(round % 2 == 0);
+        INFO("AVX2 lanes " << batchSeriesAvx2());
         const int n = 1 + round % DataSegmentBatch::kCapacity;
         std::vector<In> in;
         for (int i = 0; i < n; ++i) {
@@ -267,6 +271,7 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
         batch.clear();
         CHECK(batch.size() == 0);
     }
+    setBatchSeriesAvx2(avx2);
     CHECK(tested > compared / 2); // most kept segments are not transparent
     CHECK(dropped > 1000);        // and transparent ones were offered
 }
