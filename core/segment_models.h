@@ -86,6 +86,13 @@ private:
     std::array<double, kCapacity + 4> m_x{}, m_y{};
 };
 
+/// Whether DataSegmentBatch::finish runs the series four lanes in one AVX2 register (on by
+/// default where the CPU has AVX2, detected at run time; else the SSE2 lanes): the same bits
+/// either way. setBatchSeriesAvx2(true) has no effect on a CPU without AVX2. For tests that
+/// check both; not thread-safe (set it while nothing renders).
+bool batchSeriesAvx2();
+void setBatchSeriesAvx2(bool on);
+
 /// Classified samples interpolated channel by channel, a + (b − a)·w.
 inline TfSample lerp(const TfSample& a, const TfSample& b, double w) {
     return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,
@@ -175,6 +182,17 @@ public:
         const double f = (v - m_av) / m_width;
         return {m_a.r + f * m_d.r, m_a.g + f * m_d.g, m_a.b + f * m_d.b, m_a.sigma + f * m_d.sigma};
     }
+
+    // The piece last selected, for a caller that evaluates it for several values at once in
+    // vector lanes (the ray caster's sample pairs) with operator()'s operations: where
+    // holds(v) and !constantPiece(), operator()(v) is base() + f·slope() channel by channel,
+    // f = (v − start()) / width(), without selecting anew.
+    bool holds(double v) const { return v >= m_lo && v < m_hi; }
+    bool constantPiece() const { return m_constant; }
+    double start() const { return m_av; }
+    double width() const { return m_width; }
+    const TfSample& base() const { return m_a; }
+    const TfSample& slope() const { return m_d; }
 
 private:
     void select(double v);
