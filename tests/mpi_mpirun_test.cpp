@@ -378,7 +378,9 @@ bool mpirunCatches(pid_t pid, int signal) {
 TEST_CASE("mpirun Ctrl-C stops every rank with no output and dvrx interrupted", "[mpi]") {
     const fs::path dir = test::scratchDir("mpirun-sigint");
     const fs::path out = dir / "sigint-render.exr", errFile = dir / "stderr.txt";
-    // Over 10 s under 3 ranks on 2 cores: the projector on the dense 128³ scene at 640².
+    // Far over 10 s under 3 ranks on 2 cores: proj-gouraud (the slowest projector model, an
+    // exact integral at every polygon vertex of every cell) on the dense 128³ scene at 640²
+    // (proj-face-data took about 4 s here once it got faster: too close to the signal).
     // On SIGINT, mpirun (Open MPI 4.1) sends the ranks SIGTERM after odls_base_sigkill_timeout
     // seconds and SIGKILL after as long again; the default 1 s leaves a slow rank (a loaded
     // machine, the sanitizer builds) too little to stop by itself and print. 3 s here: what
@@ -399,7 +401,7 @@ TEST_CASE("mpirun Ctrl-C stops every rank with no output and dvrx interrupted", 
         "render",
         (test::sourceDir() / "scenes" / "marschner-lobb-dense.json").string(),
         "--algo",
-        "proj-face-data",
+        "proj-gouraud",
         "--metrics",
         "none",
         "--size",
