@@ -20,12 +20,13 @@
 #include "core/render_harness.h"
 #include "core/render_image.h"
 #include "core/segment_models.h"
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include "raycast/sample_cells.h"
+#include "raycast/sample_pairs.h"
 
 namespace dvrx::raycast {
+
+using detail::CellInterpolant;
+using detail::SampleCells;
 
 std::string_view algorithmName(SegmentModel model) {
     const AlgorithmInfo* a = findAlgorithm(Basis::Ray, model);
@@ -86,310 +87,6 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
                     : traceWith<false>(walk, ray, scratch, nullptr, nullptr, nullptr);
 }
 
-namespace {
-
-/// The cell of each regular sample along one ray, followed plane by plane: per axis the t at
-/// which the ray leaves the current cell (planeCrossingT of the plane ahead, the walk's own
-/// boundaries), so a sample moves on to the next cell when its point reaches that t — the
-/// walk's ownership rule, tIn ≤ t < tOut — with one comparison per sample instead of a floor
-/// per axis. restart() places it at a point from its coordinates (floor going +, ceil − 1
-/// going −: Grid::cellEntered). It also keeps the cell's lowest vertex index and the local
-/// coordinates' base oIndex − cell, updated on the axis crossed only.
-class SampleCells {
-public:
-    SampleCells(const Grid& grid, glm::dvec3 o, glm::dvec3 d, glm::dvec3 oIndex)
-        : m_grid(grid), m_d(d) {
-        const int64_t stride[3] = {1, int64_t(grid.dims().x),
-                                   int64_t(grid.dims().x) * int64_t(grid.dims().y)};
-        for (int a = 0; a < 3; ++a) {
-            const int step = d[a] > 0.0 ? 1 : (d[a] < 0.0 ? -1 : 0);
-            m_step[a] = step;
-            m_ahead[a] = step > 0 ? 1 : 0;
-            // Interior planes 1 … n−2 only (none on an axis the ray does not cross).
-            m_planeLo[a] = 1;
-            m_planeHi[a] = step != 0 ? grid.dims()[a] - 2 : 0;
-            m_vertexStep[a] = step * stride[a];
-            m_o[a] = o[a];
-            m_dir[a] = d[a];
-            m_spacing[a] = grid.spacing()[a];
-            m_oIndex[a] = oIndex[a];
-        }
-    }
-    void restart(glm::dvec3 g) {
-        const glm::ivec3 c = m_grid.cellEntered(g, m_d);
-        vertex = int64_t(m_grid.vertexIndex(c.x, c.y, c.z));
-        for (int a = 0; a < 3; ++a) {
-            m_cell[a] = c[a];
-            m_base[a] = m_oIndex[a] - double(c[a]);
-            m_next[a] = crossing(a);
-        }
-        base = glm::dvec3(m_base[0], m_base[1], m_base[2]);
-        updateMin();
-    }
-    /// Move to the cell owning a sample at t (≥ the last one); true when the cell changed.
-    /// The crossed planes are taken in order of t, the nearest first (per axis the same planes
-    /// as crossing each axis in turn, so the same cell).
-    bool moveTo(double t) {
-        if (!(t >= m_nextMin))
-            return false;
-        cross(t);
-        return true;
-    }
-    /// moveTo with the crossing loop inline (for the dense loop).
-    [[gnu::always_inline]] bool moveToInline(double t) {
-        if (!(t >= m_nextMin))
-            return false;
-        crossInline(t);
-        return true;
-    }
-    glm::ivec3 cell() const { return {m_cell[0], m_cell[1], m_cell[2]}; }
-    int64_t vertex = 0;   ///< Grid::vertexIndex(cell())
-    glm::dvec3 base{0.0}; ///< oIndex − cell()
-
-private:
-    /// The planes up to t (out of line: the per-sample test stays small).
-    [[gnu::noinline]] void cross(double t) { crossInline(t); }
-    [[gnu::always_inline]] void crossInline(double t) {
-        do {
-            const int a = m_minAxis;
-            m_cell[a] += m_step[a];
-            vertex += m_vertexStep[a];
-            m_base[a] = m_oIndex[a] - double(m_cell[a]);
-            m_next[a] = crossing(a);
-            updateMin();
-        } while (t >= m_nextMin);
-        base = glm::dvec3(m_base[0], m_base[1], m_base[2]);
-    }
-    void updateMin() {
-        int a = m_next[1] < m_next[0] ? 1 : 0;
-        if (m_next[2] < m_next[a])
-            a = 2;
-        m_minAxis = a;
-        m_nextMin = m_next[a];
-    }
-    /// The crossing of the interior plane ahead of the cell on axis a (+inf: none ahead):
-    /// planeCrossingT's expression.
-    double crossing(int a) const {
-        const int plane = m_cell[a] + m_ahead[a];
-        return plane >= m_planeLo[a] && plane <= m_planeHi[a]
-                   ? (double(plane) * m_spacing[a] - m_o[a]) / m_dir[a]
-                   : kInf;
-    }
-    const Grid& m_grid;
-    glm::dvec3 m_d;
-    // Per axis, as plain arrays (indexed by a run-time axis).
-    int m_cell[3] = {0, 0, 0}, m_step[3] = {0, 0, 0}, m_ahead[3] = {0, 0, 0};
-    int m_planeLo[3] = {1, 1, 1}, m_planeHi[3] = {0, 0, 0};
-    int64_t m_vertexStep[3] = {0, 0, 0};
-    double m_o[3] = {0, 0, 0}, m_dir[3] = {0, 0, 0}, m_spacing[3] = {0, 0, 0};
-    double m_oIndex[3] = {0, 0, 0}, m_base[3] = {0, 0, 0};
-    double m_next[3] = {kInf, kInf, kInf};
-    double m_nextMin = kInf;
-    int m_minAxis = 0;
-};
-
-/// One cell's trilinear interpolant for the samples inside it: trilinear() (core/grid.h) with
-/// the corner differences of its first level taken once per cell, and on x86-64 two of its
-/// lerps at a time in SSE2 lanes — the same operations on the same operands in the same order,
-/// so the same bits. p: the local coordinates, clamped to [0, 1]³ (also the same bits as
-/// glm::clamp for the finite values they are).
-class CellInterpolant {
-public:
-    /// The cell whose lowest vertex is at `v` (rows `sy`, slices `sz` floats apart), with
-    /// base = o/s − cell: Grid::corners' values, converted to double.
-    void set(const float* v, size_t sy, size_t sz, glm::dvec3 base) {
-#if defined(__SSE2__)
-        auto pair = [](const float* f) { // (f[0], f[1]) as doubles
-            double bits;                 // the two floats' 8 bytes, loaded unaligned
-            std::memcpy(&bits, f, sizeof bits);
-            return _mm_cvtps_pd(_mm_castpd_ps(_mm_set_sd(bits)));
-        };
-        const __m128d c01 = pair(v), c23 = pair(v + sy), c45 = pair(v + sz),
-                      c67 = pair(v + sz + sy);
-        m_a0 = _mm_unpacklo_pd(c01, c45); // (c0, c4)
-        m_d0 = _mm_sub_pd(_mm_unpackhi_pd(c01, c45), m_a0);
-        m_a1 = _mm_unpacklo_pd(c23, c67); // (c2, c6)
-        m_d1 = _mm_sub_pd(_mm_unpackhi_pd(c23, c67), m_a1);
-        m_baseXY = _mm_set_pd(base.y, base.x);
-        m_baseZ = _mm_set_sd(base.z);
-#else
-        m_c = {double(v[0]),  double(v[1]),      double(v[sy]),      double(v[sy + 1]),
-               double(v[sz]), double(v[sz + 1]), double(v[sz + sy]), double(v[sz + sy + 1])};
-        m_base = base;
-#endif
-    }
-    void setDirection(glm::dvec3 dIndex) {
-#if defined(__SSE2__)
-        m_dXY = _mm_set_pd(dIndex.y, dIndex.x);
-        m_dZ = _mm_set_sd(dIndex.z);
-#else
-        m_d = dIndex;
-#endif
-    }
-    /// The value at the sample point t: local p = clamp(base + dIndex·t, 0, 1).
-    double at(double t) const {
-        glm::dvec3 p;
-        return at(t, p);
-    }
-    double at(double t, glm::dvec3& p) const {
-#if defined(__SSE2__)
-        const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0), tt = _mm_set1_pd(t);
-        const __m128d xy =
-            _mm_min_pd(_mm_max_pd(_mm_add_pd(m_baseXY, _mm_mul_pd(m_dXY, tt)), zero), one);
-        const __m128d z =
-            _mm_min_sd(_mm_max_sd(_mm_add_sd(m_baseZ, _mm_mul_sd(m_dZ, tt)), zero), one);
-        const __m128d uu = _mm_unpacklo_pd(xy, xy), vv = _mm_unpackhi_pd(xy, xy);
-        const __m128d lo = _mm_add_pd(m_a0, _mm_mul_pd(m_d0, uu));            // (c00, c01)
-        const __m128d hi = _mm_add_pd(m_a1, _mm_mul_pd(m_d1, uu));            // (c10, c11)
-        const __m128d r = _mm_add_pd(lo, _mm_mul_pd(_mm_sub_pd(hi, lo), vv)); // (c0, c1)
-        const double r0 = _mm_cvtsd_f64(r), r1 = _mm_cvtsd_f64(_mm_unpackhi_pd(r, r));
-        const double w = _mm_cvtsd_f64(z);
-        p = glm::dvec3(_mm_cvtsd_f64(xy), _mm_cvtsd_f64(vv), w);
-        return r0 + (r1 - r0) * w;
-#else
-        p = glm::clamp(m_base + m_d * t, glm::dvec3(0.0), glm::dvec3(1.0));
-        return trilinear(m_c, p.x, p.y, p.z);
-#endif
-    }
-
-private:
-#if defined(__SSE2__)
-    __m128d m_a0, m_d0, m_a1, m_d1, m_baseXY, m_baseZ, m_dXY, m_dZ;
-#else
-    CellCorners<double> m_c{};
-    glm::dvec3 m_base{0.0}, m_d{0.0};
-#endif
-};
-
-#if defined(__SSE2__)
-/// Two samples' classification and opacity in SSE2 lanes (ray-regular): TfCursor's and
-/// sampleSegment's operations per lane, in the same order, so each lane is the one-sample
-/// result bit for bit. `sigma`, `alpha` and the premultiplied colour per lane (lane 0 the first
-/// sample); where σ ≤ 0 the caller composites nothing, as sampleSegment gives {} there.
-struct SamplePair {
-    __m128d sigma, alpha, r, g, b;
-};
-inline SamplePair classifyPair(TfCursor& cursor, double v0, double v1, double len0, double len1) {
-    SamplePair p;
-    if (cursor.holds(v0) && cursor.holds(v1) && !cursor.constantPiece()) {
-        // One linear piece for both: f = (v − start)/width, base + f·slope per channel.
-        const TfSample &a = cursor.base(), &k = cursor.slope();
-        const __m128d f = _mm_div_pd(_mm_sub_pd(_mm_set_pd(v1, v0), _mm_set1_pd(cursor.start())),
-                                     _mm_set1_pd(cursor.width()));
-        p.r = _mm_add_pd(_mm_set1_pd(a.r), _mm_mul_pd(f, _mm_set1_pd(k.r)));
-        p.g = _mm_add_pd(_mm_set1_pd(a.g), _mm_mul_pd(f, _mm_set1_pd(k.g)));
-        p.b = _mm_add_pd(_mm_set1_pd(a.b), _mm_mul_pd(f, _mm_set1_pd(k.b)));
-        p.sigma = _mm_add_pd(_mm_set1_pd(a.sigma), _mm_mul_pd(f, _mm_set1_pd(k.sigma)));
-    } else {
-        const TfSample a = cursor(v0), b = cursor(v1);
-        p.r = _mm_set_pd(b.r, a.r);
-        p.g = _mm_set_pd(b.g, a.g);
-        p.b = _mm_set_pd(b.b, a.b);
-        p.sigma = _mm_set_pd(b.sigma, a.sigma);
-    }
-    // sampleSegment: τ = σ·L, α = oneMinusExpNeg(τ) (its first range, Estrin's scheme, in
-    // lanes when both τ lie in it), C = c·α. A lane with L = 0 gets τ = 0, α = 0, C = 0: what
-    // sampleSegment's {} composites to.
-    const __m128d tau = _mm_mul_pd(p.sigma, _mm_set_pd(len1, len0));
-    if (_mm_movemask_pd(_mm_cmple_pd(tau, _mm_set1_pd(0.0625))) == 3) {
-        auto c = [](double k) { return _mm_set1_pd(k); };
-        const __m128d x = _mm_xor_pd(tau, _mm_set1_pd(-0.0));
-        const __m128d x2 = _mm_mul_pd(x, x), x4 = _mm_mul_pd(x2, x2);
-        const __m128d p01 = _mm_add_pd(c(1.0), _mm_mul_pd(c(1.0 / 2.0), x));
-        const __m128d p23 = _mm_add_pd(c(1.0 / 6.0), _mm_mul_pd(c(1.0 / 24.0), x));
-        const __m128d p45 = _mm_add_pd(c(1.0 / 120.0), _mm_mul_pd(c(1.0 / 720.0), x));
-        const __m128d p67 = _mm_add_pd(c(1.0 / 5040.0), _mm_mul_pd(c(1.0 / 40320.0), x));
-        const __m128d p03 = _mm_add_pd(p01, _mm_mul_pd(p23, x2));
-        const __m128d p47 = _mm_add_pd(p45, _mm_mul_pd(p67, x2));
-        p.alpha = _mm_mul_pd(tau, _mm_add_pd(_mm_add_pd(p03, _mm_mul_pd(p47, x4)),
-                                             _mm_mul_pd(c(1.0 / 362880.0), _mm_mul_pd(x4, x4))));
-    } else {
-        const double t0 = _mm_cvtsd_f64(tau), t1 = _mm_cvtsd_f64(_mm_unpackhi_pd(tau, tau));
-        p.alpha = _mm_set_pd(oneMinusExpNeg(t1), oneMinusExpNeg(t0));
-    }
-    p.r = _mm_mul_pd(p.r, p.alpha);
-    p.g = _mm_mul_pd(p.g, p.alpha);
-    p.b = _mm_mul_pd(p.b, p.alpha);
-    return p;
-}
-
-/// ray-regular where no brick is empty or uniform, from sample s on (RayCaster::traceSamples).
-CasterRayResult denseSamplePairs(glm::dvec3 o, glm::dvec3 d, const RegularSamples& planes,
-                                 RegularSamples::Cursor s, glm::dvec3 invSpacing,
-                                 const float* values, size_t rowStride, size_t sliceStride,
-                                 SampleCells& cells, CellInterpolant& field, TfCursor& classify,
-                                 bool earlyExit) {
-    // ray-regular where no brick is empty or uniform: the samples' cells followed and their
-    // values interpolated one after the other, then two at a time classified and their
-    // opacities evaluated in SSE2 lanes (classifyPair: the same bits as one at a time), and
-    // composited in order with the early-termination test after each, so the ray stops at the
-    // sample the one-at-a-time loop stops at (the second sample's work is then discarded).
-    CasterRayResult out;
-    out.hit = true;
-    const int64_t last = planes.last();
-    if (s.m > last)
-        return out;
-    cells.restart((o + d * s.point) * invSpacing);
-    cells.moveTo(s.point); // as the one-at-a-time loop: restart, then move
-    auto load = [&] {
-        field.set(values + cells.vertex, rowStride, sliceStride, cells.base);
-        ++out.cellsVisited;
-    };
-    load();
-    // The next sample's value and part length; advances the cursor. True when its cell is new.
-    auto take = [&](double& v, double& len) {
-        const bool moved = cells.moveToInline(s.point);
-        if (moved)
-            load();
-        v = field.at(s.point);
-        len = s.hi - s.lo;
-        planes.advance(s);
-        return moved;
-    };
-    auto composite = [&](double sigma, double alpha, double r, double g, double b) {
-        ++out.samples;
-        if (!(sigma > 0.0))
-            return false;
-        compositeFrontToBack(out.rgba, alpha, glm::dvec3(r, g, b));
-        return earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon;
-    };
-    auto high = [](__m128d x) { return _mm_cvtsd_f64(_mm_unpackhi_pd(x, x)); };
-    // The first sample's cell is loaded: its value needs no move.
-    double v0 = field.at(s.point), len0 = s.hi - s.lo;
-    int64_t m0 = s.m;
-    planes.advance(s);
-    for (;;) {
-        if (s.m > last) {
-            // One sample left.
-            const TfSample ts = classify(v0);
-            const SegmentColor sc = sampleSegment(len0, ts);
-            composite(ts.sigma, sc.alpha, sc.color.r, sc.color.g, sc.color.b);
-            return out; // (stopped early or not, at the last sample: not "before the exit")
-        }
-        double v1, len1;
-        const int64_t m1 = s.m;
-        const bool newCell1 = take(v1, len1);
-        const SamplePair p = classifyPair(classify, v0, v1, len0, len1);
-        if (composite(_mm_cvtsd_f64(p.sigma), _mm_cvtsd_f64(p.alpha), _mm_cvtsd_f64(p.r),
-                      _mm_cvtsd_f64(p.g), _mm_cvtsd_f64(p.b))) {
-            out.terminatedEarly = m0 < last;
-            out.cellsVisited -= newCell1 ? 1 : 0; // the second sample's cell was not reached
-            return out;
-        }
-        if (composite(high(p.sigma), high(p.alpha), high(p.r), high(p.g), high(p.b))) {
-            out.terminatedEarly = m1 < last;
-            return out;
-        }
-        if (s.m > last)
-            return out;
-        m0 = s.m;
-        take(v0, len0);
-    }
-}
-#endif
-
-} // namespace
-
 template <bool kColor> CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
     CasterRayResult out;
     const Grid& grid = m_volume.grid;
@@ -412,6 +109,12 @@ template <bool kColor> CasterRayResult RayCaster::traceSamples(const Ray& ray) c
     const size_t rowStride = grid.rowStride(), sliceStride = grid.sliceStride();
     // Bricks matter only when some are empty or uniform (a dense volume has neither).
     const BrickMap* bricks = m_bricks && !m_bricks->allVarying() ? m_bricks.get() : nullptr;
+#if defined(__SSE2__)
+    if constexpr (!kColor) {
+        if (!bricks)
+            return detail::denseSamplePairs(grid, tf, o, d, planes, m_opt.earlyExit);
+    }
+#endif
     CellInterpolant field;
     field.setDirection(d * invSpacing);
     const bool earlyExit = m_opt.earlyExit;
@@ -419,13 +122,6 @@ template <bool kColor> CasterRayResult RayCaster::traceSamples(const Ray& ray) c
     CellCorners<TfSample> classified;
     SampleCells cells(grid, o, d, oIndex);
     RegularSamples::Cursor s = planes.cursor(planes.first());
-#if defined(__SSE2__)
-    if constexpr (!kColor) {
-        if (!bricks)
-            return denseSamplePairs(o, d, planes, s, invSpacing, values, rowStride, sliceStride,
-                                    cells, field, classify, earlyExit);
-    }
-#endif
     bool fresh = true; // the cell is not loaded (first sample, or after a jump)
     auto jumpTo = [&](int64_t k) {
         s = planes.cursor(k);
