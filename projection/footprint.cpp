@@ -94,21 +94,31 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
             else
                 q.owned[size_t(k)] = false;
         }
-        if (fc == Facing::Front)
-            for (int k = 0; k < 4; ++k) {
-                SpanEdge& e = m_span[size_t(4 * (m_frontCount - 1) + k)];
-                const glm::dvec2 pa = p[k], pb = p[(k + 1) % 4];
-                e.a = pa;
-                e.bx = pb.x;
-                e.lo = std::min(pa.y, pb.y);
-                e.hi = std::max(pa.y, pb.y);
-                e.dx = pb.x - pa.x;
-                e.dy = pb.y - pa.y;
-            }
     }
+    m_spansReady = false; // silhouetteSpan's edges: on its first call (narrow cells never ask)
+}
+
+void CellFootprint::buildSpans() const {
+    for (int fi = 0; fi < m_frontCount; ++fi) {
+        const FaceQuad& q = m_front[size_t(fi)];
+        for (int k = 0; k < 4; ++k) {
+            SpanEdge& e = m_span[size_t(4 * fi + k)];
+            const glm::dvec2 pa = m_screen[size_t(q.corner[size_t(k)])];
+            const glm::dvec2 pb = m_screen[size_t(q.corner[size_t((k + 1) % 4)])];
+            e.a = pa;
+            e.bx = pb.x;
+            e.lo = std::min(pa.y, pb.y);
+            e.hi = std::max(pa.y, pb.y);
+            e.dx = pb.x - pa.x;
+            e.dy = pb.y - pa.y;
+        }
+    }
+    m_spansReady = true;
 }
 
 bool CellFootprint::silhouetteSpan(double yc, double band, double& xl, double& xr) const {
+    if (!m_spansReady)
+        buildSpans();
     // The front quads tile the silhouette: its x-range in the band is the range of their edges'
     // parts inside the band.
     const double y0 = yc - band, y1 = yc + band;

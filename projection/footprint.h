@@ -39,6 +39,18 @@ constexpr int faceCorner(int axis, int side, int iu, int iv) {
     return (side << axis) | (iu << kAxisU[axis]) | (iv << kAxisV[axis]);
 }
 
+/// Per face (2·axis + side) its corners at (iu, iv) = (0,0) (1,0) (0,1) (1,1): faceCorner as a
+/// table, for the per-fragment lookups.
+inline constexpr std::array<std::array<int, 4>, kFaceCount> kFaceBilinearCorners = [] {
+    std::array<std::array<int, 4>, kFaceCount> t{};
+    for (int face = 0; face < kFaceCount; ++face) {
+        const int a = face >> 1, s = face & 1;
+        t[size_t(face)] = {faceCorner(a, s, 0, 0), faceCorner(a, s, 1, 0), faceCorner(a, s, 0, 1),
+                           faceCorner(a, s, 1, 1)};
+    }
+    return t;
+}();
+
 struct FaceQuad {
     int face = -1;
     std::array<int, 4> corner{};             ///< cyclic: (0,0) (1,0) (1,1) (0,1) in (u, v)
@@ -75,7 +87,6 @@ public:
     /// Index into front() of the front quad that holds pixel centre c, or −1.
     int frontAt(glm::dvec2 c) const { return find(m_front, m_frontCount, c); }
     int backAt(glm::dvec2 c) const { return find(m_back, m_backCount, c); }
-
     const FaceQuad& front(int i) const { return m_front[size_t(i)]; }
     const FaceQuad& back(int i) const { return m_back[size_t(i)]; }
     int frontCount() const { return m_frontCount; }
@@ -124,7 +135,10 @@ private:
         glm::dvec2 a{0.0};
         double bx = 0, lo = 0, hi = 0, dx = 0, dy = 0;
     };
-    std::array<SpanEdge, 4 * 3> m_span{};
+    /// Filled on the first silhouetteSpan() after build() (a cache: mutable).
+    mutable std::array<SpanEdge, 4 * 3> m_span{};
+    mutable bool m_spansReady = false;
+    void buildSpans() const;
 
     std::array<glm::dvec2, 8> m_screen{};
     /// Up to 3 front faces; up to 5 back faces when the eye is level with the cell on two axes.

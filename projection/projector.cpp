@@ -32,6 +32,8 @@ constexpr double kCentreSnap = 1e-13;
 // the ray caster) and the metric condition held.
 /// Conservative widening of scan bounds (pixels); the exact edge tests decide coverage.
 constexpr double kScanBand = 1e-7;
+/// Footprints whose pixel box is at most this many pixels wide skip the silhouette's x-range.
+constexpr int kNarrowSpan = 4;
 
 // A tile's per-pixel data is split into what every fragment reads (PixelRay, PixelState:
 // 120 bytes a pixel, so that a 64² tile's stays in a core's L2 cache) and what only some models
@@ -147,19 +149,16 @@ struct TileStats {
 constexpr double kUniformMargin = 1e-7;
 
 TfSample bilinearSample(const std::array<TfSample, 8>& c, int face, double u, double v) {
-    const int a = face / 2, s = face % 2;
-    const TfSample s0 =
-        lerp(c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))], u);
-    const TfSample s1 =
-        lerp(c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))], u);
+    const std::array<int, 4>& k = kFaceBilinearCorners[size_t(face)];
+    const TfSample s0 = lerp(c[size_t(k[0])], c[size_t(k[1])], u);
+    const TfSample s1 = lerp(c[size_t(k[2])], c[size_t(k[3])], u);
     return lerp(s0, s1, v);
 }
 
 double bilinearValue(const CellCorners<double>& c, int face, double u, double v) {
-    const int a = face >> 1, s = face & 1;
-    const std::array<double, 4> q = {
-        c[size_t(faceCorner(a, s, 0, 0))], c[size_t(faceCorner(a, s, 1, 0))],
-        c[size_t(faceCorner(a, s, 0, 1))], c[size_t(faceCorner(a, s, 1, 1))]};
+    const std::array<int, 4>& k = kFaceBilinearCorners[size_t(face)];
+    const std::array<double, 4> q = {c[size_t(k[0])], c[size_t(k[1])], c[size_t(k[2])],
+                                     c[size_t(k[3])]};
     return bilinear(q, u, v);
 }
 
@@ -395,15 +394,22 @@ private:
         }
 
         const int64_t cellId = g.cellId(cell);
+        // A narrow footprint's rows are scanned over its box: the silhouette's x-range only
+        // narrows the candidates the exact fill rule (frontAt) tests, and for a few pixels the
+        // range costs more than the tests it saves.
+        const bool narrow = xb - xa < kNarrowSpan;
         for (int y = y0; y <= y1; ++y) {
             const double yc = y + 0.5;
-            double xl = 0, xr = 0;
-            if (!fp.silhouetteSpan(yc, kScanBand, xl, xr))
-                continue;
-            const int x0 = std::max(xa, int(std::ceil(xl - 0.5 - kScanBand)));
-            const int x1 = std::min(xb, int(std::floor(xr - 0.5 + kScanBand)));
-            if (x0 > x1)
-                continue;
+            int x0 = xa, x1 = xb;
+            if (!narrow) {
+                double xl = 0, xr = 0;
+                if (!fp.silhouetteSpan(yc, kScanBand, xl, xr))
+                    continue;
+                x0 = std::max(xa, int(std::ceil(xl - 0.5 - kScanBand)));
+                x1 = std::min(xb, int(std::floor(xr - 0.5 + kScanBand)));
+                if (x0 > x1)
+                    continue;
+            }
             // Re-anchor the span: the rays of its pixels are affine in k = x − x0 from here, so the
             // bilinear face parameters are ratios of affine functions of k (perspective-correct)
             // and the error does not grow from one scanline to the next.
