@@ -644,7 +644,9 @@ private:
 
         const bool frontToBack = c.popt.order == Order::FrontToBack;
         const bool batched = c.popt.model == SegmentModel::FaceData;
-        const TfSample sample = (*c.tf)(double(v)); // proj-face-color's classified corners
+        const bool texture = c.popt.model == SegmentModel::RegularColor;
+        // proj-face-color's and proj-texture's classified corners (all eight the same)
+        const TfSample sample = (*c.tf)(double(v));
         int marked = 0;
         for (int y = y0; y <= y1; ++y) {
             const double yc = y + 0.5;
@@ -700,6 +702,27 @@ private:
                     tOut = pr.tExit;
                 if (!(tOut - tIn > pr.eps)) {
                     ++m_stats.dropped;
+                    continue;
+                }
+                if (texture) {
+                    // proj-texture: the samples the box owns (the ownership rule on its
+                    // [t_in, t_out)) all have the one classified colour, and their parts are
+                    // contiguous: one constant piece from the first one's part to the last
+                    // one's (as the ray caster's uniform bricks, docs/raycast.md).
+                    const RegularSamples& rs = m_extra[i].samples;
+                    const int64_t first = rs.firstAtOrAfter(rs.first(), tIn);
+                    const int64_t end =
+                        tOut == pr.tExit ? rs.last() + 1 : rs.firstAtOrAfter(first, tOut);
+                    ++m_stats.fragments;
+                    if (end <= first) {
+                        composite(i, tIn, tOut, 0.0, glm::dvec3(0.0));
+                        continue;
+                    }
+                    double partLo = 0, partHi = 0, unused = 0;
+                    rs.part(first, partLo, unused);
+                    rs.part(end - 1, unused, partHi);
+                    const SegmentColor seg = sampleSegment(partHi - partLo, sample);
+                    composite(i, tIn, tOut, seg.alpha, seg.color);
                     continue;
                 }
                 if (!batched) { // proj-face-color: the one classified colour, a constant piece
@@ -1175,7 +1198,8 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
     ctx.brickTransparent.assign(nBricks, 0);
     ctx.brickScreen.assign(nBricks, glm::dvec4(0.0));
     ctx.uniformBricks =
-        (popt.model == SegmentModel::FaceData || popt.model == SegmentModel::FaceColor) &&
+        (popt.model == SegmentModel::FaceData || popt.model == SegmentModel::FaceColor ||
+         popt.model == SegmentModel::RegularColor) &&
         !ctx.measure && !(visitor && *ctx.visitor) && !ctx.windowed && popt.uniformBricks;
     if (ctx.uniformBricks)
         ctx.brickUniform.assign(nBricks, std::numeric_limits<float>::quiet_NaN());

@@ -98,11 +98,14 @@ TEST_CASE("uniform bricks projected as one box equal their cells' projection",
                               ExplicitView{{30, 30, 30}, {6, 6, 6}, {0, 0, 1}, 18, 30}, 19, 19),
          false},
     };
-    for (const SegmentModel model : {SegmentModel::FaceData, SegmentModel::FaceColor})
+    for (const SegmentModel model :
+         {SegmentModel::FaceData, SegmentModel::FaceColor, SegmentModel::RegularColor})
         for (const View& v : views)
             for (const projection::Order order :
                  {projection::Order::FrontToBack, projection::Order::BackToFront}) {
-                INFO((model == SegmentModel::FaceData ? "proj-face-data, " : "proj-face-color, ")
+                INFO((model == SegmentModel::FaceData    ? "proj-face-data, "
+                      : model == SegmentModel::FaceColor ? "proj-face-color, "
+                                                         : "proj-texture, ")
                      << v.name
                      << (order == projection::Order::FrontToBack ? ", front to back"
                                                                  : ", back to front"));
