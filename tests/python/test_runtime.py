@@ -27,11 +27,15 @@ def test_gil_is_released(long_scene):
     t = threading.Thread(target=count)
     t.start()
     rendering.set()
-    r = dvrx.render(long_scene, "ray-face-data", threads=1, metrics="none")
+    # 1024² so that the render lasts long enough to count in, however fast it has become (about
+    # 0.65 s on one core here; at 512² it fell to 0.16 s, below what the test relied on).
+    big = dvrx.Scene.load(long_scene.path, size=(1024, 1024))
+    r = dvrx.render(big, "ray-face-data", threads=1, metrics="none")
     done.set()
     t.join()
-    # Held GIL: the counter runs only in the 20 ms poll windows' gaps (a few hundred at most).
-    assert r.seconds > 0.2
+    # Held GIL: the counter runs only in the 20 ms poll windows' gaps (a few hundred at most);
+    # released, it counts millions a second.
+    assert r.seconds > 0.1
     assert counts["during"] > 100_000, counts
 
 
