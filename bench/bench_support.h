@@ -5,8 +5,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -14,10 +18,23 @@
 #include "core/camera.h"
 #include "core/grid.h"
 #include "core/transfer_function.h"
+#include "io/exr.h"
 #include "io/generators.h"
 #include "io/scene.h"
 
 namespace dvrx::bench {
+
+/// Write a result file (CSV, Markdown, JSON, SVG) atomically: an interrupted or failed bench
+/// leaves the previous file, never a partial one (writeFileAtomically, io/exr.h).
+inline void writeTextFile(const std::filesystem::path& path, const std::string& text) {
+    writeFileAtomically(path, [&](const std::filesystem::path& tmp) {
+        std::ofstream f(tmp);
+        f << text;
+        f.flush();
+        if (!f)
+            throw std::runtime_error("cannot write " + path.string());
+    });
+}
 
 inline double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());

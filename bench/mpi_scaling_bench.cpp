@@ -76,13 +76,6 @@ std::string fmt(const char* f, double v) {
     return buf;
 }
 
-void writeText(const fs::path& path, const std::string& text) {
-    std::ofstream f(path);
-    f << text;
-    if (!f)
-        throw std::runtime_error("cannot write " + path.string());
-}
-
 /// Vertices per axis of the weak-scaling volume at `ranks`: (n − 1)³ cells ∝ ranks.
 int weakN(int n1, int ranks) {
     return int(std::lround(double(n1 - 1) * std::cbrt(double(ranks)))) + 1;
@@ -102,7 +95,7 @@ fs::path sceneFile(const fs::path& dir, int n, int image) {
         p[4] = p[4].get<double>() * 127.0 / double(n - 1);
     s["image"] = {{"width", image}, {"height", image}};
     fs::create_directories(dir);
-    writeText(path, s.dump(2));
+    bench::writeTextFile(path, s.dump(2));
     return path;
 }
 
@@ -797,13 +790,13 @@ int runBench(int argc, char** argv) {
         all["mpirun"].push_back(toJson(p));
     for (const auto& r : regions)
         all["regions"].push_back(toJson(r));
-    writeText(st.out / "mpi-scaling.csv", csv.str());
-    writeText(st.out / "mpi-scaling.md", md.str());
-    writeText(st.out / "mpi-scaling.json", all.dump(1));
+    bench::writeTextFile(st.out / "mpi-scaling.csv", csv.str());
+    bench::writeTextFile(st.out / "mpi-scaling.md", md.str());
+    bench::writeTextFile(st.out / "mpi-scaling.json", all.dump(1));
     for (const std::string& mode : modes)
         for (const std::string& algo : st.algos)
-            writeText(st.out / (mode + "-" + algo + ".svg"),
-                      scalingPlot(mode, algo, mpi, regions, pred, st));
+            bench::writeTextFile(st.out / (mode + "-" + algo + ".svg"),
+                                 scalingPlot(mode, algo, mpi, regions, pred, st));
     std::printf("Wrote %s/mpi-scaling.csv, .json, .md and the plots\n", st.out.string().c_str());
     return 0;
 }

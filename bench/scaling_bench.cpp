@@ -210,13 +210,6 @@ std::vector<ScalingPoint> readCsv(const std::filesystem::path& path) {
     return pts;
 }
 
-void writeText(const std::filesystem::path& path, const std::string& text) {
-    std::ofstream f(path);
-    f << text;
-    if (!f)
-        throw std::runtime_error("cannot write " + path.string());
-}
-
 std::string markdown(const std::vector<ScalingPoint>& pts, const std::vector<std::string>& algos,
                      int runs, int threads) {
     std::ostringstream md;
@@ -328,15 +321,17 @@ int main(int argc, char** argv) {
             << fmt("%.6g", p.seconds) << "," << fmt("%.3f", p.volumeMiB) << ","
             << fmt("%.3f", p.baseMiB) << "," << fmt("%.3f", p.peakMiB) << ","
             << fmt("%.3f", p.boundMiB) << "\n";
-    writeText(out / "scaling.csv", csv.str());
-    writeText(out / "scaling.md", markdown(pts, algos, runs, threads));
-    writeText(out / "scaling_volume.svg",
-              sweepPlot(pts, algos, "volume",
-                        "time against volume size (" + std::to_string(volumeImage) + "² image)"));
-    writeText(out / "scaling_image.svg",
-              sweepPlot(pts, algos, "image",
-                        "time against image size (" + std::to_string(imageVolume) + "³ volume)"));
-    writeText(out / "scaling_memory.svg", memoryPlot(pts, algos));
+    writeTextFile(out / "scaling.csv", csv.str());
+    writeTextFile(out / "scaling.md", markdown(pts, algos, runs, threads));
+    writeTextFile(
+        out / "scaling_volume.svg",
+        sweepPlot(pts, algos, "volume",
+                  "time against volume size (" + std::to_string(volumeImage) + "² image)"));
+    writeTextFile(
+        out / "scaling_image.svg",
+        sweepPlot(pts, algos, "image",
+                  "time against image size (" + std::to_string(imageVolume) + "³ volume)"));
+    writeTextFile(out / "scaling_memory.svg", memoryPlot(pts, algos));
     std::printf("Wrote %s/scaling.csv, scaling.md, scaling_volume.svg, scaling_image.svg, "
                 "scaling_memory.svg\n",
                 out.string().c_str());

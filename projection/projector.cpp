@@ -297,6 +297,78 @@ private:
                     m_lattice[n++] = m_ctx.project(i, j, k);
     }
 
+    /// The tile's pixels whose centres may lie in the projection of `screen` (its bounding box,
+    /// widened by kScanBand; the fill rule decides): rows y0…y1, columns xa…xb. False if none.
+    bool pixelBox(const std::array<glm::dvec2, 8>& screen, int& y0, int& y1, int& xa,
+                  int& xb) const {
+        glm::dvec2 smin = screen[0], smax = screen[0];
+        for (const auto& p : screen) {
+            smin = glm::min(smin, p);
+            smax = glm::max(smax, p);
+        }
+        y0 = std::max(m_tile.y0, int(std::ceil(smin.y - 0.5 - kScanBand)));
+        y1 = std::min(m_tile.y1 - 1, int(std::floor(smax.y - 0.5 + kScanBand)));
+        xa = std::max(m_tile.x0, int(std::ceil(smin.x - 0.5 - kScanBand)));
+        xb = std::min(m_tile.x1 - 1, int(std::floor(smax.x - 0.5 + kScanBand)));
+        return y0 <= y1 && xa <= xb;
+    }
+
+    /// Facing of the six faces of the box between the vertex indices lo and hi (a cell, or a
+    /// uniform brick), from the exact tests the walks use.
+    FaceFacing facingOf(glm::ivec3 lo, glm::ivec3 hi) const {
+        const Context& c = m_ctx;
+        FaceFacing facing;
+        const glm::dvec3 eye = c.mapping.eyeRel(), f = c.mapping.forward();
+        for (int a = 0; a < 3; ++a) {
+            const double pLo = double(lo[a]) * c.spacing[a];
+            const double pHi = double(hi[a]) * c.spacing[a];
+            if (!c.mapping.perspective()) {
+                facing.f[size_t(2 * a)] =
+                    f[a] > 0 ? Facing::Front : (f[a] < 0 ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a + 1)] =
+                    f[a] < 0 ? Facing::Front : (f[a] > 0 ? Facing::Back : Facing::EdgeOn);
+            } else {
+                facing.f[size_t(2 * a)] =
+                    eye[a] < pLo ? Facing::Front : (eye[a] > pLo ? Facing::Back : Facing::EdgeOn);
+                facing.f[size_t(2 * a + 1)] =
+                    eye[a] > pHi ? Facing::Front : (eye[a] < pHi ? Facing::Back : Facing::EdgeOn);
+            }
+        }
+        return facing;
+    }
+
+    /// A fragment's depths on the pixel's own ray: the exact plane-crossing expression every
+    /// walk uses, so that adjacent cells share their boundary bit for bit, snapped to the
+    /// chord's ends within its tie tolerance. The crossing of the plane the next box in the
+    /// compositing order shares with this one is kept with the pixel (memoPlane, memoT): that
+    /// box reads it instead of dividing again (the same value). False, counted as dropped, when
+    /// the fragment is not longer than the tolerance.
+    [[gnu::always_inline]] bool fragmentDepths(PixelState& st, const PixelRay& pr, int inAxis,
+                                               int inIndex, int outAxis, int outIndex, double& tIn,
+                                               double& tOut) {
+        const Grid& g = *m_ctx.grid;
+        const int inPlane = inAxis + 3 * inIndex, outPlane = outAxis + 3 * outIndex;
+        tIn = st.memoPlane == inPlane ? st.memoT : planeCrossingT(g, pr.o, pr.d, inAxis, inIndex);
+        tOut =
+            st.memoPlane == outPlane ? st.memoT : planeCrossingT(g, pr.o, pr.d, outAxis, outIndex);
+        if (m_ctx.popt.order == Order::FrontToBack) {
+            st.memoPlane = outPlane;
+            st.memoT = tOut;
+        } else {
+            st.memoPlane = inPlane;
+            st.memoT = tIn;
+        }
+        if (std::abs(tIn - pr.tEntry) <= pr.eps)
+            tIn = pr.tEntry;
+        if (std::abs(tOut - pr.tExit) <= pr.eps)
+            tOut = pr.tExit;
+        if (!(tOut - tIn > pr.eps)) {
+            ++m_stats.dropped;
+            return false;
+        }
+        return true;
+    }
+
     /// Project one cell onto the tile and hand each covered pixel its fragment.
     void projectCell(glm::ivec3 cell) {
         const Context& c = m_ctx;
@@ -315,16 +387,8 @@ private:
                 screen[size_t(n)] =
                     m_lattice[base + ((n & 1) ? sx : 0) + ((n & 2) ? sy : 0) + ((n & 4) ? sz : 0)];
         }
-        glm::dvec2 smin = screen[0], smax = screen[0];
-        for (const auto& p : screen) {
-            smin = glm::min(smin, p);
-            smax = glm::max(smax, p);
-        }
-        const int y0 = std::max(m_tile.y0, int(std::ceil(smin.y - 0.5 - kScanBand)));
-        const int y1 = std::min(m_tile.y1 - 1, int(std::floor(smax.y - 0.5 + kScanBand)));
-        const int xa = std::max(m_tile.x0, int(std::ceil(smin.x - 0.5 - kScanBand)));
-        const int xb = std::min(m_tile.x1 - 1, int(std::floor(smax.x - 0.5 + kScanBand)));
-        if (y0 > y1 || xa > xb)
+        int y0, y1, xa, xb;
+        if (!pixelBox(screen, y0, y1, xa, xb))
             return;
 
         // Transparent cells give α = 0 fragments: not projected (the metrics count them).
@@ -352,24 +416,7 @@ private:
         }
         ++m_stats.projected;
 
-        // Facing of the six faces from the exact tests the walks use.
-        FaceFacing facing;
-        const glm::dvec3 eye = c.mapping.eyeRel(), f = c.mapping.forward();
-        for (int a = 0; a < 3; ++a) {
-            const double pLo = double(cell[a]) * c.spacing[a];
-            const double pHi = double(cell[a] + 1) * c.spacing[a];
-            if (!c.mapping.perspective()) {
-                facing.f[size_t(2 * a)] =
-                    f[a] > 0 ? Facing::Front : (f[a] < 0 ? Facing::Back : Facing::EdgeOn);
-                facing.f[size_t(2 * a + 1)] =
-                    f[a] < 0 ? Facing::Front : (f[a] > 0 ? Facing::Back : Facing::EdgeOn);
-            } else {
-                facing.f[size_t(2 * a)] =
-                    eye[a] < pLo ? Facing::Front : (eye[a] > pLo ? Facing::Back : Facing::EdgeOn);
-                facing.f[size_t(2 * a + 1)] =
-                    eye[a] > pHi ? Facing::Front : (eye[a] < pHi ? Facing::Back : Facing::EdgeOn);
-            }
-        }
+        const FaceFacing facing = facingOf(cell, cell + 1);
         const std::array<bool, 3> ownsUpper = {
             cell.x == c.cellDims.x - 1, cell.y == c.cellDims.y - 1, cell.z == c.cellDims.z - 1};
         CellFootprint& fp = m_footprint; // build() sets every part it reads later
@@ -417,7 +464,6 @@ private:
             c.mapping.spanRays(x0, y, o0, dO, d0, dD);
             const bool batched = c.popt.model == SegmentModel::FaceData;
             const bool lean = batched && m_leanOk;
-            const bool frontToBack = c.popt.order == Order::FrontToBack;
             for (int x = x0; x <= x1; ++x) {
                 PixelState& st = state(x, y);
                 if (st.done || (m_filterActive && !m_filter[index(x, y)]))
@@ -433,34 +479,11 @@ private:
                 }
                 const int ff = fp.front(fi).face, bf = fp.back(bi).face;
                 const PixelRay& pr = ray(x, y);
-                // Depths: the exact plane-crossing expression every walk uses, on the pixel's own
-                // ray, so that adjacent cells share their boundary bit for bit. The crossing of
-                // the plane the next cell in the compositing order shares with this one is kept
-                // with the pixel: that cell reads it instead of dividing again (the same value).
-                const int inAxis = ff >> 1, inIndex = cell[inAxis] + (ff & 1);
-                const int outAxis = bf >> 1, outIndex = cell[outAxis] + (bf & 1);
-                const int inPlane = inAxis + 3 * inIndex, outPlane = outAxis + 3 * outIndex;
-                double tIn = st.memoPlane == inPlane
-                                 ? st.memoT
-                                 : planeCrossingT(g, pr.o, pr.d, inAxis, inIndex);
-                double tOut = st.memoPlane == outPlane
-                                  ? st.memoT
-                                  : planeCrossingT(g, pr.o, pr.d, outAxis, outIndex);
-                if (frontToBack) {
-                    st.memoPlane = outPlane;
-                    st.memoT = tOut;
-                } else {
-                    st.memoPlane = inPlane;
-                    st.memoT = tIn;
-                }
-                if (std::abs(tIn - pr.tEntry) <= pr.eps)
-                    tIn = pr.tEntry;
-                if (std::abs(tOut - pr.tExit) <= pr.eps)
-                    tOut = pr.tExit;
-                if (!(tOut - tIn > pr.eps)) {
-                    ++m_stats.dropped;
+                const int inAxis = ff >> 1, outAxis = bf >> 1;
+                double tIn = 0, tOut = 0;
+                if (!fragmentDepths(st, pr, inAxis, cell[inAxis] + (ff & 1), outAxis,
+                                    cell[outAxis] + (bf & 1), tIn, tOut))
                     continue;
-                }
                 // Bilinear face parameters from the span's incremental rays.
                 const double k = double(x - x0);
                 const glm::dvec3 O = o0 + k * dO, D = d0 + k * dD;
@@ -571,43 +594,18 @@ private:
     /// fill rule against the neighbours); returns how many.
     int projectUniformBrick(glm::ivec3 brick, float v) {
         const Context& c = m_ctx;
-        const Grid& g = *c.grid;
         const int B = c.popt.brickSize;
         const glm::ivec3 lo = brick * B, hi = glm::min(lo + B, c.cellDims);
         std::array<glm::dvec2, 8> screen;
         for (int n = 0; n < 8; ++n)
             screen[size_t(n)] =
                 c.project((n & 1) ? hi.x : lo.x, (n & 2) ? hi.y : lo.y, (n & 4) ? hi.z : lo.z);
-        glm::dvec2 smin = screen[0], smax = screen[0];
-        for (const auto& p : screen) {
-            smin = glm::min(smin, p);
-            smax = glm::max(smax, p);
-        }
-        const int y0 = std::max(m_tile.y0, int(std::ceil(smin.y - 0.5 - kScanBand)));
-        const int y1 = std::min(m_tile.y1 - 1, int(std::floor(smax.y - 0.5 + kScanBand)));
-        const int xa = std::max(m_tile.x0, int(std::ceil(smin.x - 0.5 - kScanBand)));
-        const int xb = std::min(m_tile.x1 - 1, int(std::floor(smax.x - 0.5 + kScanBand)));
-        if (y0 > y1 || xa > xb)
+        int y0, y1, xa, xb;
+        if (!pixelBox(screen, y0, y1, xa, xb))
             return 0;
         ++m_stats.uniformBricks;
 
-        FaceFacing facing;
-        const glm::dvec3 eye = c.mapping.eyeRel(), f = c.mapping.forward();
-        for (int a = 0; a < 3; ++a) {
-            const double pLo = double(lo[a]) * c.spacing[a];
-            const double pHi = double(hi[a]) * c.spacing[a];
-            if (!c.mapping.perspective()) {
-                facing.f[size_t(2 * a)] =
-                    f[a] > 0 ? Facing::Front : (f[a] < 0 ? Facing::Back : Facing::EdgeOn);
-                facing.f[size_t(2 * a + 1)] =
-                    f[a] < 0 ? Facing::Front : (f[a] > 0 ? Facing::Back : Facing::EdgeOn);
-            } else {
-                facing.f[size_t(2 * a)] =
-                    eye[a] < pLo ? Facing::Front : (eye[a] > pLo ? Facing::Back : Facing::EdgeOn);
-                facing.f[size_t(2 * a + 1)] =
-                    eye[a] > pHi ? Facing::Front : (eye[a] < pHi ? Facing::Back : Facing::EdgeOn);
-            }
-        }
+        const FaceFacing facing = facingOf(lo, hi);
         const std::array<bool, 3> ownsUpper = {hi.x == c.cellDims.x, hi.y == c.cellDims.y,
                                                hi.z == c.cellDims.z};
         CellFootprint& fp = m_footprint;
@@ -642,7 +640,6 @@ private:
             }
         }
 
-        const bool frontToBack = c.popt.order == Order::FrontToBack;
         const bool batched = c.popt.model == SegmentModel::FaceData;
         const bool texture = c.popt.model == SegmentModel::RegularColor;
         // proj-face-color's and proj-texture's classified corners (all eight the same)
@@ -685,25 +682,11 @@ private:
                     continue;
                 const int ff = fp.front(fi).face, bf = fp.back(bi).face;
                 const PixelRay& pr = m_rays[i];
-                const int inAxis = ff >> 1, inIndex = (ff & 1) ? hi[inAxis] : lo[inAxis];
-                const int outAxis = bf >> 1, outIndex = (bf & 1) ? hi[outAxis] : lo[outAxis];
-                const int inPlane = inAxis + 3 * inIndex, outPlane = outAxis + 3 * outIndex;
-                double tIn = st.memoPlane == inPlane
-                                 ? st.memoT
-                                 : planeCrossingT(g, pr.o, pr.d, inAxis, inIndex);
-                double tOut = st.memoPlane == outPlane
-                                  ? st.memoT
-                                  : planeCrossingT(g, pr.o, pr.d, outAxis, outIndex);
-                st.memoPlane = frontToBack ? outPlane : inPlane;
-                st.memoT = frontToBack ? tOut : tIn;
-                if (std::abs(tIn - pr.tEntry) <= pr.eps)
-                    tIn = pr.tEntry;
-                if (std::abs(tOut - pr.tExit) <= pr.eps)
-                    tOut = pr.tExit;
-                if (!(tOut - tIn > pr.eps)) {
-                    ++m_stats.dropped;
+                const int inAxis = ff >> 1, outAxis = bf >> 1;
+                double tIn = 0, tOut = 0;
+                if (!fragmentDepths(st, pr, inAxis, (ff & 1) ? hi[inAxis] : lo[inAxis], outAxis,
+                                    (bf & 1) ? hi[outAxis] : lo[outAxis], tIn, tOut))
                     continue;
-                }
                 if (texture) {
                     // proj-texture: the samples the box owns (the ownership rule on its
                     // [t_in, t_out)) all have the one classified colour, and their parts are
