@@ -1,6 +1,9 @@
 // NRRD (.nrrd, .nhdr) through teem. teem parses the header and decodes every encoding (raw,
 // gzip, bzip2, ascii, hex) and detached data files; we bound sizes first and convert after.
 
+#include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -143,13 +146,58 @@ std::string directionText(const Nrrd* n) {
     return t;
 }
 
+/// The per-axis fields of a NRRD header: each needs the dimension, so it must come after the
+/// "dimension" field (NRRD format definition, "Per-axis field specifications").
+constexpr std::array<std::string_view, 12> kPerAxisFields = {
+    "sizes",    "spacings", "thicknesses", "axis mins", "axismins", "axis maxs",
+    "axismaxs", "centers",  "centerings",  "kinds",     "labels",   "units"};
+
+/// The longest field line teem may quote in an error message: it formats "trouble parsing NRRD
+/// field identifier from in \"<line>\"" (and a bad value of "space", …) into a fixed buffer of
+/// 1025 bytes and overflows it from about 960 bytes on (found by nrrd_fuzz: the process aborts
+/// with "buffer overflow detected").
+constexpr size_t kMaxFieldLineBytes = 900;
+
+/// One header line after the magic, before teem reads it. Refused: a field line longer than
+/// kMaxFieldLineBytes (comments and key/value pairs, which teem never quotes, may be longer),
+/// and a field that needs the dimension seen before the dimension — teem refuses that too, but
+/// on "centers" and "kinds" it leaks its parse state (an airMop) doing so (found by nrrd_fuzz).
+void checkHeaderLine(const std::string& file, std::string_view line, bool& haveDimension) {
+    if (line.empty() || line.front() == '#' || line.find(":=") != std::string_view::npos)
+        return; // a comment, or a key/value pair
+    if (line.size() > kMaxFieldLineBytes)
+        fail({file, "header", std::string(line.substr(0, 40)) + "…"},
+             "a header field line of " + std::to_string(line.size()) +
+                 " bytes; teem reads field lines of up to " + std::to_string(kMaxFieldLineBytes));
+    const size_t colon = line.find(": ");
+    if (colon == std::string_view::npos)
+        return; // not a field: teem says what is wrong with it
+    // teem matches field names in any case.
+    std::string field(line.substr(0, colon));
+    for (char& c : field)
+        c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (field == "dimension") {
+        haveDimension = true;
+        return;
+    }
+    if (haveDimension ||
+        std::find(kPerAxisFields.begin(), kPerAxisFields.end(), field) == kPerAxisFields.end())
+        return;
+    std::string value(trimView(line.substr(colon + 2)));
+    fail({file, std::string(line.substr(0, colon)), value},
+         "this per-axis field comes before the \"dimension\" field; a NRRD header gives the "
+         "dimension first");
+}
+
 /// teem reads header lines of any length and any number of them. A NRRD header is a few hundred
 /// bytes, so bound it (1 MiB) and every line (64 KiB) before teem sees the file; the header ends
-/// at the first empty line (attached data) or at the end of the file (a detached header).
-void checkHeaderSize(const fs::path& path, int64_t fileSize) {
+/// at the first empty line (attached data) or at the end of the file (a detached header). Also
+/// checks each line (checkHeaderLine).
+void checkHeader(const fs::path& path, int64_t fileSize) {
     const std::string file = path.string();
     const std::string text = readFilePrefix(path, kMaxHeaderBytes + 1);
     size_t pos = 0;
+    bool haveDimension = false;
     while (pos < text.size()) {
         size_t eol = text.find('\n', pos);
         if (eol == std::string::npos)
@@ -157,9 +205,13 @@ void checkHeaderSize(const fs::path& path, int64_t fileSize) {
         if (eol - pos > kMaxLineBytes)
             fail({file, "header", "line at byte " + std::to_string(pos)},
                  "a header line longer than 64 KiB: not a NRRD header");
-        const std::string_view line = std::string_view(text).substr(pos, eol - pos);
-        if (line.empty() || line == "\r")
+        std::string_view line = std::string_view(text).substr(pos, eol - pos);
+        if (!line.empty() && line.back() == '\r')
+            line.remove_suffix(1);
+        if (line.empty())
             return;
+        if (pos > 0)
+            checkHeaderLine(file, line, haveDimension);
         pos = eol + 1;
     }
     if (int64_t(text.size()) < fileSize)
@@ -211,7 +263,7 @@ DecodedVolume readNrrdVolume(const VolumeFileRequest& request) {
     if (magic.size() < 9 || magic.compare(0, 7, "NRRD000") != 0 || magic[7] < '1' ||
         magic[7] > '9' || !lineEnds)
         fail({file, "", ""}, "not a NRRD file: its first line is not the NRRD000x magic");
-    checkHeaderSize(path, fileSize);
+    checkHeader(path, fileSize);
 
     std::lock_guard<std::mutex> lock(g_teemMutex);
 

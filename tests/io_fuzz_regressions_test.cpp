@@ -67,6 +67,57 @@ TEST_CASE("fuzz nrrd: a first line longer than the NRRD000x magic is refused bef
                !Catch::Matchers::Contains("NRRD000x magic"));
 }
 
+TEST_CASE("fuzz nrrd: a per-axis field before the dimension is refused before teem reads it",
+          "[io][io][fuzz]") {
+    // nrrd_fuzz in CI: "centerings: 3" before the sizes; teem refused the header but leaked its
+    // parse state (an airMop: 88 + 240 + 2 bytes) doing so, for "centers" and "kinds" too.
+    const std::string input = std::string("NRRD0004\ntype: signed char\ncenterings: 3\nsizes: ") +
+                              "\xd4" + "4 4 4\nspacings: 1 0.5 2\nencoding: raw\n\n" +
+                              std::string(64, '\x03');
+    const dvrx::InputError e = loadError("input.nrrd", input);
+    CHECK(e.field() == "centerings");
+    CHECK(e.value() == "3");
+    CHECK_THAT(e.reason(), Catch::Matchers::Contains("before the \"dimension\" field"));
+    for (const std::string field : {"centers: cell cell", "Kinds: domain domain", "sizes: 2 2"}) {
+        const std::string header = "NRRD0004\ntype: uchar\n" + field + "\ndimension: 2\n\n";
+        CHECK_THAT(loadError("order.nrrd", header).reason(),
+                   Catch::Matchers::Contains("before the \"dimension\" field"));
+    }
+    // Comments and key/value pairs may come first, and field names are read in any case.
+    const std::string fine = "NRRD0004\n# sizes: 9\nkinds:=x\ntype: uchar\nDimension: 3\n"
+                             "sizes: 2 2 2\nencoding: raw\n\n12345678";
+    const fs::path dir = dvrx::test::scratchDir("fuzz-regression-order");
+    dvrx::test::writeText(dir / "fine.nrrd", fine);
+    dvrx::VolumeFileRequest request;
+    request.file = dir / "fine.nrrd";
+    const dvrx::Grid grid = dvrx::loadVolumeFile(request);
+    CHECK(grid.dims() == glm::ivec3(2, 2, 2));
+}
+
+TEST_CASE("fuzz nrrd: a field line teem would quote past its message buffer is refused",
+          "[io][io][fuzz]") {
+    // nrrd_fuzz (random seed): a 1008-byte line that is no field. teem formats "trouble parsing
+    // NRRD field identifier from in \"<line>\"" into a 1025-byte buffer, and the process
+    // aborted ("buffer overflow detected" in the release build, stack smashing under ASan);
+    // a long bad "space" value did the same.
+    const std::string head = "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\n";
+    for (const std::string& line : {std::string(1008, 'a'), "space: " + std::string(1500, 'a'),
+                                    std::string(901, 'x') + ": 1"}) {
+        const dvrx::InputError e = loadError("long.nrrd", head + line + "\nencoding: raw\n\n");
+        CHECK(e.field() == "header");
+        CHECK_THAT(e.reason(), Catch::Matchers::Contains("field line of"));
+    }
+    // Comments and key/value pairs are never quoted: they may be longer.
+    const std::string fine = head + "# " + std::string(3000, 'c') +
+                             "\nnote:=" + std::string(3000, 'k') +
+                             "\nendian: little\nencoding: raw\n\n" + std::string(32, '\0');
+    const fs::path dir = dvrx::test::scratchDir("fuzz-regression-long");
+    dvrx::test::writeText(dir / "fine.nrrd", fine);
+    dvrx::VolumeFileRequest request;
+    request.file = dir / "fine.nrrd";
+    CHECK(dvrx::loadVolumeFile(request).dims() == glm::ivec3(2, 2, 2));
+}
+
 TEST_CASE("fuzz tf: control values beyond the float32 range are refused", "[io][tf][fuzz]") {
     // tf_fuzz: with points at ±1e308 a piece is wider than the double range, and evaluating
     // just below the upper point gave NaN (inf / inf); between them every value gave the
