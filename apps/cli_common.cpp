@@ -42,6 +42,8 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_flag("--no-early-exit", o.noEarlyExit, "Integrate every ray to the volume exit");
     cmd.add_flag("--no-empty-skip", o.noSkip,
                  "Do not skip bricks that are transparent under the TF");
+    cmd.add_flag("--no-ray-packets", o.noRayPackets,
+                 "ray-regular: trace one ray at a time, not several in vector lanes (same image)");
     cmd.add_flag("--stats", o.stats, "Print the renderer's counters (cells visited, skipped, ...)");
     cmd.add_option("--order", o.order,
                    "Cell projection compositing order: front-to-back (default) or back-to-front");
@@ -111,6 +113,7 @@ RenderOptions makeRenderOptions(const CommonOptions& o, const Scene& scene) {
     r.metrics = MetricSet::parse(o.metrics);
     r.earlyExit = !o.noEarlyExit;
     r.emptySpaceSkipping = !o.noSkip;
+    r.rayPackets = !o.noRayPackets;
     r.fullStats = o.stats;
     r.traversal = parseRayTraversal(o.traversal).value_or(RayTraversal::CellWalk);
     r.backToFront = o.order == "back-to-front";
@@ -198,6 +201,8 @@ std::string renderOptionsText(const CommonOptions& o) {
         os << " --no-early-exit";
     if (o.noSkip)
         os << " --no-empty-skip";
+    if (o.noRayPackets)
+        os << " --no-ray-packets";
     return os.str();
 }
 

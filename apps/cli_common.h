@@ -34,6 +34,7 @@ struct CommonOptions {
     bool quiet = false;
     bool noEarlyExit = false;
     bool noSkip = false;                 ///< --no-empty-skip
+    bool noRayPackets = false;           ///< --no-ray-packets
     bool stats = false;                  ///< --stats: print the renderer's counters
     std::string traversal;               ///< --traversal
     std::string order = "front-to-back"; ///< --order (cell projection)

@@ -56,6 +56,9 @@ public:
     /// The samples with a non-empty part (first() > last() when there are none).
     int64_t first() const { return m_first; }
     int64_t last() const { return m_last; }
+    double step() const { return m_h; }
+    double offset() const { return m_q; }         ///< q = (ray origin − eye)·f
+    double dirDotForward() const { return m_df; } ///< d·f
     double tEntry() const { return m_t0; }
     double tExit() const { return m_t1; }
 

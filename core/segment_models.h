@@ -188,6 +188,8 @@ public:
     // holds(v) and !constantPiece(), operator()(v) is base() + f·slope() channel by channel,
     // f = (v − start()) / width(), without selecting anew.
     bool holds(double v) const { return v >= m_lo && v < m_hi; }
+    double pieceLo() const { return m_lo; } ///< the piece is [pieceLo, pieceHi)
+    double pieceHi() const { return m_hi; }
     bool constantPiece() const { return m_constant; }
     double start() const { return m_av; }
     double width() const { return m_width; }

@@ -21,6 +21,7 @@
 #include "core/render_image.h"
 #include "core/segment_models.h"
 #include "raycast/sample_cells.h"
+#include "raycast/sample_packets.h"
 #include "raycast/sample_pairs.h"
 
 namespace dvrx::raycast {
@@ -85,6 +86,43 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
         !(m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) || steps);
     return measured ? traceWith<true>(walk, ray, scratch, segments, steps, front)
                     : traceWith<false>(walk, ray, scratch, nullptr, nullptr, nullptr);
+}
+
+bool RayCaster::tracesPackets() const {
+#if defined(__SSE2__)
+    return m_opt.rayPackets && m_model == SegmentModel::Regular && samplesDirectly() &&
+           !(m_bricks && !m_bricks->allVarying()) && detail::packetLanes() > 0;
+#else
+    return false;
+#endif
+}
+
+void RayCaster::tracePacket(const Ray* rays, int n, CasterRayResult* out) const {
+    // traceSamples' set-up per ray; the rays with samples go to the packet loop together.
+    const Grid& grid = m_volume.grid;
+    detail::PacketRay lanes[detail::kPacketRays];
+    CasterRayResult traced[detail::kPacketRays];
+    int slot[detail::kPacketRays], count = 0;
+    for (int i = 0; i < n; ++i) {
+        out[i] = CasterRayResult{};
+        const glm::dvec3 o = rays[i].origin - grid.origin();
+        RayChord chord;
+        if (!m_box.clip(o, rays[i].dir, chord))
+            continue;
+        out[i].hit = true;
+        const RegularSamples planes(m_step,
+                                    glm::dot(rays[i].origin - m_camera.eye(), m_camera.forward()),
+                                    glm::dot(rays[i].dir, m_camera.forward()), chord.t0, chord.t1);
+        if (planes.first() > planes.last())
+            continue;
+        lanes[count] = {o, rays[i].dir, planes};
+        slot[count++] = i;
+    }
+    if (count == 0)
+        return;
+    detail::denseSamplePacket(grid, m_volume.tf, lanes, count, m_opt.earlyExit, traced);
+    for (int k = 0; k < count; ++k)
+        out[slot[k]] = traced[k];
 }
 
 template <bool kColor> CasterRayResult RayCaster::traceSamples(const Ray& ray) const {
@@ -612,7 +650,8 @@ RenderResult RayCaster::render() const {
     int64_t culled = 0;
     for (const uint8_t m : mask)
         culled += m ? 0 : 1;
-    enum { kVisited, kSkipped, kEarly, kHits, kQueries, kSamples, kCounts };
+    enum { kVisited, kSkipped, kEarly, kHits, kQueries, kSamples, kPacketRays, kCounts };
+    const bool packets = tracesPackets();
     auto makeScratch = [&] {
         // Reused by the tile's rays; reserved only for the paths that fill it (an image render
         // with skipping allocates nothing per tile).
@@ -628,7 +667,50 @@ RenderResult RayCaster::render() const {
     const auto counts = renderTiles<kCounts>(
         width, height, 16, m_opt, makeScratch,
         [&](const Tile& tile, CasterScratch& scratch, std::array<int64_t, kCounts>& tileCounts) {
-            int64_t tVisited = 0, tSkipped = 0, tEarly = 0, tHits = 0, tQueries = 0, tSamples = 0;
+            int64_t tVisited = 0, tSkipped = 0, tEarly = 0, tHits = 0, tQueries = 0, tSamples = 0,
+                    tPacketRays = 0;
+            auto count = [&](const CasterRayResult& r) {
+                tVisited += r.cellsVisited;
+                tSkipped += r.cellsSkipped;
+                tEarly += r.terminatedEarly ? 1 : 0;
+                tHits += r.hit ? 1 : 0;
+                tQueries += r.queries;
+                tSamples += r.samples;
+            };
+            if (packets) {
+                // The row's traced pixels packetLanes() at a time; the same results as the
+                // per-pixel loop below.
+                constexpr int kMaxLanes = detail::kPacketRays;
+                const int lanes = detail::packetLanes();
+                for (int y = tile.y0; y < tile.y1; ++y)
+                    for (int x0 = tile.x0; x0 < tile.x1;) {
+                        Ray rays[kMaxLanes];
+                        CasterRayResult r[kMaxLanes];
+                        int xs[kMaxLanes], n = 0;
+                        for (; x0 < tile.x1 && n < lanes; ++x0) {
+                            const Ray ray = m_camera.pixelRay(x0, y);
+                            if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x0)]) {
+                                CasterRayResult culledRay;
+                                RayChord chord;
+                                culledRay.hit =
+                                    m_box.clip(ray.origin - m_volume.grid.origin(), ray.dir, chord);
+                                output.store(x0, y, culledRay.rgba, culledRay.metrics);
+                                count(culledRay);
+                                continue;
+                            }
+                            rays[n] = ray;
+                            xs[n++] = x0;
+                        }
+                        tracePacket(rays, n, r);
+                        tPacketRays += n;
+                        for (int l = 0; l < n; ++l) {
+                            output.store(xs[l], y, r[l].rgba, r[l].metrics);
+                            count(r[l]);
+                        }
+                    }
+                tileCounts = {tVisited, tSkipped, tEarly, tHits, tQueries, tSamples, tPacketRays};
+                return;
+            }
             for (int y = tile.y0; y < tile.y1; ++y)
                 for (int x = tile.x0; x < tile.x1; ++x) {
                     // Segment lists only when a visitor asks for them (SPEC §5 Memory).
@@ -649,14 +731,9 @@ RenderResult RayCaster::render() const {
                     for (const Segment& s : raySegments)
                         m_opt.segmentVisitor(SegmentRecord{x, y, s});
                     output.store(x, y, r.rgba, r.metrics);
-                    tVisited += r.cellsVisited;
-                    tSkipped += r.cellsSkipped;
-                    tEarly += r.terminatedEarly ? 1 : 0;
-                    tHits += r.hit ? 1 : 0;
-                    tQueries += r.queries;
-                    tSamples += r.samples;
+                    count(r);
                 }
-            tileCounts = {tVisited, tSkipped, tEarly, tHits, tQueries, tSamples};
+            tileCounts = {tVisited, tSkipped, tEarly, tHits, tQueries, tSamples, tPacketRays};
         });
     const double visited = double(counts[kVisited]);
 
@@ -685,6 +762,8 @@ RenderResult RayCaster::render() const {
     if (m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) {
         st["step"] = m_step;
         st["samples"] = double(counts[kSamples]);
+        if (packets)
+            st["packet_rays"] = double(counts[kPacketRays]); // rays traced in vector lanes
     }
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

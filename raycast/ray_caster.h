@@ -98,6 +98,13 @@ private:
     }
     /// kColor: ray-regular-color (classified corners interpolated), else ray-regular.
     template <bool kColor> CasterRayResult traceSamples(const Ray& ray) const;
+    /// ray-regular where traceSamples takes the dense loop for every ray (no brick empty or
+    /// uniform) and RenderOptions::rayPackets: the rays of a row go kPacketRays at a time
+    /// through sample_packets.cpp's vector lanes, the image and counts bit for bit
+    /// traceSamples' (docs/raycast.md, "Ray packets").
+    bool tracesPackets() const;
+    /// traceSamples<false> for n ≤ kPacketRays rays, out[l] for rays[l].
+    void tracePacket(const Ray* rays, int n, CasterRayResult* out) const;
     /// ray-face-data when only the image is asked for (no metric, segment list or exact
     /// counters): the walk's segments are integrated in batches (core DataSegmentBatch), the
     /// image bit for bit traceWith's (docs/raycast.md, "Batched segments").

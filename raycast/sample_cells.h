@@ -72,6 +72,8 @@ public:
         return true;
     }
     glm::ivec3 cell() const { return {m_cell[0], m_cell[1], m_cell[2]}; }
+    /// t where the ray leaves the cell across axis a's plane ahead (+inf: none ahead).
+    double crossingAhead(int a) const { return m_next[a]; }
     int64_t vertex = 0;   ///< Grid::vertexIndex(cell())
     glm::dvec3 base{0.0}; ///< oIndex − cell()
 

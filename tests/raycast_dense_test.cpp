@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "io/scene.h"
 #include "raycast/ray_caster.h"
 #include "raycast/ray_exact.h"
+#include "raycast/sample_packets.h"
 #include "tests/test_scene.h"
 #include "tests/test_support.h"
 
@@ -184,4 +186,71 @@ TEST_CASE("direct sampling of a volume without empty bricks equals the walked re
                 CHECK(a.stats.at("samples") == w.stats.at("samples"));
                 CHECK(a.stats.at("embree_queries") == 0);
             }
+}
+
+TEST_CASE("ray packets give the one-at-a-time loop's image and counts bit for bit",
+          "[raycast][dense]") {
+    // ray-regular on a volume without empty bricks traces a row's rays kPacketRays at a time
+    // in vector lanes (sample_packets.cpp, where the CPU has AVX2). Each lane must be the
+    // one-ray loop's result exactly: every channel bit, the samples, cells and early stops.
+    // The TFs: translucent with a step and a range beyond the data (constant pieces, pieces
+    // changing along the rays, σ = 0 below 0.2), and opaque (τ > 1/16 per sample, so the
+    // opacity leaves the polynomial's range, and rays stop early at different samples). Size
+    // 29: partial packets at the row ends; the views include rays that miss and a perspective
+    // camera, whose rays in a packet differ in direction.
+    const Grid grid =
+        test::makeGrid({19, 17, 13}, {1, 0.8, 1.5}, {3, -2, 7}, [](int i, int j, int k) {
+            return 0.5 + 0.5 * std::sin(0.6 * i + 0.35 * j) * std::cos(0.45 * k + 0.2 * i);
+        });
+    const TransferFunction translucent = TransferFunction::fromSigma({{0.2, 0.0, 0.0, 0.0, 0.0},
+                                                                      {0.5, 0.9, 0.2, 0.1, 0.2},
+                                                                      {0.5, 0.2, 0.9, 0.1, 0.05},
+                                                                      {0.9, 0.1, 0.6, 1.0, 0.3}});
+    const TransferFunction opaque = TransferFunction::fromSigma(
+        {{0.0, 0.2, 0.3, 0.9, 0.6}, {0.5, 0.9, 0.6, 0.1, 1.8}, {1.0, 1.0, 1.0, 1.0, 3.0}});
+    for (const TransferFunction* tf : {&translucent, &opaque}) {
+        const Scene scene = test::makeScene(grid, *tf, 29, 29);
+        for (const dense_test::View& v : dense_test::views(scene.grid, 29))
+            for (double step : {0.0, 1.0, 0.37})
+                for (int lanes : {4, raycast::detail::kPacketRays}) {
+                    // Each instruction set this CPU has: AVX2 (4 lanes) and AVX-512 (8).
+                    raycast::detail::limitPacketLanes(lanes);
+                    INFO(v.name << " step " << step << (tf == &opaque ? " opaque" : " translucent")
+                                << " lanes " << raycast::detail::packetLanes());
+                    RenderOptions one;
+                    one.threads = 2;
+                    one.step = step;
+                    one.metrics = MetricSet::none();
+                    one.rayPackets = false;
+                    // The float64 opacity and luminance of every pixel, as well as the image.
+                    std::vector<double> exactOne, exactPackets;
+                    one.exactAlphaOut = &exactOne;
+                    RenderOptions packets = one;
+                    packets.rayPackets = true;
+                    packets.exactAlphaOut = &exactPackets;
+                    const RenderResult a =
+                        renderRayCaster(scene.volume(), v.camera, one, SegmentModel::Regular);
+                    const RenderResult p =
+                        renderRayCaster(scene.volume(), v.camera, packets, SegmentModel::Regular);
+                    CHECK(a.stats.count("packet_rays") == 0);
+                    if (raycast::detail::packetLanes() > 0)
+                        CHECK(p.stats.at("packet_rays") > 0);
+                    CHECK(dense_test::maxAlpha(a) > 0.2);
+                    for (const char* c : {"R", "G", "B", "A"}) {
+                        const std::vector<float>& x = a.image.channel(c);
+                        const std::vector<float>& y = p.image.channel(c);
+                        REQUIRE(x.size() == y.size());
+                        CHECK(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0);
+                    }
+                    REQUIRE(exactOne.size() == exactPackets.size());
+                    CHECK(std::memcmp(exactOne.data(), exactPackets.data(),
+                                      exactOne.size() * sizeof(double)) == 0);
+                    for (const char* stat :
+                         {"samples", "cells_visited", "rays_hit", "rays_terminated_early"})
+                        CHECK(a.stats.at(stat) == p.stats.at(stat));
+                    if (tf == &opaque && step == 0.0)
+                        CHECK(p.stats.at("rays_terminated_early") > 0);
+                }
+    }
+    raycast::detail::limitPacketLanes(raycast::detail::kPacketRays);
 }
