@@ -88,10 +88,26 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
                     : traceWith<false>(walk, ray, scratch, nullptr, nullptr, nullptr);
 }
 
+namespace {
+
+/// The largest share of empty bricks at which ray-regular's image render takes the ray packets
+/// through every brick rather than skipping the empty ones one ray at a time: the packets
+/// sample about twice as fast, so they win until skipping saves more than that. Measured on
+/// every scene with data (docs/raycast.md, "Ray packets"): faster at 0 … 66 % empty bricks
+/// (lidc2-dense, marschner-lobb, headsq, isabel, walnut, tooth: 0.60–0.65× the time), slower
+/// from 77 % (neghip 1.34×, engine 1.25×, bonsai, lidc2, blobs, aneurism).
+constexpr double kPacketMaxEmptyShare = 0.7;
+
+} // namespace
+
 bool RayCaster::tracesPackets() const {
 #if defined(__SSE2__)
-    return m_opt.rayPackets && m_model == SegmentModel::Regular && samplesDirectly() &&
-           !(m_bricks && !m_bricks->allVarying()) && detail::packetLanes() > 0;
+    // Uniform bricks are sampled too: the packets beat their one-segment shortcut
+    // (lidc2-dense: 0.64× the time).
+    const bool fewEmpty = !m_bricks || double(m_bricks->brickCount() - m_bricks->nonEmptyCount()) <=
+                                           kPacketMaxEmptyShare * double(m_bricks->brickCount());
+    return m_opt.rayPackets && m_model == SegmentModel::Regular && samplesDirectly() && fewEmpty &&
+           detail::packetLanes() > 0;
 #else
     return false;
 #endif

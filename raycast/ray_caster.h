@@ -98,10 +98,12 @@ private:
     }
     /// kColor: ray-regular-color (classified corners interpolated), else ray-regular.
     template <bool kColor> CasterRayResult traceSamples(const Ray& ray) const;
-    /// ray-regular where traceSamples takes the dense loop for every ray (no brick empty or
-    /// uniform) and RenderOptions::rayPackets: the rays of a row go kPacketRays at a time
-    /// through sample_packets.cpp's vector lanes, the image and counts bit for bit
-    /// traceSamples' (docs/raycast.md, "Ray packets").
+    /// ray-regular's image render (samplesDirectly) with RenderOptions::rayPackets, on a CPU
+    /// with vector lanes, where at most kPacketMaxEmptyShare of the bricks are empty: the
+    /// rays of a row go packetLanes() at a time through sample_packets.cpp's lanes, through
+    /// every brick. Where no brick is empty or uniform that is traceSamples' own dense loop,
+    /// bit for bit; else the image equals the skipping one to rounding (docs/raycast.md, "Ray
+    /// packets").
     bool tracesPackets() const;
     /// traceSamples<false> for n ≤ kPacketRays rays, out[l] for rays[l].
     void tracePacket(const Ray* rays, int n, CasterRayResult* out) const;

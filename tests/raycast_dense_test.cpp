@@ -109,6 +109,9 @@ TEST_CASE("uniform bricks in one segment: image renders equal the cell-by-cell o
                         image.threads = 2;
                         image.step = step;
                         image.metrics = MetricSet::none();
+                        // The shortcut, not the packets that sample through uniform bricks
+                        // (the packets' own tests are below).
+                        image.rayPackets = false;
                         RenderOptions walked = image;
                         walked.fullStats = true;
                         const RenderResult a =
@@ -253,4 +256,44 @@ TEST_CASE("ray packets give the one-at-a-time loop's image and counts bit for bi
                 }
     }
     raycast::detail::limitPacketLanes(raycast::detail::kPacketRays);
+}
+
+TEST_CASE("ray packets run where few bricks are empty, and equal the skipping render there",
+          "[raycast][dense]") {
+    // With some empty bricks (σ = 0 below 0.35: the low x) the packets sample
+    // through them rather than skip them; the image is the skipping render's to rounding.
+    // Where most bricks are empty (over 70 %) the render skips them one ray at a time.
+    const Grid grid = test::makeGrid({33, 33, 33}, {1, 1, 1}, {0, 0, 0}, [](int i, int j, int k) {
+        return std::min(1.0, i / 32.0 + 0.03 * std::sin(0.9 * j + 0.4 * k));
+    });
+    for (const double cut : {0.35, 0.85}) {
+        const TransferFunction tf = TransferFunction::fromSigma({{cut, 0.0, 0.0, 0.0, 0.0},
+                                                                 {cut + 0.01, 0.9, 0.5, 0.2, 0.4},
+                                                                 {1.0, 0.3, 0.6, 1.0, 0.6}});
+        const Scene scene = test::makeScene(grid, tf, 37, 37);
+        for (const dense_test::View& v : dense_test::views(scene.grid, 37)) {
+            INFO(v.name << " empty below " << cut);
+            RenderOptions packets;
+            packets.threads = 2;
+            packets.metrics = MetricSet::none();
+            RenderOptions skipping = packets;
+            skipping.rayPackets = false;
+            const RenderResult p =
+                renderRayCaster(scene.volume(), v.camera, packets, SegmentModel::Regular);
+            const RenderResult s =
+                renderRayCaster(scene.volume(), v.camera, skipping, SegmentModel::Regular);
+            const double empty = 1.0 - p.stats.at("bricks_nonempty") / p.stats.at("bricks_total");
+            CHECK(dense_test::maxAlpha(s) > 0.2);
+            CHECK(dense_test::maxRgbaDiff(p, s) <= 1e-6);
+            if (cut < 0.5) {
+                CHECK(empty > 0.05);
+                CHECK(empty < 0.7);
+                if (raycast::detail::packetLanes() > 0)
+                    CHECK(p.stats.at("packet_rays") > 0);
+            } else {
+                CHECK(empty > 0.7);
+                CHECK(p.stats.count("packet_rays") == 0);
+            }
+        }
+    }
 }
