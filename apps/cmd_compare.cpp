@@ -256,11 +256,14 @@ int runCompare(const CompareArgs& args, const GlobalOptions& g) {
     // result sent to all, so every rank runs the same comparison; rank 0 writes and prints
     // (docs/distributed.md).
     // Each rank reads only its region's vertices when every render of the comparison is
-    // distributed: not with the agree.* or sim.* layers, probes (--report), contribution
-    // volumes or --spp above 1, whose renders stream segments or sub-pixel rays and render the
-    // whole volume on every rank (docs/distributed.md).
-    const bool regionOnly = mpi::distributed() && args.noAgree && args.noSim &&
-                            args.reportDir.empty() && args.contributionDir.empty() && c.spp == 1;
+    // distributed (mpi::regionsSuffice; docs/distributed.md).
+    mpi::ComparisonNeeds needs;
+    needs.agreement = !args.noAgree;
+    needs.similarity = !args.noSim;
+    needs.probes = !args.reportDir.empty();
+    needs.contributions = !args.contributionDir.empty();
+    needs.spp = c.spp;
+    const bool regionOnly = mpi::distributed() && mpi::regionsSuffice(needs);
     const VolumeRegion region = regionOnly ? mpi::regionRead() : VolumeRegion{};
     SceneOverrides overrides = makeOverrides(c);
     if (regionOnly)

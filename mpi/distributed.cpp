@@ -262,6 +262,11 @@ VertexBox regionBox(const CellWindow& window, glm::ivec3 dims) {
     return box;
 }
 
+bool regionsSuffice(const ComparisonNeeds& needs) {
+    return !needs.agreement && !needs.similarity && !needs.probes && !needs.contributions &&
+           needs.spp == 1;
+}
+
 VolumeRegion regionRead() {
     VolumeRegion region;
     region.box = [](glm::ivec3 dims) {

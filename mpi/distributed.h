@@ -85,6 +85,20 @@ VertexBox regionBox(const CellWindow& window, glm::ivec3 dims);
 /// payload for the provenance. Collective in its combine step.
 VolumeRegion regionRead();
 
+/// What a comparison asks for beyond its two images and their metrics, as far as reading
+/// regions goes (`dvrx compare`, docs/distributed.md).
+struct ComparisonNeeds {
+    bool agreement = false;     ///< agree.* layers
+    bool similarity = false;    ///< sim.* layers
+    bool probes = false;        ///< pixel probes (the report)
+    bool contributions = false; ///< contribution volumes
+    int spp = 1;                ///< sub-pixel rays per axis
+};
+/// Whether each rank may read only its region (regionRead) for such a comparison: when every
+/// render of it is distributed. Agreement, similarity, probes and contribution volumes stream
+/// segments, and --spp above 1 sub-pixel rays, over the whole volume on every rank.
+bool regionsSuffice(const ComparisonNeeds& needs);
+
 /// One rank's memory, gathered at rank 0 for `--json` (docs/distributed.md, "Measured").
 struct RankMemory {
     int64_t peakRssBytes = 0; ///< getrusage(RUSAGE_SELF).ru_maxrss

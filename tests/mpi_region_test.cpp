@@ -341,3 +341,20 @@ TEST_CASE("mpi region grids render bit for bit as the whole grid with the region
         regionTestRenders(*test::testRegistry().find(algo), blobs, blobs.makeCamera(), 4,
                           RayTraversal::EmbreeFaces);
 }
+
+TEST_CASE("mpi comparisons read regions only when every render is distributed") {
+    // `dvrx compare` under mpirun (docs/distributed.md): the images and metrics alone, yes;
+    // agreement, similarity, probes, contribution volumes or sub-pixel rays need the whole
+    // volume on every rank.
+    CHECK(dvrx::mpi::regionsSuffice({}));
+    auto with = [](auto set) {
+        dvrx::mpi::ComparisonNeeds n;
+        set(n);
+        return dvrx::mpi::regionsSuffice(n);
+    };
+    CHECK_FALSE(with([](auto& n) { n.agreement = true; }));
+    CHECK_FALSE(with([](auto& n) { n.similarity = true; }));
+    CHECK_FALSE(with([](auto& n) { n.probes = true; }));
+    CHECK_FALSE(with([](auto& n) { n.contributions = true; }));
+    CHECK_FALSE(with([](auto& n) { n.spp = 2; }));
+}
