@@ -88,25 +88,11 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
                     : traceWith<false>(walk, ray, scratch, nullptr, nullptr, nullptr);
 }
 
-namespace {
-
-/// The largest share of empty bricks at which ray-regular's image render takes the ray packets
-/// through every brick rather than skipping the empty ones one ray at a time: the packets
-/// sample about twice as fast, so they win until skipping saves more than that. Measured on
-/// every scene with data (docs/raycast.md, "Ray packets"): faster at 0 … 66 % empty bricks
-/// (lidc2-dense, marschner-lobb, headsq, isabel, walnut, tooth: 0.60–0.65× the time), slower
-/// from 77 % (neghip 1.34×, engine 1.25×, bonsai, lidc2, blobs, aneurism).
-constexpr double kPacketMaxEmptyShare = 0.7;
-
-} // namespace
-
 bool RayCaster::tracesPackets() const {
 #if defined(__SSE2__)
-    // Uniform bricks are sampled too: the packets beat their one-segment shortcut
-    // (lidc2-dense: 0.64× the time).
-    const bool fewEmpty = !m_bricks || double(m_bricks->brickCount() - m_bricks->nonEmptyCount()) <=
-                                           kPacketMaxEmptyShare * double(m_bricks->brickCount());
-    return m_opt.rayPackets && m_model == SegmentModel::Regular && samplesDirectly() && fewEmpty &&
+    // Empty bricks are skipped lane by lane as traceSamples skips them; uniform bricks are
+    // sampled (the packets beat their one-segment shortcut: lidc2-dense 0.64× the time).
+    return m_opt.rayPackets && m_model == SegmentModel::Regular && samplesDirectly() &&
            detail::packetLanes() > 0;
 #else
     return false;
@@ -131,12 +117,13 @@ void RayCaster::tracePacket(const Ray* rays, int n, CasterRayResult* out) const 
                                     glm::dot(rays[i].dir, m_camera.forward()), chord.t0, chord.t1);
         if (planes.first() > planes.last())
             continue;
-        lanes[count] = {o, rays[i].dir, planes};
+        lanes[count] = {o, rays[i].dir, planes, chord.eps};
         slot[count++] = i;
     }
     if (count == 0)
         return;
-    detail::denseSamplePacket(grid, m_volume.tf, lanes, count, m_opt.earlyExit, traced);
+    const BrickMap* empty = m_bricks && m_bricks->anyEmpty() ? m_bricks.get() : nullptr;
+    detail::denseSamplePacket(grid, m_volume.tf, empty, lanes, count, m_opt.earlyExit, traced);
     for (int k = 0; k < count; ++k)
         out[slot[k]] = traced[k];
 }

@@ -99,10 +99,10 @@ private:
     /// kColor: ray-regular-color (classified corners interpolated), else ray-regular.
     template <bool kColor> CasterRayResult traceSamples(const Ray& ray) const;
     /// ray-regular's image render (samplesDirectly) with RenderOptions::rayPackets, on a CPU
-    /// with vector lanes, where at most kPacketMaxEmptyShare of the bricks are empty: the
-    /// rays of a row go packetLanes() at a time through sample_packets.cpp's lanes, through
-    /// every brick. Where no brick is empty or uniform that is traceSamples' own dense loop,
-    /// bit for bit; else the image equals the skipping one to rounding (docs/raycast.md, "Ray
+    /// with vector lanes: the rays of a row go packetLanes() at a time through
+    /// sample_packets.cpp's lanes, each skipping empty bricks as traceSamples does and
+    /// sampling uniform ones. Without uniform bricks the image and counts are traceSamples'
+    /// bit for bit; with them the image equals it to rounding (docs/raycast.md, "Ray
     /// packets").
     bool tracesPackets() const;
     /// traceSamples<false> for n ≤ kPacketRays rays, out[l] for rays[l].

@@ -19,6 +19,7 @@
 #include "core/algorithm.h"
 #include "core/segment.h"
 #include "core/segment_models.h"
+#include "raycast/brick_map.h"
 #include "raycast/sample_cells.h"
 #include "raycast/sample_pairs.h"
 
@@ -64,16 +65,16 @@ void limitPacketLanes(int lanes) {
     g_laneLimit.store(lanes, std::memory_order_relaxed);
 }
 
-void denseSamplePacket(const Grid& grid, const TransferFunction& tf, const PacketRay* rays, int n,
-                       bool earlyExit, CasterRayResult* out) {
+void denseSamplePacket(const Grid& grid, const TransferFunction& tf, const BrickMap* bricks,
+                       const PacketRay* rays, int n, bool earlyExit, CasterRayResult* out) {
     const int lanes = packetLanes();
     if (lanes == 8 && n > 4) {
-        avx512::packet(grid, tf, rays, n, earlyExit, out);
+        avx512::packet(grid, tf, bricks, rays, n, earlyExit, out);
         return;
     }
     if (lanes >= 4) {
         for (int i = 0; i < n; i += 4)
-            avx2::packet(grid, tf, rays + i, std::min(4, n - i), earlyExit, out + i);
+            avx2::packet(grid, tf, bricks, rays + i, std::min(4, n - i), earlyExit, out + i);
         return;
     }
     for (int l = 0; l < n; ++l)
@@ -88,8 +89,8 @@ int packetLanes() {
 
 void limitPacketLanes(int) {}
 
-void denseSamplePacket(const Grid& grid, const TransferFunction& tf, const PacketRay* rays, int n,
-                       bool earlyExit, CasterRayResult* out) {
+void denseSamplePacket(const Grid& grid, const TransferFunction& tf, const BrickMap*,
+                       const PacketRay* rays, int n, bool earlyExit, CasterRayResult* out) {
     for (int l = 0; l < n; ++l)
         out[l] = denseSamplePairs(grid, tf, rays[l].o, rays[l].d, rays[l].planes, earlyExit);
 }

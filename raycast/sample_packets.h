@@ -6,6 +6,7 @@
 #include "core/grid.h"
 #include "core/regular_samples.h"
 #include "core/transfer_function.h"
+#include "raycast/brick_map.h"
 #include "raycast/ray_caster.h"
 
 namespace dvrx::raycast::detail {
@@ -18,6 +19,7 @@ inline constexpr int kPacketRays = 8;
 struct PacketRay {
     glm::dvec3 o{0.0}, d{0.0};
     RegularSamples planes;
+    double eps = 0; ///< the chord's tie tolerance (RayChord::eps), for the bricks' queries
 };
 
 /// The rays this CPU traces at once in vector lanes: 8 with AVX-512 (F, DQ), 4 with AVX2, 0
@@ -27,10 +29,12 @@ int packetLanes();
 /// Use at most `lanes` lanes from now on (tests of the narrower sets; kPacketRays: all).
 void limitPacketLanes(int lanes);
 
-/// ray-regular along n ≤ kPacketRays rays where no brick is empty or uniform, all with the same
-/// step: out[l] is denseSamplePairs(grid, tf, rays[l].o, rays[l].d, rays[l].planes, earlyExit)
-/// bit for bit, the rays in the lanes of packetLanes()-wide vectors.
-void denseSamplePacket(const Grid& grid, const TransferFunction& tf, const PacketRay* rays, int n,
-                       bool earlyExit, CasterRayResult* out);
+/// ray-regular along n ≤ kPacketRays rays, all with the same step, in the lanes of
+/// packetLanes()-wide vectors. Without `bricks` (null: none is empty) out[l] is
+/// denseSamplePairs(grid, tf, rays[l].o, rays[l].d, rays[l].planes, earlyExit) bit for bit;
+/// with them each lane skips empty bricks as RayCaster::traceSamples does (the same samples,
+/// the same Embree queries) and samples uniform bricks like the others.
+void denseSamplePacket(const Grid& grid, const TransferFunction& tf, const BrickMap* bricks,
+                       const PacketRay* rays, int n, bool earlyExit, CasterRayResult* out);
 
 } // namespace dvrx::raycast::detail

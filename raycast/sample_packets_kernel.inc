@@ -42,6 +42,9 @@ struct Lanes {
     // SampleCells: cell, next crossing per axis, base = oIndex − cell; the cell's first vertex
     // (an index below 2^53, exact in a double).
     VD cell[3], next[3], base[3], vertex;
+    // With empty bricks: the brick of the cell per axis (cell ÷ brick size, floored), so that
+    // a brick's state is looked up only where a lane enters another brick.
+    VD brick[3];
     // CellInterpolant per lane: the corners c0, c2, c4, c6 and the differences c1−c0, ….
     VD a0, d0, a2, d2, a4, d4, a6, d6;
     // TfCursor per lane: its piece [pieceLo, pieceHi), start, width, constant, base, slope.
@@ -81,8 +84,12 @@ DVRX_PK void loadCorners(Lanes& s, int l, const float* values, size_t sy, size_t
 /// loadCorners has them; the other lanes keep theirs.
 #if DVRX_PK_LANES == 8
 using Index = __m256i;
-DVRX_PK Index vertexIndex(VD vertex) { return _mm512_cvtpd_epi32(__m512d(vertex)); }
-DVRX_PK Index plus(Index i, int k) { return _mm256_add_epi32(i, _mm256_set1_epi32(k)); }
+DVRX_PK Index vertexIndex(VD vertex) {
+    return _mm512_cvtpd_epi32(__m512d(vertex));
+}
+DVRX_PK Index plus(Index i, int k) {
+    return _mm256_add_epi32(i, _mm256_set1_epi32(k));
+}
 DVRX_PK void gatherPair(const float* values, Index index, VM moved, VD& first, VD& diff) {
     const __mmask8 k = _mm512_test_epi64_mask(__m512i(moved), __m512i(moved));
     const __m512d g = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), k, index, values, 4);
@@ -97,14 +104,18 @@ DVRX_PK void gatherPair(const float* values, Index index, VM moved, VD& first, V
 }
 #else
 using Index = __m128i;
-DVRX_PK Index vertexIndex(VD vertex) { return _mm256_cvtpd_epi32(__m256d(vertex)); }
-DVRX_PK Index plus(Index i, int k) { return _mm_add_epi32(i, _mm_set1_epi32(k)); }
+DVRX_PK Index vertexIndex(VD vertex) {
+    return _mm256_cvtpd_epi32(__m256d(vertex));
+}
+DVRX_PK Index plus(Index i, int k) {
+    return _mm_add_epi32(i, _mm_set1_epi32(k));
+}
 DVRX_PK void gatherPair(const float* values, Index index, VM moved, VD& first, VD& diff) {
     const __m256d g = _mm256_mask_i32gather_pd(
         _mm256_setzero_pd(), reinterpret_cast<const double*>(values), index, __m256d(moved), 4);
     // Lane l's two floats sit at 2l, 2l + 1: the four lower floats, then the four upper.
-    const __m256 f = _mm256_permutevar8x32_ps(_mm256_castpd_ps(g),
-                                              _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7));
+    const __m256 f =
+        _mm256_permutevar8x32_ps(_mm256_castpd_ps(g), _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7));
     const VD lo = VD(_mm256_cvtps_pd(_mm256_castps256_ps128(f)));
     const VD hi = VD(_mm256_cvtps_pd(_mm256_extractf128_ps(f, 1)));
     first = pick(moved, lo, first);
@@ -163,15 +174,82 @@ DVRX_PK VD oneMinusExpNegSmall(VD tau) {
     return tau * ((p03 + p47 * x4) + (1.0 / 362880.0) * (x4 * x4));
 }
 
+#if DVRX_PK_LANES == 8
+DVRX_PK VD floorBrick(VD x) {
+    return VD(_mm512_roundscale_pd(__m512d(x), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+}
+#else
+DVRX_PK VD floorBrick(VD x) {
+    return VD(_mm256_floor_pd(__m256d(x)));
+}
+#endif
+
+/// Lane l's sample is fresh (the first, or after a jump): place its cell from the point
+/// (SampleCells restart, then move, as the one-ray loops do) and, where that cell's brick is
+/// empty, jump as traceSamples does — to the first sample at or after the next non-empty
+/// brick (Embree), or to the next sample when that brick begins at this very point — until a
+/// sample lies in a non-empty brick (its corners loaded, counted) or none is left (the lane
+/// stops). `bricks` null: no brick is empty.
+[[gnu::target(DVRX_PK_TARGET), gnu::noinline]] void settleLane(Lanes& s, int l, const Grid& grid,
+                                                               const PacketRay& r,
+                                                               const BrickMap* bricks,
+                                                               int64_t& queries) {
+    const glm::dvec3 invSpacing = 1.0 / grid.spacing(), oIndex = r.o * invSpacing;
+    const RegularSamples& planes = r.planes;
+    for (;;) {
+        if (s.m[l] > s.last[l]) {
+            s.active[l] = 0;
+            return;
+        }
+        const double tp = s.point[l];
+        SampleCells cells(grid, r.o, r.d, oIndex);
+        cells.restart((r.o + r.d * tp) * invSpacing);
+        cells.moveTo(tp);
+        const glm::ivec3 cell = cells.cell();
+        if (bricks && bricks->cellState(cell) == BrickMap::State::Empty) {
+            ++queries;
+            const double tNext = bricks->nextNonEmpty(r.o, r.d, tp, r.planes.tExit(), r.eps);
+            if (!(tNext <= r.planes.tExit())) {
+                s.active[l] = 0;
+                return;
+            }
+            const int64_t m = int64_t(s.m[l]);
+            const RegularSamples::Cursor c =
+                planes.cursor(tNext > tp ? planes.firstAtOrAfter(m, tNext) : m + 1);
+            s.m[l] = double(c.m);
+            s.lo[l] = c.lo;
+            s.hi[l] = c.hi;
+            s.point[l] = c.point;
+            s.upper[l] = c.upperPlane;
+            continue;
+        }
+        for (int a = 0; a < 3; ++a) {
+            s.cell[a][l] = cell[a];
+            s.next[a][l] = cells.crossingAhead(a);
+            s.base[a][l] = oIndex[a] - double(cell[a]);
+        }
+        s.vertex[l] = double(cells.vertex);
+        if (bricks) {
+            const glm::ivec3 b = bricks->brickOf(cell);
+            for (int a = 0; a < 3; ++a)
+                s.brick[a][l] = b[a];
+        }
+        loadCorners(s, l, grid.values().data(), grid.rowStride(), grid.sliceStride());
+        s.visited[l] -= 1;
+        return;
+    }
+}
+
 template <size_t... I>
-std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf, std::index_sequence<I...>) {
+std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf,
+                                              std::index_sequence<I...>) {
     return {((void)I, TfCursor(tf))...};
 }
 
 /// n ≤ N rays in the lanes; out[l] for rays[l].
 [[gnu::target(DVRX_PK_TARGET)]] void packet(const Grid& grid, const TransferFunction& tf,
-                                            const PacketRay* rays, int n, bool earlyExit,
-                                            CasterRayResult* out) {
+                                            const BrickMap* bricks, const PacketRay* rays, int n,
+                                            bool earlyExit, CasterRayResult* out) {
     const float* values = grid.values().data();
     const size_t sy = grid.rowStride(), sz = grid.sliceStride();
     const glm::dvec3 spacing = grid.spacing(), invSpacing = 1.0 / spacing;
@@ -181,6 +259,8 @@ std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf, std::i
     Lanes s{};
     std::array<TfCursor, N> cursors = cursorsFor(tf, std::make_index_sequence<N>());
     bool early[N] = {};
+    int64_t queries[N] = {};
+    const double brickSize = bricks ? double(bricks->brickCells()) : 1.0;
     for (int l = 0; l < N; ++l) {
         // Lanes past n repeat ray 0 inactive, so that every lane holds finite numbers.
         const PacketRay& r = rays[l < n ? l : 0];
@@ -221,19 +301,15 @@ std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf, std::i
             loadCorners(s, l, values, sy, sz);
             continue;
         }
-        // The first sample's cell as denseSamplePairs finds it: restart, then move.
-        SampleCells cells(grid, r.o, r.d, oIndex);
-        cells.restart((r.o + r.d * c.point) * invSpacing);
-        cells.moveTo(c.point);
-        const glm::ivec3 cell = cells.cell();
-        for (int a = 0; a < 3; ++a) {
-            s.cell[a][l] = cell[a];
-            s.next[a][l] = cells.crossingAhead(a);
-            s.base[a][l] = oIndex[a] - double(cell[a]);
+        // The first sample's cell as the one-ray loops find it (and, in an empty brick, the
+        // first sample past it).
+        settleLane(s, l, grid, r, bricks, queries[l]);
+        if (!s.active[l]) {
+            for (int a = 0; a < 3; ++a)
+                s.next[a][l] = kInf;
+            s.vertex[l] = 0;
+            loadCorners(s, l, values, sy, sz);
         }
-        s.vertex[l] = double(cells.vertex);
-        loadCorners(s, l, values, sy, sz);
-        s.visited[l] = -1;
     }
     const double opaque = 1.0 - kOpaqueEpsilon;
     VD v = valueAt(s); // each lane's current sample value
@@ -286,17 +362,51 @@ std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf, std::i
         s.hi = pick(s.upper < s.t1, s.upper, s.t1);
         s.point = pick((tm >= s.lo) & (tm <= s.hi), tm, 0.5 * (s.lo + s.hi));
         // SampleCells::moveTo, axis by axis (each axis crosses the same planes in any order).
-        VM moved{};
+        VM moved{}, entered{};
         for (int a = 0; a < 3; ++a) {
             VM cross = s.active & (s.point >= s.next[a]);
             while (any(cross)) {
                 s.cell[a] = pick(cross, s.cell[a] + s.step[a], s.cell[a]);
+                if (bricks) {
+                    // cell ÷ size is correctly rounded, so its floor is the integer quotient.
+                    const VD b = floorBrick(s.cell[a] / brickSize);
+                    entered |= cross & (b != s.brick[a]);
+                    s.brick[a] = pick(cross, b, s.brick[a]);
+                }
                 s.vertex = pick(cross, s.vertex + s.vertexStep[a], s.vertex);
                 s.base[a] = s.oIndex[a] - s.cell[a];
                 s.next[a] = pick(cross, crossing(s, a, spacing[a]), s.next[a]);
                 moved |= cross;
                 cross = s.active & (s.point >= s.next[a]);
             }
+        }
+        if (bricks && any(entered)) {
+            // A lane whose new cell lies in an empty brick jumps past it (settleLane). Only a
+            // lane that entered another brick can have: the others' bricks are not empty.
+            for (int l = 0; l < N; ++l)
+                if (entered[l] && bricks->cellState({int(s.cell[0][l]), int(s.cell[1][l]),
+                                                   int(s.cell[2][l])}) == BrickMap::State::Empty) {
+                    moved[l] = 0;
+                    ++queries[l];
+                    const PacketRay& r = rays[l];
+                    const double tp = s.point[l];
+                    const double tNext = bricks->nextNonEmpty(r.o, r.d, tp, s.t1[l], r.eps);
+                    if (!(tNext <= s.t1[l])) {
+                        s.active[l] = 0;
+                        continue;
+                    }
+                    const int64_t m = int64_t(s.m[l]);
+                    const RegularSamples::Cursor c =
+                        r.planes.cursor(tNext > tp ? r.planes.firstAtOrAfter(m, tNext) : m + 1);
+                    s.m[l] = double(c.m);
+                    s.lo[l] = c.lo;
+                    s.hi[l] = c.hi;
+                    s.point[l] = c.point;
+                    s.upper[l] = c.upperPlane;
+                    settleLane(s, l, grid, r, bricks, queries[l]);
+                }
+            if (!any(s.active))
+                break;
         }
         if (any(moved)) {
             s.visited += moved;
@@ -316,6 +426,7 @@ std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf, std::i
         out[l].samples = -s.samples[l];
         out[l].cellsVisited = -s.visited[l];
         out[l].terminatedEarly = early[l];
+        out[l].queries = queries[l];
     }
 }
 

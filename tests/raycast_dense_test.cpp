@@ -258,42 +258,77 @@ TEST_CASE("ray packets give the one-at-a-time loop's image and counts bit for bi
     raycast::detail::limitPacketLanes(raycast::detail::kPacketRays);
 }
 
-TEST_CASE("ray packets run where few bricks are empty, and equal the skipping render there",
+TEST_CASE("ray packets skip empty bricks as the one-ray loop does, and sample uniform ones",
           "[raycast][dense]") {
-    // With some empty bricks (σ = 0 below 0.35: the low x) the packets sample
-    // through them rather than skip them; the image is the skipping render's to rounding.
-    // Where most bricks are empty (over 70 %) the render skips them one ray at a time.
+    // Empty bricks (σ = 0 below `cut`: the low x, a third or most of the grid): each lane skips
+    // them with the one-ray loop's Embree queries and jumps, so the render is that loop's bit
+    // for bit — image, float64 opacity, samples, cells and queries — for both lane widths.
     const Grid grid = test::makeGrid({33, 33, 33}, {1, 1, 1}, {0, 0, 0}, [](int i, int j, int k) {
-        return std::min(1.0, i / 32.0 + 0.03 * std::sin(0.9 * j + 0.4 * k));
+        return i / 40.0 + 0.03 * std::sin(0.9 * j + 0.4 * k + 0.3 * i);
     });
-    for (const double cut : {0.35, 0.85}) {
+    for (const double cut : {0.3, 0.65}) {
         const TransferFunction tf = TransferFunction::fromSigma({{cut, 0.0, 0.0, 0.0, 0.0},
                                                                  {cut + 0.01, 0.9, 0.5, 0.2, 0.4},
                                                                  {1.0, 0.3, 0.6, 1.0, 0.6}});
         const Scene scene = test::makeScene(grid, tf, 37, 37);
-        for (const dense_test::View& v : dense_test::views(scene.grid, 37)) {
-            INFO(v.name << " empty below " << cut);
-            RenderOptions packets;
-            packets.threads = 2;
-            packets.metrics = MetricSet::none();
-            RenderOptions skipping = packets;
-            skipping.rayPackets = false;
-            const RenderResult p =
-                renderRayCaster(scene.volume(), v.camera, packets, SegmentModel::Regular);
-            const RenderResult s =
-                renderRayCaster(scene.volume(), v.camera, skipping, SegmentModel::Regular);
-            const double empty = 1.0 - p.stats.at("bricks_nonempty") / p.stats.at("bricks_total");
-            CHECK(dense_test::maxAlpha(s) > 0.2);
-            CHECK(dense_test::maxRgbaDiff(p, s) <= 1e-6);
-            if (cut < 0.5) {
-                CHECK(empty > 0.05);
-                CHECK(empty < 0.7);
+        for (const dense_test::View& v : dense_test::views(scene.grid, 37))
+            for (int lanes : {4, raycast::detail::kPacketRays}) {
+                raycast::detail::limitPacketLanes(lanes);
+                INFO(v.name << " empty below " << cut << " lanes "
+                            << raycast::detail::packetLanes());
+                std::vector<double> exactPackets, exactOne;
+                RenderOptions packets;
+                packets.threads = 2;
+                packets.metrics = MetricSet::none();
+                packets.exactAlphaOut = &exactPackets;
+                RenderOptions one = packets;
+                one.rayPackets = false;
+                one.exactAlphaOut = &exactOne;
+                const RenderResult p =
+                    renderRayCaster(scene.volume(), v.camera, packets, SegmentModel::Regular);
+                const RenderResult o =
+                    renderRayCaster(scene.volume(), v.camera, one, SegmentModel::Regular);
+                const double empty =
+                    1.0 - p.stats.at("bricks_nonempty") / p.stats.at("bricks_total");
+                CHECK(empty > (cut < 0.5 ? 0.15 : 0.5));
+                CHECK(dense_test::maxAlpha(o) > 0.2);
                 if (raycast::detail::packetLanes() > 0)
                     CHECK(p.stats.at("packet_rays") > 0);
-            } else {
-                CHECK(empty > 0.7);
-                CHECK(p.stats.count("packet_rays") == 0);
+                for (const char* c : {"R", "G", "B", "A"}) {
+                    const std::vector<float>& x = o.image.channel(c);
+                    const std::vector<float>& y = p.image.channel(c);
+                    REQUIRE(x.size() == y.size());
+                    CHECK(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0);
+                }
+                REQUIRE(exactOne.size() == exactPackets.size());
+                CHECK(std::memcmp(exactOne.data(), exactPackets.data(),
+                                  exactOne.size() * sizeof(double)) == 0);
+                for (const char* stat : {"samples", "cells_visited", "rays_hit", "embree_queries"})
+                    CHECK(o.stats.at(stat) == p.stats.at(stat));
+                CHECK(p.stats.at("embree_queries") > 0);
             }
-        }
     }
+    // Uniform bricks (the constant 0 below x = 12 and the block, σ > 0 there): the packets
+    // sample them, the one-ray loop takes each chord as one segment; equal to rounding.
+    const Scene uniform = test::makeScene(
+        dense_test::stepRampGrid(true),
+        TransferFunction::fromSigma(
+            {{0.0, 0.2, 0.3, 0.9, 0.02}, {0.5, 0.9, 0.6, 0.1, 0.08}, {1.0, 1.0, 1.0, 1.0, 0.1}}),
+        32, 32);
+    for (const dense_test::View& v : dense_test::views(uniform.grid, 32)) {
+        INFO(v.name << " uniform bricks");
+        RenderOptions packets;
+        packets.threads = 2;
+        packets.metrics = MetricSet::none();
+        RenderOptions one = packets;
+        one.rayPackets = false;
+        const RenderResult p =
+            renderRayCaster(uniform.volume(), v.camera, packets, SegmentModel::Regular);
+        const RenderResult o =
+            renderRayCaster(uniform.volume(), v.camera, one, SegmentModel::Regular);
+        CHECK(dense_test::maxAlpha(o) > 0.2);
+        CHECK(dense_test::maxRgbaDiff(p, o) <= 1e-6);
+        CHECK(p.stats.at("samples") == o.stats.at("samples"));
+    }
+    raycast::detail::limitPacketLanes(raycast::detail::kPacketRays);
 }
