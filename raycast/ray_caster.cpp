@@ -91,7 +91,7 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
 bool RayCaster::tracesPackets() const {
 #if defined(__SSE2__)
     // Empty bricks are skipped lane by lane as traceSamples skips them; uniform bricks are
-    // sampled (the packets beat their one-segment shortcut: lidc2-dense 0.64× the time).
+    // sampled (the packets beat their one-segment shortcut: lidc2-dense 0.63× the time).
     return m_opt.rayPackets && m_model == SegmentModel::Regular && samplesDirectly() &&
            detail::packetLanes() > 0;
 #else
