@@ -124,7 +124,8 @@ bench: build
 	bench/run_suite.sh build/dvrx
 
 # Time against volume size (64³ … 512³) and image size (256² … 2048²) with fitted exponents, and the
-# resident peak against volume + 64 MiB (issue 16): bench/results/scaling/. About 10 minutes here.
+# resident peak against volume + 64 MiB (issue 16): bench/results/scaling/. Under a minute on a quiet
+# 2-core machine (33 s on 2026-12-21), several times that when it is loaded.
 bench-scaling: build
 	build/bench/dvrx_scaling_bench -o bench/results/scaling
 
