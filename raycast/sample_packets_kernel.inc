@@ -184,18 +184,36 @@ DVRX_PK VD floorBrick(VD x) {
 }
 #endif
 
+/// Lane l's sample lies in an empty brick: move its cursor as traceSamples does, to the first
+/// sample at or after the next non-empty brick (one Embree query), or to the next sample when
+/// that brick begins at this very point. False when no non-empty brick is left on the ray.
+[[gnu::target(DVRX_PK_TARGET)]] bool jumpPastEmpty(Lanes& s, int l, const PacketRay& r,
+                                                   const BrickMap& bricks, int64_t& queries) {
+    ++queries;
+    const double tp = s.point[l];
+    const double tNext = bricks.nextNonEmpty(r.o, r.d, tp, r.planes.tExit(), r.eps);
+    if (!(tNext <= r.planes.tExit()))
+        return false;
+    const int64_t m = int64_t(s.m[l]);
+    const RegularSamples::Cursor c =
+        r.planes.cursor(tNext > tp ? r.planes.firstAtOrAfter(m, tNext) : m + 1);
+    s.m[l] = double(c.m);
+    s.lo[l] = c.lo;
+    s.hi[l] = c.hi;
+    s.point[l] = c.point;
+    s.upper[l] = c.upperPlane;
+    return true;
+}
+
 /// Lane l's sample is fresh (the first, or after a jump): place its cell from the point
 /// (SampleCells restart, then move, as the one-ray loops do) and, where that cell's brick is
-/// empty, jump as traceSamples does — to the first sample at or after the next non-empty
-/// brick (Embree), or to the next sample when that brick begins at this very point — until a
-/// sample lies in a non-empty brick (its corners loaded, counted) or none is left (the lane
-/// stops). `bricks` null: no brick is empty.
+/// empty, jump past it (jumpPastEmpty), until a sample lies in a non-empty brick (its corners
+/// loaded, counted) or none is left (the lane stops). `bricks` null: no brick is empty.
 [[gnu::target(DVRX_PK_TARGET), gnu::noinline]] void settleLane(Lanes& s, int l, const Grid& grid,
                                                                const PacketRay& r,
                                                                const BrickMap* bricks,
                                                                int64_t& queries) {
     const glm::dvec3 invSpacing = 1.0 / grid.spacing(), oIndex = r.o * invSpacing;
-    const RegularSamples& planes = r.planes;
     for (;;) {
         if (s.m[l] > s.last[l]) {
             s.active[l] = 0;
@@ -207,20 +225,10 @@ DVRX_PK VD floorBrick(VD x) {
         cells.moveTo(tp);
         const glm::ivec3 cell = cells.cell();
         if (bricks && bricks->cellState(cell) == BrickMap::State::Empty) {
-            ++queries;
-            const double tNext = bricks->nextNonEmpty(r.o, r.d, tp, r.planes.tExit(), r.eps);
-            if (!(tNext <= r.planes.tExit())) {
+            if (!jumpPastEmpty(s, l, r, *bricks, queries)) {
                 s.active[l] = 0;
                 return;
             }
-            const int64_t m = int64_t(s.m[l]);
-            const RegularSamples::Cursor c =
-                planes.cursor(tNext > tp ? planes.firstAtOrAfter(m, tNext) : m + 1);
-            s.m[l] = double(c.m);
-            s.lo[l] = c.lo;
-            s.hi[l] = c.hi;
-            s.point[l] = c.point;
-            s.upper[l] = c.upperPlane;
             continue;
         }
         for (int a = 0; a < 3; ++a) {
@@ -387,23 +395,10 @@ std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf,
                 if (entered[l] && bricks->cellState({int(s.cell[0][l]), int(s.cell[1][l]),
                                                    int(s.cell[2][l])}) == BrickMap::State::Empty) {
                     moved[l] = 0;
-                    ++queries[l];
-                    const PacketRay& r = rays[l];
-                    const double tp = s.point[l];
-                    const double tNext = bricks->nextNonEmpty(r.o, r.d, tp, s.t1[l], r.eps);
-                    if (!(tNext <= s.t1[l])) {
+                    if (jumpPastEmpty(s, l, rays[l], *bricks, queries[l]))
+                        settleLane(s, l, grid, rays[l], bricks, queries[l]);
+                    else
                         s.active[l] = 0;
-                        continue;
-                    }
-                    const int64_t m = int64_t(s.m[l]);
-                    const RegularSamples::Cursor c =
-                        r.planes.cursor(tNext > tp ? r.planes.firstAtOrAfter(m, tNext) : m + 1);
-                    s.m[l] = double(c.m);
-                    s.lo[l] = c.lo;
-                    s.hi[l] = c.hi;
-                    s.point[l] = c.point;
-                    s.upper[l] = c.upperPlane;
-                    settleLane(s, l, grid, r, bricks, queries[l]);
                 }
             if (!any(s.active))
                 break;
