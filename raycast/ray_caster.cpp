@@ -99,6 +99,18 @@ bool RayCaster::tracesPackets() const {
 #endif
 }
 
+RegularSamples RayCaster::samplePlanes(const Ray& ray, const RayChord& chord) const {
+    return RegularSamples(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
+                          glm::dot(ray.dir, m_camera.forward()), chord.t0, chord.t1);
+}
+
+CasterRayResult RayCaster::culledRay(const Ray& ray) const {
+    CasterRayResult r;
+    RayChord chord;
+    r.hit = m_box.clip(ray.origin - m_volume.grid.origin(), ray.dir, chord);
+    return r;
+}
+
 void RayCaster::tracePacket(const Ray* rays, int n, CasterRayResult* out) const {
     // traceSamples' set-up per ray; the rays with samples go to the packet loop together.
     const Grid& grid = m_volume.grid;
@@ -112,9 +124,7 @@ void RayCaster::tracePacket(const Ray* rays, int n, CasterRayResult* out) const 
         if (!m_box.clip(o, rays[i].dir, chord))
             continue;
         out[i].hit = true;
-        const RegularSamples planes(m_step,
-                                    glm::dot(rays[i].origin - m_camera.eye(), m_camera.forward()),
-                                    glm::dot(rays[i].dir, m_camera.forward()), chord.t0, chord.t1);
+        const RegularSamples planes = samplePlanes(rays[i], chord);
         if (planes.first() > planes.last())
             continue;
         lanes[count] = {o, rays[i].dir, planes, chord.eps};
@@ -140,8 +150,7 @@ template <bool kColor> CasterRayResult RayCaster::traceSamples(const Ray& ray) c
         return out;
     const double t1 = chord.t1, eps = chord.eps;
     out.hit = true;
-    const RegularSamples planes(m_step, glm::dot(ray.origin - m_camera.eye(), m_camera.forward()),
-                                glm::dot(d, m_camera.forward()), chord.t0, t1);
+    const RegularSamples planes = samplePlanes(ray, chord);
     const glm::dvec3 invSpacing = 1.0 / grid.spacing();
     // A sample's local coordinates in its cell, (o + d·t)/s − cell, as base + dIndex·t with
     // base = o/s − cell set per cell (the walked path's expression to rounding).
@@ -693,12 +702,9 @@ RenderResult RayCaster::render() const {
                         for (; x0 < tile.x1 && n < lanes; ++x0) {
                             const Ray ray = m_camera.pixelRay(x0, y);
                             if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x0)]) {
-                                CasterRayResult culledRay;
-                                RayChord chord;
-                                culledRay.hit =
-                                    m_box.clip(ray.origin - m_volume.grid.origin(), ray.dir, chord);
-                                output.store(x0, y, culledRay.rgba, culledRay.metrics);
-                                count(culledRay);
+                                const CasterRayResult c = culledRay(ray);
+                                output.store(x0, y, c.rgba, c.metrics);
+                                count(c);
                                 continue;
                             }
                             rays[n] = ray;
@@ -721,9 +727,7 @@ RenderResult RayCaster::render() const {
                     const Ray ray = m_camera.pixelRay(x, y);
                     CasterRayResult r;
                     if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x)]) {
-                        // Meets no non-empty brick: transparent, only the hit is counted.
-                        RayChord chord;
-                        r.hit = m_box.clip(ray.origin - m_volume.grid.origin(), ray.dir, chord);
+                        r = culledRay(ray);
                     } else {
                         r = trace(
                             ray, scratch, m_opt.segmentVisitor ? &raySegments : nullptr, nullptr,

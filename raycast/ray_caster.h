@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "core/algorithm.h"
+#include "core/cell_count.h"
 #include "core/metrics.h"
+#include "core/regular_samples.h"
 #include "core/segment.h"
 #include "core/volume.h"
 #include "raycast/cell_walk.h"
@@ -105,6 +107,11 @@ private:
     /// bit for bit; with them the image equals it to rounding (docs/raycast.md, "Ray
     /// packets").
     bool tracesPackets() const;
+    /// The regular models' sample planes of a ray clipped to `chord` (RegularSamples).
+    RegularSamples samplePlanes(const Ray& ray, const RayChord& chord) const;
+    /// A pixel the coverage mask drops (it meets no non-empty brick): transparent, only the
+    /// hit counted.
+    CasterRayResult culledRay(const Ray& ray) const;
     /// traceSamples<false> for n ≤ kPacketRays rays, out[l] for rays[l].
     void tracePacket(const Ray* rays, int n, CasterRayResult* out) const;
     /// ray-face-data when only the image is asked for (no metric, segment list or exact

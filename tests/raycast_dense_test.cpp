@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,22 @@ double maxRgbaDiff(const RenderResult& a, const RenderResult& b) {
             m = std::max(m, std::abs(double(x[i]) - double(y[i])));
     }
     return m;
+}
+
+/// The packets' render `p` is the one-ray render `o` bit for bit: every RGBA channel, the
+/// float64 opacity and luminance of every pixel (RenderOptions::exactAlphaOut) and `stats`.
+void checkSameBits(const RenderResult& o, const RenderResult& p, const std::vector<double>& exactO,
+                   const std::vector<double>& exactP, std::initializer_list<const char*> stats) {
+    for (const char* c : {"R", "G", "B", "A"}) {
+        const std::vector<float>& x = o.image.channel(c);
+        const std::vector<float>& y = p.image.channel(c);
+        REQUIRE(x.size() == y.size());
+        CHECK(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0);
+    }
+    REQUIRE(exactO.size() == exactP.size());
+    CHECK(std::memcmp(exactO.data(), exactP.data(), exactO.size() * sizeof(double)) == 0);
+    for (const char* stat : stats)
+        CHECK(o.stats.at(stat) == p.stats.at(stat));
 }
 
 double maxAlpha(const RenderResult& r) {
@@ -239,18 +256,9 @@ TEST_CASE("ray packets give the one-at-a-time loop's image and counts bit for bi
                     if (raycast::detail::packetLanes() > 0)
                         CHECK(p.stats.at("packet_rays") > 0);
                     CHECK(dense_test::maxAlpha(a) > 0.2);
-                    for (const char* c : {"R", "G", "B", "A"}) {
-                        const std::vector<float>& x = a.image.channel(c);
-                        const std::vector<float>& y = p.image.channel(c);
-                        REQUIRE(x.size() == y.size());
-                        CHECK(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0);
-                    }
-                    REQUIRE(exactOne.size() == exactPackets.size());
-                    CHECK(std::memcmp(exactOne.data(), exactPackets.data(),
-                                      exactOne.size() * sizeof(double)) == 0);
-                    for (const char* stat :
-                         {"samples", "cells_visited", "rays_hit", "rays_terminated_early"})
-                        CHECK(a.stats.at(stat) == p.stats.at(stat));
+                    dense_test::checkSameBits(
+                        a, p, exactOne, exactPackets,
+                        {"samples", "cells_visited", "rays_hit", "rays_terminated_early"});
                     if (tf == &opaque && step == 0.0)
                         CHECK(p.stats.at("rays_terminated_early") > 0);
                 }
@@ -294,17 +302,9 @@ TEST_CASE("ray packets skip empty bricks as the one-ray loop does, and sample un
                 CHECK(dense_test::maxAlpha(o) > 0.2);
                 if (raycast::detail::packetLanes() > 0)
                     CHECK(p.stats.at("packet_rays") > 0);
-                for (const char* c : {"R", "G", "B", "A"}) {
-                    const std::vector<float>& x = o.image.channel(c);
-                    const std::vector<float>& y = p.image.channel(c);
-                    REQUIRE(x.size() == y.size());
-                    CHECK(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0);
-                }
-                REQUIRE(exactOne.size() == exactPackets.size());
-                CHECK(std::memcmp(exactOne.data(), exactPackets.data(),
-                                  exactOne.size() * sizeof(double)) == 0);
-                for (const char* stat : {"samples", "cells_visited", "rays_hit", "embree_queries"})
-                    CHECK(o.stats.at(stat) == p.stats.at(stat));
+                dense_test::checkSameBits(
+                    o, p, exactOne, exactPackets,
+                    {"samples", "cells_visited", "rays_hit", "embree_queries"});
                 CHECK(p.stats.at("embree_queries") > 0);
             }
     }
