@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cassert>
 #include <cmath>
 
@@ -41,9 +42,6 @@ constexpr GaussRule kGauss8 = {
 const GaussRule& ruleFor(double dTau) {
     return dTau <= 0.008 ? kGauss4 : kGauss8;
 }
-
-/// Below this optical depth a linear piece is integrated by its power series instead.
-constexpr double kSeriesTau = 0.5;
 
 /// Mean of 1 − e^{−τ} over a linear piece, and 1 − e^{−τ} at its end, for
 /// τ(u) = x·u + y·u², u = d/L ∈ [0, 1].
@@ -235,24 +233,101 @@ void seriesFour(const double* x, const double* y, double* mean, double* alpha) {
     _mm256_storeu_pd(alpha, _mm256_sub_pd(_mm256_sub_pd(minusE, fPlus), _mm256_mul_pd(e, fPlus)));
 }
 
-const bool kHaveAvx2 = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
-}();
-bool g_seriesAvx2 = kHaveAvx2;
+/// seriesFourAvx2 for eight lanes in one AVX-512 register (run-time dispatch, seriesDispatch).
+/// The arithmetic is written with the explicit-rounding intrinsics, which GCC never contracts
+/// into fused multiply-adds (AVX-512F has them, and a plain _mm512_mul_pd followed by an add
+/// may be fused): per lane the very operations of seriesFourAvx2, so the same bits.
+#define DVRX_AVX512 [[gnu::target("avx512f"), gnu::always_inline]] inline
+DVRX_AVX512 __m512d mul(__m512d a, __m512d b) {
+    return _mm512_mul_round_pd(a, b, _MM_FROUND_CUR_DIRECTION);
+}
+DVRX_AVX512 __m512d add(__m512d a, __m512d b) {
+    return _mm512_add_round_pd(a, b, _MM_FROUND_CUR_DIRECTION);
+}
+DVRX_AVX512 __m512d sub(__m512d a, __m512d b) {
+    return _mm512_sub_round_pd(a, b, _MM_FROUND_CUR_DIRECTION);
+}
+DVRX_AVX512 __m512d abs(__m512d a) {
+    return _mm512_abs_pd(a);
+}
+DVRX_AVX512 __m512d neg(__m512d a) {
+    return _mm512_castsi512_pd(
+        _mm512_xor_si512(_mm512_castpd_si512(a), _mm512_set1_epi64(INT64_MIN)));
+}
+#undef DVRX_AVX512
 
-void seriesFourDispatch(const double* x, const double* y, double* mean, double* alpha) {
-    if (g_seriesAvx2)
-        seriesFourAvx2(x, y, mean, alpha);
-    else
-        seriesFour(x, y, mean, alpha);
+[[gnu::target("avx512f")]] void seriesEightAvx512(const double* x, const double* y, double* mean,
+                                                  double* alpha) {
+    const __m512d half = _mm512_set1_pd(0.5), minusHalf = _mm512_set1_pd(-0.5);
+    const __m512d one = _mm512_set1_pd(1.0);
+    const __m512d xg = _mm512_loadu_pd(x), yg = _mm512_loadu_pd(y);
+    const __m512d sum = add(xg, yg);
+    const __m512d tiny = mul(_mm512_set1_pd(1e-17 * 0.25), abs(sum));
+    const __m512d p = mul(half, sum);           // p'
+    const __m512d minus2y = mul(minusHalf, yg); // −2y'
+    const __m512d minusP = neg(p);
+    const __m512d pp = mul(p, p), pm = mul(p, minus2y);
+    __m512d dPrev = one, d = minusP, sOdd = minusP, sEven = _mm512_setzero_pd();
+    __m512d j = _mm512_setzero_pd();
+    __mmask8 active = 0xff;
+    double k = 1.0;
+    for (size_t r = 0; r < size_t(kRounds); ++r) {
+        const size_t i = 2 * r + 1; // == k
+        const __m512d kv = _mm512_set1_pd(k), k1 = _mm512_set1_pd(k + 1.0);
+        const __m512d f1 = _mm512_set1_pd(kInvFact[i + 1]), f2 = _mm512_set1_pd(kInvFact[i + 2]);
+        const __m512d even = add(mul(minusP, d), mul(mul(minus2y, kv), dPrev));
+        const __m512d odd = sub(mul(add(pp, mul(minus2y, k1)), d), mul(mul(pm, kv), dPrev));
+        const __m512d cEven = mul(even, f1), cOdd = mul(odd, f2);
+        // A stopped lane adds +0, as seriesFourAvx2's masked lanes do.
+        sEven = add(sEven, _mm512_maskz_mov_pd(active, cEven));
+        j = add(j, _mm512_maskz_mov_pd(active, mul(even, f2)));
+        sOdd = add(sOdd, _mm512_maskz_mov_pd(active, cOdd));
+        dPrev = even;
+        d = odd;
+        const __mmask8 stop = _mm512_cmp_pd_mask(abs(cEven), tiny, _CMP_LE_OQ) &
+                              _mm512_cmp_pd_mask(abs(cOdd), tiny, _CMP_LE_OQ);
+        active = __mmask8(active & ~stop);
+        k += 2.0;
+        if (active == 0)
+            break;
+    }
+    const __m512d fPlus = add(sEven, sOdd), fMinus = sub(sEven, sOdd);
+    const __m512d e = _mm512_div_round_pd(neg(fMinus), add(one, fMinus), _MM_FROUND_CUR_DIRECTION);
+    const __m512d minusE = neg(e);
+    _mm512_storeu_pd(mean, sub(sub(minusE, j), mul(e, j)));
+    _mm512_storeu_pd(alpha, sub(sub(minusE, fPlus), mul(e, fPlus)));
+}
+
+/// The widest lanes this CPU has for the batch series: 8 (AVX-512F), 4 (AVX2) or 2 (SSE2).
+const int kMaxSeriesLanes = [] {
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx512f"))
+        return 8;
+    return __builtin_cpu_supports("avx2") ? 4 : 2;
+}();
+int g_seriesLanes = kMaxSeriesLanes;
+
+/// The series of `count` (1 … 8) deferred pieces at x, y (padded to the group size with zeros
+/// by the caller, up to 8 entries readable), with the lanes set by setBatchSeriesLanes.
+void seriesDispatch(const double* x, const double* y, int count, double* mean, double* alpha) {
+    if (g_seriesLanes == 8 && count > 4) {
+        seriesEightAvx512(x, y, mean, alpha);
+        return;
+    }
+    for (int g = 0; g < count; g += 4) {
+        if (g_seriesLanes >= 4)
+            seriesFourAvx2(x + g, y + g, mean + g, alpha + g);
+        else
+            seriesFour(x + g, y + g, mean + g, alpha + g);
+    }
 }
 #else
-constexpr bool kHaveAvx2 = false;
-bool g_seriesAvx2 = false;
+constexpr int kMaxSeriesLanes = 2;
+int g_seriesLanes = 2;
 
-void seriesFourDispatch(const double* x, const double* y, double* mean, double* alpha) {
-    seriesFour(x, y, mean, alpha);
+void seriesDispatch(const double* x, const double* y, int count, double* mean, double* alpha) {
+    for (int g = 0; g < count; g += 4)
+        seriesFour(x + g, y + g, mean + g, alpha + g);
 }
 #endif
 
@@ -328,8 +403,11 @@ bool inPiece(const std::vector<TfPoint>& p, int i, double v) {
 
 /// `hint`: a piece index from an earlier call (or anything outside [−1, n−1]); the piece of
 /// the segment's lower value is looked up only when it is not that one, and stored back.
+/// `exit` (may be null): the last OnePiece segment's exit sample, evalPiece(p, piece, v); a
+/// segment that starts at that very value (bit for bit) in that piece takes it as its entry
+/// sample instead of evaluating it again (a walk's consecutive cells), and stores its own.
 DataShape dataSegmentShape(const TransferFunction& tf, double length, double sIn, double sOut,
-                           TfSample& a, TfSample& b, int& hint) {
+                           TfSample& a, TfSample& b, int& hint, PieceSample* exit = nullptr) {
     const std::vector<TfPoint>& p = tf.points();
     if (!(length > 0.0) || p.empty())
         return DataShape::Clear;
@@ -348,8 +426,12 @@ DataShape dataSegmentShape(const TransferFunction& tf, double length, double sIn
         hint = tf.pieceIndex(lo);
     const int first = hint;
     if (first + 1 >= n || p[size_t(first) + 1].v >= hi) {
-        a = evalPiece(p, first, sIn);
+        a = exit && exit->piece == first && exit->value == std::bit_cast<uint64_t>(sIn)
+                ? exit->sample
+                : evalPiece(p, first, sIn);
         b = evalPiece(p, first, sOut);
+        if (exit)
+            *exit = {first, std::bit_cast<uint64_t>(sOut), b};
         return DataShape::OnePiece;
     }
     return DataShape::Pieces;
@@ -407,37 +489,23 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
     return out;
 }
 
-SegmentColor integrateDataSegment(const TransferFunction& tf, double length, double sIn,
-                                  double sOut) {
-    TfSample atIn, atOut;
-    int hint = -2;
-    switch (dataSegmentShape(tf, length, sIn, sOut, atIn, atOut, hint)) {
-    case DataShape::Clear:
-        return {};
-    case DataShape::OnePiece:
-        return integrateLinearPiece(length, rgb(atIn), atIn.sigma, rgb(atOut), atOut.sigma);
-    case DataShape::Pieces:
-        break;
-    }
+namespace {
+
+/// integrateDataSegment's cut of a segment over several TF pieces: [sIn, sOut] cut at every
+/// control value strictly inside, so that on each part the TF is one linear piece and σ and c
+/// are linear in d; `part(length, a, b)` for each part front to back, with its samples at its
+/// ends. Parts of no length are left out.
+template <class F>
+void forEachPart(const TransferFunction& tf, double length, double sIn, double sOut, F&& part) {
     const std::vector<TfPoint>& p = tf.points();
     const int n = int(p.size());
-    // Cut [sIn, sOut] at every control value strictly inside; on each part the TF is one linear
-    // piece, so σ and c are linear in d. Parts are composited front to back (the transmittance
-    // before a part is the product of the earlier parts' 1 − α: no exp call).
-    SegmentColor out;
     const double dv = sOut - sIn;
-    double tauBefore = 0.0;
     auto addPart = [&](double va, double vb) {
         const double da = (va - sIn) / dv * length, db = (vb - sIn) / dv * length;
         if (!(db > da))
             return;
         const int piece = tf.pieceIndex(0.5 * (va + vb));
-        const TfSample a = evalPiece(p, piece, va), b = evalPiece(p, piece, vb);
-        const SegmentColor part = integrateLinearPiece(db - da, rgb(a), a.sigma, rgb(b), b.sigma);
-        const double transmittance = 1.0 - out.alpha;
-        out.color += transmittance * part.color;
-        out.alpha += transmittance * part.alpha;
-        tauBefore += part.tau;
+        part(db - da, evalPiece(p, piece, va), evalPiece(p, piece, vb));
     };
     double v = sIn;
     if (dv > 0.0) {
@@ -454,57 +522,133 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
             }
     }
     addPart(v, sOut);
-    out.tau = tauBefore;
-    return out;
 }
 
-bool DataSegmentBatch::add(double length, double sIn, double sOut) {
+/// The most parts forEachPart makes of [sIn, sOut]: one more than the control values strictly
+/// inside.
+int partBound(const TransferFunction& tf, double sIn, double sOut) {
+    const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
+    int inside = 0;
+    for (const TfPoint& q : tf.points())
+        inside += q.v > lo && q.v < hi ? 1 : 0;
+    return inside + 1;
+}
+
+/// Parts composited front to back: the transmittance before a part is the product of the
+/// earlier parts' 1 − α (no exp call); τ is their sum.
+struct PartSum {
+    SegmentColor out;
+    double tauBefore = 0.0;
+    void add(const SegmentColor& part) {
+        const double transmittance = 1.0 - out.alpha;
+        out.color += transmittance * part.color;
+        out.alpha += transmittance * part.alpha;
+        tauBefore += part.tau;
+    }
+    SegmentColor result() {
+        out.tau = tauBefore;
+        return out;
+    }
+};
+
+} // namespace
+
+SegmentColor integrateDataSegment(const TransferFunction& tf, double length, double sIn,
+                                  double sOut) {
+    TfSample atIn, atOut;
+    int hint = -2;
+    switch (dataSegmentShape(tf, length, sIn, sOut, atIn, atOut, hint)) {
+    case DataShape::Clear:
+        return {};
+    case DataShape::OnePiece:
+        return integrateLinearPiece(length, rgb(atIn), atIn.sigma, rgb(atOut), atOut.sigma);
+    case DataShape::Pieces:
+        break;
+    }
+    PartSum sum;
+    forEachPart(tf, length, sIn, sOut,
+                [&](double partLength, const TfSample& a, const TfSample& b) {
+                    sum.add(integrateLinearPiece(partLength, rgb(a), a.sigma, rgb(b), b.sigma));
+                });
+    return sum.result();
+}
+
+void DataSegmentBatch::selectFastPiece() {
+    const std::vector<TfPoint>& p = m_tf->points();
+    const int i = m_piece;
+    m_fast.index = -3;
+    if (i < 0 || i + 1 >= int(p.size()) || !(p[size_t(i)].v < p[size_t(i) + 1].v))
+        return;
+    const TfPoint &a = p[size_t(i)], &b = p[size_t(i) + 1];
+    m_fast = {i,
+              a.v,
+              b.v,
+              b.v - a.v,
+              {a.r, a.g, a.b, a.sigma},
+              {b.r - a.r, b.g - a.g, b.b - a.b, b.sigma - a.sigma}};
+}
+
+bool DataSegmentBatch::addSlow(double length, double sIn, double sOut) {
     assert(!full());
     TfSample a, b;
-    const DataShape shape = dataSegmentShape(*m_tf, length, sIn, sOut, a, b, m_piece);
+    const DataShape shape = dataSegmentShape(*m_tf, length, sIn, sOut, a, b, m_piece, &m_exit);
+    if (m_piece != m_fast.index)
+        selectFastPiece();
     // {} also for one piece with σ = 0 at both ends (integrateLinearPiece's first test).
     if (shape == DataShape::Clear ||
         (shape == DataShape::OnePiece && a.sigma <= 0.0 && b.sigma <= 0.0))
         return false;
     const int slot = m_size++;
     if (shape == DataShape::OnePiece) {
-        // integrateLinearPiece's own steps, with the series deferred to finish().
-        const double tau = 0.5 * (a.sigma + b.sigma) * length;
-        if (usesSeries(rgb(a), rgb(b), tau)) {
-            Deferred& q = m_deferred[size_t(m_deferredCount++)];
-            q = {slot, tau, rgb(a), rgb(b)};
-            m_x[size_t(m_deferredCount - 1)] = a.sigma * length;
-            m_y[size_t(m_deferredCount - 1)] = 0.5 * (b.sigma - a.sigma) * length;
-            return true;
-        }
+        integrateOrDefer(slot, length, a, b);
+        return true;
     }
-    m_result[size_t(slot)] = shape == DataShape::OnePiece
-                                 ? integrateLinearPiece(length, rgb(a), a.sigma, rgb(b), b.sigma)
-                                 : integrateDataSegment(*m_tf, length, sIn, sOut);
+    // Several pieces: each part like a one-piece segment, composited in finish() (as
+    // integrateDataSegment composites them), where the parts fit.
+    if (m_partCount + partBound(*m_tf, sIn, sOut) > kMaxParts) {
+        m_out[size_t(slot)] = integrateDataSegment(*m_tf, length, sIn, sOut);
+        return true;
+    }
+    Composite& c = m_composite[size_t(m_compositeCount++)];
+    c = {slot, m_partCount, 0};
+    forEachPart(*m_tf, length, sIn, sOut,
+                [&](double partLength, const TfSample& pa, const TfSample& pb) {
+                    integrateOrDefer(kCapacity + m_partCount++, partLength, pa, pb);
+                    ++c.count;
+                });
     return true;
 }
 
 void DataSegmentBatch::finish() {
-    // Groups of four; the unused lanes of the last group get x = y = 0 (they stop at once).
-    for (int g = 0; g < m_deferredCount; g += 4) {
-        for (int l = m_deferredCount; l < g + 4; ++l)
-            m_x[size_t(l)] = m_y[size_t(l)] = 0.0;
-        double mean[4], alpha[4];
-        seriesFourDispatch(&m_x[size_t(g)], &m_y[size_t(g)], mean, alpha);
-        for (int l = 0; l < 4 && g + l < m_deferredCount; ++l) {
+    // Groups of eight (AVX-512) or four; the unused lanes of the last group get x = y = 0
+    // (they stop at once).
+    for (int g = 0; g < m_deferredCount; g += 8) {
+        const int count = std::min(8, m_deferredCount - g);
+        for (int l = count; l < 8; ++l)
+            m_x[size_t(g + l)] = m_y[size_t(g + l)] = 0.0;
+        double mean[8], alpha[8];
+        seriesDispatch(&m_x[size_t(g)], &m_y[size_t(g)], count, mean, alpha);
+        for (int l = 0; l < count; ++l) {
             const Deferred& q = m_deferred[size_t(g + l)];
-            m_result[size_t(q.slot)] = fromSeries(q.tau, q.c0, q.c1, mean[l], alpha[l]);
+            m_out[size_t(q.slot)] = fromSeries(q.tau, q.c0, q.c1, mean[l], alpha[l]);
         }
     }
-    m_deferredCount = 0;
+    for (int i = 0; i < m_compositeCount; ++i) {
+        const Composite& c = m_composite[size_t(i)];
+        PartSum sum;
+        for (int k = 0; k < c.count; ++k)
+            sum.add(m_out[size_t(kCapacity + c.first + k)]);
+        m_out[size_t(c.slot)] = sum.result();
+    }
+    m_deferredCount = m_partCount = m_compositeCount = 0;
 }
 
-bool batchSeriesAvx2() {
-    return g_seriesAvx2;
+int batchSeriesLanes() {
+    return g_seriesLanes;
 }
 
-void setBatchSeriesAvx2(bool on) {
-    g_seriesAvx2 = on && kHaveAvx2;
+void setBatchSeriesLanes(int lanes) {
+    g_seriesLanes = std::min(lanes >= 8 ? 8 : lanes >= 4 ? 4 : 2, kMaxSeriesLanes);
 }
 
 SegmentColor integrateColorSegment(double length, const TfSample& in, const TfSample& out) {

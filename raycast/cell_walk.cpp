@@ -11,6 +11,12 @@ namespace dvrx::raycast {
 CellWalk::CellWalk(const Grid& grid, const WalkBox& box, glm::dvec3 originRel, glm::dvec3 dir,
                    const BrickMap* bricks)
     : m_grid(grid), m_bricks(bricks), m_o(originRel), m_d(dir), m_invSpacing(box.invSpacing()) {
+    for (int a = 0; a < 3; ++a) {
+        m_oAxis[size_t(a)] = m_o[a];
+        m_dAxis[size_t(a)] = m_d[a];
+        m_spacing[size_t(a)] = grid.spacing()[a];
+        m_planeHi[size_t(a)] = grid.dims()[a] - 2;
+    }
     RayChord chord;
     if (!box.clip(m_o, m_d, chord))
         return; // misses, or touches an edge or a corner only

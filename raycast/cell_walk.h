@@ -18,6 +18,7 @@
 ///    same list ray-exact's walk produces, bit for bit.
 /// Geometry is float64 relative to the grid origin (SPEC §4 Precision). No allocation.
 
+#include <array>
 #include <cstdint>
 
 #include <glm/glm.hpp>
@@ -29,6 +30,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <utility>
 
 #include "core/cell_count.h"
 
@@ -42,6 +44,28 @@ struct WalkStep {
     int64_t cells = 1;                      ///< 1 for a Cell step; cells skipped for a Gap
     double tLastIn = 0;                     ///< Gap: start of its last cell (tIn when cells == 1)
     glm::dvec3 localIn{0.0}, localOut{0.0}; ///< Cell: entry / exit in the cell's [0,1]³
+};
+
+/// One cell of CellWalk::forEachCell: what a Cell step of next() holds, with the entry sample
+/// only where the path starts or restarts (`fresh`: the first cell, after a gap or a skipTo);
+/// elsewhere the cell's entry is the previous cell's exit.
+struct CellVisit {
+    glm::ivec3 cell{0};
+    double tIn = 0, tOut = 0;
+    bool fresh = true;
+    glm::dvec3 localIn{0.0};  ///< where `fresh`
+    glm::dvec3 localOut{0.0}; ///< always
+};
+
+/// What forEachCell's callback asks for after a cell: the next one, the end of the walk, or
+/// the walk continued at boundary t (as skipTo).
+struct CellAction {
+    enum class Kind : uint8_t { Next, Stop, SkipTo };
+    Kind kind = Kind::Next;
+    double t = 0;
+    static CellAction next() { return {}; }
+    static CellAction stop() { return {Kind::Stop, 0.0}; }
+    static CellAction skipTo(double t) { return {Kind::SkipTo, t}; }
 };
 
 class CellWalk {
@@ -82,6 +106,15 @@ public:
     /// The next step; false when the path is exhausted.
     bool next(WalkStep& step);
 
+    /// The rest of the path's Cell steps, each passed to `visit(const CellVisit&)`, which
+    /// returns a CellAction. The cells, their t and their face samples are next()'s bit for
+    /// bit (the same helpers, in the same order); gaps are taken as next() takes them but not
+    /// reported (the next cell is `fresh`). For a caller that needs only the cells, such as
+    /// ray-face-data's image render: the walk's state stays in locals across cells, where
+    /// next() stores and reloads it at every step (raycast/ray_caster.cpp, docs/raycast.md).
+    /// setFaceSamples and setEntrySamples do not apply. After a Stop the walk is over.
+    template <class F> void forEachCell(F&& visit);
+
     /// Embree queries made so far (statistics).
     int64_t queries() const { return m_queries; }
 
@@ -93,8 +126,27 @@ public:
     inline void skipTo(double t);
 
 private:
+    // Per axis as plain arrays: glm's operator[] with an index known only at run time is a
+    // switch, and the walk indexes by axis at every step.
+    using Axes = std::array<double, 3>;
+    using Planes = std::array<int, 3>;
+
     double planeT(int axis, int index) const;
     void advance(int axis);
+    /// advance() on crossings held by the caller (next()'s members or forEachCell's locals).
+    inline void advanceIn(Axes& nextT, Planes& nextPlane, int axis) const;
+    /// Drop the crossings within the tie tolerance of tStart (edges, vertices): the step
+    /// starts on those planes too. Returns them (bit per axis).
+    inline int mergeTies(double tStart, Axes& nextT, Planes& nextPlane) const;
+    /// The axis whose crossing comes first (the lowest axis on a tie).
+    static int nearestAxis(const Axes& nextT);
+    /// The cell holding the step [tStart, tEnd]'s midpoint (see m_indexCells).
+    inline glm::ivec3 stepCell(double tStart, double tEnd, const Planes& nextPlane) const;
+    /// The planes (bit per axis) a step ending at tEnd leaves through, ties included.
+    inline int leavingPlanes(const Axes& nextT, double tEnd) const;
+    /// A Cell step's exit sample: on the exit face of the `leaving` planes, and on the box
+    /// face where the step is the path's last.
+    inline glm::dvec3 exitSample(glm::ivec3 cell, double tEnd, int leaving, bool last) const;
     /// Emit the Gap step [tStart, tNext] (snapped to the exit) and restart after it.
     inline void gapTo(WalkStep& step, glm::ivec3 firstCell, double tStart, double tNext);
     /// First call of next(): sets up the plane crossings, unless the ray starts in empty space
@@ -116,15 +168,17 @@ private:
     const Grid& m_grid;
     const BrickMap* m_bricks;
     glm::dvec3 m_o, m_d, m_invSpacing;
+    Axes m_oAxis{}, m_dAxis{}, m_spacing{};
+    Planes m_planeHi{};     ///< the last interior plane per axis (dims − 2)
     int m_enteredAxes = 0;  ///< planes (bit per axis) the next step starts on
     bool m_boxEntry = true; ///< the next step starts where the ray enters the box
     bool m_hit = false, m_done = true, m_skip = false, m_count = true;
     bool m_faceSamples = true;
     bool m_entrySamples = true;
-    glm::dvec3 m_exitFace{0.0}; ///< per axis the local coordinate of the exit face: 1 going +
-    bool m_needsStart = false;  ///< the crossings are not set up yet (see startInEmptySpace)
+    Axes m_exitFace{};         ///< per axis the local coordinate of the exit face: 1 going +
+    bool m_needsStart = false; ///< the crossings are not set up yet (see startInEmptySpace)
     double m_t0 = 0, m_t1 = 0, m_eps = 0, m_tCur = 0;
-    glm::ivec3 m_nextPlane{0}, m_step{0};
+    Planes m_nextPlane{}, m_step{};
     /// Cell of a step = m_nextPlane + m_cellOffset (−1 going +, 0 going −; on an axis without
     /// crossings m_nextPlane holds the fixed cell and the offset is 0). Used when every axis
     /// is crossed steeply (|d| ≥ kIndexCellSlope) or not at all, and the step is longer than
@@ -132,7 +186,7 @@ private:
     /// plane it is not on, i.e. ≥ 3e-11 of the box diagonal in space, some thousand times the
     /// rounding of its coordinates, so its computed cell is this one. Otherwise (rays almost
     /// parallel to a plane, near-vertex slivers) the midpoint is computed, as ray-exact does.
-    glm::ivec3 m_cellOffset{0};
+    Planes m_cellOffset{};
     bool m_indexCells = true;
     static constexpr double kIndexCellSlope = 1e-2, kIndexCellSpan = 64.0;
     /// The last Cell step's cell and exit sample: the next cell's entry sample is the same
@@ -140,23 +194,80 @@ private:
     bool m_havePrevOut = false;
     glm::ivec3 m_prevCell{0};
     glm::dvec3 m_prevOut{0.0};
-    glm::dvec3 m_nextT{0.0};
+    Axes m_nextT{};
     int64_t m_queries = 0;
 };
 
 // Inline: the ray caster's inner loop calls next() once per cell.
 
-inline double CellWalk::planeT(int axis, int index) const {
-    return planeCrossingT(m_grid, m_o, m_d, axis, index);
+[[gnu::always_inline]] inline double CellWalk::planeT(int axis, int index) const {
+    // planeCrossingT's expression on the same values.
+    return (double(index) * m_spacing[axis] - m_oAxis[axis]) / m_dAxis[axis];
+}
+
+[[gnu::always_inline]] inline void CellWalk::advanceIn(Axes& nextT, Planes& nextPlane,
+                                                       int axis) const {
+    const int i = nextPlane[axis] + m_step[axis];
+    nextPlane[axis] = i;
+    nextT[axis] = (i >= 1 && i <= m_planeHi[axis]) ? planeT(axis, i) : kInf;
 }
 
 inline void CellWalk::advance(int axis) {
-    const int i = m_nextPlane[axis] + m_step[axis];
-    m_nextPlane[axis] = i;
-    m_nextT[axis] = (i >= 1 && i <= m_grid.dims()[axis] - 2) ? planeT(axis, i) : kInf;
+    advanceIn(m_nextT, m_nextPlane, axis);
 }
 
-inline glm::dvec3 CellWalk::localAt(double t, glm::ivec3 cell) const {
+[[gnu::always_inline]] inline int CellWalk::mergeTies(double tStart, Axes& nextT,
+                                                      Planes& nextPlane) const {
+    int merged = 0;
+    for (int a = 0; a < 3; ++a)
+        while (nextT[a] <= tStart + m_eps) {
+            merged |= 1 << a;
+            advanceIn(nextT, nextPlane, a);
+        }
+    return merged;
+}
+
+[[gnu::always_inline]] inline int CellWalk::nearestAxis(const Axes& nextT) {
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+        if (nextT[a] < nextT[axis])
+            axis = a;
+    return axis;
+}
+
+[[gnu::always_inline]] inline glm::ivec3 CellWalk::stepCell(double tStart, double tEnd,
+                                                            const Planes& nextPlane) const {
+    // Read off the next planes (going +, the cell below the next plane; going −, the one above
+    // it) where that is provably the midpoint's cell, else computed from the midpoint.
+    const glm::ivec3 cell =
+        m_indexCells && tEnd - tStart > kIndexCellSpan * m_eps
+            ? glm::ivec3(nextPlane[0] + m_cellOffset[0], nextPlane[1] + m_cellOffset[1],
+                         nextPlane[2] + m_cellOffset[2])
+            : m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd)));
+    assert(cell == m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd))));
+    return cell;
+}
+
+[[gnu::always_inline]] inline int CellWalk::leavingPlanes(const Axes& nextT, double tEnd) const {
+    const double limit = tEnd + m_eps;
+    return (nextT[0] <= limit ? 1 : 0) | (nextT[1] <= limit ? 2 : 0) | (nextT[2] <= limit ? 4 : 0);
+}
+
+[[gnu::always_inline]] inline glm::dvec3 CellWalk::exitSample(glm::ivec3 cell, double tEnd,
+                                                              int leaving, bool last) const {
+    if (last)
+        return onFaces(localAt(tEnd, cell), cell, leaving, true, true);
+    // onFaces without the box test: the crossed planes' coordinates set to the exit face (a
+    // leaving bit is set only on an axis with crossings).
+    glm::dvec3 out = localAt(tEnd, cell);
+    out.x = leaving & 1 ? m_exitFace[0] : out.x;
+    out.y = leaving & 2 ? m_exitFace[1] : out.y;
+    out.z = leaving & 4 ? m_exitFace[2] : out.z;
+    assert(out == onFaces(localAt(tEnd, cell), cell, leaving, false, true));
+    return out;
+}
+
+[[gnu::always_inline]] inline glm::dvec3 CellWalk::localAt(double t, glm::ivec3 cell) const {
     const glm::dvec3 p = (m_o + m_d * t) * m_invSpacing - glm::dvec3(cell);
     return glm::clamp(p, glm::dvec3(0.0), glm::dvec3(1.0));
 }
@@ -164,16 +275,11 @@ inline glm::dvec3 CellWalk::localAt(double t, glm::ivec3 cell) const {
 [[gnu::always_inline]] inline void CellWalk::computeFaceSamples(WalkStep& step, glm::ivec3 cell,
                                                                 int entered, double tStart,
                                                                 double tEnd, bool last) {
-    int leaving = 0;
-    if (!last) {
-        const double limit = tEnd + m_eps;
-        leaving = (m_nextT.x <= limit ? 1 : 0) | (m_nextT.y <= limit ? 2 : 0) |
-                  (m_nextT.z <= limit ? 4 : 0);
-    }
+    const int leaving = last ? 0 : leavingPlanes(m_nextT, tEnd);
     const bool carried = m_havePrevOut && !m_boxEntry &&
-                         cell.x == m_prevCell.x + ((entered & 1) ? m_step.x : 0) &&
-                         cell.y == m_prevCell.y + ((entered & 2) ? m_step.y : 0) &&
-                         cell.z == m_prevCell.z + ((entered & 4) ? m_step.z : 0);
+                         cell.x == m_prevCell.x + ((entered & 1) ? m_step[0] : 0) &&
+                         cell.y == m_prevCell.y + ((entered & 2) ? m_step[1] : 0) &&
+                         cell.z == m_prevCell.z + ((entered & 4) ? m_step[2] : 0);
     if (carried) {
         // What onFaces(localAt(tStart, cell), ...) gives: the previous exit point, on the
         // entry face of the crossed planes. Not needed by a caller that carries the entry
@@ -188,17 +294,7 @@ inline glm::dvec3 CellWalk::localAt(double t, glm::ivec3 cell) const {
     } else {
         step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_boxEntry, false);
     }
-    if (last) {
-        step.localOut = onFaces(localAt(tEnd, cell), cell, leaving, true, true);
-    } else {
-        // onFaces without the box test: the crossed planes' coordinates set to the exit face
-        // (a leaving bit is set only on an axis with crossings).
-        glm::dvec3 out = localAt(tEnd, cell);
-        for (int a = 0; a < 3; ++a)
-            out[a] = (leaving >> a) & 1 ? m_exitFace[a] : out[a];
-        assert(out == onFaces(localAt(tEnd, cell), cell, leaving, false, true));
-        step.localOut = out;
-    }
+    step.localOut = exitSample(cell, tEnd, leaving, last);
     m_havePrevOut = true;
     m_prevCell = cell;
     m_prevOut = step.localOut;
@@ -212,28 +308,14 @@ inline bool CellWalk::next(WalkStep& step) {
     const double tStart = m_tCur;
     // Crossings that merge into the step's start (edge and vertex ties) are dropped; the
     // step then starts on those planes too.
-    int entered = m_enteredAxes;
+    const int entered = m_enteredAxes | mergeTies(tStart, m_nextT, m_nextPlane);
     m_enteredAxes = 0;
-    for (int a = 0; a < 3; ++a)
-        while (m_nextT[a] <= tStart + m_eps) {
-            entered |= 1 << a;
-            advance(a);
-        }
-    int axis = 0;
-    for (int a = 1; a < 3; ++a)
-        if (m_nextT[a] < m_nextT[axis])
-            axis = a;
+    const int axis = nearestAxis(m_nextT);
     double tEnd = m_nextT[axis];
     const bool last = tEnd >= m_t1 - m_eps;
     if (last)
         tEnd = m_t1;
-    // The cell holding the step's midpoint: read off the next planes (going +, the cell below
-    // the next plane; going −, the one above it) where that is provably the midpoint's cell,
-    // else computed from the midpoint (see m_indexCells).
-    const glm::ivec3 cell = m_indexCells && tEnd - tStart > kIndexCellSpan * m_eps
-                                ? m_nextPlane + m_cellOffset
-                                : m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd)));
-    assert(cell == m_grid.cellContaining(m_o + m_d * (0.5 * (tStart + tEnd))));
+    const glm::ivec3 cell = stepCell(tStart, tEnd, m_nextPlane);
 
     if (m_skip && m_bricks->cellEmpty(cell)) {
         // Transparent brick: ask Embree where the next non-empty brick begins.
@@ -273,6 +355,99 @@ inline bool CellWalk::next(WalkStep& step) {
     return true;
 }
 
+template <class F> void CellWalk::forEachCell(F&& visit) {
+    WalkStep gap; // the gaps next() takes
+    bool fresh = true;
+    if (m_done)
+        return;
+    if (m_needsStart)
+        startInEmptySpace(gap);
+    // next()'s state, in locals while the cells are visited; stored before next() or skipTo()
+    // take over (a gap, a skip) and loaded again after.
+    Axes nextT;
+    Planes nextPlane;
+    double tCur;
+    int enteredAxes;
+    bool boxEntry, done;
+    auto load = [&] {
+        nextT = m_nextT;
+        nextPlane = m_nextPlane;
+        tCur = m_tCur;
+        enteredAxes = m_enteredAxes;
+        boxEntry = m_boxEntry;
+        done = m_done;
+    };
+    auto store = [&] {
+        m_nextT = nextT;
+        m_nextPlane = nextPlane;
+        m_tCur = tCur;
+        m_enteredAxes = enteredAxes;
+        m_boxEntry = boxEntry;
+        m_done = done;
+    };
+    load();
+    // The axis whose crossing may tie with the step's start: after a step that left through
+    // its own axis alone, the other axes' crossings were compared with this very bound
+    // (leavingPlanes: tEnd + ε, and tStart is that tEnd) and do not merge; −1 where any may.
+    int tieAxis = -1;
+    while (!done) {
+        // next()'s steps, in its order.
+        const double tStart = tCur;
+        int entered = enteredAxes;
+        if (tieAxis < 0 || nextT[size_t(tieAxis)] <= tStart + m_eps)
+            entered |= mergeTies(tStart, nextT, nextPlane);
+        const int axis = nearestAxis(nextT);
+        double tEnd = nextT[axis];
+        const bool last = tEnd >= m_t1 - m_eps;
+        if (last)
+            tEnd = m_t1;
+        const glm::ivec3 cell = stepCell(tStart, tEnd, nextPlane);
+        if (m_skip && m_bricks->cellEmpty(cell)) {
+            // next() makes the gap from here: with the ties merged it merges none, and finds
+            // the same axis, end and cell.
+            enteredAxes = entered;
+            store();
+            next(gap);
+            load();
+            fresh = true;
+            tieAxis = -1;
+            continue;
+        }
+        CellVisit v;
+        v.cell = cell;
+        v.tIn = tStart;
+        v.tOut = tEnd;
+        v.fresh = fresh;
+        if (fresh) // computeFaceSamples' entry where the cell is not carried
+            v.localIn = onFaces(localAt(tStart, cell), cell, entered, boxEntry, false);
+        const int leaving = last ? 0 : leavingPlanes(nextT, tEnd);
+        v.localOut = exitSample(cell, tEnd, leaving, last);
+        boxEntry = false;
+        fresh = false;
+        if (last) {
+            done = true;
+        } else {
+            advanceIn(nextT, nextPlane, axis);
+            enteredAxes = 1 << axis;
+            tieAxis = leaving == enteredAxes ? axis : -1;
+        }
+        tCur = tEnd;
+        const CellAction action = visit(std::as_const(v));
+        if (action.kind == CellAction::Kind::Stop) {
+            m_done = true;
+            return;
+        }
+        if (action.kind == CellAction::Kind::SkipTo) {
+            store();
+            skipTo(action.t);
+            load();
+            fresh = true;
+            tieAxis = -1;
+        }
+    }
+    store();
+}
+
 inline void CellWalk::gapTo(WalkStep& step, glm::ivec3 firstCell, double tStart, double tNext) {
     double tGap = std::min(tNext, m_t1);
     if (tGap >= m_t1 - m_eps)
@@ -304,7 +479,7 @@ inline void CellWalk::skipTo(double t) {
     // on the planes through t, like any other entry.
     for (int a = 0; a < 3; ++a) {
         const int prev = m_nextPlane[a] - m_step[a];
-        if (m_step[a] != 0 && prev >= 1 && prev <= m_grid.dims()[a] - 2 &&
+        if (m_step[a] != 0 && prev >= 1 && prev <= m_planeHi[a] &&
             std::abs(planeT(a, prev) - t) <= m_eps)
             m_enteredAxes |= 1 << a;
     }
@@ -335,9 +510,9 @@ inline bool CellWalk::startInEmptySpace(WalkStep& step) {
 [[gnu::always_inline]] inline glm::dvec3
 CellWalk::onFaces(glm::dvec3 local, glm::ivec3 cell, int planes, bool boxFace, bool exit) const {
     for (int a = 0; a < 3; ++a) {
-        if (m_step[a] == 0 && m_d[a] == 0.0)
+        if (m_step[a] == 0 && m_dAxis[a] == 0.0)
             continue;
-        const bool forward = m_d[a] > 0.0;
+        const bool forward = m_dAxis[a] > 0.0;
         // Entering a cell going +: its 0 face; leaving going +: its 1 face.
         const double face = (forward == exit) ? 1.0 : 0.0;
         if (planes & (1 << a)) {
@@ -345,7 +520,7 @@ CellWalk::onFaces(glm::dvec3 local, glm::ivec3 cell, int planes, bool boxFace, b
         } else if (boxFace) {
             // On the bounding box: the face on the box boundary, when the point is on it to
             // within rounding (the box entry/exit t is a float64 division).
-            const bool onBoundary = face == 0.0 ? cell[a] == 0 : cell[a] == m_grid.dims()[a] - 2;
+            const bool onBoundary = face == 0.0 ? cell[a] == 0 : cell[a] == m_planeHi[a];
             if (onBoundary && std::abs(local[a] - face) <= 1e-9)
                 local[a] = face;
         }

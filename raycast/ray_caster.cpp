@@ -276,7 +276,7 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
         batch.clear();
         return false;
     };
-    bool havePrev = false, opaque = false;
+    bool opaque = false;
     double prevValue = 0;
     // Uniform bricks (one value at all their vertices): the field is that constant along the
     // whole chord through the brick, so the chord is one constant segment — the exact
@@ -285,44 +285,39 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
     // walk's own boundary bit for bit).
     const BrickMap* uniform = m_bricks && m_bricks->anyUniform() ? m_bricks.get() : nullptr;
     const glm::dvec3 o = walk.origin(), d = walk.direction();
-    WalkStep step;
-    while (walk.next(step)) {
-        if (step.kind == WalkStep::Kind::Gap) {
-            havePrev = false;
-            continue;
-        }
+    // The walk keeps its state in registers across cells (forEachCell); a fresh cell (the
+    // first, or after a gap or a uniform brick) interpolates its entry value, every other one
+    // takes the previous cell's exit value.
+    walk.forEachCell([&](const CellVisit& c) {
         ++out.cellsVisited;
-        if (uniform && uniform->cellState(step.cell) == BrickMap::State::Uniform) {
-            double tLeave = uniform->brickExit(step.cell, o, d);
+        if (uniform && uniform->cellState(c.cell) == BrickMap::State::Uniform) {
+            double tLeave = uniform->brickExit(c.cell, o, d);
             if (tLeave >= walk.tExit() - walk.tieTolerance())
                 tLeave = walk.tExit(); // as the walk snaps its last boundary
-            if (tLeave > step.tOut) {
-                const double v = uniform->uniformValue(step.cell);
-                walk.skipTo(tLeave);
-                havePrev = false;
-                if (!batch.add(tLeave - step.tIn, v, v))
-                    continue;
-                tOut[size_t(batch.size() - 1)] = tLeave;
-                if (batch.full() && (opaque = composite()))
-                    break;
-                continue;
+            if (tLeave > c.tOut) {
+                const double v = uniform->uniformValue(c.cell);
+                if (batch.add(tLeave - c.tIn, v, v)) {
+                    tOut[size_t(batch.size() - 1)] = tLeave;
+                    if (batch.full() && (opaque = composite()))
+                        return CellAction::stop();
+                }
+                return CellAction::skipTo(tLeave);
             }
         }
-        const CellCorners<double> corners = grid.corners<double>(step.cell);
-        const double sIn = havePrev
-                               ? prevValue
-                               : trilinear(corners, step.localIn.x, step.localIn.y, step.localIn.z);
-        const double sOut = trilinear(corners, step.localOut.x, step.localOut.y, step.localOut.z);
+        const CellCorners<double> corners = grid.corners<double>(c.cell);
+        const double sIn =
+            c.fresh ? trilinear(corners, c.localIn.x, c.localIn.y, c.localIn.z) : prevValue;
+        const double sOut = trilinear(corners, c.localOut.x, c.localOut.y, c.localOut.z);
         prevValue = sOut;
-        havePrev = true;
         // A segment in the TF's transparent ends is {} and is not kept: compositing it would
         // change nothing.
-        if (!batch.add(step.tOut - step.tIn, sIn, sOut))
-            continue;
-        tOut[size_t(batch.size() - 1)] = step.tOut;
+        if (!batch.add(c.tOut - c.tIn, sIn, sOut))
+            return CellAction::next();
+        tOut[size_t(batch.size() - 1)] = c.tOut;
         if (batch.full() && (opaque = composite()))
-            break;
-    }
+            return CellAction::stop();
+        return CellAction::next();
+    });
     if (!opaque && batch.size() > 0)
         composite();
     out.queries = walk.queries();

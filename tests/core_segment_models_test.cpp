@@ -207,7 +207,8 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
           "[core][segment_models]") {
     // Random data segments of every kind the batch sorts (transparent ends, one piece with the
     // series, one piece with constant colour or large optical depth, several pieces, a TF step,
-    // sIn == sOut, zero length) in batches of 1 to kCapacity: each result must be the one
+    // sIn == sOut, zero length, a segment starting where the last one ended) in batches of 1 to
+    // kCapacity: each result must be the one
     // integrateDataSegment gives alone, in every bit (the deferred series run in vector lanes
     // that stop one by one).
     const TransferFunction tf = TransferFunction::fromSigma({{0.0, 0.1, 0.1, 0.3, 0.0},
@@ -221,23 +222,26 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
         double length, sIn, sOut;
     };
     int tested = 0, compared = 0, dropped = 0;
-    const bool avx2 = batchSeriesAvx2(); // the CPU's default
+    const int lanes = batchSeriesLanes(); // the CPU's default
     for (int round = 0; round < 3000; ++round) {
-        // Every other round the SSE2 lanes, also where the CPU has AVX2 (run-time dispatch).
-        setBatchSeriesAvx2(round % 2 == 0);
-        INFO("AVX2 lanes " << batchSeriesAvx2());
+        // In turn the SSE2, AVX2 and AVX-512 lanes, as far as the CPU has them (run-time
+        // dispatch).
+        setBatchSeriesLanes(2 << (round % 3));
+        INFO("series lanes " << batchSeriesLanes());
         const int n = 1 + round % DataSegmentBatch::kCapacity;
         std::vector<In> in;
         for (int i = 0; i < n; ++i) {
-            const int kind = int(uniform() * 6);
+            const int kind = int(uniform() * 7);
             const double length = kind == 5 ? 0.0 : std::pow(10.0, -4.0 + 4.3 * uniform());
             double a = uniform() * 1.1 - 0.05, b = a + (uniform() - 0.5) * 0.1;
             if (kind == 1)
                 b = a; // constant value
             if (kind == 2)
-                b = uniform(); // long value range: several pieces
+                b = uniform(); // long value range: several pieces (8 such overflow the parts)
             if (kind == 3)
                 a = 0.5, b = 0.5 + 0.05 * uniform(); // starts on the step
+            if (kind == 6 && !in.empty())
+                a = in.back().sOut; // a walk's next cell: the batch reuses the exit sample
             in.push_back({length, a, b});
         }
         DataSegmentBatch batch(tf);
@@ -271,7 +275,7 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
         batch.clear();
         CHECK(batch.size() == 0);
     }
-    setBatchSeriesAvx2(avx2);
+    setBatchSeriesLanes(lanes);
     CHECK(tested > compared / 2); // most kept segments are not transparent
     CHECK(dropped > 1000);        // and transparent ones were offered
 }

@@ -50,6 +50,18 @@ std::vector<WalkStep> stepsOf(const RayCaster& caster, const Ray& ray) {
     return steps;
 }
 
+/// A ball in the middle of `dims` vertices (anisotropic spacing, a far origin): only it is
+/// visible, the rest is empty bricks.
+Scene ballScene(glm::ivec3 dims) {
+    return makeScene(makeGrid(dims, {0.5, 0.5, 0.75}, {-3, 4, 1e5},
+                              [](int i, int j, int k) {
+                                  const double x = i - 20, y = j - 20, z = k - 20;
+                                  return std::sqrt(x * x + y * y + z * z) / 20.0;
+                              }),
+                     TransferFunction::fromSigma({{0.0, 1, 1, 1, 1.0}, {0.3, 1, 1, 1, 0.0}}), 24,
+                     24);
+}
+
 /// Contract: ordered, contiguous, positive length, from entry to exit.
 void checkContract(const std::vector<WalkStep>& steps, double tEntry, double tExit) {
     if (steps.empty())
@@ -180,13 +192,7 @@ TEST_CASE("gaps over empty bricks keep the contract and count their cells exactl
     // 41³ vertices (40³ cells: bricks of 2³, the default for a grid this small, 4³ and 8³);
     // only a ball in the middle is visible.
     const glm::ivec3 dims(41, 41, 41);
-    Scene scene =
-        makeScene(makeGrid(dims, {0.5, 0.5, 0.75}, {-3, 4, 1e5},
-                           [](int i, int j, int k) {
-                               const double x = i - 20, y = j - 20, z = k - 20;
-                               return std::sqrt(x * x + y * y + z * z) / 20.0;
-                           }),
-                  TransferFunction::fromSigma({{0.0, 1, 1, 1, 1.0}, {0.3, 1, 1, 1, 0.0}}), 24, 24);
+    Scene scene = ballScene(dims);
     for (int v = 0; v < 9; ++v) {
         const int brick = 2 << (v / 3);
         const OrbitView view =
@@ -233,6 +239,125 @@ TEST_CASE("gaps over empty bricks keep the contract and count their cells exactl
             }
         CHECK(gaps > 0);
     }
+}
+
+TEST_CASE("forEachCell visits next()'s cells bit for bit, gaps and skips included",
+          "[raycast][traversal][skip]") {
+    // CellWalk::forEachCell (ray-face-data's image render) keeps the walk's state in locals;
+    // it must give next()'s Cell steps exactly: cell, t, exit sample, and the entry sample
+    // where the cell is fresh (first, after a gap, after a skipTo). On the ball of the test
+    // above (anisotropic spacing, a far origin), with and without empty bricks, with skips to
+    // plane crossings ahead, from oblique, axis-aligned (ties on faces and edges) and
+    // perspective views.
+    const glm::ivec3 dims(41, 41, 41);
+    Scene scene = ballScene(dims);
+    const Grid& grid = scene.grid;
+    const WalkBox box(grid);
+    struct Visit {
+        glm::ivec3 cell;
+        double tIn, tOut;
+        bool fresh;
+        glm::dvec3 localIn, localOut;
+    };
+    // A skip target after every 7th cell: the crossing of the x plane three cells ahead (a
+    // plane crossing, as skipTo requires), when it lies ahead of the cell.
+    auto skipTarget = [&](int n, const glm::ivec3& cell, double tOut, glm::dvec3 o,
+                          glm::dvec3 d) -> double {
+        if (n % 7 != 6 || d.x == 0.0)
+            return -1.0;
+        const int plane = d.x > 0.0 ? cell.x + 3 : cell.x - 2;
+        if (plane < 1 || plane > dims.x - 2)
+            return -1.0;
+        const double t = planeCrossingT(grid, o, d, 0, plane);
+        return t > tOut ? t : -1.0;
+    };
+    int rays = 0, fresh = 0, skips = 0, gapped = 0;
+    for (int v = 0; v < 6; ++v) {
+        const OrbitView view = v % 3 == 0   ? OrbitView{30, 20, 0, 1}
+                               : v % 3 == 1 ? OrbitView{0, 0, 0, 1}
+                                            : OrbitView{45, 45, 0, 1.3};
+        const Camera camera =
+            Camera::fromOrbit(v < 3 ? Projection::Orthographic : Projection::Perspective, view,
+                              grid.boundsLower(), grid.boundsUpper(), 24, 24);
+        RenderOptions skipOpt = noSkip();
+        skipOpt.emptySpaceSkipping = true;
+        const RayCaster caster(scene.volume(), camera, skipOpt, SegmentModel::FaceData, 2);
+        REQUIRE(caster.bricks() != nullptr);
+        for (const BrickMap* bricks : {static_cast<const BrickMap*>(nullptr), caster.bricks()})
+            for (bool skipping : {false, true})
+                for (int y = 0; y < 24; ++y)
+                    for (int x = 0; x < 24; ++x) {
+                        INFO("view " << v << " bricks " << (bricks != nullptr) << " skips "
+                                     << skipping << " pixel " << x << "," << y);
+                        const Ray ray = camera.pixelRay(x, y);
+                        const glm::dvec3 o = ray.origin - grid.origin();
+                        // next(), as traceDataImage used it.
+                        std::vector<Visit> expected;
+                        CellWalk a(grid, box, o, ray.dir, bricks);
+                        a.setCounting(false);
+                        bool isFresh = true;
+                        WalkStep step;
+                        int n = 0;
+                        while (a.next(step)) {
+                            if (step.kind == WalkStep::Kind::Gap) {
+                                isFresh = true;
+                                ++gapped;
+                                continue;
+                            }
+                            expected.push_back({step.cell, step.tIn, step.tOut, isFresh,
+                                                step.localIn, step.localOut});
+                            isFresh = false;
+                            const double t =
+                                skipping ? skipTarget(n++, step.cell, step.tOut, o, ray.dir) : -1.0;
+                            if (t > 0.0) {
+                                a.skipTo(t);
+                                isFresh = true;
+                            }
+                        }
+                        std::vector<Visit> got;
+                        CellWalk b(grid, box, o, ray.dir, bricks);
+                        b.setCounting(false);
+                        n = 0;
+                        b.forEachCell([&](const CellVisit& c) {
+                            got.push_back({c.cell, c.tIn, c.tOut, c.fresh, c.localIn, c.localOut});
+                            const double t =
+                                skipping ? skipTarget(n++, c.cell, c.tOut, o, ray.dir) : -1.0;
+                            if (t > 0.0) {
+                                ++skips;
+                                return CellAction::skipTo(t);
+                            }
+                            return CellAction::next();
+                        });
+                        CHECK(a.queries() == b.queries());
+                        REQUIRE(got.size() == expected.size());
+                        rays += expected.empty() ? 0 : 1;
+                        for (size_t i = 0; i < got.size(); ++i) {
+                            INFO("cell " << i);
+                            const Visit &g = got[i], &e = expected[i];
+                            CHECK(g.cell == e.cell);
+                            CHECK(g.tIn == e.tIn);
+                            CHECK(g.tOut == e.tOut);
+                            CHECK(g.localOut == e.localOut);
+                            REQUIRE(g.fresh == e.fresh);
+                            if (g.fresh) {
+                                ++fresh;
+                                CHECK(g.localIn == e.localIn);
+                            }
+                        }
+                        // Stop ends the walk at once: the first cell only.
+                        CellWalk c(grid, box, o, ray.dir, bricks);
+                        int visited = 0;
+                        c.forEachCell([&](const CellVisit&) {
+                            ++visited;
+                            return CellAction::stop();
+                        });
+                        CHECK(visited == (expected.empty() ? 0 : 1));
+                    }
+    }
+    CHECK(rays > 1000);
+    CHECK(skips > 1000);
+    CHECK(gapped > 1000);
+    CHECK(fresh > 2000);
 }
 
 TEST_CASE("embree-faces refuses large volumes with a clear message", "[raycast][traversal]") {
