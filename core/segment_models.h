@@ -290,6 +290,12 @@ private:
     TfSample m_a, m_d;
 };
 
+/// classifyCorners through a cursor (the same bits as tf(v)): a cell's values mostly share a
+/// TF piece, which the cursor keeps from value to value and from cell to cell.
+inline std::array<TfSample, 8> classifyCorners(TfCursor& tf, const std::array<double, 8>& v) {
+    return {tf(v[0]), tf(v[1]), tf(v[2]), tf(v[3]), tf(v[4]), tf(v[5]), tf(v[6]), tf(v[7])};
+}
+
 /// Depth d ∈ [0, L] inside a data segment where its own opacity reaches x ∈ (0, α]
 /// (for the pdepth metric under the data model).
 double dataSegmentDepthAtOpacity(const TransferFunction& tf, double length, double sIn, double sOut,

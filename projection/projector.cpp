@@ -166,8 +166,8 @@ double bilinearValue(const CellCorners<double>& c, int face, double u, double v)
 class TileRenderer {
 public:
     TileRenderer(const Context& ctx, const Tile& tile)
-        : m_ctx(ctx), m_tile(tile), m_leanOk(!ctx.measure && !(ctx.visitor && *ctx.visitor)),
-          m_batch(*ctx.tf) {
+        : m_ctx(ctx), m_tile(tile), m_classify(*ctx.tf),
+          m_leanOk(!ctx.measure && !(ctx.visitor && *ctx.visitor)), m_batch(*ctx.tf) {
         const int w = tile.x1 - tile.x0, h = tile.y1 - tile.y0;
         m_w = w;
         const size_t n = size_t(w) * size_t(h);
@@ -401,7 +401,7 @@ private:
         std::array<TfSample, 8>& classified = m_classified;
         const bool colorModel = !c.dataModel();
         if (colorModel) {
-            classified = classifyCorners(*c.tf, data);
+            classified = classifyCorners(m_classify, data);
             bool anySigma = false;
             for (const TfSample& s : classified)
                 anySigma = anySigma || s.sigma > 0.0;
@@ -1075,6 +1075,7 @@ private:
     glm::ivec3 m_latLo{0}, m_latDims{0};
     // Per-cell scratch that lives with the tile.
     std::array<TfSample, 8> m_classified{};
+    TfCursor m_classify; ///< the colour models' corner classification
     CellFootprint m_footprint;
     std::array<FootprintPolygon, 9> m_polys{};
     std::array<std::array<SegmentColor, 12>, 9> m_vertexColor{};
