@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -50,6 +51,13 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
 SegmentColor integrateDataSegment(const TransferFunction& tf, double length, double sIn,
                                   double sOut);
 
+/// A TF piece's sample at one value (DataSegmentBatch's memory of the last exit sample).
+struct PieceSample {
+    int piece = -3;     ///< −3: none
+    uint64_t value = 0; ///< the value's bits
+    TfSample sample;
+};
+
 /// Data segments integrated several at a time: after finish(), (*this)[i] is
 /// integrateDataSegment(tf, length, sIn, sOut) of the i-th add() that kept its segment, bit for
 /// bit (add() keeps none whose result is {} for want of σ > 0 or of length). The segments
@@ -58,13 +66,6 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
 /// (docs/segment_models.md, "Batches"); so are the parts of a segment over several TF pieces,
 /// composited once their series are done. For a caller holding many independent segments: the
 /// ray caster's image renders. No allocation.
-/// A TF piece's sample at one value (DataSegmentBatch's memory of the last exit sample).
-struct PieceSample {
-    int piece = -3;     ///< −3: none
-    uint64_t value = 0; ///< the value's bits
-    TfSample sample;
-};
-
 class DataSegmentBatch {
 public:
     static constexpr int kCapacity = 8;
@@ -149,6 +150,7 @@ inline bool DataSegmentBatch::add(double length, double sIn, double sOut) {
     // of positive length, sIn ≠ sOut, not in the TF's transparent ends, and its lower value in
     // the piece and its upper one at most v1 — then addSlow would keep the hint and find one
     // piece, and evaluate that piece at both ends.
+    assert(!full());
     const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
     if (!(m_fast.index >= 0 && length > 0.0 && sIn != sOut && lo >= m_fast.v0 && hi <= m_fast.v1 &&
           !m_tf->clearOver(lo, hi)))
