@@ -370,11 +370,6 @@ glm::dvec3 rgb(const TfSample& s) {
 
 namespace {
 
-/// Whether integrateLinearPiece takes the series for a piece with σ > 0 somewhere.
-bool usesSeries(glm::dvec3 c0, glm::dvec3 c1, double tau) {
-    return c0 != c1 && tau <= kSeriesTau;
-}
-
 /// The series case's result from the series' mean and α: C = (c0·I0 + c1·I1)/L with
 /// I0 = L·mean and I1 = L·α − I0 (no cancellation: both are about L·τ/2), so L drops out.
 SegmentColor fromSeries(double tau, glm::dvec3 c0, glm::dvec3 c1, double mean, double alpha) {

@@ -127,13 +127,18 @@ private:
 /// (integrateLinearPiece).
 inline constexpr double kSeriesTau = 0.5;
 
+/// Whether integrateLinearPiece takes the series for a piece with σ > 0 somewhere.
+inline bool usesSeries(glm::dvec3 c0, glm::dvec3 c1, double tau) {
+    return c0 != c1 && tau <= kSeriesTau;
+}
+
 [[gnu::always_inline]] inline void
 DataSegmentBatch::integrateOrDefer(int slot, double length, const TfSample& a, const TfSample& b) {
     // integrateLinearPiece's own steps, with the series deferred to finish().
     if (length > 0.0 && !(a.sigma <= 0.0 && b.sigma <= 0.0)) {
         const double tau = 0.5 * (a.sigma + b.sigma) * length;
         const glm::dvec3 c0(a.r, a.g, a.b), c1(b.r, b.g, b.b);
-        if (c0 != c1 && tau <= kSeriesTau) {
+        if (usesSeries(c0, c1, tau)) {
             const size_t k = size_t(m_deferredCount++);
             m_deferred[k] = {slot, tau, c0, c1};
             m_x[k] = a.sigma * length;

@@ -24,16 +24,16 @@ CellWalk::CellWalk(const Grid& grid, const WalkBox& box, glm::dvec3 originRel, g
     m_t1 = chord.t1;
     m_eps = chord.eps;
     m_hit = true;
-    m_done = false;
+    m_at.done = false;
     m_skip = bricks != nullptr;
-    m_tCur = m_t0;
+    m_at.t = m_t0;
     const glm::ivec3 fixedCell = grid.cellContaining(m_o); // the axes without crossings
     for (int a = 0; a < 3; ++a) {
         m_step[a] = (m_d[a] == 0.0 || grid.dims()[a] < 3) ? 0 : (m_d[a] > 0.0 ? 1 : -1);
         m_cellOffset[a] = m_step[a] > 0 ? -1 : 0;
         m_exitFace[a] = m_d[a] > 0.0 ? 1.0 : 0.0;
         if (m_step[a] == 0)
-            m_nextPlane[a] = fixedCell[a];
+            m_at.nextPlane[a] = fixedCell[a];
         else if (std::abs(m_d[a]) < kIndexCellSlope)
             m_indexCells = false;
     }
@@ -47,7 +47,7 @@ void CellWalk::restartAt(double t) {
     for (int a = 0; a < 3; ++a) {
         const int n = m_grid.dims()[a];
         if (m_step[a] == 0) {
-            m_nextT[a] = kInf;
+            m_at.nextT[a] = kInf;
             continue;
         }
         const double coord = (m_o[a] + m_d[a] * t) * m_invSpacing[a];
@@ -73,8 +73,8 @@ void CellWalk::restartAt(double t) {
             i += s;
             ti = crossing(i);
         }
-        m_nextPlane[a] = i;
-        m_nextT[a] = ti;
+        m_at.nextPlane[a] = i;
+        m_at.nextT[a] = ti;
     }
 }
 

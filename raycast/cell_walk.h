@@ -169,18 +169,26 @@ private:
     const BrickMap* m_bricks;
     glm::dvec3 m_o, m_d, m_invSpacing;
     Axes m_oAxis{}, m_dAxis{}, m_spacing{};
-    Planes m_planeHi{};     ///< the last interior plane per axis (dims − 2)
-    int m_enteredAxes = 0;  ///< planes (bit per axis) the next step starts on
-    bool m_boxEntry = true; ///< the next step starts where the ray enters the box
-    bool m_hit = false, m_done = true, m_skip = false, m_count = true;
+    Planes m_planeHi{}; ///< the last interior plane per axis (dims − 2)
+    /// Where the walk is: what next() reads and advances, and forEachCell holds in locals.
+    struct Position {
+        Axes nextT{};         ///< the next interior plane's crossing per axis (+inf: none)
+        Planes nextPlane{};   ///< that plane's index (the fixed cell on an axis not crossed)
+        double t = 0;         ///< where the next step starts
+        int enteredAxes = 0;  ///< planes (bit per axis) the next step starts on
+        bool boxEntry = true; ///< the next step starts where the ray enters the box
+        bool done = true;     ///< the path is exhausted
+    };
+    Position m_at;
+    bool m_hit = false, m_skip = false, m_count = true;
     bool m_faceSamples = true;
     bool m_entrySamples = true;
     Axes m_exitFace{};         ///< per axis the local coordinate of the exit face: 1 going +
     bool m_needsStart = false; ///< the crossings are not set up yet (see startInEmptySpace)
-    double m_t0 = 0, m_t1 = 0, m_eps = 0, m_tCur = 0;
-    Planes m_nextPlane{}, m_step{};
-    /// Cell of a step = m_nextPlane + m_cellOffset (−1 going +, 0 going −; on an axis without
-    /// crossings m_nextPlane holds the fixed cell and the offset is 0). Used when every axis
+    double m_t0 = 0, m_t1 = 0, m_eps = 0;
+    Planes m_step{};
+    /// Cell of a step = m_at.nextPlane + m_cellOffset (−1 going +, 0 going −; on an axis without
+    /// crossings m_at.nextPlane holds the fixed cell and the offset is 0). Used when every axis
     /// is crossed steeply (|d| ≥ kIndexCellSlope) or not at all, and the step is longer than
     /// kIndexCellSpan tie tolerances: then the midpoint lies ≥ 30 tolerances (in t) from every
     /// plane it is not on, i.e. ≥ 3e-11 of the box diagonal in space, some thousand times the
@@ -194,7 +202,6 @@ private:
     bool m_havePrevOut = false;
     glm::ivec3 m_prevCell{0};
     glm::dvec3 m_prevOut{0.0};
-    Axes m_nextT{};
     int64_t m_queries = 0;
 };
 
@@ -213,7 +220,7 @@ private:
 }
 
 inline void CellWalk::advance(int axis) {
-    advanceIn(m_nextT, m_nextPlane, axis);
+    advanceIn(m_at.nextT, m_at.nextPlane, axis);
 }
 
 [[gnu::always_inline]] inline int CellWalk::mergeTies(double tStart, Axes& nextT,
@@ -275,8 +282,8 @@ inline void CellWalk::advance(int axis) {
 [[gnu::always_inline]] inline void CellWalk::computeFaceSamples(WalkStep& step, glm::ivec3 cell,
                                                                 int entered, double tStart,
                                                                 double tEnd, bool last) {
-    const int leaving = last ? 0 : leavingPlanes(m_nextT, tEnd);
-    const bool carried = m_havePrevOut && !m_boxEntry &&
+    const int leaving = last ? 0 : leavingPlanes(m_at.nextT, tEnd);
+    const bool carried = m_havePrevOut && !m_at.boxEntry &&
                          cell.x == m_prevCell.x + ((entered & 1) ? m_step[0] : 0) &&
                          cell.y == m_prevCell.y + ((entered & 2) ? m_step[1] : 0) &&
                          cell.z == m_prevCell.z + ((entered & 4) ? m_step[2] : 0);
@@ -292,7 +299,7 @@ inline void CellWalk::advance(int axis) {
             assert(step.localIn == onFaces(localAt(tStart, cell), cell, entered, false, false));
         }
     } else {
-        step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_boxEntry, false);
+        step.localIn = onFaces(localAt(tStart, cell), cell, entered, m_at.boxEntry, false);
     }
     step.localOut = exitSample(cell, tEnd, leaving, last);
     m_havePrevOut = true;
@@ -301,21 +308,21 @@ inline void CellWalk::advance(int axis) {
 }
 
 inline bool CellWalk::next(WalkStep& step) {
-    if (m_done)
+    if (m_at.done)
         return false;
     if (m_needsStart && startInEmptySpace(step))
         return true;
-    const double tStart = m_tCur;
+    const double tStart = m_at.t;
     // Crossings that merge into the step's start (edge and vertex ties) are dropped; the
     // step then starts on those planes too.
-    const int entered = m_enteredAxes | mergeTies(tStart, m_nextT, m_nextPlane);
-    m_enteredAxes = 0;
-    const int axis = nearestAxis(m_nextT);
-    double tEnd = m_nextT[axis];
+    const int entered = m_at.enteredAxes | mergeTies(tStart, m_at.nextT, m_at.nextPlane);
+    m_at.enteredAxes = 0;
+    const int axis = nearestAxis(m_at.nextT);
+    double tEnd = m_at.nextT[axis];
     const bool last = tEnd >= m_t1 - m_eps;
     if (last)
         tEnd = m_t1;
-    const glm::ivec3 cell = stepCell(tStart, tEnd, m_nextPlane);
+    const glm::ivec3 cell = stepCell(tStart, tEnd, m_at.nextPlane);
 
     if (m_skip && m_bricks->cellEmpty(cell)) {
         // Transparent brick: ask Embree where the next non-empty brick begins.
@@ -344,71 +351,50 @@ inline bool CellWalk::next(WalkStep& step) {
     step.cell = cell;
     step.tIn = tStart;
     step.tOut = tEnd;
-    m_boxEntry = false;
+    m_at.boxEntry = false;
     if (last)
-        m_done = true;
+        m_at.done = true;
     else {
         advance(axis);
-        m_enteredAxes = 1 << axis;
+        m_at.enteredAxes = 1 << axis;
     }
-    m_tCur = tEnd;
+    m_at.t = tEnd;
     return true;
 }
 
 template <class F> void CellWalk::forEachCell(F&& visit) {
     WalkStep gap; // the gaps next() takes
     bool fresh = true;
-    if (m_done)
+    if (m_at.done)
         return;
     if (m_needsStart)
         startInEmptySpace(gap);
-    // next()'s state, in locals while the cells are visited; stored before next() or skipTo()
-    // take over (a gap, a skip) and loaded again after.
-    Axes nextT;
-    Planes nextPlane;
-    double tCur;
-    int enteredAxes;
-    bool boxEntry, done;
-    auto load = [&] {
-        nextT = m_nextT;
-        nextPlane = m_nextPlane;
-        tCur = m_tCur;
-        enteredAxes = m_enteredAxes;
-        boxEntry = m_boxEntry;
-        done = m_done;
-    };
-    auto store = [&] {
-        m_nextT = nextT;
-        m_nextPlane = nextPlane;
-        m_tCur = tCur;
-        m_enteredAxes = enteredAxes;
-        m_boxEntry = boxEntry;
-        m_done = done;
-    };
-    load();
+    // next()'s position, in a local while the cells are visited; stored before next() or
+    // skipTo() take over (a gap, a skip) and loaded again after.
+    Position at = m_at;
     // The axis whose crossing may tie with the step's start: after a step that left through
     // its own axis alone, the other axes' crossings were compared with this very bound
     // (leavingPlanes: tEnd + ε, and tStart is that tEnd) and do not merge; −1 where any may.
     int tieAxis = -1;
-    while (!done) {
+    while (!at.done) {
         // next()'s steps, in its order.
-        const double tStart = tCur;
-        int entered = enteredAxes;
-        if (tieAxis < 0 || nextT[size_t(tieAxis)] <= tStart + m_eps)
-            entered |= mergeTies(tStart, nextT, nextPlane);
-        const int axis = nearestAxis(nextT);
-        double tEnd = nextT[axis];
+        const double tStart = at.t;
+        int entered = at.enteredAxes;
+        if (tieAxis < 0 || at.nextT[size_t(tieAxis)] <= tStart + m_eps)
+            entered |= mergeTies(tStart, at.nextT, at.nextPlane);
+        const int axis = nearestAxis(at.nextT);
+        double tEnd = at.nextT[axis];
         const bool last = tEnd >= m_t1 - m_eps;
         if (last)
             tEnd = m_t1;
-        const glm::ivec3 cell = stepCell(tStart, tEnd, nextPlane);
+        const glm::ivec3 cell = stepCell(tStart, tEnd, at.nextPlane);
         if (m_skip && m_bricks->cellEmpty(cell)) {
             // next() makes the gap from here: with the ties merged it merges none, and finds
             // the same axis, end and cell.
-            enteredAxes = entered;
-            store();
+            at.enteredAxes = entered;
+            m_at = at;
             next(gap);
-            load();
+            at = m_at;
             fresh = true;
             tieAxis = -1;
             continue;
@@ -419,33 +405,33 @@ template <class F> void CellWalk::forEachCell(F&& visit) {
         v.tOut = tEnd;
         v.fresh = fresh;
         if (fresh) // computeFaceSamples' entry where the cell is not carried
-            v.localIn = onFaces(localAt(tStart, cell), cell, entered, boxEntry, false);
-        const int leaving = last ? 0 : leavingPlanes(nextT, tEnd);
+            v.localIn = onFaces(localAt(tStart, cell), cell, entered, at.boxEntry, false);
+        const int leaving = last ? 0 : leavingPlanes(at.nextT, tEnd);
         v.localOut = exitSample(cell, tEnd, leaving, last);
-        boxEntry = false;
+        at.boxEntry = false;
         fresh = false;
         if (last) {
-            done = true;
+            at.done = true;
         } else {
-            advanceIn(nextT, nextPlane, axis);
-            enteredAxes = 1 << axis;
-            tieAxis = leaving == enteredAxes ? axis : -1;
+            advanceIn(at.nextT, at.nextPlane, axis);
+            at.enteredAxes = 1 << axis;
+            tieAxis = leaving == at.enteredAxes ? axis : -1;
         }
-        tCur = tEnd;
+        at.t = tEnd;
         const CellAction action = visit(std::as_const(v));
         if (action.kind == CellAction::Kind::Stop) {
-            m_done = true;
+            m_at.done = true;
             return;
         }
         if (action.kind == CellAction::Kind::SkipTo) {
-            store();
+            m_at = at;
             skipTo(action.t);
-            load();
+            at = m_at;
             fresh = true;
             tieAxis = -1;
         }
     }
-    store();
+    m_at = at;
 }
 
 inline void CellWalk::gapTo(WalkStep& step, glm::ivec3 firstCell, double tStart, double tNext) {
@@ -466,22 +452,22 @@ inline void CellWalk::gapTo(WalkStep& step, glm::ivec3 firstCell, double tStart,
 inline void CellWalk::skipTo(double t) {
     if (t >= m_t1 - m_eps)
         t = m_t1;
-    m_tCur = t;
-    m_boxEntry = false;
+    m_at.t = t;
+    m_at.boxEntry = false;
     m_havePrevOut = false;
-    m_enteredAxes = 0;
+    m_at.enteredAxes = 0;
     if (t == m_t1) {
-        m_done = true;
+        m_at.done = true;
         return;
     }
     restartAt(t);
     // t is a cell boundary (a plane crossing, bit for bit): the next cell's entry sample lies
     // on the planes through t, like any other entry.
     for (int a = 0; a < 3; ++a) {
-        const int prev = m_nextPlane[a] - m_step[a];
+        const int prev = m_at.nextPlane[a] - m_step[a];
         if (m_step[a] != 0 && prev >= 1 && prev <= m_planeHi[a] &&
             std::abs(planeT(a, prev) - t) <= m_eps)
-            m_enteredAxes |= 1 << a;
+            m_at.enteredAxes |= 1 << a;
     }
 }
 
