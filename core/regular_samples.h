@@ -135,11 +135,20 @@ public:
     /// sample's part [lo, hi]. Only the planes near the fragment are visited.
     template <class Fn>
     void forEachOwned(double tIn, double tOut, bool lastFragment, Fn&& fn) const {
-        const double mLo = std::floor((tIn * m_df + m_q) / m_h) - 1.0;
-        const double mHi = std::ceil((tOut * m_df + m_q) / m_h) + 1.0;
+        // Candidates: the planes floor(x(tIn)) … ceil(x(tOut)), x(t) = (t·(d·f) + q)/h the
+        // plane coordinate of t. An owned sample's point lies in its part, so the part meets
+        // [tIn, tOut] and its plane m lies within ½ of [x(tIn), x(tOut)]: ceil(x(tIn) − ½) ≤ m
+        // ≤ floor(x(tOut) + ½), inside the range even where rounding moves x by up to ¼ (it
+        // moves it by some ULP). Each mid-plane's t is computed once, as the upper bound of
+        // one part and the lower bound of the next (m + ½ and (m + 1) − ½ are the same
+        // double).
+        const double mLo = std::floor((tIn * m_df + m_q) / m_h);
+        const double mHi = std::ceil((tOut * m_df + m_q) / m_h);
+        double below = planeT(mLo - 0.5);
         for (double m = mLo; m <= mHi; m += 1.0) {
-            const double lo = std::max(planeT(m - 0.5), m_t0);
-            const double hi = std::min(planeT(m + 0.5), m_t1);
+            const double above = planeT(m + 0.5);
+            const double lo = std::max(below, m_t0), hi = std::min(above, m_t1);
+            below = above;
             if (!(hi > lo))
                 continue;
             const double pos = pointIn(planeT(m), lo, hi);

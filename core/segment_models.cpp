@@ -7,13 +7,7 @@
 #include <cmath>
 
 #include "core/metrics.h"
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
+#include "core/segment_series.h"
 
 namespace dvrx {
 namespace {
@@ -65,17 +59,8 @@ struct SeriesResult {
 /// τ(1) ≤ 0.5, |p'| ≤ 1/4 and |y'| ≤ 1/8: thirty-two terms leave < 1e-30; the loop stops once
 /// a pair of consecutive terms is below 1e-17·(x + y)/4, a lower bound of both results
 /// (mean ≥ τ(1)/3·(1 − τ(1)/2)).
-constexpr int kRounds = 16;
-constexpr auto kInvFact = [] {
-    std::array<double, 2 * kRounds + 4> r{};
-    double f = 1.0;
-    r[0] = 1.0;
-    for (int n = 1; n < int(r.size()); ++n) {
-        f *= n;
-        r[size_t(n)] = 1.0 / f;
-    }
-    return r;
-}();
+constexpr int kRounds = detail::kSeriesRounds;
+constexpr const auto& kInvFact = detail::kSeriesInvFact;
 
 SeriesResult seriesOneMinusTransmittance(double x, double y) {
     // dₙ = n!·cₙ: d₀ = 1, d₁ = −p', dₙ₊₁ = −p'·dₙ − 2y'·n·dₙ₋₁ (no division on the chain);
@@ -108,228 +93,6 @@ SeriesResult seriesOneMinusTransmittance(double x, double y) {
     const double e = -fMinus / (1.0 + fMinus);                // e^{−τ½} − 1
     return {-e - j - e * j, -e - fPlus - e * fPlus};
 }
-
-/// seriesOneMinusTransmittance for four pieces at once: the scalar series is one long chain
-/// of dependent multiply-adds, four of them side by side keep the FP units busy. On x86-64
-/// (SSE2, the build's baseline) two pairs of lanes whose rounds interleave; each lane runs the
-/// very operations of the scalar code in the same order, and a lane whose two terms of a
-/// round are both within its bound adds +0 from then on (it waits for the others), so every
-/// result is the scalar one bit for bit (core:DataSegmentBatch gives integrateDataSegment's
-/// results bit for bit). Elsewhere the scalar code four times.
-#if defined(__SSE2__)
-void seriesFour(const double* x, const double* y, double* mean, double* alpha) {
-    constexpr int kPairs = 2;
-    const __m128d half = _mm_set1_pd(0.5), minusHalf = _mm_set1_pd(-0.5), one = _mm_set1_pd(1.0);
-    const __m128d sign = _mm_set1_pd(-0.0), tinyScale = _mm_set1_pd(1e-17 * 0.25);
-    __m128d minusP[kPairs], minus2y[kPairs], tiny[kPairs], pp[kPairs], pm[kPairs];
-    __m128d dPrev[kPairs], d[kPairs], sOdd[kPairs], sEven[kPairs], j[kPairs], active[kPairs];
-    for (int g = 0; g < kPairs; ++g) {
-        const __m128d xg = _mm_loadu_pd(x + 2 * g), yg = _mm_loadu_pd(y + 2 * g);
-        const __m128d sum = _mm_add_pd(xg, yg);
-        tiny[g] = _mm_mul_pd(tinyScale, _mm_andnot_pd(sign, sum)); // 1e-17·¼·|x + y|
-        const __m128d p = _mm_mul_pd(half, sum);                   // p'
-        minus2y[g] = _mm_mul_pd(minusHalf, yg);                    // −2y'
-        minusP[g] = _mm_xor_pd(sign, p);
-        dPrev[g] = one;
-        d[g] = minusP[g];
-        sOdd[g] = d[g];
-        sEven[g] = j[g] = _mm_setzero_pd();
-        pp[g] = _mm_mul_pd(p, p);
-        pm[g] = _mm_mul_pd(p, minus2y[g]);
-        active[g] = _mm_cmpeq_pd(one, one); // all bits set
-    }
-    double k = 1.0;
-    for (size_t r = 0; r < size_t(kRounds); ++r) {
-        const size_t i = 2 * r + 1; // == k
-        const __m128d kv = _mm_set1_pd(k), k1 = _mm_set1_pd(k + 1.0);
-        const __m128d f1 = _mm_set1_pd(kInvFact[i + 1]), f2 = _mm_set1_pd(kInvFact[i + 2]);
-        int any = 0;
-        for (int g = 0; g < kPairs; ++g) {
-            // even = −p'·d + (−2y'·k)·dPrev; odd = (p'² + −2y'·(k+1))·d − (p'·(−2y')·k)·dPrev
-            const __m128d even = _mm_add_pd(_mm_mul_pd(minusP[g], d[g]),
-                                            _mm_mul_pd(_mm_mul_pd(minus2y[g], kv), dPrev[g]));
-            const __m128d odd =
-                _mm_sub_pd(_mm_mul_pd(_mm_add_pd(pp[g], _mm_mul_pd(minus2y[g], k1)), d[g]),
-                           _mm_mul_pd(_mm_mul_pd(pm[g], kv), dPrev[g]));
-            const __m128d cEven = _mm_mul_pd(even, f1), cOdd = _mm_mul_pd(odd, f2);
-            sEven[g] = _mm_add_pd(sEven[g], _mm_and_pd(cEven, active[g]));
-            j[g] = _mm_add_pd(j[g], _mm_and_pd(_mm_mul_pd(even, f2), active[g]));
-            sOdd[g] = _mm_add_pd(sOdd[g], _mm_and_pd(cOdd, active[g]));
-            dPrev[g] = even;
-            d[g] = odd;
-            const __m128d stop = _mm_and_pd(_mm_cmple_pd(_mm_andnot_pd(sign, cEven), tiny[g]),
-                                            _mm_cmple_pd(_mm_andnot_pd(sign, cOdd), tiny[g]));
-            active[g] = _mm_andnot_pd(stop, active[g]);
-            any |= _mm_movemask_pd(active[g]);
-        }
-        k += 2.0;
-        if (any == 0)
-            break;
-    }
-    for (int g = 0; g < kPairs; ++g) {
-        const __m128d fPlus = _mm_add_pd(sEven[g], sOdd[g]), fMinus = _mm_sub_pd(sEven[g], sOdd[g]);
-        // e = −fMinus / (1 + fMinus); mean = −e − j − e·j; α = −e − fPlus − e·fPlus
-        const __m128d e = _mm_div_pd(_mm_xor_pd(sign, fMinus), _mm_add_pd(one, fMinus));
-        const __m128d minusE = _mm_xor_pd(sign, e);
-        _mm_storeu_pd(mean + 2 * g, _mm_sub_pd(_mm_sub_pd(minusE, j[g]), _mm_mul_pd(e, j[g])));
-        _mm_storeu_pd(alpha + 2 * g, _mm_sub_pd(_mm_sub_pd(minusE, fPlus), _mm_mul_pd(e, fPlus)));
-    }
-}
-#else
-void seriesFour(const double* x, const double* y, double* mean, double* alpha) {
-    for (int l = 0; l < 4; ++l) {
-        const SeriesResult s = seriesOneMinusTransmittance(x[l], y[l]);
-        mean[l] = s.mean;
-        alpha[l] = s.alpha;
-    }
-}
-#endif
-
-#if defined(__x86_64__) && defined(__GNUC__)
-/// seriesFour with the four lanes in one AVX2 register (run-time dispatch: used only where the
-/// CPU has AVX2, seriesFourDispatch): per lane the SSE2 version's operations in the same order
-/// (multiplies and adds, no fused multiply-add), so the same bits in half the instructions.
-[[gnu::target("avx2")]] void seriesFourAvx2(const double* x, const double* y, double* mean,
-                                            double* alpha) {
-    const __m256d half = _mm256_set1_pd(0.5), minusHalf = _mm256_set1_pd(-0.5);
-    const __m256d one = _mm256_set1_pd(1.0), sign = _mm256_set1_pd(-0.0);
-    const __m256d xg = _mm256_loadu_pd(x), yg = _mm256_loadu_pd(y);
-    const __m256d sum = _mm256_add_pd(xg, yg);
-    const __m256d tiny = _mm256_mul_pd(_mm256_set1_pd(1e-17 * 0.25), _mm256_andnot_pd(sign, sum));
-    const __m256d p = _mm256_mul_pd(half, sum);           // p'
-    const __m256d minus2y = _mm256_mul_pd(minusHalf, yg); // −2y'
-    const __m256d minusP = _mm256_xor_pd(sign, p);
-    const __m256d pp = _mm256_mul_pd(p, p), pm = _mm256_mul_pd(p, minus2y);
-    __m256d dPrev = one, d = minusP, sOdd = minusP, sEven = _mm256_setzero_pd();
-    __m256d j = _mm256_setzero_pd(), active = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-    double k = 1.0;
-    for (size_t r = 0; r < size_t(kRounds); ++r) {
-        const size_t i = 2 * r + 1; // == k
-        const __m256d kv = _mm256_set1_pd(k), k1 = _mm256_set1_pd(k + 1.0);
-        const __m256d f1 = _mm256_set1_pd(kInvFact[i + 1]), f2 = _mm256_set1_pd(kInvFact[i + 2]);
-        const __m256d even = _mm256_add_pd(_mm256_mul_pd(minusP, d),
-                                           _mm256_mul_pd(_mm256_mul_pd(minus2y, kv), dPrev));
-        const __m256d odd =
-            _mm256_sub_pd(_mm256_mul_pd(_mm256_add_pd(pp, _mm256_mul_pd(minus2y, k1)), d),
-                          _mm256_mul_pd(_mm256_mul_pd(pm, kv), dPrev));
-        const __m256d cEven = _mm256_mul_pd(even, f1), cOdd = _mm256_mul_pd(odd, f2);
-        sEven = _mm256_add_pd(sEven, _mm256_and_pd(cEven, active));
-        j = _mm256_add_pd(j, _mm256_and_pd(_mm256_mul_pd(even, f2), active));
-        sOdd = _mm256_add_pd(sOdd, _mm256_and_pd(cOdd, active));
-        dPrev = even;
-        d = odd;
-        const __m256d stop =
-            _mm256_and_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, cEven), tiny, _CMP_LE_OQ),
-                          _mm256_cmp_pd(_mm256_andnot_pd(sign, cOdd), tiny, _CMP_LE_OQ));
-        active = _mm256_andnot_pd(stop, active);
-        k += 2.0;
-        if (_mm256_movemask_pd(active) == 0)
-            break;
-    }
-    const __m256d fPlus = _mm256_add_pd(sEven, sOdd), fMinus = _mm256_sub_pd(sEven, sOdd);
-    const __m256d e = _mm256_div_pd(_mm256_xor_pd(sign, fMinus), _mm256_add_pd(one, fMinus));
-    const __m256d minusE = _mm256_xor_pd(sign, e);
-    _mm256_storeu_pd(mean, _mm256_sub_pd(_mm256_sub_pd(minusE, j), _mm256_mul_pd(e, j)));
-    _mm256_storeu_pd(alpha, _mm256_sub_pd(_mm256_sub_pd(minusE, fPlus), _mm256_mul_pd(e, fPlus)));
-}
-
-/// seriesFourAvx2 for eight lanes in one AVX-512 register (run-time dispatch, seriesDispatch).
-/// The arithmetic is written with the explicit-rounding intrinsics, which GCC never contracts
-/// into fused multiply-adds (AVX-512F has them, and a plain _mm512_mul_pd followed by an add
-/// may be fused): per lane the very operations of seriesFourAvx2, so the same bits.
-#define DVRX_AVX512 [[gnu::target("avx512f"), gnu::always_inline]] inline
-DVRX_AVX512 __m512d mul(__m512d a, __m512d b) {
-    return _mm512_mul_round_pd(a, b, _MM_FROUND_CUR_DIRECTION);
-}
-DVRX_AVX512 __m512d add(__m512d a, __m512d b) {
-    return _mm512_add_round_pd(a, b, _MM_FROUND_CUR_DIRECTION);
-}
-DVRX_AVX512 __m512d sub(__m512d a, __m512d b) {
-    return _mm512_sub_round_pd(a, b, _MM_FROUND_CUR_DIRECTION);
-}
-DVRX_AVX512 __m512d abs(__m512d a) {
-    return _mm512_abs_pd(a);
-}
-DVRX_AVX512 __m512d neg(__m512d a) {
-    return _mm512_castsi512_pd(
-        _mm512_xor_si512(_mm512_castpd_si512(a), _mm512_set1_epi64(INT64_MIN)));
-}
-#undef DVRX_AVX512
-
-[[gnu::target("avx512f")]] void seriesEightAvx512(const double* x, const double* y, double* mean,
-                                                  double* alpha) {
-    const __m512d half = _mm512_set1_pd(0.5), minusHalf = _mm512_set1_pd(-0.5);
-    const __m512d one = _mm512_set1_pd(1.0);
-    const __m512d xg = _mm512_loadu_pd(x), yg = _mm512_loadu_pd(y);
-    const __m512d sum = add(xg, yg);
-    const __m512d tiny = mul(_mm512_set1_pd(1e-17 * 0.25), abs(sum));
-    const __m512d p = mul(half, sum);           // p'
-    const __m512d minus2y = mul(minusHalf, yg); // −2y'
-    const __m512d minusP = neg(p);
-    const __m512d pp = mul(p, p), pm = mul(p, minus2y);
-    __m512d dPrev = one, d = minusP, sOdd = minusP, sEven = _mm512_setzero_pd();
-    __m512d j = _mm512_setzero_pd();
-    __mmask8 active = 0xff;
-    double k = 1.0;
-    for (size_t r = 0; r < size_t(kRounds); ++r) {
-        const size_t i = 2 * r + 1; // == k
-        const __m512d kv = _mm512_set1_pd(k), k1 = _mm512_set1_pd(k + 1.0);
-        const __m512d f1 = _mm512_set1_pd(kInvFact[i + 1]), f2 = _mm512_set1_pd(kInvFact[i + 2]);
-        const __m512d even = add(mul(minusP, d), mul(mul(minus2y, kv), dPrev));
-        const __m512d odd = sub(mul(add(pp, mul(minus2y, k1)), d), mul(mul(pm, kv), dPrev));
-        const __m512d cEven = mul(even, f1), cOdd = mul(odd, f2);
-        // A stopped lane adds +0, as seriesFourAvx2's masked lanes do.
-        sEven = add(sEven, _mm512_maskz_mov_pd(active, cEven));
-        j = add(j, _mm512_maskz_mov_pd(active, mul(even, f2)));
-        sOdd = add(sOdd, _mm512_maskz_mov_pd(active, cOdd));
-        dPrev = even;
-        d = odd;
-        const __mmask8 stop = _mm512_cmp_pd_mask(abs(cEven), tiny, _CMP_LE_OQ) &
-                              _mm512_cmp_pd_mask(abs(cOdd), tiny, _CMP_LE_OQ);
-        active = __mmask8(active & ~stop);
-        k += 2.0;
-        if (active == 0)
-            break;
-    }
-    const __m512d fPlus = add(sEven, sOdd), fMinus = sub(sEven, sOdd);
-    const __m512d e = _mm512_div_round_pd(neg(fMinus), add(one, fMinus), _MM_FROUND_CUR_DIRECTION);
-    const __m512d minusE = neg(e);
-    _mm512_storeu_pd(mean, sub(sub(minusE, j), mul(e, j)));
-    _mm512_storeu_pd(alpha, sub(sub(minusE, fPlus), mul(e, fPlus)));
-}
-
-/// The widest lanes this CPU has for the batch series: 8 (AVX-512F), 4 (AVX2) or 2 (SSE2).
-const int kMaxSeriesLanes = [] {
-    __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx512f"))
-        return 8;
-    return __builtin_cpu_supports("avx2") ? 4 : 2;
-}();
-int g_seriesLanes = kMaxSeriesLanes;
-
-/// The series of `count` (1 … 8) deferred pieces at x, y (padded to the group size with zeros
-/// by the caller, up to 8 entries readable), with the lanes set by setBatchSeriesLanes.
-void seriesDispatch(const double* x, const double* y, int count, double* mean, double* alpha) {
-    if (g_seriesLanes == 8 && count > 4) {
-        seriesEightAvx512(x, y, mean, alpha);
-        return;
-    }
-    for (int g = 0; g < count; g += 4) {
-        if (g_seriesLanes >= 4)
-            seriesFourAvx2(x + g, y + g, mean + g, alpha + g);
-        else
-            seriesFour(x + g, y + g, mean + g, alpha + g);
-    }
-}
-#else
-constexpr int kMaxSeriesLanes = 2;
-int g_seriesLanes = 2;
-
-void seriesDispatch(const double* x, const double* y, int count, double* mean, double* alpha) {
-    for (int g = 0; g < count; g += 4)
-        seriesFour(x + g, y + g, mean + g, alpha + g);
-}
-#endif
 
 /// Beyond this optical depth what is left of a linear piece is below e^{−40} of its light.
 constexpr double kTauCut = 40.0;
@@ -398,11 +161,8 @@ bool inPiece(const std::vector<TfPoint>& p, int i, double v) {
 
 /// `hint`: a piece index from an earlier call (or anything outside [−1, n−1]); the piece of
 /// the segment's lower value is looked up only when it is not that one, and stored back.
-/// `exit` (may be null): the last OnePiece segment's exit sample, evalPiece(p, piece, v); a
-/// segment that starts at that very value (bit for bit) in that piece takes it as its entry
-/// sample instead of evaluating it again (a walk's consecutive cells), and stores its own.
 DataShape dataSegmentShape(const TransferFunction& tf, double length, double sIn, double sOut,
-                           TfSample& a, TfSample& b, int& hint, PieceSample* exit = nullptr) {
+                           TfSample& a, TfSample& b, int& hint) {
     const std::vector<TfPoint>& p = tf.points();
     if (!(length > 0.0) || p.empty())
         return DataShape::Clear;
@@ -421,12 +181,8 @@ DataShape dataSegmentShape(const TransferFunction& tf, double length, double sIn
         hint = tf.pieceIndex(lo);
     const int first = hint;
     if (first + 1 >= n || p[size_t(first) + 1].v >= hi) {
-        a = exit && exit->piece == first && exit->value == std::bit_cast<uint64_t>(sIn)
-                ? exit->sample
-                : evalPiece(p, first, sIn);
+        a = evalPiece(p, first, sIn);
         b = evalPiece(p, first, sOut);
-        if (exit)
-            *exit = {first, std::bit_cast<uint64_t>(sOut), b};
         return DataShape::OnePiece;
     }
     return DataShape::Pieces;
@@ -519,16 +275,6 @@ void forEachPart(const TransferFunction& tf, double length, double sIn, double s
     addPart(v, sOut);
 }
 
-/// The most parts forEachPart makes of [sIn, sOut]: one more than the control values strictly
-/// inside.
-int partBound(const TransferFunction& tf, double sIn, double sOut) {
-    const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
-    int inside = 0;
-    for (const TfPoint& q : tf.points())
-        inside += q.v > lo && q.v < hi ? 1 : 0;
-    return inside + 1;
-}
-
 /// Parts composited front to back: the transmittance before a part is the product of the
 /// earlier parts' 1 − α (no exp call); τ is their sum.
 struct PartSum {
@@ -568,82 +314,12 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
     return sum.result();
 }
 
-void DataSegmentBatch::selectFastPiece() {
-    const std::vector<TfPoint>& p = m_tf->points();
-    const int i = m_piece;
-    m_fast.index = -3;
-    if (i < 0 || i + 1 >= int(p.size()) || !(p[size_t(i)].v < p[size_t(i) + 1].v))
-        return;
-    const TfPoint &a = p[size_t(i)], &b = p[size_t(i) + 1];
-    m_fast = {i,
-              a.v,
-              b.v,
-              b.v - a.v,
-              {a.r, a.g, a.b, a.sigma},
-              {b.r - a.r, b.g - a.g, b.b - a.b, b.sigma - a.sigma}};
-}
-
-bool DataSegmentBatch::addSlow(double length, double sIn, double sOut) {
-    assert(!full());
-    TfSample a, b;
-    const DataShape shape = dataSegmentShape(*m_tf, length, sIn, sOut, a, b, m_piece, &m_exit);
-    if (m_piece != m_fast.index)
-        selectFastPiece();
-    // {} also for one piece with σ = 0 at both ends (integrateLinearPiece's first test).
-    if (shape == DataShape::Clear ||
-        (shape == DataShape::OnePiece && a.sigma <= 0.0 && b.sigma <= 0.0))
-        return false;
-    const int slot = m_size++;
-    if (shape == DataShape::OnePiece) {
-        integrateOrDefer(slot, length, a, b);
-        return true;
-    }
-    // Several pieces: each part like a one-piece segment, composited in finish() (as
-    // integrateDataSegment composites them), where the parts fit.
-    if (m_partCount + partBound(*m_tf, sIn, sOut) > kMaxParts) {
-        m_out[size_t(slot)] = integrateDataSegment(*m_tf, length, sIn, sOut);
-        return true;
-    }
-    Composite& c = m_composite[size_t(m_compositeCount++)];
-    c = {slot, m_partCount, 0};
-    forEachPart(*m_tf, length, sIn, sOut,
-                [&](double partLength, const TfSample& pa, const TfSample& pb) {
-                    integrateOrDefer(kCapacity + m_partCount++, partLength, pa, pb);
-                    ++c.count;
-                });
-    return true;
-}
-
-void DataSegmentBatch::finish() {
-    // Groups of eight (AVX-512) or four; the unused lanes of the last group get x = y = 0
-    // (they stop at once).
-    for (int g = 0; g < m_deferredCount; g += 8) {
-        const int count = std::min(8, m_deferredCount - g);
-        for (int l = count; l < 8; ++l)
-            m_x[size_t(g + l)] = m_y[size_t(g + l)] = 0.0;
-        double mean[8], alpha[8];
-        seriesDispatch(&m_x[size_t(g)], &m_y[size_t(g)], count, mean, alpha);
-        for (int l = 0; l < count; ++l) {
-            const Deferred& q = m_deferred[size_t(g + l)];
-            m_out[size_t(q.slot)] = fromSeries(q.tau, q.c0, q.c1, mean[l], alpha[l]);
-        }
-    }
-    for (int i = 0; i < m_compositeCount; ++i) {
-        const Composite& c = m_composite[size_t(i)];
-        PartSum sum;
-        for (int k = 0; k < c.count; ++k)
-            sum.add(m_out[size_t(kCapacity + c.first + k)]);
-        m_out[size_t(c.slot)] = sum.result();
-    }
-    m_deferredCount = m_partCount = m_compositeCount = 0;
-}
-
 int batchSeriesLanes() {
-    return g_seriesLanes;
+    return detail::dataLanesWidth();
 }
 
 void setBatchSeriesLanes(int lanes) {
-    g_seriesLanes = std::min(lanes >= 8 ? 8 : lanes >= 4 ? 4 : 2, kMaxSeriesLanes);
+    detail::setDataLanesWidth(lanes);
 }
 
 SegmentColor integrateColorSegment(double length, const TfSample& in, const TfSample& out) {

@@ -16,6 +16,7 @@
 
 #include <glm/glm.hpp>
 
+#include "core/lanes.h"
 #include "core/transfer_function.h"
 
 namespace dvrx {
@@ -51,76 +52,51 @@ SegmentColor integrateLinearPiece(double length, glm::dvec3 c0, double sigma0, g
 SegmentColor integrateDataSegment(const TransferFunction& tf, double length, double sIn,
                                   double sOut);
 
-/// A TF piece's sample at one value (DataSegmentBatch's memory of the last exit sample).
-struct PieceSample {
-    int piece = -3;     ///< −3: none
-    uint64_t value = 0; ///< the value's bits
-    TfSample sample;
-};
-
 /// Data segments integrated several at a time: after finish(), (*this)[i] is
 /// integrateDataSegment(tf, length, sIn, sOut) of the i-th add() that kept its segment, bit for
-/// bit (add() keeps none whose result is {} for want of σ > 0 or of length). The segments
-/// that take the small-optical-depth series (most of them) are deferred and their series run
-/// four at a time in vector lanes, where one alone is a chain of dependent multiply-adds
-/// (docs/segment_models.md, "Batches"); so are the parts of a segment over several TF pieces,
-/// composited once their series are done. For a caller holding many independent segments: the
-/// ray caster's image renders. No allocation.
+/// bit (add() keeps none whose result is sure to be {}: no length, or values in the TF's
+/// transparent ends). finish() integrates the kept segments in eight vector lanes at once —
+/// the TF piece of each, its samples, the small-optical-depth series, where one alone is a
+/// chain of dependent multiply-adds — and gives the few the lanes do not take (several TF
+/// pieces, sIn = sOut, larger optical depths) to integrateDataSegment (core/lanes.h,
+/// docs/segment_models.md "Batches"). For a caller holding many independent segments: the ray
+/// caster's image renders, the projector's fragments. No allocation.
 class DataSegmentBatch {
 public:
     static constexpr int kCapacity = 8;
-    explicit DataSegmentBatch(const TransferFunction& tf) : m_tf(&tf) {}
+    explicit DataSegmentBatch(const TransferFunction& tf) : m_tf(&tf), m_pieces(tf) {}
 
     int size() const { return m_size; }
     bool full() const { return m_size == kCapacity; }
-    /// False, and nothing stored, when the result is {} (TF transparent over the values, or
-    /// no length): compositing it would change nothing. Inline: the common segment of a walk
-    /// (inside the TF piece of the last one) is sorted here, every other in addSlow.
-    bool add(double length, double sIn, double sOut);
-    /// Integrate what add() deferred; then every result is in place.
-    void finish();
+    /// False, and nothing stored, when the result is {} for want of length or of σ > 0 over the
+    /// values (TransferFunction::clearOver): compositing it would change nothing.
+    bool add(double length, double sIn, double sOut) {
+        assert(!full());
+        const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
+        if (!(length > 0.0) || m_tf->clearOver(lo, hi))
+            return false;
+        const size_t i = size_t(m_size++);
+        m_length[i] = length;
+        m_sIn[i] = sIn;
+        m_sOut[i] = sOut;
+        return true;
+    }
+    /// Integrate what add() kept; then every result is in place.
+    void finish() {
+        if (m_size > 0)
+            detail::integrateDataLanes(*m_tf, m_pieces, m_size, m_length.data(), m_sIn.data(),
+                                       m_sOut.data(), m_out.data());
+    }
     const SegmentColor& operator[](int i) const { return m_out[size_t(i)]; }
     /// Empty again (results are gone).
-    void clear() { m_size = m_deferredCount = m_partCount = m_compositeCount = 0; }
+    void clear() { m_size = 0; }
 
 private:
-    /// The parts of several-piece segments held at once (a segment that would not fit is
-    /// integrated at once, integrateDataSegment).
-    static constexpr int kMaxParts = 24;
-    static constexpr int kMaxDeferred = kCapacity + kMaxParts;
-    struct Deferred {
-        int slot; ///< into m_out
-        double tau;
-        glm::dvec3 c0, c1;
-    };
-    /// A several-piece segment: its parts m_out[kCapacity + first …] composited into
-    /// m_out[slot] by finish(), as integrateDataSegment composites them.
-    struct Composite {
-        int slot, first, count;
-    };
-    /// integrateLinearPiece(length, a, b) into m_out[slot], its series deferred to finish().
-    void integrateOrDefer(int slot, double length, const TfSample& a, const TfSample& b);
-    bool addSlow(double length, double sIn, double sOut);
-    /// The TF piece m_piece as evalPiece reads it, where it is an interior piece [v0, v1) with
-    /// v0 < v1 (else index −3): the sample at v is a + d·clamp((v − v0)/width, 0, 1), per
-    /// channel, with d = b − a and width = v1 − v0 — evalPiece's own operands, the same bits.
-    struct Piece {
-        int index = -3;
-        double v0 = 0, v1 = 0, width = 1;
-        TfSample a, d;
-    };
-    void selectFastPiece();
     const TransferFunction* m_tf;
-    int m_size = 0, m_deferredCount = 0, m_partCount = 0, m_compositeCount = 0;
-    int m_piece = -2;   ///< the TF piece of the last segment's lower value (a lookup hint)
-    PieceSample m_exit; ///< the last one-piece segment's exit sample (reused as an entry)
-    Piece m_fast;       ///< m_piece, for add()'s inline path
-    /// The results, then the parts of several-piece segments.
-    std::array<SegmentColor, kCapacity + kMaxParts> m_out{};
-    std::array<Deferred, kMaxDeferred> m_deferred{};
-    std::array<Composite, kCapacity> m_composite{};
-    // The deferred pieces' series arguments, padded to whole groups of eight.
-    std::array<double, kMaxDeferred + 8> m_x{}, m_y{};
+    detail::DataPieceLanes m_pieces;
+    int m_size = 0;
+    std::array<double, kCapacity> m_length{}, m_sIn{}, m_sOut{};
+    std::array<SegmentColor, kCapacity> m_out{};
 };
 
 /// Below this optical depth a linear piece is integrated by its power series
@@ -130,50 +106,6 @@ inline constexpr double kSeriesTau = 0.5;
 /// Whether integrateLinearPiece takes the series for a piece with σ > 0 somewhere.
 inline bool usesSeries(glm::dvec3 c0, glm::dvec3 c1, double tau) {
     return c0 != c1 && tau <= kSeriesTau;
-}
-
-[[gnu::always_inline]] inline void
-DataSegmentBatch::integrateOrDefer(int slot, double length, const TfSample& a, const TfSample& b) {
-    // integrateLinearPiece's own steps, with the series deferred to finish().
-    if (length > 0.0 && !(a.sigma <= 0.0 && b.sigma <= 0.0)) {
-        const double tau = 0.5 * (a.sigma + b.sigma) * length;
-        const glm::dvec3 c0(a.r, a.g, a.b), c1(b.r, b.g, b.b);
-        if (usesSeries(c0, c1, tau)) {
-            const size_t k = size_t(m_deferredCount++);
-            m_deferred[k] = {slot, tau, c0, c1};
-            m_x[k] = a.sigma * length;
-            m_y[k] = 0.5 * (b.sigma - a.sigma) * length;
-            return;
-        }
-    }
-    m_out[size_t(slot)] =
-        integrateLinearPiece(length, {a.r, a.g, a.b}, a.sigma, {b.r, b.g, b.b}, b.sigma);
-}
-
-inline bool DataSegmentBatch::add(double length, double sIn, double sOut) {
-    // addSlow's decisions where the segment lies inside m_piece (an interior piece [v0, v1)):
-    // of positive length, sIn ≠ sOut, not in the TF's transparent ends, and its lower value in
-    // the piece and its upper one at most v1 — then addSlow would keep the hint and find one
-    // piece, and evaluate that piece at both ends.
-    assert(!full());
-    const double lo = std::min(sIn, sOut), hi = std::max(sIn, sOut);
-    if (!(m_fast.index >= 0 && length > 0.0 && sIn != sOut && lo >= m_fast.v0 && hi <= m_fast.v1 &&
-          !m_tf->clearOver(lo, hi)))
-        return addSlow(length, sIn, sOut);
-    auto at = [&](double v) {
-        const double w = std::clamp((v - m_fast.v0) / m_fast.width, 0.0, 1.0);
-        const TfSample &a = m_fast.a, &d = m_fast.d;
-        return TfSample{a.r + d.r * w, a.g + d.g * w, a.b + d.b * w, a.sigma + d.sigma * w};
-    };
-    const TfSample a = m_exit.piece == m_fast.index && m_exit.value == std::bit_cast<uint64_t>(sIn)
-                           ? m_exit.sample
-                           : at(sIn);
-    const TfSample b = at(sOut);
-    m_exit = {m_fast.index, std::bit_cast<uint64_t>(sOut), b};
-    if (a.sigma <= 0.0 && b.sigma <= 0.0)
-        return false;
-    integrateOrDefer(m_size++, length, a, b);
-    return true;
 }
 
 /// How many series DataSegmentBatch::finish runs side by side in one register: 8 (AVX-512F), 4

@@ -83,6 +83,9 @@ public:
     /// value with σ > 0 or strictly above all of them (the transparent ends of the TF, where
     /// most empty cells' values fall). Asked once per segment by the face models.
     bool clearOver(double lo, double hi) const { return hi < m_clearBelow || lo > m_clearAbove; }
+    /// clearOver's bounds (for the vector lanes of core/lanes.h).
+    double clearBelow() const { return m_clearBelow; }
+    double clearAbove() const { return m_clearAbove; }
 
 private:
     explicit TransferFunction(std::vector<TfPoint> p);

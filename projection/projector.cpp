@@ -464,6 +464,7 @@ private:
             c.mapping.spanRays(x0, y, o0, dO, d0, dD);
             const bool batched = c.popt.model == SegmentModel::FaceData;
             const bool lean = batched && m_leanOk;
+            const bool leanTexture = c.popt.model == SegmentModel::RegularColor && m_leanOk;
             for (int x = x0; x <= x1; ++x) {
                 PixelState& st = state(x, y);
                 if (st.done || (m_filterActive && !m_filter[index(x, y)]))
@@ -484,6 +485,15 @@ private:
                 if (!fragmentDepths(st, pr, inAxis, cell[inAxis] + (ff & 1), outAxis,
                                     cell[outAxis] + (bf & 1), tIn, tOut))
                     continue;
+                if (leanTexture) {
+                    // Image only: the samples' colour is all a pixel takes (no face parameters,
+                    // no data values, no fragment or record), what accept() would composite.
+                    const SegmentColor seg = textureFragment<false>(
+                        pr, m_extra[index(x, y)], cell, data, classified, tIn, tOut, nullptr);
+                    ++m_stats.fragments;
+                    composite(index(x, y), tIn, tOut, seg.alpha, seg.color);
+                    continue;
+                }
                 // Bilinear face parameters from the span's incremental rays.
                 const double k = double(x - x0);
                 const glm::dvec3 O = o0 + k * dO, D = d0 + k * dD;
@@ -559,8 +569,8 @@ private:
                     break;
                 }
                 case SegmentModel::RegularColor:
-                    seg = textureFragment(pr, m_extra[index(x, y)], cell, data, classified, tIn,
-                                          tOut, rec);
+                    seg = textureFragment<true>(pr, m_extra[index(x, y)], cell, data, classified,
+                                                tIn, tOut, &rec);
                     break;
                 case SegmentModel::Exact:
                 case SegmentModel::Regular:
@@ -822,11 +832,13 @@ private:
         return out;
     }
 
-    /// proj-texture: the fragment's samples composited front to back into one (C_k, α_k).
+    /// proj-texture: the fragment's samples composited front to back into one (C_k, α_k); with
+    /// kRecord also their count and data range in *rec (the metrics').
+    template <bool kRecord>
     SegmentColor textureFragment(const PixelRay& pr, const RayExtra& ex, glm::ivec3 cell,
                                  const CellCorners<double>& data,
                                  const std::array<TfSample, 8>& classified, double tIn, double tOut,
-                                 FragmentRecord& rec) const {
+                                 FragmentRecord* rec) const {
         SegmentColor out;
         Rgba acc;
         int n = 0;
@@ -837,16 +849,20 @@ private:
                                             glm::dvec3(0.0), glm::dvec3(1.0));
             const SegmentColor s = sampleSegment(hi - lo, trilinearSample(classified, l));
             compositeFrontToBack(acc, s.alpha, s.color);
-            const double v = trilinear(data, l.x, l.y, l.z);
-            vmin = std::min(vmin, v);
-            vmax = std::max(vmax, v);
-            ++n;
+            if constexpr (kRecord) {
+                const double v = trilinear(data, l.x, l.y, l.z);
+                vmin = std::min(vmin, v);
+                vmax = std::max(vmax, v);
+                ++n;
+            }
         });
         out.alpha = acc.alpha;
         out.color = acc.color;
-        rec.samples = n;
-        rec.vMin = vmin;
-        rec.vMax = vmax;
+        if constexpr (kRecord) {
+            rec->samples = n;
+            rec->vMin = vmin;
+            rec->vMax = vmax;
+        }
         return out;
     }
 

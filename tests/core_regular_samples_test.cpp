@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -44,7 +45,7 @@ RegularSamples make(const Case& c) {
 }
 
 /// Cut [t0, t1] into adjacent fragments: random cuts, plus cuts exactly at some sample points
-/// and mid-planes (where the ownership rule decides).
+/// and mid-planes (where the ownership rule decides), and a ULP beside some points.
 std::vector<double> cuts(const RegularSamples& s, std::mt19937_64& rng) {
     std::uniform_real_distribution<double> u(s.tEntry(), s.tExit());
     std::vector<double> c = {s.tEntry(), s.tExit()};
@@ -55,6 +56,12 @@ std::vector<double> cuts(const RegularSamples& s, std::mt19937_64& rng) {
         double lo, hi;
         s.part(m, lo, hi);
         c.push_back(hi);
+        // One ULP to either side of a sample point (forEachOwned's candidate planes come from
+        // the rounded plane coordinate of the fragment's ends).
+        if (m + 1 <= s.last()) {
+            c.push_back(std::nextafter(s.point(m + 1), -INFINITY));
+            c.push_back(std::nextafter(s.point(m + 1), INFINITY));
+        }
     }
     std::sort(c.begin(), c.end());
     c.erase(std::unique(c.begin(), c.end()), c.end());

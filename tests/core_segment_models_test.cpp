@@ -208,15 +208,21 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
     // Random data segments of every kind the batch sorts (transparent ends, one piece with the
     // series, one piece with constant colour or large optical depth, several pieces, a TF step,
     // sIn == sOut, zero length, a segment starting where the last one ended) in batches of 1 to
-    // kCapacity: each result must be the one
-    // integrateDataSegment gives alone, in every bit (the deferred series run in vector lanes
-    // that stop one by one).
-    const TransferFunction tf = TransferFunction::fromSigma({{0.0, 0.1, 0.1, 0.3, 0.0},
-                                                             {0.25, 0.2, 0.3, 0.9, 0.0},
-                                                             {0.5, 0.9, 0.6, 0.2, 0.4},
-                                                             {0.5, 0.9, 0.6, 0.2, 1.5},
-                                                             {0.8, 0.9, 0.6, 0.2, 3.0},
-                                                             {1.0, 1.0, 1.0, 0.9, 0.2}});
+    // kCapacity: each result must be the one integrateDataSegment gives alone, in every bit
+    // (the batch integrates them in vector lanes, whose series stop one by one).
+    // A TF of a few points (the lanes look its pieces up) and one of more points than the
+    // lanes' tables hold (DataPieceLanes::kMaxPoints: every segment one at a time).
+    const TransferFunction shortTf = TransferFunction::fromSigma({{0.0, 0.1, 0.1, 0.3, 0.0},
+                                                                  {0.25, 0.2, 0.3, 0.9, 0.0},
+                                                                  {0.5, 0.9, 0.6, 0.2, 0.4},
+                                                                  {0.5, 0.9, 0.6, 0.2, 1.5},
+                                                                  {0.8, 0.9, 0.6, 0.2, 3.0},
+                                                                  {1.0, 1.0, 1.0, 0.9, 0.2}});
+    std::vector<TfPoint> many;
+    for (int i = 0; i < 40; ++i)
+        many.push_back({0.25 + 0.75 * i / 39.0, 0.5 + 0.5 * std::sin(i), 0.3, 0.02 * i,
+                        i == 0 ? 0.0 : 0.5 + 0.4 * std::cos(3.0 * i)});
+    const TransferFunction longTf = TransferFunction::fromSigma(many);
     Uniform uniform(0x2545f4914f6cdd1dull);
     struct In {
         double length, sIn, sOut;
@@ -224,6 +230,7 @@ TEST_CASE("DataSegmentBatch gives integrateDataSegment's results bit for bit",
     int tested = 0, compared = 0, dropped = 0;
     const int lanes = batchSeriesLanes(); // the CPU's default
     for (int round = 0; round < 3000; ++round) {
+        const TransferFunction& tf = round % 5 == 4 ? longTf : shortTf;
         // In turn the SSE2, AVX2 and AVX-512 lanes, as far as the CPU has them (run-time
         // dispatch).
         setBatchSeriesLanes(2 << (round % 3));
