@@ -81,6 +81,7 @@ const int kWidest = [] {
     return __builtin_cpu_supports("avx2") ? 4 : 2;
 }();
 int g_width = kWidest;
+const bool kHasAvx2 = __builtin_cpu_supports("avx2");
 } // namespace
 
 void integrateDataLanes(const TransferFunction& tf, const DataPieceLanes& pieces, int n,
@@ -88,7 +89,12 @@ void integrateDataLanes(const TransferFunction& tf, const DataPieceLanes& pieces
                         SegmentColor* out) {
     switch (g_width) {
     case 8:
-        lanesAvx512::integrate(tf, pieces, n, length, sIn, sOut, out);
+        // Four or fewer (a projected cell's few fragments): one AVX2 group costs less than an
+        // AVX-512 one with its lanes half empty (the same bits either way).
+        if (n <= 4 && kHasAvx2)
+            lanesAvx2::integrate(tf, pieces, n, length, sIn, sOut, out);
+        else
+            lanesAvx512::integrate(tf, pieces, n, length, sIn, sOut, out);
         return;
     case 4:
         lanesAvx2::integrate(tf, pieces, n, length, sIn, sOut, out);
