@@ -261,6 +261,7 @@ public:
                         m_filterActive = false;
                     }
                 }
+        flushBatch();
         finish();
         return true;
     }
@@ -591,7 +592,10 @@ private:
                 accept(x, y, frag, rec);
             }
         }
-        flushBatch();
+        // Image only, the pending fragments stay for the next cells (full batches, one flush
+        // per eight); measured, they are accepted at the end of their cell.
+        if (!m_leanOk)
+            flushBatch();
     }
 
     /// Image-only proj-face-data / proj-face-color of a brick whose vertices all hold the value v
@@ -734,7 +738,8 @@ private:
                     flushBatch();
             }
         }
-        flushBatch();
+        if (!m_leanOk)
+            flushBatch();
         m_stats.uniformEdgePixels += marked;
         return marked;
     }
@@ -745,11 +750,17 @@ private:
             return;
         m_batch.finish();
         if (m_leanOk) {
+            // Pending fragments may come from several cells, a pixel's in front-to-back order;
+            // one behind a fragment that made its pixel opaque (early exit) is dropped, as it
+            // would not have been made had that one been composited at once.
             for (int i = 0; i < m_pendingCount; ++i) {
                 const LeanPending& p = m_lean[size_t(i)];
+                const size_t at = index(p.x, p.y);
+                if (m_states[at].done)
+                    continue;
                 const SegmentColor seg = p.slot >= 0 ? m_batch[p.slot] : SegmentColor{};
                 ++m_stats.fragments;
-                composite(index(p.x, p.y), p.tIn, p.tOut, seg.alpha, seg.color);
+                composite(at, p.tIn, p.tOut, seg.alpha, seg.color);
             }
         } else {
             for (int i = 0; i < m_pendingCount; ++i) {
