@@ -10,15 +10,13 @@
 #include <immintrin.h>
 #endif
 
-// Eight-lane vectors are wider than an SSE2 or AVX2 register: GCC notes that passing one by
-// value would change the ABI. The kernel's helpers are always inlined and integrate() takes
-// pointers, so no such value crosses a call.
-#pragma GCC diagnostic ignored "-Wpsabi"
-// GCC 12's AVX-512 headers pass an undefined source operand to the masked builtins behind
-// _mm512_cvtps_pd, _mm512_permutexvar_ps and _mm512_extractf64x4_pd, and then warn of it
-// wherever they are inlined (the same in raycast/sample_packets.cpp).
+// GCC 12's AVX-512 headers pass an undefined source operand to the masked builtins behind the
+// gathers, and then warn of it wherever they are inlined (the same in
+// raycast/sample_packets.cpp).
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 namespace dvrx::detail {
 

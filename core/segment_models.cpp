@@ -148,21 +148,8 @@ enum class DataShape { Clear, OnePiece, Pieces };
 /// integrateDataSegment's first decision: Clear (the result is {}), OnePiece (the TF is one
 /// linear piece over the segment's values; the result is integrateLinearPiece between the
 /// samples `a` and `b` at its ends), or Pieces (control values lie strictly inside).
-/// Whether v lies in piece i as TransferFunction::pieceIndex numbers them, i.e. whether
-/// pieceIndex(v) == i (the empty piece of a step holds no v).
-bool inPiece(const std::vector<TfPoint>& p, int i, double v) {
-    const int n = int(p.size());
-    if (i < 0)
-        return v < p.front().v;
-    if (i >= n - 1)
-        return v >= p.back().v;
-    return p[size_t(i)].v <= v && v < p[size_t(i) + 1].v;
-}
-
-/// `hint`: a piece index from an earlier call (or anything outside [−1, n−1]); the piece of
-/// the segment's lower value is looked up only when it is not that one, and stored back.
 DataShape dataSegmentShape(const TransferFunction& tf, double length, double sIn, double sOut,
-                           TfSample& a, TfSample& b, int& hint) {
+                           TfSample& a, TfSample& b) {
     const std::vector<TfPoint>& p = tf.points();
     if (!(length > 0.0) || p.empty())
         return DataShape::Clear;
@@ -177,9 +164,7 @@ DataShape dataSegmentShape(const TransferFunction& tf, double length, double sIn
     // One linear piece holds the whole segment (the common case): no control value strictly
     // between sIn and sOut (the general loop would make one part of it).
     const int n = int(p.size());
-    if (!(hint >= -1 && hint < n && inPiece(p, hint, lo)))
-        hint = tf.pieceIndex(lo);
-    const int first = hint;
+    const int first = tf.pieceIndex(lo);
     if (first + 1 >= n || p[size_t(first) + 1].v >= hi) {
         a = evalPiece(p, first, sIn);
         b = evalPiece(p, first, sOut);
@@ -297,8 +282,7 @@ struct PartSum {
 SegmentColor integrateDataSegment(const TransferFunction& tf, double length, double sIn,
                                   double sOut) {
     TfSample atIn, atOut;
-    int hint = -2;
-    switch (dataSegmentShape(tf, length, sIn, sOut, atIn, atOut, hint)) {
+    switch (dataSegmentShape(tf, length, sIn, sOut, atIn, atOut)) {
     case DataShape::Clear:
         return {};
     case DataShape::OnePiece:

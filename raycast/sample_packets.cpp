@@ -23,6 +23,14 @@
 #include "raycast/sample_cells.h"
 #include "raycast/sample_pairs.h"
 
+// GCC 12's AVX-512 headers pass an undefined source operand to the masked builtins behind
+// _mm512_cvtps_pd, _mm512_permutexvar_ps and the like, and then warn of it wherever they are
+// inlined (the same in core/lanes.cpp).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 namespace dvrx::raycast::detail {
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))

@@ -377,9 +377,9 @@ std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf,
                 s.cell[a] = pick(cross, s.cell[a] + s.step[a], s.cell[a]);
                 if (bricks) {
                     // cell ÷ size is correctly rounded, so its floor is the integer quotient.
-                    const VD b = floorBrick(s.cell[a] / brickSize);
-                    entered |= cross & (b != s.brick[a]);
-                    s.brick[a] = pick(cross, b, s.brick[a]);
+                    const VD brick = floorBrick(s.cell[a] / brickSize);
+                    entered |= cross & (brick != s.brick[a]);
+                    s.brick[a] = pick(cross, brick, s.brick[a]);
                 }
                 s.vertex = pick(cross, s.vertex + s.vertexStep[a], s.vertex);
                 s.base[a] = s.oIndex[a] - s.cell[a];
