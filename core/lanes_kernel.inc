@@ -119,18 +119,7 @@ DVRX_SL void series(VD x, VD y, VD& mean, VD& alpha) {
 /// oneMinusExpNeg where τ ≤ ¼: its Taylor polynomial by Estrin's scheme up to τ = 1/16, by
 /// Horner's above; per lane its operations in its order.
 DVRX_SL VD oneMinusExpNegSmall(VD tau) {
-    constexpr double c[12] = {1.0,
-                              1.0 / 2.0,
-                              1.0 / 6.0,
-                              1.0 / 24.0,
-                              1.0 / 120.0,
-                              1.0 / 720.0,
-                              1.0 / 5040.0,
-                              1.0 / 40320.0,
-                              1.0 / 362880.0,
-                              1.0 / 3628800.0,
-                              1.0 / 39916800.0,
-                              1.0 / 479001600.0};
+    constexpr const auto& c = kOneMinusExpNegTerms;
     const VD x = -tau;
     const VD x2 = x * x, x4 = x2 * x2;
     const VD p01 = splat(c[0]) + splat(c[1]) * x, p23 = splat(c[2]) + splat(c[3]) * x;

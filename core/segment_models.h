@@ -142,24 +142,28 @@ inline TfSample trilinearSample(const std::array<TfSample, 8>& c, glm::dvec3 p) 
 /// (bilinear on faces), linear between entry and exit: one linear piece.
 SegmentColor integrateColorSegment(double length, const TfSample& in, const TfSample& out);
 
+/// The Taylor terms of oneMinusExpNeg, cₖ = 1/(k+1)!: shared with its vector lanes
+/// (core/lanes_kernel.inc, raycast/sample_packets_kernel.inc), which must take the same ones.
+inline constexpr double kOneMinusExpNegTerms[12] = {1.0,
+                                                    1.0 / 2.0,
+                                                    1.0 / 6.0,
+                                                    1.0 / 24.0,
+                                                    1.0 / 120.0,
+                                                    1.0 / 720.0,
+                                                    1.0 / 5040.0,
+                                                    1.0 / 40320.0,
+                                                    1.0 / 362880.0,
+                                                    1.0 / 3628800.0,
+                                                    1.0 / 39916800.0,
+                                                    1.0 / 479001600.0};
+
 /// 1 − e^{−τ} for τ ≥ 0, to about one rounding: up to τ = 1/16 the Taylor polynomial of nine
 /// terms, evaluated by Estrin's scheme (four multiply-adds deep instead of nine), up to 1/4 of
 /// twelve terms (Horner), above −expm1(−τ); truncation < 1e-17 relative (docs/segment_models.md,
 /// "The sample's opacity"). Inline: the regular models call it once per sample.
 inline double oneMinusExpNeg(double tau) {
-    // 1 − e^{−τ} = τ·Σ_{k≥0} cₖ·xᵏ with x = −τ and cₖ = 1/(k+1)!.
-    constexpr double c[12] = {1.0,
-                              1.0 / 2.0,
-                              1.0 / 6.0,
-                              1.0 / 24.0,
-                              1.0 / 120.0,
-                              1.0 / 720.0,
-                              1.0 / 5040.0,
-                              1.0 / 40320.0,
-                              1.0 / 362880.0,
-                              1.0 / 3628800.0,
-                              1.0 / 39916800.0,
-                              1.0 / 479001600.0};
+    // 1 − e^{−τ} = τ·Σ_{k≥0} cₖ·xᵏ with x = −τ and cₖ = 1/(k+1)! (kOneMinusExpNegTerms).
+    constexpr const auto& c = kOneMinusExpNegTerms;
     const double x = -tau;
     if (tau <= 0.0625) {
         const double x2 = x * x, x4 = x2 * x2;

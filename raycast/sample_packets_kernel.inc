@@ -166,12 +166,13 @@ DVRX_PK VD valueAt(const Lanes& s) {
 
 /// oneMinusExpNeg's first range (τ ≤ 0.0625): its Estrin scheme, lane by lane the same bits.
 DVRX_PK VD oneMinusExpNegSmall(VD tau) {
+    constexpr const auto& c = kOneMinusExpNegTerms;
     const VD x = -tau;
     const VD x2 = x * x, x4 = x2 * x2;
-    const VD p01 = 1.0 + (1.0 / 2.0) * x, p23 = (1.0 / 6.0) + (1.0 / 24.0) * x;
-    const VD p45 = (1.0 / 120.0) + (1.0 / 720.0) * x, p67 = (1.0 / 5040.0) + (1.0 / 40320.0) * x;
+    const VD p01 = c[0] + c[1] * x, p23 = c[2] + c[3] * x;
+    const VD p45 = c[4] + c[5] * x, p67 = c[6] + c[7] * x;
     const VD p03 = p01 + p23 * x2, p47 = p45 + p67 * x2;
-    return tau * ((p03 + p47 * x4) + (1.0 / 362880.0) * (x4 * x4));
+    return tau * ((p03 + p47 * x4) + c[8] * (x4 * x4));
 }
 
 #if DVRX_PK_LANES == 8
