@@ -58,9 +58,9 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
 /// transparent ends). finish() integrates the kept segments in eight vector lanes at once —
 /// the TF piece of each, its samples, the small-optical-depth series, where one alone is a
 /// chain of dependent multiply-adds — and gives the few the lanes do not take (several TF
-/// pieces, sIn = sOut, larger optical depths) to integrateDataSegment (core/lanes.h,
-/// docs/segment_models.md "Batches"). For a caller holding many independent segments: the ray
-/// caster's image renders, the projector's fragments. No allocation.
+/// pieces, larger optical depths, TFs of more than 32 points) to integrateDataSegment
+/// (core/lanes.h, docs/segment_models.md "Batches"). For a caller holding many independent
+/// segments: the ray caster's image renders, the projector's fragments. No allocation.
 class DataSegmentBatch {
 public:
     static constexpr int kCapacity = 8;
@@ -108,11 +108,11 @@ inline bool usesSeries(glm::dvec3 c0, glm::dvec3 c1, double tau) {
     return c0 != c1 && tau <= kSeriesTau;
 }
 
-/// How many series DataSegmentBatch::finish runs side by side in one register: 8 (AVX-512F), 4
-/// (AVX2) or 2 (SSE2, the x86-64 baseline); by default the widest the CPU has (detected at run
-/// time). The same bits at every width. setBatchSeriesLanes(n) picks the widest of 2, 4, 8 not
-/// above n that the CPU has. For tests that check each; not thread-safe (set it while nothing
-/// renders).
+/// How many segments DataSegmentBatch::finish integrates side by side in one register: 8
+/// (AVX-512F), 4 (AVX2) or 2 (the baseline, SSE2 on x86-64); by default the widest the CPU has
+/// (detected at run time; detail::dataLanesWidth). The same bits at every width.
+/// setBatchSeriesLanes(n) picks the widest of 2, 4, 8 not above n that the CPU has. For tests that
+/// check each; not thread-safe (set it while nothing renders).
 int batchSeriesLanes();
 void setBatchSeriesLanes(int lanes);
 
