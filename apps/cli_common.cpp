@@ -43,7 +43,8 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_flag("--no-empty-skip", o.noSkip,
                  "Do not skip bricks that are transparent under the TF");
     cmd.add_flag("--no-ray-packets", o.noRayPackets,
-                 "ray-regular: trace one ray at a time, not several in vector lanes (same image)");
+                 "ray-regular, ray-face-data: trace one ray at a time, not several in vector "
+                 "lanes (same image)");
     cmd.add_flag("--stats", o.stats, "Print the renderer's counters (cells visited, skipped, ...)");
     cmd.add_option("--order", o.order,
                    "Cell projection compositing order: front-to-back (default) or back-to-front");

@@ -82,9 +82,11 @@ struct RenderOptions {
     double step = 0.0;              ///< regular sampling step (world units); 0: default
     bool earlyExit = true;          ///< stop rays once A ≥ 1 − ε and no metric needs more
     bool emptySpaceSkipping = true; ///< skip bricks that are transparent under the TF
-    /// ray-regular's image renders trace several rays at once in vector lanes where the CPU
-    /// has them (AVX2, AVX-512): the same samples, the same image bit for bit where no brick is
-    /// uniform (else to rounding); false: one ray at a time (`--no-ray-packets`).
+    /// ray-regular's and ray-face-data's image renders trace several rays at once in vector
+    /// lanes where the CPU has them (AVX2, AVX-512): the same samples and cells, the same image
+    /// bit for bit where no brick is uniform (else to rounding, and within kOpaqueEpsilon where
+    /// a ray turns opaque inside a uniform brick); false: one ray at a time
+    /// (`--no-ray-packets`).
     bool rayPackets = true;
     /// Count every statistic, also those that cost time when no metric needs them (the ray
     /// caster's cells_skipped under --metrics none); `--stats` sets it.

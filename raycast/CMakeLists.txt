@@ -6,11 +6,13 @@ dvrx_precompile(dvrx_raycast)
 # out of other units): in the unity unit it took the inlining budget of
 # the one-at-a-time loop's helpers (docs/raycast.md, "The unit's inlining budget").
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sample_pairs.cpp
-                            ${CMAKE_CURRENT_SOURCE_DIR}/sample_packets.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-# Its AVX-512 target includes FMA: no fused multiply-adds there, so that each lane keeps the bits
+                            ${CMAKE_CURRENT_SOURCE_DIR}/sample_packets.cpp
+                            ${CMAKE_CURRENT_SOURCE_DIR}/face_packets.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# Their AVX-512 targets include FMA: no fused multiply-adds there, so that each lane keeps the bits
 # of the one-ray loop (docs/raycast.md, "Ray packets"). Without the precompiled header, whose
 # options GCC would restore over -ffp-contract=off.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sample_packets.cpp
+                            ${CMAKE_CURRENT_SOURCE_DIR}/face_packets.cpp
                             PROPERTIES COMPILE_OPTIONS "-ffp-contract=off"
                                        SKIP_PRECOMPILE_HEADERS ON)
 add_library(dvrx::raycast ALIAS dvrx_raycast)

@@ -115,6 +115,45 @@ public:
     /// setFaceSamples and setEntrySamples do not apply. After a Stop the walk is over.
     template <class F> void forEachCell(F&& visit);
 
+    /// forEachCell one cell at a time, for a caller that holds several walks (the ray packets
+    /// of ray-face-data, raycast/face_packets.h): begin() gives the position before the first
+    /// cell, each stepIn() the next cell into `v` (false: the walk is over), skipIn() is the
+    /// SkipTo action. The same cells bit for bit.
+    struct Position;
+    struct Cursor;
+    inline Cursor begin();
+    inline bool stepIn(Cursor& c, CellVisit& v);
+    inline void skipIn(Cursor& c, double t);
+
+    /// The per-ray constants of a step (for the packets' vector lanes; the walk's own
+    /// members): per axis the origin, direction, step, cell offset, last interior plane and
+    /// exit face; the exit t, the tie tolerance, and whether cells are read off the planes.
+    struct Frame {
+        double o[3], d[3], invSpacing[3], exitFace[3];
+        int step[3], cellOffset[3], planeHi[3];
+        double t1, eps;
+        bool indexCells;
+    };
+    Frame frame() const {
+        Frame f{};
+        for (int a = 0; a < 3; ++a) {
+            f.o[a] = m_oAxis[size_t(a)];
+            f.d[a] = m_dAxis[size_t(a)];
+            f.invSpacing[a] = m_invSpacing[a];
+            f.exitFace[a] = m_exitFace[size_t(a)];
+            f.step[a] = m_step[size_t(a)];
+            f.cellOffset[a] = m_cellOffset[size_t(a)];
+            f.planeHi[a] = m_planeHi[size_t(a)];
+        }
+        f.t1 = m_t1;
+        f.eps = m_eps;
+        f.indexCells = m_indexCells;
+        return f;
+    }
+    /// stepCell's bound: a step longer than this many tie tolerances reads its cell off the
+    /// planes where indexCells.
+    static constexpr double indexCellSpan() { return kIndexCellSpan; }
+
     /// Embree queries made so far (statistics).
     int64_t queries() const { return m_queries; }
 
@@ -170,6 +209,8 @@ private:
     glm::dvec3 m_o, m_d, m_invSpacing;
     Axes m_oAxis{}, m_dAxis{}, m_spacing{};
     Planes m_planeHi{}; ///< the last interior plane per axis (dims − 2)
+
+public:
     /// Where the walk is: what next() reads and advances, and forEachCell holds in locals.
     struct Position {
         Axes nextT{};         ///< the next interior plane's crossing per axis (+inf: none)
@@ -179,6 +220,18 @@ private:
         bool boxEntry = true; ///< the next step starts where the ray enters the box
         bool done = true;     ///< the path is exhausted
     };
+    /// forEachCell's state between cells: the position, whether the next cell is `fresh`,
+    /// and the axis whose crossing alone may tie with the next step's start (after a step
+    /// that left through its own axis alone, the other axes' crossings were compared with
+    /// this very bound — leavingPlanes: tEnd + ε, and tStart is that tEnd — and do not merge;
+    /// −1 where any may).
+    struct Cursor {
+        Position at;
+        bool fresh = true;
+        int tieAxis = -1;
+    };
+
+private:
     Position m_at;
     bool m_hit = false, m_skip = false, m_count = true;
     bool m_faceSamples = true;
@@ -362,25 +415,23 @@ inline bool CellWalk::next(WalkStep& step) {
     return true;
 }
 
-template <class F> void CellWalk::forEachCell(F&& visit) {
-    WalkStep gap; // the gaps next() takes
-    bool fresh = true;
-    if (m_at.done)
-        return;
-    if (m_needsStart)
+inline CellWalk::Cursor CellWalk::begin() {
+    Cursor c;
+    if (!m_at.done && m_needsStart) {
+        WalkStep gap; // a gap from the entry is taken, not reported
         startInEmptySpace(gap);
-    // next()'s position, in a local while the cells are visited; stored before next() or
-    // skipTo() take over (a gap, a skip) and loaded again after.
-    Position at = m_at;
-    // The axis whose crossing may tie with the step's start: after a step that left through
-    // its own axis alone, the other axes' crossings were compared with this very bound
-    // (leavingPlanes: tEnd + ε, and tStart is that tEnd) and do not merge; −1 where any may.
-    int tieAxis = -1;
+    }
+    c.at = m_at;
+    return c;
+}
+
+[[gnu::always_inline]] inline bool CellWalk::stepIn(Cursor& c, CellVisit& v) {
+    Position& at = c.at;
     while (!at.done) {
         // next()'s steps, in its order.
         const double tStart = at.t;
         int entered = at.enteredAxes;
-        if (tieAxis < 0 || at.nextT[size_t(tieAxis)] <= tStart + m_eps)
+        if (c.tieAxis < 0 || at.nextT[size_t(c.tieAxis)] <= tStart + m_eps)
             entered |= mergeTies(tStart, at.nextT, at.nextPlane);
         const int axis = nearestAxis(at.nextT);
         double tEnd = at.nextT[axis];
@@ -391,47 +442,61 @@ template <class F> void CellWalk::forEachCell(F&& visit) {
         if (m_skip && m_bricks->cellEmpty(cell)) {
             // next() makes the gap from here: with the ties merged it merges none, and finds
             // the same axis, end and cell.
+            WalkStep gap;
             at.enteredAxes = entered;
             m_at = at;
             next(gap);
             at = m_at;
-            fresh = true;
-            tieAxis = -1;
+            c.fresh = true;
+            c.tieAxis = -1;
             continue;
         }
-        CellVisit v;
         v.cell = cell;
         v.tIn = tStart;
         v.tOut = tEnd;
-        v.fresh = fresh;
-        if (fresh) // computeFaceSamples' entry where the cell is not carried
+        v.fresh = c.fresh;
+        if (c.fresh) // computeFaceSamples' entry where the cell is not carried
             v.localIn = onFaces(localAt(tStart, cell), cell, entered, at.boxEntry, false);
         const int leaving = last ? 0 : leavingPlanes(at.nextT, tEnd);
         v.localOut = exitSample(cell, tEnd, leaving, last);
         at.boxEntry = false;
-        fresh = false;
+        c.fresh = false;
         if (last) {
             at.done = true;
         } else {
             advanceIn(at.nextT, at.nextPlane, axis);
             at.enteredAxes = 1 << axis;
-            tieAxis = leaving == at.enteredAxes ? axis : -1;
+            c.tieAxis = leaving == at.enteredAxes ? axis : -1;
         }
         at.t = tEnd;
+        return true;
+    }
+    return false;
+}
+
+inline void CellWalk::skipIn(Cursor& c, double t) {
+    m_at = c.at;
+    skipTo(t);
+    c.at = m_at;
+    c.fresh = true;
+    c.tieAxis = -1;
+}
+
+template <class F> void CellWalk::forEachCell(F&& visit) {
+    // next()'s position in a local while the cells are visited; stored before next() or
+    // skipTo() take over (a gap, a skip) and loaded again after.
+    Cursor c = begin();
+    CellVisit v;
+    while (stepIn(c, v)) {
         const CellAction action = visit(std::as_const(v));
         if (action.kind == CellAction::Kind::Stop) {
             m_at.done = true;
             return;
         }
-        if (action.kind == CellAction::Kind::SkipTo) {
-            m_at = at;
-            skipTo(action.t);
-            at = m_at;
-            fresh = true;
-            tieAxis = -1;
-        }
+        if (action.kind == CellAction::Kind::SkipTo)
+            skipIn(c, action.t);
     }
-    m_at = at;
+    m_at = c.at;
 }
 
 inline void CellWalk::gapTo(WalkStep& step, glm::ivec3 firstCell, double tStart, double tNext) {

@@ -20,6 +20,7 @@
 #include "core/render_harness.h"
 #include "core/render_image.h"
 #include "core/segment_models.h"
+#include "raycast/face_packets.h"
 #include "raycast/sample_cells.h"
 #include "raycast/sample_packets.h"
 #include "raycast/sample_pairs.h"
@@ -86,6 +87,13 @@ CasterRayResult RayCaster::trace(const Ray& ray, CasterScratch& scratch,
         !(m_model == SegmentModel::Regular || m_model == SegmentModel::RegularColor) || steps);
     return measured ? traceWith<true>(walk, ray, scratch, segments, steps, front)
                     : traceWith<false>(walk, ray, scratch, nullptr, nullptr, nullptr);
+}
+
+bool RayCaster::tracesFacePackets() const {
+    // trace()'s condition for traceDataImage, with nothing asked per ray.
+    return m_opt.rayPackets && m_model == SegmentModel::FaceData && !m_faces && !m_measure &&
+           !m_opt.segmentVisitor && !countsSkipped() && !m_windowed &&
+           detail::faceDataPacketsFit(m_volume.grid);
 }
 
 bool RayCaster::tracesPackets() const {
@@ -262,14 +270,19 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
     // The segments go to a DataSegmentBatch and are composited in order once it is full: the
     // same results as traceWith's one at a time (bit for bit), with their series interleaved.
     // The walk may run up to kCapacity − 1 cells past an early exit; those are not composited.
+    // The counts are those up to the segment that made the ray opaque (as the packets count,
+    // raycast/face_packets.h), not those of the cells walked past it.
     DataSegmentBatch batch(m_volume.tf);
     std::array<double, DataSegmentBatch::kCapacity> tOut{};
+    std::array<int64_t, DataSegmentBatch::kCapacity> visitedAt{}, queriesAt{};
     auto composite = [&] {
         batch.finish();
         for (int i = 0; i < batch.size(); ++i) {
             compositeFrontToBack(out.rgba, batch[i].alpha, batch[i].color);
             if (m_opt.earlyExit && out.rgba.alpha >= 1.0 - kOpaqueEpsilon) {
                 out.terminatedEarly = tOut[size_t(i)] < walk.tExit();
+                out.cellsVisited = visitedAt[size_t(i)];
+                out.queries = queriesAt[size_t(i)];
                 return true;
             }
         }
@@ -298,6 +311,8 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
                 const double v = uniform->uniformValue(c.cell);
                 if (batch.add(tLeave - c.tIn, v, v)) {
                     tOut[size_t(batch.size() - 1)] = tLeave;
+                    visitedAt[size_t(batch.size() - 1)] = out.cellsVisited;
+                    queriesAt[size_t(batch.size() - 1)] = walk.queries();
                     if (batch.full() && (opaque = composite()))
                         return CellAction::stop();
                 }
@@ -314,13 +329,16 @@ CasterRayResult RayCaster::traceDataImage(CellWalk& walk) const {
         if (!batch.add(c.tOut - c.tIn, sIn, sOut))
             return CellAction::next();
         tOut[size_t(batch.size() - 1)] = c.tOut;
+        visitedAt[size_t(batch.size() - 1)] = out.cellsVisited;
+        queriesAt[size_t(batch.size() - 1)] = walk.queries();
         if (batch.full() && (opaque = composite()))
             return CellAction::stop();
         return CellAction::next();
     });
     if (!opaque && batch.size() > 0)
-        composite();
-    out.queries = walk.queries();
+        opaque = composite();
+    if (!opaque)
+        out.queries = walk.queries();
     return out;
 }
 
@@ -659,6 +677,20 @@ RenderResult RayCaster::render() const {
         culled += m ? 0 : 1;
     enum { kVisited, kSkipped, kEarly, kHits, kQueries, kSamples, kPacketRays, kCounts };
     const bool packets = tracesPackets();
+    const bool facePackets = tracesFacePackets();
+    // ray-face-data's packets: the TF's piece table for core/lanes.h once per render, and the
+    // bricks as trace() gives them to the walk and traceDataImage.
+    std::optional<dvrx::detail::DataPieceLanes> pieces;
+    detail::FaceDataScene faceScene;
+    if (facePackets) {
+        pieces.emplace(m_volume.tf);
+        faceScene.grid = &m_volume.grid;
+        faceScene.box = &m_box;
+        faceScene.skip = m_bricks && m_bricks->anyEmpty() ? m_bricks.get() : nullptr;
+        faceScene.tf = &m_volume.tf;
+        faceScene.pieces = &*pieces;
+        faceScene.earlyExit = m_opt.earlyExit;
+    }
     auto makeScratch = [&] {
         // Reused by the tile's rays; reserved only for the paths that fill it (an image render
         // with skipping allocates nothing per tile).
@@ -684,6 +716,38 @@ RenderResult RayCaster::render() const {
                 tQueries += r.queries;
                 tSamples += r.samples;
             };
+            if (facePackets) {
+                // The tile's traced pixels streamed through the lanes; the same results as the
+                // per-pixel loop below.
+                constexpr int kMaxRays = 16 * 16;
+                std::array<glm::dvec3, kMaxRays> origins{}, dirs{};
+                std::array<int, kMaxRays> xs, ys;
+                std::array<CasterRayResult, kMaxRays> r;
+                int n = 0;
+                for (int y = tile.y0; y < tile.y1; ++y)
+                    for (int x = tile.x0; x < tile.x1; ++x) {
+                        const Ray ray = m_camera.pixelRay(x, y);
+                        if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x)]) {
+                            const CasterRayResult c = culledRay(ray);
+                            output.store(x, y, c.rgba, c.metrics);
+                            count(c);
+                            continue;
+                        }
+                        origins[size_t(n)] = ray.origin - m_volume.grid.origin();
+                        dirs[size_t(n)] = ray.dir;
+                        xs[size_t(n)] = x;
+                        ys[size_t(n++)] = y;
+                    }
+                detail::faceDataPackets(faceScene, origins.data(), dirs.data(), n, r.data());
+                tPacketRays += n;
+                for (int i = 0; i < n; ++i) {
+                    output.store(xs[size_t(i)], ys[size_t(i)], r[size_t(i)].rgba,
+                                 r[size_t(i)].metrics);
+                    count(r[size_t(i)]);
+                }
+                tileCounts = {tVisited, tSkipped, tEarly, tHits, tQueries, tSamples, tPacketRays};
+                return;
+            }
             if (packets) {
                 // The row's traced pixels packetLanes() at a time; the same results as the
                 // per-pixel loop below.
@@ -767,6 +831,8 @@ RenderResult RayCaster::render() const {
         if (packets)
             st["packet_rays"] = double(counts[kPacketRays]); // rays traced in vector lanes
     }
+    if (facePackets)
+        st["packet_rays"] = double(counts[kPacketRays]);
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;

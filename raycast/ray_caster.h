@@ -107,6 +107,10 @@ private:
     /// bit for bit; with them the image equals it to rounding (docs/raycast.md, "Ray
     /// packets").
     bool tracesPackets() const;
+    /// ray-face-data's image render (traceDataImage's case, nothing asked per ray) with
+    /// RenderOptions::rayPackets, on a CPU with AVX2 or AVX-512: the tile's rays streamed
+    /// through vector lanes (raycast/face_packets.h), the same results bit for bit.
+    bool tracesFacePackets() const;
     /// The regular models' sample planes of a ray clipped to `chord` (RegularSamples).
     RegularSamples samplePlanes(const Ray& ray, const RayChord& chord) const;
     /// A pixel the coverage mask drops (it meets no non-empty brick): transparent, only the

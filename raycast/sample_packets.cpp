@@ -23,35 +23,15 @@
 #include "raycast/sample_cells.h"
 #include "raycast/sample_pairs.h"
 
-// GCC 12's AVX-512 headers pass an undefined source operand to the masked builtins behind
-// _mm512_cvtps_pd, _mm512_permutexvar_ps and the like, and then warn of it wherever they are
-// inlined (the same in core/lanes.cpp).
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-
 namespace dvrx::raycast::detail {
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 
 namespace {
 
-#define DVRX_PK_NS avx2
-#define DVRX_PK_TARGET "avx2"
-#define DVRX_PK_LANES 4
-#include "raycast/sample_packets_kernel.inc"
-#undef DVRX_PK_NS
-#undef DVRX_PK_TARGET
-#undef DVRX_PK_LANES
-
-#define DVRX_PK_NS avx512
-#define DVRX_PK_TARGET "avx512f,avx512dq"
-#define DVRX_PK_LANES 8
-#include "raycast/sample_packets_kernel.inc"
-#undef DVRX_PK_NS
-#undef DVRX_PK_TARGET
-#undef DVRX_PK_LANES
+#define DVRX_PK_KERNEL "raycast/sample_packets_kernel.inc"
+#include "raycast/packet_isas.inc"
+#undef DVRX_PK_KERNEL
 
 /// The lanes this CPU runs: 8 with AVX-512 (F and DQ), 4 with AVX2, else 0.
 int detectLanes() {

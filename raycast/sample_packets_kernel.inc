@@ -8,26 +8,7 @@ namespace DVRX_PK_NS {
 
 #define DVRX_PK [[gnu::target(DVRX_PK_TARGET), gnu::always_inline]] inline
 
-constexpr int N = DVRX_PK_LANES;
-using VD = double __attribute__((vector_size(8 * N)));
-using VM = decltype(VD{} < VD{}); // a comparison's lanes: all bits set where true
-
-DVRX_PK VD splat(double x) {
-    return VD{} + x;
-}
-DVRX_PK VD pick(VM m, VD a, VD b) {
-    using VI = VM;
-    return (VD)(((VI)a & m) | ((VI)b & ~m));
-}
-#if DVRX_PK_LANES == 8
-DVRX_PK bool any(VM m) {
-    return _mm512_test_epi64_mask(__m512i(m), __m512i(m)) != 0;
-}
-#else
-DVRX_PK bool any(VM m) {
-    return _mm256_movemask_pd(__m256d(m)) != 0;
-}
-#endif
+#include "raycast/packet_vectors.inc"
 
 /// One packet's state: the lanes' rays, samples, cells, interpolants, TF pieces and colours.
 struct Lanes {
@@ -78,50 +59,6 @@ DVRX_PK void loadCorners(Lanes& s, int l, const float* values, size_t sy, size_t
     s.a6[l] = c6;
     s.d6[l] = c7 - c6;
 }
-
-/// One pair of corners (c0 c1, c2 c3, …) of the moved lanes, gathered as one 8-byte element a
-/// lane at float index `index`: `first` the lower corner, `diff` the upper minus the lower, as
-/// loadCorners has them; the other lanes keep theirs.
-#if DVRX_PK_LANES == 8
-using Index = __m256i;
-DVRX_PK Index vertexIndex(VD vertex) {
-    return _mm512_cvtpd_epi32(__m512d(vertex));
-}
-DVRX_PK Index plus(Index i, int k) {
-    return _mm256_add_epi32(i, _mm256_set1_epi32(k));
-}
-DVRX_PK void gatherPair(const float* values, Index index, VM moved, VD& first, VD& diff) {
-    const __mmask8 k = _mm512_test_epi64_mask(__m512i(moved), __m512i(moved));
-    const __m512d g = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), k, index, values, 4);
-    // Lane l's two floats sit at 2l, 2l + 1: the eight lower floats, then the eight upper.
-    const __m512 f = _mm512_permutexvar_ps(
-        _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 1, 3, 5, 7, 9, 11, 13, 15),
-        _mm512_castpd_ps(g));
-    const VD lo = VD(_mm512_cvtps_pd(_mm512_castps512_ps256(f)));
-    const VD hi = VD(_mm512_cvtps_pd(_mm512_extractf32x8_ps(f, 1)));
-    first = pick(moved, lo, first);
-    diff = pick(moved, hi - lo, diff);
-}
-#else
-using Index = __m128i;
-DVRX_PK Index vertexIndex(VD vertex) {
-    return _mm256_cvtpd_epi32(__m256d(vertex));
-}
-DVRX_PK Index plus(Index i, int k) {
-    return _mm_add_epi32(i, _mm_set1_epi32(k));
-}
-DVRX_PK void gatherPair(const float* values, Index index, VM moved, VD& first, VD& diff) {
-    const __m256d g = _mm256_mask_i32gather_pd(
-        _mm256_setzero_pd(), reinterpret_cast<const double*>(values), index, __m256d(moved), 4);
-    // Lane l's two floats sit at 2l, 2l + 1: the four lower floats, then the four upper.
-    const __m256 f =
-        _mm256_permutevar8x32_ps(_mm256_castpd_ps(g), _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7));
-    const VD lo = VD(_mm256_cvtps_pd(_mm256_castps256_ps128(f)));
-    const VD hi = VD(_mm256_cvtps_pd(_mm256_extractf128_ps(f, 1)));
-    first = pick(moved, lo, first);
-    diff = pick(moved, hi - lo, diff);
-}
-#endif
 
 /// loadCorners for every moved lane in four gathers; where every vertex index fits 32 bits.
 DVRX_PK void gatherCorners(Lanes& s, VM moved, const float* values, int sy, int sz) {
@@ -174,16 +111,6 @@ DVRX_PK VD oneMinusExpNegSmall(VD tau) {
     const VD p03 = p01 + p23 * x2, p47 = p45 + p67 * x2;
     return tau * ((p03 + p47 * x4) + c[8] * (x4 * x4));
 }
-
-#if DVRX_PK_LANES == 8
-DVRX_PK VD floorBrick(VD x) {
-    return VD(_mm512_roundscale_pd(__m512d(x), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
-}
-#else
-DVRX_PK VD floorBrick(VD x) {
-    return VD(_mm256_floor_pd(__m256d(x)));
-}
-#endif
 
 /// Lane l's sample lies in an empty brick: move its cursor as traceSamples does, to the first
 /// sample at or after the next non-empty brick (one Embree query), or to the next sample when
@@ -378,7 +305,7 @@ std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf,
                 s.cell[a] = pick(cross, s.cell[a] + s.step[a], s.cell[a]);
                 if (bricks) {
                     // cell ÷ size is correctly rounded, so its floor is the integer quotient.
-                    const VD brick = floorBrick(s.cell[a] / brickSize);
+                    const VD brick = floorLanes(s.cell[a] / brickSize);
                     entered |= cross & (brick != s.brick[a]);
                     s.brick[a] = pick(cross, brick, s.brick[a]);
                 }
@@ -393,8 +320,9 @@ std::array<TfCursor, sizeof...(I)> cursorsFor(const TransferFunction& tf,
             // A lane whose new cell lies in an empty brick jumps past it (settleLane). Only a
             // lane that entered another brick can have: the others' bricks are not empty.
             for (int l = 0; l < N; ++l)
-                if (entered[l] && bricks->cellState({int(s.cell[0][l]), int(s.cell[1][l]),
-                                                   int(s.cell[2][l])}) == BrickMap::State::Empty) {
+                if (entered[l] &&
+                    bricks->cellState({int(s.cell[0][l]), int(s.cell[1][l]), int(s.cell[2][l])}) ==
+                        BrickMap::State::Empty) {
                     moved[l] = 0;
                     if (jumpPastEmpty(s, l, rays[l], *bricks, queries[l]))
                         settleLane(s, l, grid, rays[l], bricks, queries[l]);

@@ -9,7 +9,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -40,7 +39,7 @@ double maxRgbaDiff(const RenderResult& a, const RenderResult& b) {
 /// The packets' render `p` is the one-ray render `o` bit for bit: every RGBA channel, the
 /// float64 opacity and luminance of every pixel (RenderOptions::exactAlphaOut) and `stats`.
 void checkSameBits(const RenderResult& o, const RenderResult& p, const std::vector<double>& exactO,
-                   const std::vector<double>& exactP, std::initializer_list<const char*> stats) {
+                   const std::vector<double>& exactP, const std::vector<const char*>& stats) {
     for (const char* c : {"R", "G", "B", "A"}) {
         const std::vector<float>& x = o.image.channel(c);
         const std::vector<float>& y = p.image.channel(c);
@@ -208,16 +207,72 @@ TEST_CASE("direct sampling of a volume without empty bricks equals the walked re
             }
 }
 
+namespace dense_test {
+
+/// The one-ray render and the packets' render (RenderOptions::rayPackets) of `model` at
+/// `step`, with each one's float64 opacity and luminance (RenderOptions::exactAlphaOut).
+struct PacketPair {
+    RenderResult one, packets;
+    std::vector<double> exactOne, exactPackets;
+};
+
+PacketPair renderPacketPair(const Scene& scene, const Camera& camera, SegmentModel model,
+                            double step) {
+    PacketPair r;
+    RenderOptions one;
+    one.threads = 2;
+    one.step = step;
+    one.metrics = MetricSet::none();
+    one.rayPackets = false;
+    one.exactAlphaOut = &r.exactOne;
+    RenderOptions packets = one;
+    packets.rayPackets = true;
+    packets.exactAlphaOut = &r.exactPackets;
+    r.one = renderRayCaster(scene.volume(), camera, one, model);
+    r.packets = renderRayCaster(scene.volume(), camera, packets, model);
+    CHECK(r.one.stats.count("packet_rays") == 0);
+    if (raycast::detail::packetLanes() > 0)
+        CHECK(r.packets.stats.at("packet_rays") > 0);
+    return r;
+}
+
+/// The packet models and, per model, the steps tried and the counts that must agree.
+struct PacketModel {
+    SegmentModel model;
+    std::vector<double> steps;
+    std::vector<const char*> stats;
+};
+
+const std::vector<PacketModel>& packetModels() {
+    // ray-regular: the default step, 1 (samples on cell faces along the edges) and 0.37.
+    static const std::vector<PacketModel> models = {
+        {SegmentModel::Regular,
+         {0.0, 1.0, 0.37},
+         {"samples", "cells_visited", "rays_hit", "rays_terminated_early", "embree_queries"}},
+        {SegmentModel::FaceData,
+         {0.0},
+         {"cells_visited", "rays_hit", "rays_terminated_early", "embree_queries"}},
+    };
+    return models;
+}
+
+} // namespace dense_test
+
 TEST_CASE("ray packets give the one-at-a-time loop's image and counts bit for bit",
           "[raycast][dense]") {
-    // ray-regular on a volume without empty bricks traces a row's rays kPacketRays at a time
-    // in vector lanes (sample_packets.cpp, where the CPU has AVX2). Each lane must be the
-    // one-ray loop's result exactly: every channel bit, the samples, cells and early stops.
-    // The TFs: translucent with a step and a range beyond the data (constant pieces, pieces
-    // changing along the rays, σ = 0 below 0.2), and opaque (τ > 1/16 per sample, so the
-    // opacity leaves the polynomial's range, and rays stop early at different samples). Size
-    // 29: partial packets at the row ends; the views include rays that miss and a perspective
-    // camera, whose rays in a packet differ in direction.
+    // ray-regular and ray-face-data trace a tile's rays several at a time in vector lanes
+    // where the CPU has AVX2 (sample_packets.cpp: a row's rays kPacketRays at a time;
+    // face_packets.cpp: the tile's rays streamed through the lanes, the common walk step in
+    // the vectors and every other one — the first cell, ties, the last cell, near-parallel
+    // rays, gaps — by CellWalk's own stepIn). Each lane must be the one-ray loop's result
+    // exactly: every channel bit, the float64 opacity and luminance, the samples, cells, early
+    // stops and Embree queries. The TFs: translucent with a step and a range beyond the data
+    // (constant pieces, pieces changing along the rays, σ = 0 below 0.2: segments dropped as
+    // clear), and opaque (τ > 1/16 per sample, so the opacity leaves the polynomial's range,
+    // and rays stop early at different samples and cells). Size 29: partial packets at the
+    // row ends; the views include rays that miss, rays along the axes and along cell edges
+    // (ties at every step) and a perspective camera, whose rays in a packet differ in
+    // direction.
     const Grid grid =
         test::makeGrid({19, 17, 13}, {1, 0.8, 1.5}, {3, -2, 7}, [](int i, int j, int k) {
             return 0.5 + 0.5 * std::sin(0.6 * i + 0.35 * j) * std::cos(0.45 * k + 0.2 * i);
@@ -231,46 +286,32 @@ TEST_CASE("ray packets give the one-at-a-time loop's image and counts bit for bi
     for (const TransferFunction* tf : {&translucent, &opaque}) {
         const Scene scene = test::makeScene(grid, *tf, 29, 29);
         for (const dense_test::View& v : dense_test::views(scene.grid, 29))
-            for (double step : {0.0, 1.0, 0.37})
-                for (int lanes : {4, raycast::detail::kPacketRays}) {
-                    // Each instruction set this CPU has: AVX2 (4 lanes) and AVX-512 (8).
-                    raycast::detail::limitPacketLanes(lanes);
-                    INFO(v.name << " step " << step << (tf == &opaque ? " opaque" : " translucent")
-                                << " lanes " << raycast::detail::packetLanes());
-                    RenderOptions one;
-                    one.threads = 2;
-                    one.step = step;
-                    one.metrics = MetricSet::none();
-                    one.rayPackets = false;
-                    // The float64 opacity and luminance of every pixel, as well as the image.
-                    std::vector<double> exactOne, exactPackets;
-                    one.exactAlphaOut = &exactOne;
-                    RenderOptions packets = one;
-                    packets.rayPackets = true;
-                    packets.exactAlphaOut = &exactPackets;
-                    const RenderResult a =
-                        renderRayCaster(scene.volume(), v.camera, one, SegmentModel::Regular);
-                    const RenderResult p =
-                        renderRayCaster(scene.volume(), v.camera, packets, SegmentModel::Regular);
-                    CHECK(a.stats.count("packet_rays") == 0);
-                    if (raycast::detail::packetLanes() > 0)
-                        CHECK(p.stats.at("packet_rays") > 0);
-                    CHECK(dense_test::maxAlpha(a) > 0.2);
-                    dense_test::checkSameBits(
-                        a, p, exactOne, exactPackets,
-                        {"samples", "cells_visited", "rays_hit", "rays_terminated_early"});
-                    if (tf == &opaque && step == 0.0)
-                        CHECK(p.stats.at("rays_terminated_early") > 0);
-                }
+            for (const dense_test::PacketModel& m : dense_test::packetModels())
+                for (double step : m.steps)
+                    for (int lanes : {4, raycast::detail::kPacketRays}) {
+                        // Each instruction set this CPU has: AVX2 (4 lanes) and AVX-512 (8).
+                        raycast::detail::limitPacketLanes(lanes);
+                        INFO(v.name << " " << algorithmName(m.model) << " step " << step
+                                    << (tf == &opaque ? " opaque" : " translucent") << " lanes "
+                                    << raycast::detail::packetLanes());
+                        const dense_test::PacketPair r =
+                            dense_test::renderPacketPair(scene, v.camera, m.model, step);
+                        CHECK(dense_test::maxAlpha(r.one) > 0.2);
+                        dense_test::checkSameBits(r.one, r.packets, r.exactOne, r.exactPackets,
+                                                  m.stats);
+                        if (tf == &opaque && step == 0.0)
+                            CHECK(r.packets.stats.at("rays_terminated_early") > 0);
+                    }
     }
     raycast::detail::limitPacketLanes(raycast::detail::kPacketRays);
 }
 
-TEST_CASE("ray packets skip empty bricks as the one-ray loop does, and sample uniform ones",
+TEST_CASE("ray packets skip empty bricks as the one-ray loop does, and go through uniform ones",
           "[raycast][dense]") {
     // Empty bricks (σ = 0 below `cut`: the low x, a third or most of the grid): each lane skips
-    // them with the one-ray loop's Embree queries and jumps, so the render is that loop's bit
-    // for bit — image, float64 opacity, samples, cells and queries — for both lane widths.
+    // them with the one-ray loop's Embree queries and jumps (ray-regular) or gaps (ray-face-
+    // data's walk), so the render is that loop's bit for bit — image, float64 opacity, samples,
+    // cells and queries — for both lane widths.
     const Grid grid = test::makeGrid({33, 33, 33}, {1, 1, 1}, {0, 0, 0}, [](int i, int j, int k) {
         return i / 40.0 + 0.03 * std::sin(0.9 * j + 0.4 * k + 0.3 * i);
     });
@@ -280,55 +321,50 @@ TEST_CASE("ray packets skip empty bricks as the one-ray loop does, and sample un
                                                                  {1.0, 0.3, 0.6, 1.0, 0.6}});
         const Scene scene = test::makeScene(grid, tf, 37, 37);
         for (const dense_test::View& v : dense_test::views(scene.grid, 37))
-            for (int lanes : {4, raycast::detail::kPacketRays}) {
-                raycast::detail::limitPacketLanes(lanes);
-                INFO(v.name << " empty below " << cut << " lanes "
-                            << raycast::detail::packetLanes());
-                std::vector<double> exactPackets, exactOne;
-                RenderOptions packets;
-                packets.threads = 2;
-                packets.metrics = MetricSet::none();
-                packets.exactAlphaOut = &exactPackets;
-                RenderOptions one = packets;
-                one.rayPackets = false;
-                one.exactAlphaOut = &exactOne;
-                const RenderResult p =
-                    renderRayCaster(scene.volume(), v.camera, packets, SegmentModel::Regular);
-                const RenderResult o =
-                    renderRayCaster(scene.volume(), v.camera, one, SegmentModel::Regular);
-                const double empty =
-                    1.0 - p.stats.at("bricks_nonempty") / p.stats.at("bricks_total");
-                CHECK(empty > (cut < 0.5 ? 0.15 : 0.5));
-                CHECK(dense_test::maxAlpha(o) > 0.2);
-                if (raycast::detail::packetLanes() > 0)
-                    CHECK(p.stats.at("packet_rays") > 0);
-                dense_test::checkSameBits(
-                    o, p, exactOne, exactPackets,
-                    {"samples", "cells_visited", "rays_hit", "embree_queries"});
-                CHECK(p.stats.at("embree_queries") > 0);
-            }
+            for (const dense_test::PacketModel& m : dense_test::packetModels())
+                for (int lanes : {4, raycast::detail::kPacketRays}) {
+                    raycast::detail::limitPacketLanes(lanes);
+                    INFO(v.name << " " << algorithmName(m.model) << " empty below " << cut
+                                << " lanes " << raycast::detail::packetLanes());
+                    const dense_test::PacketPair r =
+                        dense_test::renderPacketPair(scene, v.camera, m.model, 0.0);
+                    const double empty = 1.0 - r.packets.stats.at("bricks_nonempty") /
+                                                   r.packets.stats.at("bricks_total");
+                    CHECK(empty > (cut < 0.5 ? 0.15 : 0.5));
+                    CHECK(dense_test::maxAlpha(r.one) > 0.2);
+                    dense_test::checkSameBits(r.one, r.packets, r.exactOne, r.exactPackets,
+                                              m.stats);
+                    CHECK(r.packets.stats.at("embree_queries") > 0);
+                }
     }
     // Uniform bricks (the constant 0 below x = 12 and the block, σ > 0 there): the packets
-    // sample them, the one-ray loop takes each chord as one segment; equal to rounding.
+    // sample them (ray-regular) or walk their cells (ray-face-data), the one-ray loops take
+    // each chord as one segment; equal to rounding. (That ray-face-data's packets equal
+    // ray-exact where the field is linear along segments, uniform bricks included, is the
+    // step-ramp test above.)
     const Scene uniform = test::makeScene(
         dense_test::stepRampGrid(true),
         TransferFunction::fromSigma(
             {{0.0, 0.2, 0.3, 0.9, 0.02}, {0.5, 0.9, 0.6, 0.1, 0.08}, {1.0, 1.0, 1.0, 1.0, 0.1}}),
         32, 32);
-    for (const dense_test::View& v : dense_test::views(uniform.grid, 32)) {
-        INFO(v.name << " uniform bricks");
-        RenderOptions packets;
-        packets.threads = 2;
-        packets.metrics = MetricSet::none();
-        RenderOptions one = packets;
-        one.rayPackets = false;
-        const RenderResult p =
-            renderRayCaster(uniform.volume(), v.camera, packets, SegmentModel::Regular);
-        const RenderResult o =
-            renderRayCaster(uniform.volume(), v.camera, one, SegmentModel::Regular);
-        CHECK(dense_test::maxAlpha(o) > 0.2);
-        CHECK(dense_test::maxRgbaDiff(p, o) <= 1e-6);
-        CHECK(p.stats.at("samples") == o.stats.at("samples"));
-    }
-    raycast::detail::limitPacketLanes(raycast::detail::kPacketRays);
+    for (const dense_test::View& v : dense_test::views(uniform.grid, 32))
+        for (const dense_test::PacketModel& m : dense_test::packetModels()) {
+            INFO(v.name << " " << algorithmName(m.model) << " uniform bricks");
+            const dense_test::PacketPair r =
+                dense_test::renderPacketPair(uniform, v.camera, m.model, 0.0);
+            CHECK(dense_test::maxAlpha(r.one) > 0.2);
+            CHECK(dense_test::maxRgbaDiff(r.packets, r.one) <= 1e-6);
+            REQUIRE(r.exactPackets.size() == r.exactOne.size());
+            double worst = 0;
+            for (size_t i = 0; i < r.exactOne.size(); ++i)
+                worst = std::max(worst, std::abs(r.exactPackets[i] - r.exactOne[i]));
+            CHECK(worst <= 1e-12);
+            CHECK(r.packets.stats.at("rays_hit") == r.one.stats.at("rays_hit"));
+            if (m.model == SegmentModel::Regular) {
+                CHECK(r.packets.stats.at("samples") == r.one.stats.at("samples"));
+            } else if (raycast::detail::packetLanes() > 0) {
+                // The one-ray loop took the chords: fewer segments than the cells walked.
+                CHECK(r.one.stats.at("cells_visited") < 0.9 * r.packets.stats.at("cells_visited"));
+            }
+        }
 }
