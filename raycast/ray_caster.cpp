@@ -678,6 +678,7 @@ RenderResult RayCaster::render() const {
     enum { kVisited, kSkipped, kEarly, kHits, kQueries, kSamples, kPacketRays, kCounts };
     const bool packets = tracesPackets();
     const bool facePackets = tracesFacePackets();
+    constexpr size_t kTileRays = 16 * 16; // renderTiles' tile below
     // ray-face-data's packets: the TF's piece table for core/lanes.h once per render, and the
     // bricks as trace() gives them to the walk and traceDataImage.
     std::optional<dvrx::detail::DataPieceLanes> pieces;
@@ -701,6 +702,12 @@ RenderResult RayCaster::render() const {
             scratch.faces.hits.reserve(1024);
             scratch.faces.bounds.reserve(1024);
         }
+        if (facePackets) {
+            scratch.origins.resize(kTileRays);
+            scratch.dirs.resize(kTileRays);
+            scratch.pixels.resize(kTileRays);
+            scratch.results.resize(kTileRays);
+        }
         return scratch;
     };
     const auto counts = renderTiles<kCounts>(
@@ -719,10 +726,7 @@ RenderResult RayCaster::render() const {
             if (facePackets) {
                 // The tile's traced pixels streamed through the lanes; the same results as the
                 // per-pixel loop below.
-                constexpr int kMaxRays = 16 * 16;
-                std::array<glm::dvec3, kMaxRays> origins{}, dirs{};
-                std::array<int, kMaxRays> xs, ys;
-                std::array<CasterRayResult, kMaxRays> r;
+                DVRX_CHECK(size_t(tile.x1 - tile.x0) * size_t(tile.y1 - tile.y0) <= kTileRays);
                 int n = 0;
                 for (int y = tile.y0; y < tile.y1; ++y)
                     for (int x = tile.x0; x < tile.x1; ++x) {
@@ -733,17 +737,18 @@ RenderResult RayCaster::render() const {
                             count(c);
                             continue;
                         }
-                        origins[size_t(n)] = ray.origin - m_volume.grid.origin();
-                        dirs[size_t(n)] = ray.dir;
-                        xs[size_t(n)] = x;
-                        ys[size_t(n++)] = y;
+                        scratch.origins[size_t(n)] = ray.origin - m_volume.grid.origin();
+                        scratch.dirs[size_t(n)] = ray.dir;
+                        scratch.pixels[size_t(n++)] = {x, y};
                     }
-                detail::faceDataPackets(faceScene, origins.data(), dirs.data(), n, r.data());
+                detail::faceDataPackets(faceScene, scratch.origins.data(), scratch.dirs.data(), n,
+                                        scratch.results.data());
                 tPacketRays += n;
                 for (int i = 0; i < n; ++i) {
-                    output.store(xs[size_t(i)], ys[size_t(i)], r[size_t(i)].rgba,
-                                 r[size_t(i)].metrics);
-                    count(r[size_t(i)]);
+                    const CasterRayResult& r = scratch.results[size_t(i)];
+                    const glm::ivec2 p = scratch.pixels[size_t(i)];
+                    output.store(p.x, p.y, r.rgba, r.metrics);
+                    count(r);
                 }
                 tileCounts = {tVisited, tSkipped, tEarly, tHits, tQueries, tSamples, tPacketRays};
                 return;

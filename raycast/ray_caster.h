@@ -40,12 +40,6 @@ struct RegularPiece {
     double luminance = 0; ///< of the sample's premultiplied colour (the intensity condition)
 };
 
-/// Per-thread buffers (reused by every ray of a tile; no allocation per ray once warm).
-struct CasterScratch {
-    FaceScratch faces;
-    std::vector<RegularPiece> pieces;
-};
-
 struct CasterRayResult {
     Rgba rgba;
     PixelMetrics metrics = PixelMetrics::miss();
@@ -55,6 +49,17 @@ struct CasterRayResult {
     int64_t cellsSkipped = 0; ///< cells inside reported gaps
     int64_t queries = 0;      ///< Embree queries
     int64_t samples = 0;      ///< regular models: samples classified
+};
+
+/// Per-thread buffers (reused by every ray of a tile; no allocation per ray once warm).
+struct CasterScratch {
+    FaceScratch faces;
+    std::vector<RegularPiece> pieces;
+    /// ray-face-data's packets: a tile's traced rays (origin relative to the grid, direction,
+    /// pixel) and their results, sized once per thread (not built again per tile).
+    std::vector<glm::dvec3> origins, dirs;
+    std::vector<glm::ivec2> pixels;
+    std::vector<CasterRayResult> results;
 };
 
 class RayCaster {
