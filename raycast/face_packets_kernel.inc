@@ -9,8 +9,8 @@ namespace DVRX_PK_NS {
 
 #include "raycast/packet_vectors.inc"
 
-/// The lanes' walks, their current cells and colours. Integers (planes, cells, axes) are held
-/// as doubles, exactly.
+/// The lanes' walks and their current cells (the colours are in each Lane's result). Integers
+/// (planes, cells, axes) are held as doubles, exactly.
 struct FaceLanes {
     // Where each walk is (CellWalk::Position, as in the vectors): the next interior plane's
     // crossing and index per axis, where the next step starts, the planes it starts on (bits
@@ -242,18 +242,18 @@ DVRX_PK VD interpolate(const FaceLanes& s, const VD* p) {
     FaceLanes s{};
     std::array<Lane, N> lanes;
     int nextRay = 0;
-    // Lane l takes rays until one hits the box (misses are results at once); false: none left.
+    // Lane l takes rays until one hits the box (misses are results at once), or goes idle when
+    // none is left.
     auto refill = [&](int l) {
         while (nextRay < n) {
             const int i = nextRay++;
             if (startLane(s, lanes[size_t(l)], l, scene, origins[i], dirs[i], i)) {
                 s.active[l] = -1;
-                return true;
+                return;
             }
             out[i] = lanes[size_t(l)].result;
         }
         s.active[l] = 0;
-        return false;
     };
     auto finish = [&](int l) {
         Lane& lane = lanes[size_t(l)];
@@ -285,33 +285,30 @@ DVRX_PK VD interpolate(const FaceLanes& s, const VD* p) {
             continue;
         s.visits += visited; // −1 a cell
         // The cells' corners (Grid::corners) and the face values: the exit's, the entry's where
-        // fresh (else the previous exit's).
-        const VM sampled = visited;
-        if (any(sampled)) {
-            const VD vertex = s.cell[0] + s.cell[1] * double(sy) + s.cell[2] * double(sz);
-            const Index index = vertexIndex(pick(sampled, vertex, splat(0.0)));
-            gatherPair(values, index, sampled, s.a0, s.d0);
-            gatherPair(values, plus(index, sy), sampled, s.a2, s.d2);
-            gatherPair(values, plus(index, sz), sampled, s.a4, s.d4);
-            gatherPair(values, plus(index, sz + sy), sampled, s.a6, s.d6);
-        }
-        const VD sOutV = interpolate(s, s.out);
-        VD sInV = s.prev;
-        if (any(sampled & s.fresh))
-            sInV = pick(s.fresh, interpolate(s, s.in), s.prev);
-        s.prev = pick(sampled, sOutV, s.prev);
-        // The segments worth compositing (DataSegmentBatch::add: std::min, std::max, clearOver),
-        // side by side in core/lanes.h.
+        // fresh (else the previous exit's). Lanes without a cell are not gathered.
+        const VD vertex = s.cell[0] + s.cell[1] * double(sy) + s.cell[2] * double(sz);
+        const Index index = vertexIndex(pick(visited, vertex, splat(0.0)));
+        gatherPair(values, index, visited, s.a0, s.d0);
+        gatherPair(values, plus(index, sy), visited, s.a2, s.d2);
+        gatherPair(values, plus(index, sz), visited, s.a4, s.d4);
+        gatherPair(values, plus(index, sz + sy), visited, s.a6, s.d6);
+        const VD exitValue = interpolate(s, s.out);
+        VD entryValue = s.prev;
+        if (any(visited & s.fresh))
+            entryValue = pick(s.fresh, interpolate(s, s.in), s.prev);
+        s.prev = pick(visited, exitValue, s.prev);
+        // The segments worth compositing (DataSegmentBatch::add's test — std::min, std::max,
+        // TransferFunction::clearOver — lane by lane), side by side in core/lanes.h.
         const VD len = s.tOut - s.tIn;
-        const VD a = sInV, b = sOutV;
-        const VD lo = pick(b < a, b, a), hi = pick(a < b, b, a);
+        const VD lo = pick(exitValue < entryValue, exitValue, entryValue);
+        const VD hi = pick(entryValue < exitValue, exitValue, entryValue);
         const VM keep = visited & (len > 0.0) & ~((hi < clearBelow) | (lo > clearAbove));
         int k = 0;
         for (unsigned bits = laneBits(keep); bits != 0; bits &= bits - 1) {
             const int l = __builtin_ctz(bits);
             length[k] = len[l];
-            sIn[k] = a[l];
-            sOut[k] = b[l];
+            sIn[k] = entryValue[l];
+            sOut[k] = exitValue[l];
             owner[k++] = l;
         }
         if (k == 0)

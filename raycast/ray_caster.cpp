@@ -723,6 +723,15 @@ RenderResult RayCaster::render() const {
                 tQueries += r.queries;
                 tSamples += r.samples;
             };
+            // A pixel the coverage mask drops: stored and counted here (the packet loops).
+            auto culledPixel = [&](int x, int y, const Ray& ray) {
+                if (mask.empty() || mask[size_t(y) * size_t(width) + size_t(x)])
+                    return false;
+                const CasterRayResult c = culledRay(ray);
+                output.store(x, y, c.rgba, c.metrics);
+                count(c);
+                return true;
+            };
             if (facePackets) {
                 // The tile's traced pixels streamed through the lanes; the same results as the
                 // per-pixel loop below.
@@ -731,12 +740,8 @@ RenderResult RayCaster::render() const {
                 for (int y = tile.y0; y < tile.y1; ++y)
                     for (int x = tile.x0; x < tile.x1; ++x) {
                         const Ray ray = m_camera.pixelRay(x, y);
-                        if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x)]) {
-                            const CasterRayResult c = culledRay(ray);
-                            output.store(x, y, c.rgba, c.metrics);
-                            count(c);
+                        if (culledPixel(x, y, ray))
                             continue;
-                        }
                         scratch.origins[size_t(n)] = ray.origin - m_volume.grid.origin();
                         scratch.dirs[size_t(n)] = ray.dir;
                         scratch.pixels[size_t(n++)] = {x, y};
@@ -765,12 +770,8 @@ RenderResult RayCaster::render() const {
                         int xs[kMaxLanes], n = 0;
                         for (; x0 < tile.x1 && n < lanes; ++x0) {
                             const Ray ray = m_camera.pixelRay(x0, y);
-                            if (!mask.empty() && !mask[size_t(y) * size_t(width) + size_t(x0)]) {
-                                const CasterRayResult c = culledRay(ray);
-                                output.store(x0, y, c.rgba, c.metrics);
-                                count(c);
+                            if (culledPixel(x0, y, ray))
                                 continue;
-                            }
                             rays[n] = ray;
                             xs[n++] = x0;
                         }
