@@ -97,6 +97,7 @@ struct Context {
     double step = 0; ///< proj-texture sample spacing h
     glm::ivec3 cellDims{0};
     glm::dvec3 spacing{1.0}, upper{0.0};
+    glm::dvec3 invSpacing{1.0}; ///< 1 / spacing, as the ray caster's (WalkBox::invSpacing)
     const WalkBox* box = nullptr; ///< the clip and tie tolerance of every pixel's ray
     /// The cells whose fragments are composited (core/volume.h); the others are not projected.
     CellWindow window;
@@ -458,11 +459,6 @@ private:
                 if (x0 > x1)
                     continue;
             }
-            // Re-anchor the span: the rays of its pixels are affine in k = x − x0 from here, so the
-            // bilinear face parameters are ratios of affine functions of k (perspective-correct)
-            // and the error does not grow from one scanline to the next.
-            glm::dvec3 o0, dO, d0, dD;
-            c.mapping.spanRays(x0, y, o0, dO, d0, dD);
             const bool batched = c.popt.model == SegmentModel::FaceData;
             const bool lean = batched && m_leanOk;
             const bool leanTexture = c.popt.model == SegmentModel::RegularColor && m_leanOk;
@@ -495,11 +491,9 @@ private:
                     composite(index(x, y), tIn, tOut, seg.alpha, seg.color);
                     continue;
                 }
-                // Bilinear face parameters from the span's incremental rays.
-                const double k = double(x - x0);
-                const glm::dvec3 O = o0 + k * dO, D = d0 + k * dD;
-                const glm::dvec2 uvIn = faceParams(cell, ff, O, D);
-                const glm::dvec2 uvOut = faceParams(cell, bf, O, D);
+                // Bilinear face parameters where the pixel's own ray crosses the faces.
+                const glm::dvec2 uvIn = faceLocal(cell, ff, pr, tIn);
+                const glm::dvec2 uvOut = faceLocal(cell, bf, pr, tOut);
 
                 const double sIn = bilinearValue(data, ff, uvIn.x, uvIn.y);
                 const double sOut = bilinearValue(data, bf, uvOut.x, uvOut.y);
@@ -776,6 +770,22 @@ private:
         }
         m_batch.clear();
         m_pendingCount = 0;
+    }
+
+    /// (u, v) of face `face` at depth t of the pixel's ray, clamped to [0, 1]²: the ray caster's
+    /// own local coordinates there (CellWalk::localAt: (o + d·t)·(1/s) − cell), so that at the
+    /// fragment's depths, which are the walk's, the face values are the walk's too. No division:
+    /// t is the fragment's depth already computed.
+    [[gnu::always_inline]] glm::dvec2 faceLocal(glm::ivec3 cell, int face, const PixelRay& pr,
+                                                double t) const {
+        const int a = face >> 1, b = kAxisU[a], cc = kAxisV[a];
+        const double* o = &pr.o.x;
+        const double* d = &pr.d.x;
+        const double* inv = &m_ctx.invSpacing.x;
+        const int* n = &cell.x;
+        const double u = (o[b] + d[b] * t) * inv[b] - double(n[b]);
+        const double v = (o[cc] + d[cc] * t) * inv[cc] - double(n[cc]);
+        return {std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0)};
     }
 
     /// (u, v) of face `face` where the ray O + λ·D meets its plane, clamped to [0, 1]². Inlined
@@ -1168,6 +1178,7 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
     ctx.upper = glm::dvec3(grid.dims() - 1) * grid.spacing();
     const WalkBox box(grid);
     ctx.box = &box;
+    ctx.invSpacing = box.invSpacing();
     ctx.window = volume.window;
     ctx.windowed = !volume.window.coversAll(grid);
 
