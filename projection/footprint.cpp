@@ -1,6 +1,7 @@
 #include "projection/footprint.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace dvrx::projection {
@@ -32,6 +33,12 @@ constexpr std::array<std::array<int, 4>, kFaceCount> kFaceCorners = [] {
 
 void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFacing& facing,
                           const std::array<bool, 3>& ownsUpper) {
+    buildImpl(screen, facing, ownsUpper, nullptr);
+}
+
+void CellFootprint::buildImpl(const std::array<glm::dvec2, 8>& screen, const FaceFacing& facing,
+                              const std::array<bool, 3>& ownsUpper, const glm::dvec2* exactAxes) {
+    m_applied = nullptr;
     m_screen = screen;
     m_lo = m_hi = screen[0];
     for (const glm::dvec2& p : screen) {
@@ -40,8 +47,10 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
     }
     m_frontCount = m_backCount = 0;
     // The cell's projected axes, for the ownership of edges between faces of one facing (below).
-    const glm::dvec2 axisImage[3] = {screen[1] - screen[0], screen[2] - screen[0],
-                                     screen[4] - screen[0]};
+    const glm::dvec2 axisImage[3] = {
+        exactAxes ? exactAxes[0] : screen[1] - screen[0],
+        exactAxes ? exactAxes[1] : screen[2] - screen[0],
+        exactAxes ? exactAxes[2] : screen[4] - screen[0]};
     for (int face = 0; face < kFaceCount; ++face) {
         const Facing fc = facing.f[size_t(face)];
         if (fc == Facing::EdgeOn)
@@ -80,7 +89,11 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
             const int g = adjacent[k];
             const Facing gf = facing.f[size_t(g)];
             if (gf == fc) {
-                const glm::dvec2 dir = q.edgeVector[size_t(k)];
+                // The template's edge runs exactly along its own axis (the two corners differ
+                // in that axis's bit only).
+                const glm::dvec2 dir =
+                    exactAxes ? exactAxes[std::countr_zero(unsigned(from ^ to))]
+                              : q.edgeVector[size_t(k)];
                 q.owned[size_t(k)] = false;
                 for (const glm::dvec2& axis : axisImage) {
                     const double e = q.inside[size_t(k)] * cross2(dir, axis);
@@ -96,6 +109,91 @@ void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFac
         }
     }
     m_spansReady = false; // silhouetteSpan's edges: on its first call (narrow cells never ask)
+}
+
+bool FootprintTemplate::build(const FaceFacing& facing,
+                              const std::array<glm::dvec2, 3>& axisImage) {
+    m_usable = false;
+    for (const Facing f : facing.f)
+        if (f == Facing::EdgeOn)
+            return false;
+    // A cell at the origin with the exact axes: its quads' corners, edges, inside signs and
+    // ownership are every cell's.
+    std::array<glm::dvec2, 8> p{};
+    for (int n = 0; n < 8; ++n)
+        for (int a = 0; a < 3; ++a)
+            if ((n >> a) & 1)
+                p[size_t(n)] += axisImage[size_t(a)];
+    CellFootprint fp;
+    fp.buildImpl(p, facing, {false, false, false}, axisImage.data());
+    auto take = [&](const std::array<FaceQuad, kFaceCount>& from, int count,
+                    std::array<FaceQuad, kFaceCount>& to, std::array<double, kFaceCount>& sign) {
+        for (int i = 0; i < count; ++i) {
+            const FaceQuad& q = from[size_t(i)];
+            const int a = q.face >> 1;
+            glm::dvec2 c[4];
+            for (int k = 0; k < 4; ++k)
+                c[k] = p[size_t(q.corner[size_t(k)])];
+            // A face seen nearly edge-on: its cells' rounded corners may turn it over.
+            const double scale =
+                glm::length(axisImage[size_t(kAxisU[a])]) * glm::length(axisImage[size_t(kAxisV[a])]);
+            const double area = signedArea(c, 4);
+            if (!(std::abs(area) > 1e-9 * scale))
+                return false;
+            to[size_t(i)] = q;
+            sign[size_t(i)] = area > 0.0 ? 1.0 : -1.0;
+        }
+        return true;
+    };
+    if (!take(fp.m_front, fp.m_frontCount, m_front, m_frontSign) ||
+        !take(fp.m_back, fp.m_backCount, m_back, m_backSign))
+        return false;
+    m_frontCount = fp.m_frontCount;
+    m_backCount = fp.m_backCount;
+    m_usable = true;
+    return true;
+}
+
+bool CellFootprint::buildFrom(const FootprintTemplate& t, const std::array<glm::dvec2, 8>& screen) {
+    if (m_applied != &t) {
+        m_front = t.m_front;
+        m_back = t.m_back;
+        m_frontCount = t.m_frontCount;
+        m_backCount = t.m_backCount;
+        m_applied = &t;
+    }
+    m_screen = screen;
+    m_lo = m_hi = screen[0];
+    for (const glm::dvec2& p : screen) {
+        m_lo = glm::min(m_lo, p);
+        m_hi = glm::max(m_hi, p);
+    }
+    // build()'s expressions for the parts that depend on the corners: the same bits.
+    auto place = [&](std::array<FaceQuad, kFaceCount>& quads, int count,
+                     const std::array<double, kFaceCount>& sign) {
+        for (int i = 0; i < count; ++i) {
+            FaceQuad& q = quads[size_t(i)];
+            glm::dvec2 p[4];
+            for (int k = 0; k < 4; ++k)
+                p[k] = screen[size_t(q.corner[size_t(k)])];
+            const double area = signedArea(p, 4);
+            if (!(area * sign[size_t(i)] > 0.0))
+                return false; // turned over (or degenerate) by rounding: build() decides
+            for (int k = 0; k < 4; ++k) {
+                q.edgeStart[size_t(k)] = screen[size_t(q.edgeFrom[size_t(k)])];
+                q.edgeVector[size_t(k)] =
+                    screen[size_t(q.edgeTo[size_t(k)])] - q.edgeStart[size_t(k)];
+                q.insideVector[size_t(k)] = q.inside[size_t(k)] * q.edgeVector[size_t(k)];
+            }
+        }
+        return true;
+    };
+    if (!place(m_front, m_frontCount, t.m_frontSign) || !place(m_back, m_backCount, t.m_backSign)) {
+        m_applied = nullptr;
+        return false;
+    }
+    m_spansReady = false;
+    return true;
 }
 
 void CellFootprint::buildSpans() const {

@@ -77,12 +77,42 @@ struct FaceFacing {
     std::array<Facing, kFaceCount> f{};
 };
 
+class CellFootprint;
+
+/// What every cell's footprint shares on an orthographic view where no face is edge-on: which
+/// faces are front and back quads, their corners, canonical edges, inside signs and edge
+/// ownership (docs/projection.md, "Footprint template"). Only the corners' screen positions,
+/// and so the edge functions, differ from cell to cell; CellFootprint::buildFrom sets those.
+/// The ownership of an edge between two faces of one facing follows build()'s perturbation
+/// rule with the cell's exact projected axes (an edge's own axis gives exactly 0 there, where a
+/// cell's rounded edge vector may give ±1e-16).
+class FootprintTemplate {
+public:
+    /// `axisImage[a]`: the screen image of a cell's edge along axis a (the same for every cell of
+    /// an orthographic view). False, and not usable(), where a face is edge-on or a projected
+    /// face is within 1e-9 (relative) of degenerate: those views build every footprint in full.
+    bool build(const FaceFacing& facing, const std::array<glm::dvec2, 3>& axisImage);
+    bool usable() const { return m_usable; }
+
+private:
+    friend class CellFootprint;
+    std::array<FaceQuad, kFaceCount> m_front{}, m_back{};
+    std::array<double, kFaceCount> m_frontSign{}, m_backSign{}; ///< each quad's area sign
+    int m_frontCount = 0, m_backCount = 0;
+    bool m_usable = false;
+};
+
 class CellFootprint {
 public:
     /// `screen[n]` the projected corners; `facing` of the 6 faces; `ownsUpper[a]`: whether the
     /// cell is the last one on axis a (it then owns its upper face when that is edge-on).
     void build(const std::array<glm::dvec2, 8>& screen, const FaceFacing& facing,
                const std::array<bool, 3>& ownsUpper);
+    /// The footprint of a cell whose faces face the view as the template's (an orthographic
+    /// view): the template's quads with this cell's corners. False, leaving the footprint to
+    /// build(), when one of the cell's projected faces has a different orientation (or none)
+    /// after rounding than the template's.
+    bool buildFrom(const FootprintTemplate& t, const std::array<glm::dvec2, 8>& screen);
 
     /// Index into front() of the front quad that holds pixel centre c, or −1.
     int frontAt(glm::dvec2 c) const { return find(m_front, m_frontCount, c); }
@@ -123,6 +153,10 @@ public:
     }
 
 private:
+    friend class FootprintTemplate;
+    /// build() with `exactAxes` (the template's): the ownership rule's axes and edge directions.
+    void buildImpl(const std::array<glm::dvec2, 8>& screen, const FaceFacing& facing,
+                   const std::array<bool, 3>& ownsUpper, const glm::dvec2* exactAxes);
     int find(const std::array<FaceQuad, kFaceCount>& quads, int n, glm::dvec2 c) const {
         for (int i = 0; i < n; ++i)
             if (insideQuad(quads[size_t(i)], c))
@@ -145,6 +179,9 @@ private:
     std::array<FaceQuad, kFaceCount> m_front{}, m_back{};
     int m_frontCount = 0, m_backCount = 0;
     glm::dvec2 m_lo{0.0}, m_hi{0.0};
+    /// The template whose quads m_front / m_back hold (buildFrom copies them only when it
+    /// changes); null after build().
+    const FootprintTemplate* m_applied = nullptr;
 };
 
 } // namespace dvrx::projection

@@ -112,6 +112,8 @@ struct Context {
     std::vector<float> brickUniform; ///< per brick: that value, NaN when the brick is not uniform
     std::vector<glm::dvec4> brickScreen; ///< per brick: x0, y0, x1, y1 of its projected box
     glm::ivec3 brickCount{0};
+    /// Orthographic: every cell's quads, edges and ownership (CellFootprint::buildFrom).
+    FootprintTemplate footprint;
 
     Context(const Camera& cam, glm::dvec3 origin) : mapping(cam, origin) {}
 
@@ -135,6 +137,29 @@ struct Context {
         return popt.model == SegmentModel::FaceData || popt.model == SegmentModel::Gouraud;
     }
 };
+
+/// Facing of the six faces of the box between the vertex indices lo and hi (a cell, or a
+/// uniform brick), from the exact tests the walks use.
+FaceFacing boxFacing(const Context& c, glm::ivec3 lo, glm::ivec3 hi) {
+    FaceFacing facing;
+    const glm::dvec3 eye = c.mapping.eyeRel(), f = c.mapping.forward();
+    for (int a = 0; a < 3; ++a) {
+        const double pLo = double(lo[a]) * c.spacing[a];
+        const double pHi = double(hi[a]) * c.spacing[a];
+        if (!c.mapping.perspective()) {
+            facing.f[size_t(2 * a)] =
+                f[a] > 0 ? Facing::Front : (f[a] < 0 ? Facing::Back : Facing::EdgeOn);
+            facing.f[size_t(2 * a + 1)] =
+                f[a] < 0 ? Facing::Front : (f[a] > 0 ? Facing::Back : Facing::EdgeOn);
+        } else {
+            facing.f[size_t(2 * a)] =
+                eye[a] < pLo ? Facing::Front : (eye[a] > pLo ? Facing::Back : Facing::EdgeOn);
+            facing.f[size_t(2 * a + 1)] =
+                eye[a] > pHi ? Facing::Front : (eye[a] < pHi ? Facing::Back : Facing::EdgeOn);
+        }
+    }
+    return facing;
+}
 
 /// Counters of one tile, summed at the end.
 struct TileStats {
@@ -315,28 +340,8 @@ private:
         return y0 <= y1 && xa <= xb;
     }
 
-    /// Facing of the six faces of the box between the vertex indices lo and hi (a cell, or a
-    /// uniform brick), from the exact tests the walks use.
     FaceFacing facingOf(glm::ivec3 lo, glm::ivec3 hi) const {
-        const Context& c = m_ctx;
-        FaceFacing facing;
-        const glm::dvec3 eye = c.mapping.eyeRel(), f = c.mapping.forward();
-        for (int a = 0; a < 3; ++a) {
-            const double pLo = double(lo[a]) * c.spacing[a];
-            const double pHi = double(hi[a]) * c.spacing[a];
-            if (!c.mapping.perspective()) {
-                facing.f[size_t(2 * a)] =
-                    f[a] > 0 ? Facing::Front : (f[a] < 0 ? Facing::Back : Facing::EdgeOn);
-                facing.f[size_t(2 * a + 1)] =
-                    f[a] < 0 ? Facing::Front : (f[a] > 0 ? Facing::Back : Facing::EdgeOn);
-            } else {
-                facing.f[size_t(2 * a)] =
-                    eye[a] < pLo ? Facing::Front : (eye[a] > pLo ? Facing::Back : Facing::EdgeOn);
-                facing.f[size_t(2 * a + 1)] =
-                    eye[a] > pHi ? Facing::Front : (eye[a] < pHi ? Facing::Back : Facing::EdgeOn);
-            }
-        }
-        return facing;
+        return boxFacing(m_ctx, lo, hi);
     }
 
     /// A fragment's depths on the pixel's own ray: the exact plane-crossing expression every
@@ -418,11 +423,14 @@ private:
         }
         ++m_stats.projected;
 
-        const FaceFacing facing = facingOf(cell, cell + 1);
-        const std::array<bool, 3> ownsUpper = {
-            cell.x == c.cellDims.x - 1, cell.y == c.cellDims.y - 1, cell.z == c.cellDims.z - 1};
         CellFootprint& fp = m_footprint; // build() sets every part it reads later
-        fp.build(screen, facing, ownsUpper);
+        if (!c.footprint.usable() || !fp.buildFrom(c.footprint, screen)) {
+            const FaceFacing facing = facingOf(cell, cell + 1);
+            const std::array<bool, 3> ownsUpper = {cell.x == c.cellDims.x - 1,
+                                                   cell.y == c.cellDims.y - 1,
+                                                   cell.z == c.cellDims.z - 1};
+            fp.build(screen, facing, ownsUpper);
+        }
 
         // proj-gouraud: (C, α) integrated through the cell at every polygon vertex.
         // (Tile-lifetime scratch: zeroing them per cell cost more than the face models' work.)
@@ -1197,6 +1205,19 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
                                  ": the perspective eye must see the whole volume in front of it "
                                  "(an eye inside the volume or level with it is not supported by "
                                  "the cell projector; use a ray-* algorithm or move the eye)");
+    }
+
+    // Orthographic: every cell's faces face the view alike (no edge-on face: the edge-on faces'
+    // ownership depends on the cell), so its footprint is the template's with its own corners.
+    if (!ctx.mapping.perspective()) {
+        const glm::dvec2 s0 = ctx.mapping.toScreen(glm::dvec3(0.0));
+        std::array<glm::dvec2, 3> axes;
+        for (int a = 0; a < 3; ++a) {
+            glm::dvec3 e(0.0);
+            e[a] = ctx.spacing[a];
+            axes[size_t(a)] = ctx.mapping.toScreen(e) - s0;
+        }
+        ctx.footprint.build(boxFacing(ctx, glm::ivec3(0), glm::ivec3(1)), axes);
     }
 
     // Visibility order of cells and bricks.

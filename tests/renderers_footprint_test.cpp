@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <random>
 #include <sstream>
 #include <vector>
 
@@ -479,4 +480,110 @@ TEST_CASE("the silhouette splits into at most 7 polygons of positive area",
         if (std::string(v.name) == "oblique")
             CHECK(positive == 7); // the paper's Figure 4.1 configuration
     }
+}
+
+TEST_CASE("orthographic footprints from the template cover what the full build covers",
+          "[renderers][footprint]") {
+    // Cells of a 4×3×5 lattice with spacing (1, 0.7, 1.3), seen along random and nearly
+    // axis-aligned directions: every cell's footprint from the template has the full build's
+    // quads, edge functions and inside signs bit for bit, gives every point strictly inside
+    // the silhouette exactly one front and one back quad — the two vertices where three front
+    // (back) faces meet included — and the full build's quads at points off the edges.
+    const glm::dvec3 spacing(1.0, 0.7, 1.3);
+    std::vector<glm::dvec3> dirs = {{1, 1, 1}, {-1, 2, -3}, {0.3, -1, 0.2}, {1, 1e-7, 1e-7},
+                                    {1e-6, -1, 1e-6}};
+    std::mt19937_64 gen(17);
+    auto uniform = [&gen](double lo, double hi) {
+        return std::uniform_real_distribution<double>(lo, hi)(gen);
+    };
+    for (int i = 0; i < 8; ++i)
+        dirs.push_back({uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)});
+    for (const glm::dvec3& dir : dirs) {
+        INFO("direction " << dir.x << "," << dir.y << "," << dir.z);
+        ExplicitView ev;
+        ev.center = glm::dvec3(2.0, 1.0, 3.0);
+        ev.eye = ev.center - 10.0 * glm::normalize(dir);
+        ev.up = std::abs(glm::normalize(dir).y) > 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+        ev.width = 9.0;
+        const Camera cam = Camera::fromExplicit(Projection::Orthographic, ev, 61, 53);
+        ScreenMapping map(cam, glm::dvec3(0.0));
+        FaceFacing facing;
+        const glm::dvec3 f = map.forward();
+        for (int a = 0; a < 3; ++a) {
+            facing.f[size_t(2 * a)] = f[a] > 0 ? Facing::Front : Facing::Back;
+            facing.f[size_t(2 * a + 1)] = f[a] < 0 ? Facing::Front : Facing::Back;
+        }
+        std::array<glm::dvec2, 3> axes;
+        for (int a = 0; a < 3; ++a) {
+            glm::dvec3 e(0.0);
+            e[a] = spacing[a];
+            axes[size_t(a)] = map.toScreen(e) - map.toScreen(glm::dvec3(0.0));
+        }
+        FootprintTemplate tpl;
+        REQUIRE(tpl.build(facing, axes));
+        CellFootprint viaTemplate, full;
+        int points = 0;
+        for (int k = 0; k < 5; ++k)
+            for (int j = 0; j < 3; ++j)
+                for (int i = 0; i < 4; ++i) {
+                    std::array<glm::dvec2, 8> screen{};
+                    for (int n = 0; n < 8; ++n)
+                        screen[size_t(n)] = map.toScreen(
+                            glm::dvec3(i + (n & 1), j + ((n >> 1) & 1), k + ((n >> 2) & 1)) *
+                            spacing);
+                    full.build(screen, facing, {i == 3, j == 2, k == 4});
+                    REQUIRE(viaTemplate.buildFrom(tpl, screen));
+                    REQUIRE(viaTemplate.frontCount() == full.frontCount());
+                    REQUIRE(viaTemplate.backCount() == full.backCount());
+                    auto sameQuads = [](const FaceQuad& a, const FaceQuad& b) {
+                        CHECK(a.face == b.face);
+                        CHECK(a.valid == b.valid);
+                        for (int e = 0; e < 4; ++e) {
+                            CHECK(a.edgeStart[size_t(e)] == b.edgeStart[size_t(e)]);
+                            CHECK(a.insideVector[size_t(e)] == b.insideVector[size_t(e)]);
+                            CHECK(a.inside[size_t(e)] == b.inside[size_t(e)]);
+                        }
+                    };
+                    for (int q = 0; q < full.frontCount(); ++q)
+                        sameQuads(viaTemplate.front(q), full.front(q));
+                    for (int q = 0; q < full.backCount(); ++q)
+                        sameQuads(viaTemplate.back(q), full.back(q));
+                    // The vertices where the front faces meet and where the back faces meet.
+                    int frontVertex = 0;
+                    for (int a = 0; a < 3; ++a)
+                        frontVertex |= (f[a] < 0 ? 1 : 0) << a;
+                    std::vector<glm::dvec2> inside = {screen[size_t(frontVertex)],
+                                                      screen[size_t(7 - frontVertex)]};
+                    for (int s = 0; s < 40; ++s) {
+                        // Random points of the cell's box, projected: inside its silhouette.
+                        const glm::dvec3 p(i + uniform(0.01, 0.99), j + uniform(0.01, 0.99),
+                                           k + uniform(0.01, 0.99));
+                        inside.push_back(map.toScreen(p * spacing));
+                    }
+                    for (size_t s = 0; s < inside.size(); ++s) {
+                        const glm::dvec2 c = inside[s];
+                        int nFront = 0, nBack = 0;
+                        for (int q = 0; q < viaTemplate.frontCount(); ++q)
+                            nFront += viaTemplate.insideQuad(viaTemplate.front(q), c) ? 1 : 0;
+                        for (int q = 0; q < viaTemplate.backCount(); ++q)
+                            nBack += viaTemplate.insideQuad(viaTemplate.back(q), c) ? 1 : 0;
+                        INFO("cell " << i << "," << j << "," << k << " point " << s);
+                        CHECK(nFront == 1);
+                        CHECK(nBack == 1);
+                        if (s >= 2) { // off the edges (with probability 1)
+                            CHECK(viaTemplate.frontAt(c) == full.frontAt(c));
+                            CHECK(viaTemplate.backAt(c) == full.backAt(c));
+                        }
+                        ++points;
+                    }
+                }
+        CHECK(points == 60 * 42);
+    }
+    // A face seen edge-on has no template: those views build every footprint.
+    FaceFacing edgeOn;
+    edgeOn.f = {Facing::Front, Facing::Back, Facing::EdgeOn, Facing::EdgeOn, Facing::Front,
+                Facing::Back};
+    FootprintTemplate none;
+    CHECK_FALSE(none.build(edgeOn, {glm::dvec2(1, 0), glm::dvec2(0, 0), glm::dvec2(0, 1)}));
+    CHECK_FALSE(none.usable());
 }
