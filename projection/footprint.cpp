@@ -113,7 +113,7 @@ void CellFootprint::buildImpl(const std::array<glm::dvec2, 8>& screen, const Fac
 
 bool FootprintTemplate::build(const FaceFacing& facing,
                               const std::array<glm::dvec2, 3>& axisImage) {
-    m_usable = false;
+    m_usable = m_exclusive = false;
     for (const Facing f : facing.f)
         if (f == Facing::EdgeOn)
             return false;
@@ -150,6 +150,25 @@ bool FootprintTemplate::build(const FaceFacing& facing,
         return false;
     m_frontCount = fp.m_frontCount;
     m_backCount = fp.m_backCount;
+    // Exclusive: every two quads of a side share an edge (the same canonical corners) with
+    // opposite inside signs and exactly one owner.
+    auto exclusiveSide = [](const std::array<FaceQuad, kFaceCount>& quads, int count) {
+        for (int i = 0; i < count; ++i)
+            for (int j = i + 1; j < count; ++j) {
+                const FaceQuad &a = quads[size_t(i)], &b = quads[size_t(j)];
+                bool split = false;
+                for (int ka = 0; ka < 4; ++ka)
+                    for (int kb = 0; kb < 4; ++kb)
+                        split = split || (a.edgeFrom[size_t(ka)] == b.edgeFrom[size_t(kb)] &&
+                                          a.edgeTo[size_t(ka)] == b.edgeTo[size_t(kb)] &&
+                                          a.inside[size_t(ka)] == -b.inside[size_t(kb)] &&
+                                          a.owned[size_t(ka)] != b.owned[size_t(kb)]);
+                if (!split)
+                    return false;
+            }
+        return true;
+    };
+    m_exclusive = exclusiveSide(m_front, m_frontCount) && exclusiveSide(m_back, m_backCount);
     m_usable = true;
     return true;
 }

@@ -93,9 +93,15 @@ public:
     /// face is within 1e-9 (relative) of degenerate: those views build every footprint in full.
     bool build(const FaceFacing& facing, const std::array<glm::dvec2, 3>& axisImage);
     bool usable() const { return m_usable; }
+    /// No point lies in two front quads, nor in two back quads, of a footprint built from the
+    /// template: every two front (back) quads share an edge with opposite inside signs and one
+    /// owner, so its edge function has opposite signs (exact negation) in the two. Then the
+    /// quad search may start anywhere (CellFootprint::frontFrom).
+    bool exclusive() const { return m_exclusive; }
 
 private:
     friend class CellFootprint;
+    bool m_exclusive = false;
     std::array<FaceQuad, kFaceCount> m_front{}, m_back{};
     std::array<double, kFaceCount> m_frontSign{}, m_backSign{}; ///< each quad's area sign
     int m_frontCount = 0, m_backCount = 0;
@@ -117,6 +123,12 @@ public:
     /// Index into front() of the front quad that holds pixel centre c, or −1.
     int frontAt(glm::dvec2 c) const { return find(m_front, m_frontCount, c); }
     int backAt(glm::dvec2 c) const { return find(m_back, m_backCount, c); }
+    /// frontAt / backAt trying quad `hint` first: the same result where the footprint is
+    /// exclusive() (a pixel's neighbour is usually in the same quad).
+    int frontFrom(glm::dvec2 c, int hint) const { return findFrom(m_front, m_frontCount, c, hint); }
+    int backFrom(glm::dvec2 c, int hint) const { return findFrom(m_back, m_backCount, c, hint); }
+    /// Built from an exclusive template (FootprintTemplate::exclusive).
+    bool exclusive() const { return m_applied && m_applied->exclusive(); }
     const FaceQuad& front(int i) const { return m_front[size_t(i)]; }
     const FaceQuad& back(int i) const { return m_back[size_t(i)]; }
     int frontCount() const { return m_frontCount; }
@@ -160,6 +172,15 @@ private:
     int find(const std::array<FaceQuad, kFaceCount>& quads, int n, glm::dvec2 c) const {
         for (int i = 0; i < n; ++i)
             if (insideQuad(quads[size_t(i)], c))
+                return i;
+        return -1;
+    }
+    int findFrom(const std::array<FaceQuad, kFaceCount>& quads, int n, glm::dvec2 c,
+                 int hint) const {
+        if (insideQuad(quads[size_t(hint)], c))
+            return hint;
+        for (int i = 0; i < n; ++i)
+            if (i != hint && insideQuad(quads[size_t(i)], c))
                 return i;
         return -1;
     }

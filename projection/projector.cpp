@@ -455,6 +455,10 @@ private:
         // narrows the candidates the exact fill rule (frontAt) tests, and for a few pixels the
         // range costs more than the tests it saves.
         const bool narrow = xb - xa < kNarrowSpan;
+        // An exclusive footprint (orthographic template) is searched from the quads that held
+        // the previous pixel: the same quads, fewer edge functions.
+        const bool hinted = fp.exclusive();
+        int frontHint = 0, backHint = 0;
         for (int y = y0; y <= y1; ++y) {
             const double yc = y + 0.5;
             int x0 = xa, x1 = xb;
@@ -475,14 +479,16 @@ private:
                 if (st.done || (m_filterActive && !m_filter[index(x, y)]))
                     continue;
                 const glm::dvec2 pc(x + 0.5, yc);
-                const int fi = fp.frontAt(pc);
+                const int fi = hinted ? fp.frontFrom(pc, frontHint) : fp.frontAt(pc);
                 if (fi < 0)
                     continue;
-                const int bi = fp.backAt(pc);
+                const int bi = hinted ? fp.backFrom(pc, backHint) : fp.backAt(pc);
                 if (bi < 0) {
                     ++m_stats.holes; // a front quad without a back quad: broken footprint
                     continue;
                 }
+                frontHint = fi;
+                backHint = bi;
                 const int ff = fp.front(fi).face, bf = fp.back(bi).face;
                 const PixelRay& pr = ray(x, y);
                 const int inAxis = ff >> 1, outAxis = bf >> 1;

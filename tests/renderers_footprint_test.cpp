@@ -521,6 +521,7 @@ TEST_CASE("orthographic footprints from the template cover what the full build c
         }
         FootprintTemplate tpl;
         REQUIRE(tpl.build(facing, axes));
+        CHECK(tpl.exclusive());
         CellFootprint viaTemplate, full;
         int points = 0;
         for (int k = 0; k < 5; ++k)
@@ -533,6 +534,8 @@ TEST_CASE("orthographic footprints from the template cover what the full build c
                             spacing);
                     full.build(screen, facing, {i == 3, j == 2, k == 4});
                     REQUIRE(viaTemplate.buildFrom(tpl, screen));
+                    CHECK(viaTemplate.exclusive());
+                    CHECK_FALSE(full.exclusive());
                     REQUIRE(viaTemplate.frontCount() == full.frontCount());
                     REQUIRE(viaTemplate.backCount() == full.backCount());
                     auto sameQuads = [](const FaceQuad& a, const FaceQuad& b) {
@@ -570,6 +573,11 @@ TEST_CASE("orthographic footprints from the template cover what the full build c
                         INFO("cell " << i << "," << j << "," << k << " point " << s);
                         CHECK(nFront == 1);
                         CHECK(nBack == 1);
+                        // Exclusive: the search may start at any quad.
+                        for (int h = 0; h < 3; ++h) {
+                            CHECK(viaTemplate.frontFrom(c, h) == viaTemplate.frontAt(c));
+                            CHECK(viaTemplate.backFrom(c, h) == viaTemplate.backAt(c));
+                        }
                         if (s >= 2) { // off the edges (with probability 1)
                             CHECK(viaTemplate.frontAt(c) == full.frontAt(c));
                             CHECK(viaTemplate.backAt(c) == full.backAt(c));
