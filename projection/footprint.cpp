@@ -29,6 +29,20 @@ constexpr std::array<std::array<int, 4>, kFaceCount> kFaceCorners = [] {
     return t;
 }();
 
+/// The corner of index m ∈ 0…3 among the 4 with bit `axis` clear (its other two bits in order).
+constexpr int lowerCorner(int axis, int m) {
+    const int low = m & ((1 << axis) - 1);
+    return low | ((m >> axis) << (axis + 1));
+}
+
+/// Index 4·axis + m of the cell edge between corners `from` and `to` (one bit apart, from the
+/// lower one), m as in lowerCorner.
+int canonicalEdge(int from, int to) {
+    const int axis = std::countr_zero(unsigned(from ^ to));
+    const int low = from & ((1 << axis) - 1);
+    return 4 * axis + (low | ((from >> (axis + 1)) << axis));
+}
+
 } // namespace
 
 void CellFootprint::build(const std::array<glm::dvec2, 8>& screen, const FaceFacing& facing,
@@ -84,8 +98,8 @@ void CellFootprint::buildImpl(const std::array<glm::dvec2, 8>& screen, const Fac
             q.edgeTo[size_t(k)] = canonical[k] ? to : from;
             q.inside[size_t(k)] = canonical[k] ? areaSign : -areaSign;
             q.edgeStart[size_t(k)] = screen[size_t(q.edgeFrom[size_t(k)])];
-            q.edgeVector[size_t(k)] = screen[size_t(q.edgeTo[size_t(k)])] - q.edgeStart[size_t(k)];
-            q.insideVector[size_t(k)] = q.inside[size_t(k)] * q.edgeVector[size_t(k)];
+            const glm::dvec2 edgeVector = screen[size_t(q.edgeTo[size_t(k)])] - q.edgeStart[size_t(k)];
+            q.insideVector[size_t(k)] = q.inside[size_t(k)] * edgeVector;
             const int g = adjacent[k];
             const Facing gf = facing.f[size_t(g)];
             if (gf == fc) {
@@ -93,7 +107,7 @@ void CellFootprint::buildImpl(const std::array<glm::dvec2, 8>& screen, const Fac
                 // in that axis's bit only).
                 const glm::dvec2 dir =
                     exactAxes ? exactAxes[std::countr_zero(unsigned(from ^ to))]
-                              : q.edgeVector[size_t(k)];
+                              : edgeVector;
                 q.owned[size_t(k)] = false;
                 for (const glm::dvec2& axis : axisImage) {
                     const double e = q.inside[size_t(k)] * cross2(dir, axis);
@@ -127,7 +141,8 @@ bool FootprintTemplate::build(const FaceFacing& facing,
     CellFootprint fp;
     fp.buildImpl(p, facing, {false, false, false}, axisImage.data());
     auto take = [&](const std::array<FaceQuad, kFaceCount>& from, int count,
-                    std::array<FaceQuad, kFaceCount>& to, std::array<double, kFaceCount>& sign) {
+                    std::array<FaceQuad, kFaceCount>& to, std::array<double, kFaceCount>& area2,
+                    std::array<std::array<int, 4>, kFaceCount>& edges) {
         for (int i = 0; i < count; ++i) {
             const FaceQuad& q = from[size_t(i)];
             const int a = q.face >> 1;
@@ -141,12 +156,16 @@ bool FootprintTemplate::build(const FaceFacing& facing,
             if (!(std::abs(area) > 1e-9 * scale))
                 return false;
             to[size_t(i)] = q;
-            sign[size_t(i)] = area > 0.0 ? 1.0 : -1.0;
+            area2[size_t(i)] = cross2(c[2] - c[0], c[3] - c[1]);
+            if (!((area2[size_t(i)] > 0.0) == (area > 0.0)))
+                return false;
+            for (int k = 0; k < 4; ++k)
+                edges[size_t(i)][size_t(k)] = canonicalEdge(q.edgeFrom[size_t(k)], q.edgeTo[size_t(k)]);
         }
         return true;
     };
-    if (!take(fp.m_front, fp.m_frontCount, m_front, m_frontSign) ||
-        !take(fp.m_back, fp.m_backCount, m_back, m_backSign))
+    if (!take(fp.m_front, fp.m_frontCount, m_front, m_frontArea, m_frontEdge) ||
+        !take(fp.m_back, fp.m_backCount, m_back, m_backArea, m_backEdge))
         return false;
     m_frontCount = fp.m_frontCount;
     m_backCount = fp.m_backCount;
@@ -187,27 +206,36 @@ bool CellFootprint::buildFrom(const FootprintTemplate& t, const std::array<glm::
         m_lo = glm::min(m_lo, p);
         m_hi = glm::max(m_hi, p);
     }
-    // build()'s expressions for the parts that depend on the corners: the same bits.
+    // The cell's 12 edges, canonical (lower corner to upper): build()'s edge vectors, bit for bit.
+    std::array<glm::dvec2, 12> edge;
+    for (int a = 0; a < 3; ++a)
+        for (int m = 0; m < 4; ++m) {
+            const int from = lowerCorner(a, m);
+            edge[size_t(4 * a + m)] = screen[size_t(from | (1 << a))] - screen[size_t(from)];
+        }
     auto place = [&](std::array<FaceQuad, kFaceCount>& quads, int count,
-                     const std::array<double, kFaceCount>& sign) {
+                     const std::array<double, kFaceCount>& area2,
+                     const std::array<std::array<int, 4>, kFaceCount>& edges) {
         for (int i = 0; i < count; ++i) {
             FaceQuad& q = quads[size_t(i)];
-            glm::dvec2 p[4];
-            for (int k = 0; k < 4; ++k)
-                p[k] = screen[size_t(q.corner[size_t(k)])];
-            const double area = signedArea(p, 4);
-            if (!(area * sign[size_t(i)] > 0.0))
-                return false; // turned over (or degenerate) by rounding: build() decides
+            // The face as the template has it, within half its area (an orthographic view
+            // projects every cell's face to the same parallelogram, up to rounding): else
+            // rounding may have turned it over, and build() decides.
+            const glm::dvec2 d0 = screen[size_t(q.corner[2])] - screen[size_t(q.corner[0])];
+            const glm::dvec2 d1 = screen[size_t(q.corner[3])] - screen[size_t(q.corner[1])];
+            const double a2 = area2[size_t(i)];
+            if (!(std::abs(cross2(d0, d1) - a2) < 0.5 * std::abs(a2)))
+                return false;
             for (int k = 0; k < 4; ++k) {
+                const glm::dvec2 e = edge[size_t(edges[size_t(i)][size_t(k)])];
                 q.edgeStart[size_t(k)] = screen[size_t(q.edgeFrom[size_t(k)])];
-                q.edgeVector[size_t(k)] =
-                    screen[size_t(q.edgeTo[size_t(k)])] - q.edgeStart[size_t(k)];
-                q.insideVector[size_t(k)] = q.inside[size_t(k)] * q.edgeVector[size_t(k)];
+                q.insideVector[size_t(k)] = q.inside[size_t(k)] * e;
             }
         }
         return true;
     };
-    if (!place(m_front, m_frontCount, t.m_frontSign) || !place(m_back, m_backCount, t.m_backSign)) {
+    if (!place(m_front, m_frontCount, t.m_frontArea, t.m_frontEdge) ||
+        !place(m_back, m_backCount, t.m_backArea, t.m_backEdge)) {
         m_applied = nullptr;
         return false;
     }

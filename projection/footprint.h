@@ -57,11 +57,10 @@ struct FaceQuad {
     std::array<int, 4> edgeFrom{}, edgeTo{}; ///< canonical endpoints (corner ids) of each edge
     std::array<double, 4> inside{};          ///< +1 / −1: the sign of E on the inside of the edge
     std::array<bool, 4> owned{};             ///< whether E = 0 counts as inside
-    /// Each edge's canonical start point and its vector to the end point, kept so that the
-    /// per-pixel test does not gather and subtract them again (the same bits as edge()).
-    std::array<glm::dvec2, 4> edgeStart{}, edgeVector{};
-    /// inside[k]·edgeVector[k]: E·inside in one step (negating is exact, so the same bits as
-    /// inside[k]·E).
+    /// Each edge's canonical start point, kept so that the per-pixel test does not gather it.
+    std::array<glm::dvec2, 4> edgeStart{};
+    /// inside[k]·(end − start) of each edge: E·inside in one step, the same bits as
+    /// inside[k]·edge() (negating is exact).
     std::array<glm::dvec2, 4> insideVector{};
     bool valid = false; ///< false when the projection is degenerate
 };
@@ -103,7 +102,10 @@ private:
     friend class CellFootprint;
     bool m_exclusive = false;
     std::array<FaceQuad, kFaceCount> m_front{}, m_back{};
-    std::array<double, kFaceCount> m_frontSign{}, m_backSign{}; ///< each quad's area sign
+    /// Per quad: twice its area (from the exact axes: (p2 − p0) × (p3 − p1)), and per edge the
+    /// index (4·axis + the corner's other two bits) of its canonical cell edge.
+    std::array<double, kFaceCount> m_frontArea{}, m_backArea{};
+    std::array<std::array<int, 4>, kFaceCount> m_frontEdge{}, m_backEdge{};
     int m_frontCount = 0, m_backCount = 0;
     bool m_usable = false;
 };

@@ -114,6 +114,11 @@ struct Context {
     glm::ivec3 brickCount{0};
     /// Orthographic: every cell's quads, edges and ownership (CellFootprint::buildFrom).
     FootprintTemplate footprint;
+    /// Orthographic: toScreen(0) and per axis a, toScreen(n·s_a·e_a) − toScreen(0) for each
+    /// vertex index n (project()).
+    bool affine = false;
+    glm::dvec2 latticeBase{0.0};
+    std::vector<glm::dvec2> latticeAxis[3];
 
     Context(const Camera& cam, glm::dvec3 origin) : mapping(cam, origin) {}
 
@@ -123,9 +128,17 @@ struct Context {
     /// either side of the centre; on the line the fill rule decides, as the ray caster's tie
     /// convention does (found by `dvrx stress`, off-axis/1e-7-rad-x: a box edge 4e-16 px below
     /// a row of centres dropped the row).
+    ///
+    /// Orthographic, toScreen is affine: the vertex is base + X[i] + Y[j] + Z[k] from per-axis
+    /// tables of toScreen (latticeAxis), a few ULP from toScreen itself (far inside the snap's
+    /// 500) and, as before, a function of (i, j, k) alone, so every cell, brick and tile that
+    /// shares a vertex has its bits — without two divisions a vertex.
     glm::dvec2 project(int i, int j, int k) const {
-        glm::dvec2 s = mapping.toScreen(
-            glm::dvec3(double(i) * spacing.x, double(j) * spacing.y, double(k) * spacing.z));
+        glm::dvec2 s =
+            affine ? ((latticeBase + latticeAxis[0][size_t(i)]) + latticeAxis[1][size_t(j)]) +
+                         latticeAxis[2][size_t(k)]
+                   : mapping.toScreen(glm::dvec3(double(i) * spacing.x, double(j) * spacing.y,
+                                                 double(k) * spacing.z));
         for (int a = 0; a < 2; ++a) {
             const double line = std::floor(s[a]) + 0.5;
             if (std::abs(s[a] - line) <= kCentreSnap * std::max(1.0, std::abs(s[a])))
@@ -1224,6 +1237,16 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
             axes[size_t(a)] = ctx.mapping.toScreen(e) - s0;
         }
         ctx.footprint.build(boxFacing(ctx, glm::ivec3(0), glm::ivec3(1)), axes);
+        ctx.latticeBase = s0;
+        for (int a = 0; a < 3; ++a) {
+            ctx.latticeAxis[a].resize(size_t(grid.dims()[a]));
+            for (int n = 0; n < grid.dims()[a]; ++n) {
+                glm::dvec3 e(0.0);
+                e[a] = double(n) * ctx.spacing[a];
+                ctx.latticeAxis[a][size_t(n)] = ctx.mapping.toScreen(e) - s0;
+            }
+        }
+        ctx.affine = true;
     }
 
     // Visibility order of cells and bricks.
