@@ -140,4 +140,16 @@ double TransferFunction::maxSigma(double lo, double hi) const {
     return m;
 }
 
+double TransferFunction::minSigma(double lo, double hi) const {
+    if (m_points.empty())
+        return 0.0;
+    // As maxSigma: a piecewise-linear function's minimum on [lo, hi] is at an end or a control
+    // point (both sides of a step are control points).
+    double m = std::min((*this)(lo).sigma, (*this)(hi).sigma);
+    for (size_t i = 0; i < m_points.size(); ++i)
+        if (m_points[i].v >= lo && m_points[i].v <= hi)
+            m = std::min(m, m_points[i].sigma);
+    return m;
+}
+
 } // namespace dvrx

@@ -77,6 +77,9 @@ public:
     std::vector<double> controlValues() const;
     /// Largest σ over values in [lo, hi] (exact for a piecewise-linear TF).
     double maxSigma(double lo, double hi) const;
+    /// Smallest σ over values in [lo, hi] (exact for a piecewise-linear TF; at a step both sides
+    /// count): > 0 means no value there is transparent.
+    double minSigma(double lo, double hi) const;
     /// True when σ = 0 for every value in [lo, hi]: a cell whose values stay there is empty.
     bool transparentOver(double lo, double hi) const { return maxSigma(lo, hi) <= 0.0; }
     /// A constant-time sufficient test for transparentOver: [lo, hi] lies strictly below every

@@ -105,7 +105,9 @@ struct Context {
     VisibilityOrder order;
     std::vector<int> brickAxis[3];
     std::vector<std::vector<int>> slabsInBrick[3];
-    std::vector<uint8_t> brickTransparent; ///< per brick, in x-fastest order
+    /// Per brick, in x-fastest order: kBrickTransparent (σ = 0 over its values), kBrickSolid
+    /// (σ > 0 over all of them: no cell of it is transparent) or 0.
+    std::vector<uint8_t> brickTransparent;
     /// Image-only proj-face-data (no metric, no visitor, no window): bricks whose vertices all
     /// hold one value are projected as one box (TileRenderer::projectUniformBrick).
     bool uniformBricks = false;
@@ -173,6 +175,8 @@ FaceFacing boxFacing(const Context& c, glm::ivec3 lo, glm::ivec3 hi) {
     }
     return facing;
 }
+
+constexpr uint8_t kBrickTransparent = 1, kBrickSolid = 2;
 
 /// Counters of one tile, summed at the end.
 struct TileStats {
@@ -273,7 +277,8 @@ public:
                     if (sb.z < m_tile.x0 + 0.5 - kScanBand || sb.x > m_tile.x1 - 0.5 + kScanBand ||
                         sb.w < m_tile.y0 + 0.5 - kScanBand || sb.y > m_tile.y1 - 0.5 + kScanBand)
                         continue;
-                    if (c.skipping && c.brickTransparent[bi]) {
+                    m_brickSolid = c.brickTransparent[bi] == kBrickSolid;
+                    if (c.skipping && c.brickTransparent[bi] == kBrickTransparent) {
                         m_stats.skipped += int64_t(c.slabsInBrick[0][size_t(bx)].size()) *
                                            int64_t(c.slabsInBrick[1][size_t(by)].size()) *
                                            int64_t(c.slabsInBrick[2][size_t(bz)].size());
@@ -366,11 +371,9 @@ private:
     [[gnu::always_inline]] bool fragmentDepths(PixelState& st, const PixelRay& pr, int inAxis,
                                                int inIndex, int outAxis, int outIndex, double& tIn,
                                                double& tOut) {
-        const Grid& g = *m_ctx.grid;
         const int inPlane = inAxis + 3 * inIndex, outPlane = outAxis + 3 * outIndex;
-        tIn = st.memoPlane == inPlane ? st.memoT : planeCrossingT(g, pr.o, pr.d, inAxis, inIndex);
-        tOut =
-            st.memoPlane == outPlane ? st.memoT : planeCrossingT(g, pr.o, pr.d, outAxis, outIndex);
+        tIn = st.memoPlane == inPlane ? st.memoT : planeT(pr, inAxis, inIndex);
+        tOut = st.memoPlane == outPlane ? st.memoT : planeT(pr, outAxis, outIndex);
         if (m_ctx.popt.order == Order::FrontToBack) {
             st.memoPlane = outPlane;
             st.memoT = tOut;
@@ -387,6 +390,12 @@ private:
             return false;
         }
         return true;
+    }
+
+    /// planeCrossingT on the pixel's ray (the same expression), its vectors read by index without
+    /// glm's per-component switch.
+    [[gnu::always_inline]] double planeT(const PixelRay& pr, int axis, int index) const {
+        return (double(index) * (&m_ctx.spacing.x)[axis] - (&pr.o.x)[axis]) / (&pr.d.x)[axis];
     }
 
     /// Project one cell onto the tile and hand each covered pixel its fragment.
@@ -413,11 +422,6 @@ private:
 
         // Transparent cells give α = 0 fragments: not projected (the metrics count them).
         const CellCorners<double> data = g.corners<double>(cell);
-        double lo = data[0], hi = data[0];
-        for (double v : data) {
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
-        }
         std::array<TfSample, 8>& classified = m_classified;
         const bool colorModel = !c.dataModel();
         if (colorModel) {
@@ -429,10 +433,18 @@ private:
                 ++m_stats.skipped;
                 return;
             }
-        } else if (c.skipping && !((*c.tf)(lo).sigma > 0.0) && c.tf->transparentOver(lo, hi)) {
+        } else if (c.skipping && !m_brickSolid) {
             // σ(lo) > 0 already rules out transparency (maxSigma ≥ σ(lo)): most dense cells.
-            ++m_stats.skipped;
-            return;
+            // (A solid brick, σ > 0 over all its values, has no transparent cell to look for.)
+            double lo = data[0], hi = data[0];
+            for (double v : data) {
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+            }
+            if (!((*c.tf)(lo).sigma > 0.0) && c.tf->transparentOver(lo, hi)) {
+                ++m_stats.skipped;
+                return;
+            }
         }
         ++m_stats.projected;
 
@@ -506,8 +518,8 @@ private:
                 const PixelRay& pr = ray(x, y);
                 const int inAxis = ff >> 1, outAxis = bf >> 1;
                 double tIn = 0, tOut = 0;
-                if (!fragmentDepths(st, pr, inAxis, cell[inAxis] + (ff & 1), outAxis,
-                                    cell[outAxis] + (bf & 1), tIn, tOut))
+                if (!fragmentDepths(st, pr, inAxis, (&cell.x)[inAxis] + (ff & 1), outAxis,
+                                    (&cell.x)[outAxis] + (bf & 1), tIn, tOut))
                     continue;
                 if (leanTexture) {
                     // Image only: the samples' colour is all a pixel takes (no face parameters,
@@ -1131,6 +1143,7 @@ private:
     std::vector<uint8_t> m_filter;
     std::vector<size_t> m_filtered;
     bool m_filterActive = false;
+    bool m_brickSolid = false; ///< the brick being projected has σ > 0 over all its values
     std::vector<PixelMetrics> m_metrics;
     std::vector<FragmentRecord> m_records;
     TileStats m_stats;
@@ -1294,7 +1307,10 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
                     vmin = std::min(vmin, v);
                     vmax = std::max(vmax, v);
                 }
-        ctx.brickTransparent[size_t(id)] = outside || volume.tf.transparentOver(vmin, vmax) ? 1 : 0;
+        ctx.brickTransparent[size_t(id)] =
+            outside || volume.tf.transparentOver(vmin, vmax) ? kBrickTransparent
+            : volume.tf.minSigma(vmin, vmax) > 0.0           ? kBrickSolid
+                                                             : uint8_t(0);
         if (ctx.uniformBricks && vmin == vmax)
             ctx.brickUniform[size_t(id)] = vmin;
         glm::dvec2 smin(kInf), smax(-kInf);
