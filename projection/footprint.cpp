@@ -29,6 +29,11 @@ constexpr std::array<std::array<int, 4>, kFaceCount> kFaceCorners = [] {
     return t;
 }();
 
+/// The facing of quad q's face.
+Facing q_facing(const FaceQuad& q, const FaceFacing& facing) {
+    return facing.f[size_t(q.face)];
+}
+
 /// The corner of index m ∈ 0…3 among the 4 with bit `axis` clear (its other two bits in order).
 constexpr int lowerCorner(int axis, int m) {
     const int low = m & ((1 << axis) - 1);
@@ -155,12 +160,34 @@ bool FootprintTemplate::build(const FaceFacing& facing,
             const double area = signedArea(c, 4);
             if (!(std::abs(area) > 1e-9 * scale))
                 return false;
-            to[size_t(i)] = q;
+            // Its edges through the vertex where the side's quads meet first: a pixel of
+            // another quad of the side fails there (the quad test is an AND: any order).
+            FaceQuad r = q;
+            int meet = 0;
+            for (int b = 0; b < 3; ++b)
+                for (int side = 0; side < 2; ++side)
+                    if (facing.f[size_t(2 * b + side)] == q_facing(q, facing))
+                        meet |= side << b;
+            int order[4], n = 0;
+            for (int pass = 0; pass < 2; ++pass)
+                for (int k = 0; k < 4; ++k) {
+                    const bool through = q.edgeFrom[size_t(k)] == meet || q.edgeTo[size_t(k)] == meet;
+                    if (through == (pass == 0))
+                        order[n++] = k;
+                }
+            for (int k = 0; k < 4; ++k) {
+                const size_t o = size_t(order[k]);
+                r.edgeFrom[size_t(k)] = q.edgeFrom[o];
+                r.edgeTo[size_t(k)] = q.edgeTo[o];
+                r.inside[size_t(k)] = q.inside[o];
+                r.owned[size_t(k)] = q.owned[o];
+            }
+            to[size_t(i)] = r;
             area2[size_t(i)] = cross2(c[2] - c[0], c[3] - c[1]);
             if (!((area2[size_t(i)] > 0.0) == (area > 0.0)))
                 return false;
             for (int k = 0; k < 4; ++k)
-                edges[size_t(i)][size_t(k)] = canonicalEdge(q.edgeFrom[size_t(k)], q.edgeTo[size_t(k)]);
+                edges[size_t(i)][size_t(k)] = canonicalEdge(r.edgeFrom[size_t(k)], r.edgeTo[size_t(k)]);
         }
         return true;
     };

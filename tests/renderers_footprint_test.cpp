@@ -538,13 +538,22 @@ TEST_CASE("orthographic footprints from the template cover what the full build c
                     CHECK_FALSE(full.exclusive());
                     REQUIRE(viaTemplate.frontCount() == full.frontCount());
                     REQUIRE(viaTemplate.backCount() == full.backCount());
+                    // The template may test a quad's edges in another order: each of the
+                    // full build's edges, found by its canonical corners, with its bits.
                     auto sameQuads = [](const FaceQuad& a, const FaceQuad& b) {
                         CHECK(a.face == b.face);
                         CHECK(a.valid == b.valid);
+                        CHECK(a.corner == b.corner);
                         for (int e = 0; e < 4; ++e) {
-                            CHECK(a.edgeStart[size_t(e)] == b.edgeStart[size_t(e)]);
-                            CHECK(a.insideVector[size_t(e)] == b.insideVector[size_t(e)]);
-                            CHECK(a.inside[size_t(e)] == b.inside[size_t(e)]);
+                            int m = -1;
+                            for (int k = 0; k < 4; ++k)
+                                if (a.edgeFrom[size_t(k)] == b.edgeFrom[size_t(e)] &&
+                                    a.edgeTo[size_t(k)] == b.edgeTo[size_t(e)])
+                                    m = k;
+                            REQUIRE(m >= 0);
+                            CHECK(a.edgeStart[size_t(m)] == b.edgeStart[size_t(e)]);
+                            CHECK(a.insideVector[size_t(m)] == b.insideVector[size_t(e)]);
+                            CHECK(a.inside[size_t(m)] == b.inside[size_t(e)]);
                         }
                     };
                     for (int q = 0; q < full.frontCount(); ++q)
