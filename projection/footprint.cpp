@@ -143,6 +143,17 @@ bool FootprintTemplate::build(const FaceFacing& facing,
         for (int a = 0; a < 3; ++a)
             if ((n >> a) & 1)
                 p[size_t(n)] += axisImage[size_t(a)];
+    m_boxCorner = {0, 0, 0, 0};
+    for (int n = 0; n < 8; ++n) {
+        if (p[size_t(n)].x < p[size_t(m_boxCorner[0])].x)
+            m_boxCorner[0] = n;
+        if (p[size_t(n)].y < p[size_t(m_boxCorner[1])].y)
+            m_boxCorner[1] = n;
+        if (p[size_t(n)].x > p[size_t(m_boxCorner[2])].x)
+            m_boxCorner[2] = n;
+        if (p[size_t(n)].y > p[size_t(m_boxCorner[3])].y)
+            m_boxCorner[3] = n;
+    }
     CellFootprint fp;
     fp.buildImpl(p, facing, {false, false, false}, axisImage.data());
     auto take = [&](const std::array<FaceQuad, kFaceCount>& from, int count,

@@ -97,10 +97,14 @@ public:
     /// owner, so its edge function has opposite signs (exact negation) in the two. Then the
     /// quad search may start anywhere (CellFootprint::frontFrom).
     bool exclusive() const { return m_exclusive; }
+    /// The corners with the least x, least y, greatest x and greatest y (i = 0…3) on the screen:
+    /// every cell's, up to rounding.
+    int boxCorner(int i) const { return m_boxCorner[size_t(i)]; }
 
 private:
     friend class CellFootprint;
     bool m_exclusive = false;
+    std::array<int, 4> m_boxCorner{};
     std::array<FaceQuad, kFaceCount> m_front{}, m_back{};
     /// Per quad: twice its area (from the exact axes: (p2 − p0) × (p3 − p1)), and per edge the
     /// index (4·axis + the corner's other two bits) of its canonical cell edge.

@@ -351,6 +351,10 @@ private:
             smin = glm::min(smin, p);
             smax = glm::max(smax, p);
         }
+        return pixelRange(smin, smax, y0, y1, xa, xb);
+    }
+    /// pixelBox of the screen box [smin, smax].
+    bool pixelRange(glm::dvec2 smin, glm::dvec2 smax, int& y0, int& y1, int& xa, int& xb) const {
         y0 = std::max(m_tile.y0, int(std::ceil(smin.y - 0.5 - kScanBand)));
         y1 = std::min(m_tile.y1 - 1, int(std::floor(smax.y - 0.5 + kScanBand)));
         xa = std::max(m_tile.x0, int(std::ceil(smin.x - 0.5 - kScanBand)));
@@ -417,7 +421,15 @@ private:
                     m_lattice[base + ((n & 1) ? sx : 0) + ((n & 2) ? sy : 0) + ((n & 4) ? sz : 0)];
         }
         int y0, y1, xa, xb;
-        if (!pixelBox(screen, y0, y1, xa, xb))
+        // Orthographic: the box's sides are the template's extreme corners (another corner may
+        // lie beyond by rounding, far inside kScanBand's margin: the same pixels).
+        const FootprintTemplate& t = c.footprint;
+        if (!(t.usable() ? pixelRange({screen[size_t(t.boxCorner(0))].x,
+                                       screen[size_t(t.boxCorner(1))].y},
+                                      {screen[size_t(t.boxCorner(2))].x,
+                                       screen[size_t(t.boxCorner(3))].y},
+                                      y0, y1, xa, xb)
+                         : pixelBox(screen, y0, y1, xa, xb)))
             return;
 
         // Transparent cells give α = 0 fragments: not projected (the metrics count them).
@@ -541,8 +553,7 @@ private:
                     // Image only (no metric, no visitor): the batch's result is all a pixel
                     // takes; the fragment and its record are not built.
                     LeanPending& lp = m_lean[size_t(m_pendingCount++)];
-                    lp.x = x;
-                    lp.y = y;
+                    lp.at = uint32_t(index(x, y));
                     lp.tIn = tIn;
                     lp.tOut = tOut;
                     lp.slot = m_batch.add(len, sIn, sOut) ? m_batch.size() - 1 : -1;
@@ -762,8 +773,7 @@ private:
                     continue;
                 }
                 LeanPending& lp = m_lean[size_t(m_pendingCount++)];
-                lp.x = x;
-                lp.y = y;
+                lp.at = uint32_t(i);
                 lp.tIn = tIn;
                 lp.tOut = tOut;
                 lp.slot = m_batch.add(tOut - tIn, double(v), double(v)) ? m_batch.size() - 1 : -1;
@@ -788,7 +798,7 @@ private:
             // would not have been made had that one been composited at once.
             for (int i = 0; i < m_pendingCount; ++i) {
                 const LeanPending& p = m_lean[size_t(i)];
-                const size_t at = index(p.x, p.y);
+                const size_t at = p.at;
                 if (m_states[at].done)
                     continue;
                 const SegmentColor seg = p.slot >= 0 ? m_batch[p.slot] : SegmentColor{};
@@ -1164,7 +1174,7 @@ private:
     };
     // Image-only renders (no metric, no fragment visitor) keep just what compositing needs.
     struct LeanPending {
-        int x = 0, y = 0;
+        uint32_t at = 0; ///< the pixel's index in the tile
         double tIn = 0, tOut = 0;
         int slot = -1;
     };
