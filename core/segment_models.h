@@ -61,10 +61,12 @@ SegmentColor integrateDataSegment(const TransferFunction& tf, double length, dou
 /// pieces, larger optical depths, TFs of more than 32 points) to integrateDataSegment
 /// (core/lanes.h, docs/segment_models.md "Batches"). For a caller holding many independent
 /// segments: the ray caster's image renders, the projector's fragments. No allocation.
-class DataSegmentBatch {
+/// `Capacity` segments at most (several register groups per finish(): fewer calls, the same
+/// bits); DataSegmentBatch holds one group of eight.
+template <int Capacity> class SegmentBatch {
 public:
-    static constexpr int kCapacity = 8;
-    explicit DataSegmentBatch(const TransferFunction& tf) : m_tf(&tf), m_pieces(tf) {}
+    static constexpr int kCapacity = Capacity;
+    explicit SegmentBatch(const TransferFunction& tf) : m_tf(&tf), m_pieces(tf) {}
 
     int size() const { return m_size; }
     bool full() const { return m_size == kCapacity; }
@@ -98,6 +100,7 @@ private:
     std::array<double, kCapacity> m_length{}, m_sIn{}, m_sOut{};
     std::array<SegmentColor, kCapacity> m_out{};
 };
+using DataSegmentBatch = SegmentBatch<8>;
 
 /// Below this optical depth a linear piece is integrated by its power series
 /// (integrateLinearPiece).

@@ -66,10 +66,9 @@ void CellFootprint::buildImpl(const std::array<glm::dvec2, 8>& screen, const Fac
     }
     m_frontCount = m_backCount = 0;
     // The cell's projected axes, for the ownership of edges between faces of one facing (below).
-    const glm::dvec2 axisImage[3] = {
-        exactAxes ? exactAxes[0] : screen[1] - screen[0],
-        exactAxes ? exactAxes[1] : screen[2] - screen[0],
-        exactAxes ? exactAxes[2] : screen[4] - screen[0]};
+    const glm::dvec2 axisImage[3] = {exactAxes ? exactAxes[0] : screen[1] - screen[0],
+                                     exactAxes ? exactAxes[1] : screen[2] - screen[0],
+                                     exactAxes ? exactAxes[2] : screen[4] - screen[0]};
     for (int face = 0; face < kFaceCount; ++face) {
         const Facing fc = facing.f[size_t(face)];
         if (fc == Facing::EdgeOn)
@@ -103,7 +102,8 @@ void CellFootprint::buildImpl(const std::array<glm::dvec2, 8>& screen, const Fac
             q.edgeTo[size_t(k)] = canonical[k] ? to : from;
             q.inside[size_t(k)] = canonical[k] ? areaSign : -areaSign;
             q.edgeStart[size_t(k)] = screen[size_t(q.edgeFrom[size_t(k)])];
-            const glm::dvec2 edgeVector = screen[size_t(q.edgeTo[size_t(k)])] - q.edgeStart[size_t(k)];
+            const glm::dvec2 edgeVector =
+                screen[size_t(q.edgeTo[size_t(k)])] - q.edgeStart[size_t(k)];
             q.insideVector[size_t(k)] = q.inside[size_t(k)] * edgeVector;
             const int g = adjacent[k];
             const Facing gf = facing.f[size_t(g)];
@@ -111,8 +111,7 @@ void CellFootprint::buildImpl(const std::array<glm::dvec2, 8>& screen, const Fac
                 // The template's edge runs exactly along its own axis (the two corners differ
                 // in that axis's bit only).
                 const glm::dvec2 dir =
-                    exactAxes ? exactAxes[std::countr_zero(unsigned(from ^ to))]
-                              : edgeVector;
+                    exactAxes ? exactAxes[std::countr_zero(unsigned(from ^ to))] : edgeVector;
                 q.owned[size_t(k)] = false;
                 for (const glm::dvec2& axis : axisImage) {
                     const double e = q.inside[size_t(k)] * cross2(dir, axis);
@@ -166,8 +165,8 @@ bool FootprintTemplate::build(const FaceFacing& facing,
             for (int k = 0; k < 4; ++k)
                 c[k] = p[size_t(q.corner[size_t(k)])];
             // A face seen nearly edge-on: its cells' rounded corners may turn it over.
-            const double scale =
-                glm::length(axisImage[size_t(kAxisU[a])]) * glm::length(axisImage[size_t(kAxisV[a])]);
+            const double scale = glm::length(axisImage[size_t(kAxisU[a])]) *
+                                 glm::length(axisImage[size_t(kAxisV[a])]);
             const double area = signedArea(c, 4);
             if (!(std::abs(area) > 1e-9 * scale))
                 return false;
@@ -182,7 +181,8 @@ bool FootprintTemplate::build(const FaceFacing& facing,
             int order[4], n = 0;
             for (int pass = 0; pass < 2; ++pass)
                 for (int k = 0; k < 4; ++k) {
-                    const bool through = q.edgeFrom[size_t(k)] == meet || q.edgeTo[size_t(k)] == meet;
+                    const bool through =
+                        q.edgeFrom[size_t(k)] == meet || q.edgeTo[size_t(k)] == meet;
                     if (through == (pass == 0))
                         order[n++] = k;
                 }
@@ -198,7 +198,8 @@ bool FootprintTemplate::build(const FaceFacing& facing,
             if (!((area2[size_t(i)] > 0.0) == (area > 0.0)))
                 return false;
             for (int k = 0; k < 4; ++k)
-                edges[size_t(i)][size_t(k)] = canonicalEdge(r.edgeFrom[size_t(k)], r.edgeTo[size_t(k)]);
+                edges[size_t(i)][size_t(k)] =
+                    canonicalEdge(r.edgeFrom[size_t(k)], r.edgeTo[size_t(k)]);
         }
         return true;
     };

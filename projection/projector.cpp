@@ -25,6 +25,7 @@ namespace dvrx::projection {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kFragmentBatch = 64;
 /// Relative distance of a projected vertex to a pixel-centre line that counts as on it (about
 /// 500 ULP: rounding of the float64 screen mapping, far below any real offset a ray resolves).
 constexpr double kCentreSnap = 1e-13;
@@ -97,7 +98,7 @@ struct Context {
     double step = 0; ///< proj-texture sample spacing h
     glm::ivec3 cellDims{0};
     glm::dvec3 spacing{1.0}, upper{0.0};
-    glm::dvec3 invSpacing{1.0}; ///< 1 / spacing, as the ray caster's (WalkBox::invSpacing)
+    glm::dvec3 invSpacing{1.0};   ///< 1 / spacing, as the ray caster's (WalkBox::invSpacing)
     const WalkBox* box = nullptr; ///< the clip and tie tolerance of every pixel's ray
     /// The cells whose fragments are composited (core/volume.h); the others are not projected.
     CellWindow window;
@@ -177,6 +178,13 @@ FaceFacing boxFacing(const Context& c, glm::ivec3 lo, glm::ivec3 hi) {
 }
 
 constexpr uint8_t kBrickTransparent = 1, kBrickSolid = 2;
+
+/// proj-face-data's pending fragments, integrated together (SegmentBatch: the same bits at any
+/// capacity): up to eight AVX-512 groups a call. marschner-lobb-dense 512², 2 threads: 0.486 s
+/// at 8, 0.461 at 16, 0.449 at 32, 0.441 at 64; with σ × 200, where most rays stop early and
+/// fragments pending behind an opaque one are integrated for nothing, 0.337 at 8, 0.342 at 64
+/// (docs/projection.md).
+using FragmentBatch = SegmentBatch<kFragmentBatch>;
 
 /// Counters of one tile, summed at the end.
 struct TileStats {
@@ -362,9 +370,7 @@ private:
         return y0 <= y1 && xa <= xb;
     }
 
-    FaceFacing facingOf(glm::ivec3 lo, glm::ivec3 hi) const {
-        return boxFacing(m_ctx, lo, hi);
-    }
+    FaceFacing facingOf(glm::ivec3 lo, glm::ivec3 hi) const { return boxFacing(m_ctx, lo, hi); }
 
     /// A fragment's depths on the pixel's own ray: the exact plane-crossing expression every
     /// walk uses, so that adjacent cells share their boundary bit for bit, snapped to the
@@ -424,12 +430,11 @@ private:
         // Orthographic: the box's sides are the template's extreme corners (another corner may
         // lie beyond by rounding, far inside kScanBand's margin: the same pixels).
         const FootprintTemplate& t = c.footprint;
-        if (!(t.usable() ? pixelRange({screen[size_t(t.boxCorner(0))].x,
-                                       screen[size_t(t.boxCorner(1))].y},
-                                      {screen[size_t(t.boxCorner(2))].x,
-                                       screen[size_t(t.boxCorner(3))].y},
-                                      y0, y1, xa, xb)
-                         : pixelBox(screen, y0, y1, xa, xb)))
+        if (!(t.usable()
+                  ? pixelRange({screen[size_t(t.boxCorner(0))].x, screen[size_t(t.boxCorner(1))].y},
+                               {screen[size_t(t.boxCorner(2))].x, screen[size_t(t.boxCorner(3))].y},
+                               y0, y1, xa, xb)
+                  : pixelBox(screen, y0, y1, xa, xb)))
             return;
 
         // Transparent cells give α = 0 fragments: not projected (the metrics count them).
@@ -463,9 +468,8 @@ private:
         CellFootprint& fp = m_footprint; // build() sets every part it reads later
         if (!c.footprint.usable() || !fp.buildFrom(c.footprint, screen)) {
             const FaceFacing facing = facingOf(cell, cell + 1);
-            const std::array<bool, 3> ownsUpper = {cell.x == c.cellDims.x - 1,
-                                                   cell.y == c.cellDims.y - 1,
-                                                   cell.z == c.cellDims.z - 1};
+            const std::array<bool, 3> ownsUpper = {
+                cell.x == c.cellDims.x - 1, cell.y == c.cellDims.y - 1, cell.z == c.cellDims.z - 1};
             fp.build(screen, facing, ownsUpper);
         }
 
@@ -557,7 +561,7 @@ private:
                     lp.tIn = tIn;
                     lp.tOut = tOut;
                     lp.slot = m_batch.add(len, sIn, sOut) ? m_batch.size() - 1 : -1;
-                    if (m_pendingCount == DataSegmentBatch::kCapacity)
+                    if (m_pendingCount == FragmentBatch::kCapacity)
                         flushBatch();
                     continue;
                 }
@@ -591,7 +595,7 @@ private:
                     pend.slot = m_batch.add(len, frag.sIn, frag.sOut) ? m_batch.size() - 1 : -1;
                     pend.frag = frag;
                     pend.rec = rec;
-                    if (m_pendingCount == DataSegmentBatch::kCapacity)
+                    if (m_pendingCount == FragmentBatch::kCapacity)
                         flushBatch();
                     continue;
                 }
@@ -777,7 +781,7 @@ private:
                 lp.tIn = tIn;
                 lp.tOut = tOut;
                 lp.slot = m_batch.add(tOut - tIn, double(v), double(v)) ? m_batch.size() - 1 : -1;
-                if (m_pendingCount == DataSegmentBatch::kCapacity)
+                if (m_pendingCount == FragmentBatch::kCapacity)
                     flushBatch();
             }
         }
@@ -1179,9 +1183,9 @@ private:
         int slot = -1;
     };
     bool m_leanOk = false;
-    DataSegmentBatch m_batch;
-    std::array<Pending, DataSegmentBatch::kCapacity> m_pending{};
-    std::array<LeanPending, DataSegmentBatch::kCapacity> m_lean{};
+    FragmentBatch m_batch;
+    std::array<Pending, FragmentBatch::kCapacity> m_pending{};
+    std::array<LeanPending, FragmentBatch::kCapacity> m_lean{};
     int m_pendingCount = 0;
 };
 
@@ -1317,10 +1321,10 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
                     vmin = std::min(vmin, v);
                     vmax = std::max(vmax, v);
                 }
-        ctx.brickTransparent[size_t(id)] =
-            outside || volume.tf.transparentOver(vmin, vmax) ? kBrickTransparent
-            : volume.tf.minSigma(vmin, vmax) > 0.0           ? kBrickSolid
-                                                             : uint8_t(0);
+        ctx.brickTransparent[size_t(id)] = outside || volume.tf.transparentOver(vmin, vmax)
+                                               ? kBrickTransparent
+                                           : volume.tf.minSigma(vmin, vmax) > 0.0 ? kBrickSolid
+                                                                                  : uint8_t(0);
         if (ctx.uniformBricks && vmin == vmax)
             ctx.brickUniform[size_t(id)] = vmin;
         glm::dvec2 smin(kInf), smax(-kInf);

@@ -490,8 +490,8 @@ TEST_CASE("orthographic footprints from the template cover what the full build c
     // the silhouette exactly one front and one back quad — the two vertices where three front
     // (back) faces meet included — and the full build's quads at points off the edges.
     const glm::dvec3 spacing(1.0, 0.7, 1.3);
-    std::vector<glm::dvec3> dirs = {{1, 1, 1}, {-1, 2, -3}, {0.3, -1, 0.2}, {1, 1e-7, 1e-7},
-                                    {1e-6, -1, 1e-6}};
+    std::vector<glm::dvec3> dirs = {
+        {1, 1, 1}, {-1, 2, -3}, {0.3, -1, 0.2}, {1, 1e-7, 1e-7}, {1e-6, -1, 1e-6}};
     std::mt19937_64 gen(17);
     auto uniform = [&gen](double lo, double hi) {
         return std::uniform_real_distribution<double>(lo, hi)(gen);
@@ -546,10 +546,10 @@ TEST_CASE("orthographic footprints from the template cover what the full build c
                         CHECK(a.corner == b.corner);
                         for (int e = 0; e < 4; ++e) {
                             int m = -1;
-                            for (int k = 0; k < 4; ++k)
-                                if (a.edgeFrom[size_t(k)] == b.edgeFrom[size_t(e)] &&
-                                    a.edgeTo[size_t(k)] == b.edgeTo[size_t(e)])
-                                    m = k;
+                            for (int ka = 0; ka < 4; ++ka)
+                                if (a.edgeFrom[size_t(ka)] == b.edgeFrom[size_t(e)] &&
+                                    a.edgeTo[size_t(ka)] == b.edgeTo[size_t(e)])
+                                    m = ka;
                             REQUIRE(m >= 0);
                             CHECK(a.edgeStart[size_t(m)] == b.edgeStart[size_t(e)]);
                             CHECK(a.insideVector[size_t(m)] == b.insideVector[size_t(e)]);
@@ -598,8 +598,8 @@ TEST_CASE("orthographic footprints from the template cover what the full build c
     }
     // A face seen edge-on has no template: those views build every footprint.
     FaceFacing edgeOn;
-    edgeOn.f = {Facing::Front, Facing::Back, Facing::EdgeOn, Facing::EdgeOn, Facing::Front,
-                Facing::Back};
+    edgeOn.f = {Facing::Front,  Facing::Back,  Facing::EdgeOn,
+                Facing::EdgeOn, Facing::Front, Facing::Back};
     FootprintTemplate none;
     CHECK_FALSE(none.build(edgeOn, {glm::dvec2(1, 0), glm::dvec2(0, 0), glm::dvec2(0, 1)}));
     CHECK_FALSE(none.usable());
