@@ -345,7 +345,14 @@ int CellFootprint::buildPolygons(std::array<FootprintPolygon, 9>& out) const {
             int count = 4;
             for (int k = 0; k < 4; ++k)
                 poly[size_t(k)] = m_screen[size_t(f.corner[size_t(k)])];
-            for (int k = 0; k < 4 && count > 0; ++k) {
+            for (int c = 0; c < 4 && count > 0; ++c) {
+                // The back quad's edges in its cyclic order (a template's quads test them in
+                // another, FootprintTemplate::build): the clipping's rounding is the same.
+                int k = 0;
+                const int ca = b.corner[size_t(c)], cb = b.corner[size_t((c + 1) % 4)];
+                while (k < 3 && !((b.edgeFrom[size_t(k)] == ca && b.edgeTo[size_t(k)] == cb) ||
+                                  (b.edgeFrom[size_t(k)] == cb && b.edgeTo[size_t(k)] == ca)))
+                    ++k;
                 const glm::dvec2 a = m_screen[size_t(b.edgeFrom[size_t(k)])];
                 const glm::dvec2 e = m_screen[size_t(b.edgeTo[size_t(k)])] - a;
                 const double sgn = b.inside[size_t(k)];
