@@ -128,28 +128,24 @@ std::vector<double> TransferFunction::controlValues() const {
     return v;
 }
 
-double TransferFunction::maxSigma(double lo, double hi) const {
+template <class Pick> double TransferFunction::extremeSigma(double lo, double hi, Pick pick) const {
     if (m_points.empty())
         return 0.0;
-    // A piecewise-linear function attains its maximum on [lo, hi] at an end or a control point;
-    // at a step both sides count (the one below is approached, so it is a supremum).
-    double m = std::max((*this)(lo).sigma, (*this)(hi).sigma);
+    // A piecewise-linear function attains its extremes on [lo, hi] at an end or a control point;
+    // at a step both sides count (the one below is approached, so it is a supremum / infimum).
+    double m = pick((*this)(lo).sigma, (*this)(hi).sigma);
     for (size_t i = 0; i < m_points.size(); ++i)
         if (m_points[i].v >= lo && m_points[i].v <= hi)
-            m = std::max(m, m_points[i].sigma);
+            m = pick(m, m_points[i].sigma);
     return m;
 }
 
+double TransferFunction::maxSigma(double lo, double hi) const {
+    return extremeSigma(lo, hi, [](double a, double b) { return std::max(a, b); });
+}
+
 double TransferFunction::minSigma(double lo, double hi) const {
-    if (m_points.empty())
-        return 0.0;
-    // As maxSigma: a piecewise-linear function's minimum on [lo, hi] is at an end or a control
-    // point (both sides of a step are control points).
-    double m = std::min((*this)(lo).sigma, (*this)(hi).sigma);
-    for (size_t i = 0; i < m_points.size(); ++i)
-        if (m_points[i].v >= lo && m_points[i].v <= hi)
-            m = std::min(m, m_points[i].sigma);
-    return m;
+    return extremeSigma(lo, hi, [](double a, double b) { return std::min(a, b); });
 }
 
 } // namespace dvrx

@@ -92,6 +92,9 @@ public:
 
 private:
     explicit TransferFunction(std::vector<TfPoint> p);
+    /// maxSigma / minSigma: `pick` (std::max or std::min) over the ends and the control points
+    /// inside [lo, hi].
+    template <class Pick> double extremeSigma(double lo, double hi, Pick pick) const;
     std::vector<TfPoint> m_points;
     /// σ = 0 at every v < m_clearBelow and every v > m_clearAbove (see clearOver).
     double m_clearBelow = -std::numeric_limits<double>::infinity();

@@ -29,11 +29,6 @@ constexpr std::array<std::array<int, 4>, kFaceCount> kFaceCorners = [] {
     return t;
 }();
 
-/// The facing of quad q's face.
-Facing q_facing(const FaceQuad& q, const FaceFacing& facing) {
-    return facing.f[size_t(q.face)];
-}
-
 /// The corner of index m ∈ 0…3 among the 4 with bit `axis` clear (its other two bits in order).
 constexpr int lowerCorner(int axis, int m) {
     const int low = m & ((1 << axis) - 1);
@@ -59,11 +54,6 @@ void CellFootprint::buildImpl(const std::array<glm::dvec2, 8>& screen, const Fac
                               const std::array<bool, 3>& ownsUpper, const glm::dvec2* exactAxes) {
     m_applied = nullptr;
     m_screen = screen;
-    m_lo = m_hi = screen[0];
-    for (const glm::dvec2& p : screen) {
-        m_lo = glm::min(m_lo, p);
-        m_hi = glm::max(m_hi, p);
-    }
     m_frontCount = m_backCount = 0;
     // The cell's projected axes, for the ownership of edges between faces of one facing (below).
     const glm::dvec2 axisImage[3] = {exactAxes ? exactAxes[0] : screen[1] - screen[0],
@@ -176,7 +166,7 @@ bool FootprintTemplate::build(const FaceFacing& facing,
             int meet = 0;
             for (int b = 0; b < 3; ++b)
                 for (int side = 0; side < 2; ++side)
-                    if (facing.f[size_t(2 * b + side)] == q_facing(q, facing))
+                    if (facing.f[size_t(2 * b + side)] == facing.f[size_t(q.face)])
                         meet |= side << b;
             int order[4], n = 0;
             for (int pass = 0; pass < 2; ++pass)
@@ -240,11 +230,6 @@ bool CellFootprint::buildFrom(const FootprintTemplate& t, const std::array<glm::
         m_applied = &t;
     }
     m_screen = screen;
-    m_lo = m_hi = screen[0];
-    for (const glm::dvec2& p : screen) {
-        m_lo = glm::min(m_lo, p);
-        m_hi = glm::max(m_hi, p);
-    }
     // The cell's 12 edges, canonical (lower corner to upper): build()'s edge vectors, bit for bit.
     std::array<glm::dvec2, 12> edge;
     for (int a = 0; a < 3; ++a)

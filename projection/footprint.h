@@ -143,9 +143,6 @@ public:
 
     /// The x-range [xl, xr] of the silhouette within the band |y − yc| ≤ band; false if empty.
     bool silhouetteSpan(double yc, double band, double& xl, double& xr) const;
-    /// Screen bounding box of the corners.
-    glm::dvec2 lower() const { return m_lo; }
-    glm::dvec2 upper() const { return m_hi; }
 
     /// The ≤ 7 (at most 9 pairs are tried) polygons where a front and a back quad overlap
     /// (Sutherland–Hodgman clipping); built on demand (proj-gouraud and tests).
@@ -205,7 +202,6 @@ private:
     /// Up to 3 front faces; up to 5 back faces when the eye is level with the cell on two axes.
     std::array<FaceQuad, kFaceCount> m_front{}, m_back{};
     int m_frontCount = 0, m_backCount = 0;
-    glm::dvec2 m_lo{0.0}, m_hi{0.0};
     /// The template whose quads m_front / m_back hold (buildFrom copies them only when it
     /// changes); null after build().
     const FootprintTemplate* m_applied = nullptr;

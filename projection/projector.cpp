@@ -107,8 +107,8 @@ struct Context {
     std::vector<int> brickAxis[3];
     std::vector<std::vector<int>> slabsInBrick[3];
     /// Per brick, in x-fastest order: kBrickTransparent (σ = 0 over its values), kBrickSolid
-    /// (σ > 0 over all of them: no cell of it is transparent) or 0.
-    std::vector<uint8_t> brickTransparent;
+    /// (σ > 0 over all of them: no cell of it is transparent) or kBrickMixed.
+    std::vector<uint8_t> brickKind;
     /// Image-only proj-face-data (no metric, no visitor, no window): bricks whose vertices all
     /// hold one value are projected as one box (TileRenderer::projectUniformBrick).
     bool uniformBricks = false;
@@ -177,7 +177,7 @@ FaceFacing boxFacing(const Context& c, glm::ivec3 lo, glm::ivec3 hi) {
     return facing;
 }
 
-constexpr uint8_t kBrickTransparent = 1, kBrickSolid = 2;
+constexpr uint8_t kBrickMixed = 0, kBrickTransparent = 1, kBrickSolid = 2;
 
 /// proj-face-data's pending fragments, integrated together (SegmentBatch: the same bits at any
 /// capacity): up to eight AVX-512 groups a call. marschner-lobb-dense 512², 2 threads: 0.486 s
@@ -285,8 +285,8 @@ public:
                     if (sb.z < m_tile.x0 + 0.5 - kScanBand || sb.x > m_tile.x1 - 0.5 + kScanBand ||
                         sb.w < m_tile.y0 + 0.5 - kScanBand || sb.y > m_tile.y1 - 0.5 + kScanBand)
                         continue;
-                    m_brickSolid = c.brickTransparent[bi] == kBrickSolid;
-                    if (c.skipping && c.brickTransparent[bi] == kBrickTransparent) {
+                    m_brickSolid = c.brickKind[bi] == kBrickSolid;
+                    if (c.skipping && c.brickKind[bi] == kBrickTransparent) {
                         m_stats.skipped += int64_t(c.slabsInBrick[0][size_t(bx)].size()) *
                                            int64_t(c.slabsInBrick[1][size_t(by)].size()) *
                                            int64_t(c.slabsInBrick[2][size_t(bz)].size());
@@ -547,8 +547,8 @@ private:
                     continue;
                 }
                 // Bilinear face parameters where the pixel's own ray crosses the faces.
-                const glm::dvec2 uvIn = faceLocal(cell, ff, pr, tIn);
-                const glm::dvec2 uvOut = faceLocal(cell, bf, pr, tOut);
+                const glm::dvec2 uvIn = faceLocal(cell, ff, pr.o, pr.d, tIn);
+                const glm::dvec2 uvOut = faceLocal(cell, bf, pr.o, pr.d, tOut);
 
                 const double sIn = bilinearValue(data, ff, uvIn.x, uvIn.y);
                 const double sOut = bilinearValue(data, bf, uvOut.x, uvOut.y);
@@ -825,33 +825,20 @@ private:
         m_pendingCount = 0;
     }
 
-    /// (u, v) of face `face` at depth t of the pixel's ray, clamped to [0, 1]²: the ray caster's
-    /// own local coordinates there (CellWalk::localAt: (o + d·t)·(1/s) − cell), so that at the
-    /// fragment's depths, which are the walk's, the face values are the walk's too. No division:
-    /// t is the fragment's depth already computed.
-    [[gnu::always_inline]] glm::dvec2 faceLocal(glm::ivec3 cell, int face, const PixelRay& pr,
-                                                double t) const {
+    /// (u, v) of face `face` at depth t of the ray o + t·d (a pixel's, or a proj-gouraud
+    /// polygon vertex's), clamped to [0, 1]²: the ray caster's own local coordinates there
+    /// (CellWalk::localAt: (o + d·t)·(1/s) − cell), so that at the fragment's depths, which are
+    /// the walk's, the face values are the walk's too. No division: t is already computed.
+    /// Inlined always: it runs twice per fragment.
+    [[gnu::always_inline]] glm::dvec2 faceLocal(glm::ivec3 cell, int face, const glm::dvec3& ro,
+                                                const glm::dvec3& rd, double t) const {
         const int a = face >> 1, b = kAxisU[a], cc = kAxisV[a];
-        const double* o = &pr.o.x;
-        const double* d = &pr.d.x;
+        const double* o = &ro.x;
+        const double* d = &rd.x;
         const double* inv = &m_ctx.invSpacing.x;
         const int* n = &cell.x;
         const double u = (o[b] + d[b] * t) * inv[b] - double(n[b]);
         const double v = (o[cc] + d[cc] * t) * inv[cc] - double(n[cc]);
-        return {std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0)};
-    }
-
-    /// (u, v) of face `face` where the ray O + λ·D meets its plane, clamped to [0, 1]². Inlined
-    /// always: it runs per pixel of every cell, and GCC's heuristics left it out of line when
-    /// projectCell grew by a few instructions (region grids, docs/distributed.md): +2 % there.
-    [[gnu::always_inline]] glm::dvec2 faceParams(glm::ivec3 cell, int face, glm::dvec3 O,
-                                                 glm::dvec3 D) const {
-        const int a = face >> 1, b = kAxisU[a], cc = kAxisV[a];
-        const glm::dvec3 s = m_ctx.spacing;
-        const double plane = double(cell[a] + (face & 1)) * s[a];
-        const double lambda = (plane - O[a]) / D[a];
-        const double u = (O[b] + lambda * D[b]) / s[b] - double(cell[b]);
-        const double v = (O[cc] + lambda * D[cc]) / s[cc] - double(cell[cc]);
         return {std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0)};
     }
 
@@ -861,7 +848,8 @@ private:
         const Grid& g = *m_ctx.grid;
         const double tIn = planeCrossingT(g, o, d, ff / 2, cell[ff / 2] + ff % 2);
         const double tOut = planeCrossingT(g, o, d, bf / 2, cell[bf / 2] + bf % 2);
-        const glm::dvec2 uvIn = faceParams(cell, ff, o, d), uvOut = faceParams(cell, bf, o, d);
+        const glm::dvec2 uvIn = faceLocal(cell, ff, o, d, tIn);
+        const glm::dvec2 uvOut = faceLocal(cell, bf, o, d, tOut);
         const double len = std::max(0.0, tOut - tIn);
         return integrateDataSegment(*m_ctx.tf, len, bilinearValue(data, ff, uvIn.x, uvIn.y),
                                     bilinearValue(data, bf, uvOut.x, uvOut.y));
@@ -1294,7 +1282,7 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
     throwIfCancelled(opt);
     const size_t nBricks =
         size_t(ctx.brickCount.x) * size_t(ctx.brickCount.y) * size_t(ctx.brickCount.z);
-    ctx.brickTransparent.assign(nBricks, 0);
+    ctx.brickKind.assign(nBricks, kBrickMixed);
     ctx.brickScreen.assign(nBricks, glm::dvec4(0.0));
     ctx.uniformBricks =
         (popt.model == SegmentModel::FaceData || popt.model == SegmentModel::FaceColor ||
@@ -1321,10 +1309,10 @@ RenderResult renderProjection(const Volume& volume, const Camera& camera, const 
                     vmin = std::min(vmin, v);
                     vmax = std::max(vmax, v);
                 }
-        ctx.brickTransparent[size_t(id)] = outside || volume.tf.transparentOver(vmin, vmax)
-                                               ? kBrickTransparent
-                                           : volume.tf.minSigma(vmin, vmax) > 0.0 ? kBrickSolid
-                                                                                  : uint8_t(0);
+        ctx.brickKind[size_t(id)] = outside || volume.tf.transparentOver(vmin, vmax)
+                                        ? kBrickTransparent
+                                    : volume.tf.minSigma(vmin, vmax) > 0.0 ? kBrickSolid
+                                                                           : kBrickMixed;
         if (ctx.uniformBricks && vmin == vmax)
             ctx.brickUniform[size_t(id)] = vmin;
         glm::dvec2 smin(kInf), smax(-kInf);

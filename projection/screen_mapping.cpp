@@ -36,24 +36,4 @@ Ray ScreenMapping::rayRel(double sx, double sy) const {
     return ray;
 }
 
-void ScreenMapping::spanRays(int x0, int y, glm::dvec3& o0, glm::dvec3& dOrigin, glm::dvec3& d0,
-                             glm::dvec3& dDir) const {
-    const double sx = x0 + 0.5 + m_offset.x, sy = y + 0.5 + m_offset.y;
-    if (!m_persp) {
-        const double px = (sx / m_w - 0.5) * m_viewW;
-        const double py = (0.5 - sy / m_h) * m_viewH;
-        o0 = m_eye + px * m_r + py * m_u;
-        dOrigin = (m_viewW / m_w) * m_r;
-        d0 = m_f;
-        dDir = glm::dvec3(0.0);
-    } else {
-        const double a = (2.0 * sx / m_w - 1.0) * m_tanHalf * m_aspect;
-        const double b = (1.0 - 2.0 * sy / m_h) * m_tanHalf;
-        o0 = m_eye;
-        dOrigin = glm::dvec3(0.0);
-        d0 = m_f + a * m_r + b * m_u;
-        dDir = (2.0 / m_w * m_tanHalf * m_aspect) * m_r;
-    }
-}
-
 } // namespace dvrx::projection

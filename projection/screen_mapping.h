@@ -34,13 +34,6 @@ public:
     /// expression as Camera::rayAt, so the result equals rayAt(sx, sy).origin − gridOrigin.
     Ray rayRel(double sx, double sy) const;
 
-    /// A scanline span's rays: origin(x) = o0 + k·dOrigin and unnormalised direction
-    /// dir(x) = d0 + k·dDir at pixel centre x0 + k (orthographic: dDir = 0, d0 = f; perspective:
-    /// dOrigin = 0, |dir| ≠ 1). Affine in k, so face crossings along the span are ratios of affine
-    /// functions (perspective-correct).
-    void spanRays(int x0, int y, glm::dvec3& o0, glm::dvec3& dOrigin, glm::dvec3& d0,
-                  glm::dvec3& dDir) const;
-
 private:
     const Camera* m_camera;
     glm::dvec3 m_origin;
